@@ -1,0 +1,57 @@
+# shearbox: every target does the set-up it needs on a fresh Debian bookworm machine.
+#   make demo   run the quick case end to end (pack, compact, shear, analyse, report)
+#   make test   run the test suite
+#   make setup  system packages, the engine (lmp_shearbox) and .venv/ only
+
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+CACHE ?= $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/shearbox
+BUILD := build/custom_pair
+ENGINE := $(BUILD)/lmp_shearbox
+DEMO_DIR ?= runs/quick
+JOBS ?= 2
+
+# Debian packages: LAMMPS and its development files, MPI, the C++ tool chain.
+DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ make dpkg-dev
+
+.PHONY: setup system-deps engine venv demo test bench clean
+
+setup: system-deps engine venv
+
+system-deps:
+	@missing=""; for p in $(DEBIAN_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	fi
+
+engine: system-deps
+	@src=$$(bash custom_pair/fetch_lammps_source.sh "$(CACHE)") && \
+	cmake -S custom_pair -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DLAMMPS_SOURCE_DIR="$$src" >/dev/null && \
+	cmake --build $(BUILD) -j 2
+
+$(VENV)/bin/python:
+	$(PYTHON) -m venv $(VENV)
+
+venv: $(VENV)/bin/python engine
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q -e '.[test]'
+	ln -sf "$(CURDIR)/$(ENGINE)" $(VENV)/bin/lmp_shearbox
+
+demo: setup
+	$(VENV)/bin/shearbox run cases/quick.toml -o $(DEMO_DIR) --jobs $(JOBS)
+	$(VENV)/bin/shearbox analyze $(DEMO_DIR)
+	$(VENV)/bin/shearbox report $(DEMO_DIR)
+	@echo "report: $(DEMO_DIR)/report.md"
+
+test: setup
+	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" $(VENV)/bin/pytest -q
+
+bench: setup
+	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" $(VENV)/bin/python bench/bench_laws.py
+
+clean:
+	rm -rf build $(VENV)

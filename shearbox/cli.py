@@ -1,0 +1,46 @@
+"""The shearbox command line: thin. Each subcommand lives in shearbox/commands/<name>.py
+with `add_arguments(parser)` and `main(args) -> int`, imported only when used."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+COMMANDS = {
+    "build": "write the LAMMPS decks of every test in a case file",
+    "run": "build if needed and run every stage of every test with lmp_shearbox",
+    "analyze": "reduce run output to results.csv (per test) and phi.csv (per law and size)",
+    "report": "write a Markdown report with figures from an analysed run folder",
+}
+
+
+class UserError(Exception):
+    """A mistake the user can fix (bad case file, missing folder): one line, no stack."""
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="shearbox", description=__doc__.splitlines()[0])
+    parser.add_argument("--traceback", action="store_true", help="show the full stack on errors")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, help_text in COMMANDS.items():
+        module = importlib.import_module(f"shearbox.commands.{name}")
+        command_parser = sub.add_parser(name, help=help_text, description=help_text)
+        module.add_arguments(command_parser)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = make_parser().parse_args(argv)
+    module = importlib.import_module(f"shearbox.commands.{args.command}")
+    try:
+        return int(module.main(args) or 0)
+    except (UserError, ValueError, FileNotFoundError) as error:
+        if args.traceback:
+            raise
+        print(f"shearbox {args.command}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

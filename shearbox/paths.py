@@ -1,0 +1,40 @@
+"""Where shearbox finds its own files: the Jinja templates and the engine binary."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+REPO_DIR = PACKAGE_DIR.parent
+
+
+def templates_dir() -> Path:
+    """The decks' templates: inside the package when installed from a wheel, else the
+    repository's top-level templates/ (an editable install)."""
+    for candidate in (PACKAGE_DIR / "templates", REPO_DIR / "templates"):
+        if candidate.is_dir():
+            return candidate
+    raise FileNotFoundError("shearbox templates not found next to the package or in the repository")
+
+
+ENGINE_ENV = "SHEARBOX_LMP"
+ENGINE_NAME = "lmp_shearbox"
+
+
+def engine_path() -> Path:
+    """The LAMMPS executable with shearbox's pair styles: $SHEARBOX_LMP, else
+    lmp_shearbox on PATH, else the repository's build folder."""
+    override = os.environ.get(ENGINE_ENV)
+    if override:
+        return Path(override)
+    found = shutil.which(ENGINE_NAME)
+    if found:
+        return Path(found)
+    built = REPO_DIR / "build" / "custom_pair" / ENGINE_NAME
+    if built.exists():
+        return built
+    raise FileNotFoundError(
+        f"{ENGINE_NAME} not found: run `make setup` (or set ${ENGINE_ENV} to the binary)"
+    )
