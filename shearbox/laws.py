@@ -1,0 +1,300 @@
+"""The contact laws shearbox compares, as LAMMPS input lines.
+
+Every law is described by one frozen :class:`ContactSpec` (SI units) and turned into
+the lines a deck needs by :func:`pair_commands`: ``comm_modify vel yes`` (every law here
+needs the velocity and spin of ghost atoms), ``pair_style`` and ``pair_coeff``.
+
+Laws
+----
+``spring``
+    The classic incremental spring (Cundall & Strack 1979): LAMMPS's built-in
+    ``pair_style granular`` with ``hooke`` normal and ``linear_history`` tangential
+    models. Normal: k_n δ plus a dashpot; tangential: the spring force accumulated over
+    the contact's life, capped at μ|F_n|.
+``hertz_mindlin``
+    A non-linear reference: ``pair_style granular`` with ``hertz/material`` normal and
+    ``mindlin`` tangential models, whose stiffness equals k_n, k_s at one working contact
+    (derivation below).
+``distance``
+    The paper's distance conversion, eq. (7)-(9): the custom style ``gran/distance``
+    (custom_pair/, needs the ``lmp_shearbox`` engine).
+``spring_literal``
+    The paper's eq. (1)-(2) read literally (no contact memory): ``gran/distance`` with
+    ``tangential spring_literal``.
+
+Damping ratio -> dashpot
+------------------------
+The paper's damping ratio h gives the dashpot c = 2 h sqrt(m_eff k), with
+m_eff = m_i m_j / (m_i + m_j).
+
+* ``gran/distance`` computes exactly this for every pair (normal with k_n, tangential with
+  k_s); any h >= 0 is accepted.
+* ``pair_style granular`` has no damping-ratio input. Its ``damping tsuji`` model gives
+  η_n = α sqrt(m_eff k_n) with α = P(e) a fixed polynomial (degree 6) of the number given
+  in place of the restitution coefficient e. P falls monotonically from 1.2728 at e = 0
+  to 0.0003 at e = 1, so for 0.00015 <= h_n <= 0.6364 we solve P(e) = 2 h_n for e
+  (bisection, to 1e-13) and get η_n = 2 h_n sqrt(m_eff k_n) exactly for every pair of
+  discs, equal or not. The tangential dashpot of ``pair granular`` is x_γt η_n, so
+  x_γt = (h_s / h_n) sqrt(k_s / k_n) gives η_t = 2 h_s sqrt(m_eff k_s), again exactly.
+* h_n above 0.6364 (the paper pours with h = 1.0) is out of tsuji's reach. Then
+  ``damping mass_velocity`` (η_n = η0 m_eff) is used with η0 = 2 h_n sqrt(k_n / m_ref),
+  which is exact for contacts whose m_eff equals ``reference_mass_kg`` and scales as
+  m_eff instead of sqrt(m_eff) otherwise. Without ``reference_mass_kg`` such a request
+  raises ValueError (it cannot be met as asked). h_n = h_s = 0 gives undamped contacts;
+  h_n = 0 with h_s > 0, and 0 < h_n < 0.00015, are impossible in ``pair granular`` and
+  raise.
+
+For ``hertz_mindlin`` the same α is used, so η_n = 2 h_n sqrt(m_eff k_sec), k_sec = F_n/δ
+the current secant stiffness; it equals 2 h_n sqrt(m_eff k_n) at the working force,
+and the restitution no longer depends on the impact speed (Tsuji's point).
+
+Hertz/Mindlin matched to k_n, k_s
+---------------------------------
+``hertz/material`` with one material (E, ν) for all types gives
+F_n = K sqrt(R) δ^(3/2), K = (4/3) E*, E* = E / (2 (1 - ν²)), R = R_i R_j / (R_i + R_j);
+``mindlin`` with an explicit k_t gives a tangential stiffness k_t a, a = sqrt(R δ).
+We match the *secant* normal stiffness F_n/δ = K sqrt(R δ) to k_n at the working force
+F_w on a reference contact (two discs of radius r_ref = ``hertz_reference_radius_m``,
+so R = r_ref/2): δ_w = F_w / k_n (the same overlap the linear spring has under F_w),
+a_w = sqrt(R δ_w), K = k_n / a_w, E = 2 (1 - ν²) (3/4) K, and k_t = k_s / a_w.
+Then at F_w the Hertz contact has the linear law's overlap, normal dashpot, tangential
+stiffness and tangential dashpot (x_γt = (h_s/h_n) sqrt(k_t/K) = (h_s/h_n) sqrt(k_s/k_n)
+holds at every overlap). Its tangent normal stiffness dF/dδ there is 1.5 k_n, which
+matters for the time step. ν = 0.25 (quartz-like; it enters only through E, because k_t
+is given explicitly: the Mindlin value 8G* would force k_s/k_n = 2(1-ν)/(2-ν), i.e.
+ν = 0.86 for the paper's 0.25).
+
+Wall atoms
+----------
+``pair granular`` uses m_eff of the pair; shearbox's decks make wall atoms very heavy
+(via density), so m_eff is then the grain's mass. ``gran/distance`` in ``mass neighbor``
+uses the neighbour's own m_j, I_j in eq. (7): for a heavy wall atom that would be the
+wall's mass. Give ``wall_group`` (a LAMMPS group holding the wall atoms) and
+gran/distance treats a wall neighbour as having the grain's own mass and inertia, and
+m_eff = the grain's mass in the dashpots (as pair granular does for frozen atoms).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+LAW_NAMES = ("spring", "spring_literal", "distance", "hertz_mindlin")
+MASS_OPTIONS = ("neighbor", "reduced")
+
+#: Poisson's ratio used to express the hertz_mindlin stiffness as a Young's modulus.
+HERTZ_POISSON = 0.25
+
+# Tsuji's fit of the damping prefactor α against the restitution coefficient e, as
+# documented for this LAMMPS version (doc/src/pair_granular.rst, damping tsuji).
+_TSUJI_POLY = (1.2728, -4.2783, 11.087, -22.348, 27.467, -18.022, 4.8218)
+
+
+def tsuji_alpha(e: float) -> float:
+    """α(e) of pair granular's ``damping tsuji``: η_n = α sqrt(m_eff k_n)."""
+    return sum(c * e**i for i, c in enumerate(_TSUJI_POLY))
+
+
+TSUJI_ALPHA_MAX = tsuji_alpha(0.0)  # 1.2728, at e = 0
+TSUJI_ALPHA_MIN = tsuji_alpha(1.0)  # 0.0003, at e = 1
+
+
+def tsuji_input_for_alpha(alpha: float) -> float:
+    """The e to give ``damping tsuji`` so that its α equals ``alpha`` (bisection; α(e)
+    falls monotonically on [0, 1])."""
+    if not (TSUJI_ALPHA_MIN <= alpha <= TSUJI_ALPHA_MAX):
+        raise ValueError(
+            f"damping tsuji cannot give alpha = {alpha!r}: its range is "
+            f"[{TSUJI_ALPHA_MIN:.6g}, {TSUJI_ALPHA_MAX:.6g}]"
+        )
+    lo, hi = 0.0, 1.0
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if tsuji_alpha(mid) > alpha:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo < 1e-15:
+            break
+    return 0.5 * (lo + hi)
+
+
+@dataclass(frozen=True)
+class ContactSpec:
+    """One contact law and its parameters, all SI.
+
+    law: one of LAW_NAMES.
+    kn_n_per_m, ks_n_per_m: normal and tangential spring constants [N/m].
+    mu: Coulomb coefficient [-].
+    damping_ratio_normal, damping_ratio_tangential: h_n, h_s; dashpot c = 2 h sqrt(m_eff k).
+    max_contact_distance_m: the largest radius sum in the system [m] (neighbour cutoff).
+    mass: distance / spring_literal: "neighbor" (the paper's m_j, I_j) | "reduced".
+    xi: distance: the coefficient in front of m/dt (the paper: 2).
+    cohesion_n: the paper's C [N].
+    hertz_working_force_n: hertz_mindlin: the contact force at which its stiffness
+        matches kn, ks [N].
+    hertz_reference_radius_m: hertz_mindlin: radius of the two equal discs of that
+        reference contact [m] (effective radius R = r/2).
+    reference_mass_kg: only for pair granular laws with h_n > 0.6364: the m_eff at
+        which the damping ratio is met exactly (damping mass_velocity) [kg].
+    wall_group: distance / spring_literal: LAMMPS group of wall atoms, treated as having
+        the grain's own mass (see the module docstring). None: use their own masses.
+    """
+
+    law: str
+    kn_n_per_m: float
+    ks_n_per_m: float
+    mu: float
+    damping_ratio_normal: float
+    damping_ratio_tangential: float
+    max_contact_distance_m: float
+    mass: str = "neighbor"
+    xi: float = 2.0
+    cohesion_n: float = 0.0
+    hertz_working_force_n: float | None = None
+    hertz_reference_radius_m: float | None = None
+    reference_mass_kg: float | None = None
+    wall_group: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.law not in LAW_NAMES:
+            raise ValueError(f"unknown contact law {self.law!r}; expected one of {LAW_NAMES}")
+        if self.mass not in MASS_OPTIONS:
+            raise ValueError(f"mass must be one of {MASS_OPTIONS}, got {self.mass!r}")
+        positive = {
+            "kn_n_per_m": self.kn_n_per_m,
+            "ks_n_per_m": self.ks_n_per_m,
+            "max_contact_distance_m": self.max_contact_distance_m,
+        }
+        non_negative = {
+            "mu": self.mu,
+            "damping_ratio_normal": self.damping_ratio_normal,
+            "damping_ratio_tangential": self.damping_ratio_tangential,
+            "xi": self.xi,
+            "cohesion_n": self.cohesion_n,
+        }
+        for name, value in positive.items():
+            _check_number(name, value)
+            if not value > 0:
+                raise ValueError(f"{name} must be > 0, got {value!r}")
+        for name, value in non_negative.items():
+            _check_number(name, value)
+            if value < 0:
+                raise ValueError(f"{name} must be >= 0, got {value!r}")
+        for name in ("hertz_working_force_n", "hertz_reference_radius_m", "reference_mass_kg"):
+            value = getattr(self, name)
+            if value is not None:
+                _check_number(name, value)
+                if not value > 0:
+                    raise ValueError(f"{name} must be > 0 when given, got {value!r}")
+        if self.law == "hertz_mindlin" and (
+            self.hertz_working_force_n is None or self.hertz_reference_radius_m is None
+        ):
+            raise ValueError(
+                "law 'hertz_mindlin' needs hertz_working_force_n and hertz_reference_radius_m "
+                "(the contact at which its stiffness matches kn, ks)"
+            )
+        if self.wall_group is not None and (
+            not isinstance(self.wall_group, str) or not self.wall_group.strip()
+            or any(ch.isspace() for ch in self.wall_group)
+        ):
+            raise ValueError(f"wall_group must be a LAMMPS group name, got {self.wall_group!r}")
+
+
+def _check_number(name: str, value: object) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+
+
+def _g(x: float) -> str:
+    """A number as LAMMPS reads it back exactly."""
+    return repr(float(x))
+
+
+def granular_damping(spec: ContactSpec, k_ratio: float) -> tuple[str, float, float]:
+    """(damping model, normal coefficient, x_γt) for pair granular.
+
+    k_ratio: tangential/normal stiffness ratio that x_γt must carry (k_s/k_n for hooke,
+    k_t/K for hertz/material + mindlin; both equal k_s/k_n after matching).
+    """
+    hn, hs = spec.damping_ratio_normal, spec.damping_ratio_tangential
+    if hn == 0.0:
+        if hs > 0.0:
+            raise ValueError(
+                f"law {spec.law!r}: damping_ratio_tangential = {hs!r} with "
+                "damping_ratio_normal = 0 is impossible in pair granular (its tangential "
+                "dashpot is a multiple of the normal one)"
+            )
+        return "velocity", 0.0, 0.0
+    xgammat = (hs / hn) * math.sqrt(k_ratio)
+    alpha = 2.0 * hn
+    if alpha < TSUJI_ALPHA_MIN:
+        raise ValueError(
+            f"law {spec.law!r}: damping_ratio_normal = {hn!r} is below the smallest "
+            f"pair granular can give with damping tsuji ({TSUJI_ALPHA_MIN / 2:.3g}); use 0"
+        )
+    if alpha <= TSUJI_ALPHA_MAX:
+        return "tsuji", tsuji_input_for_alpha(alpha), xgammat
+    if spec.reference_mass_kg is None:
+        raise ValueError(
+            f"law {spec.law!r}: damping_ratio_normal = {hn!r} exceeds the largest damping "
+            f"ratio pair granular's damping tsuji can give ({TSUJI_ALPHA_MAX / 2:.4f}); "
+            "set reference_mass_kg (the m_eff at which it is then matched, with damping "
+            "mass_velocity) or lower the damping ratio"
+        )
+    # for hertz_mindlin k_n is its secant stiffness at the working force
+    eta0 = 2.0 * hn * math.sqrt(spec.kn_n_per_m / spec.reference_mass_kg)
+    return "mass_velocity", eta0, xgammat
+
+
+def hertz_material(spec: ContactSpec) -> dict[str, float]:
+    """E, ν, k_t (and the reference contact's δ_w, a_w) of the matched Hertz/Mindlin law."""
+    assert spec.hertz_working_force_n is not None and spec.hertz_reference_radius_m is not None
+    kn, ks = spec.kn_n_per_m, spec.ks_n_per_m
+    r_eff = 0.5 * spec.hertz_reference_radius_m
+    delta_w = spec.hertz_working_force_n / kn
+    a_w = math.sqrt(r_eff * delta_w)
+    big_k = kn / a_w
+    nu = HERTZ_POISSON
+    young = 2.0 * (1.0 - nu * nu) * 0.75 * big_k
+    kt = ks / a_w
+    return {"E": young, "nu": nu, "kt": kt, "K": big_k, "delta_w": delta_w, "a_w": a_w}
+
+
+def pair_commands(spec: ContactSpec) -> list[str]:
+    """The LAMMPS lines (pair_style, pair_coeff, and any comm_modify the law needs)."""
+    lines = ["comm_modify vel yes"]
+    cut = _g(spec.max_contact_distance_m)
+    if spec.law == "spring":
+        if spec.cohesion_n != 0.0:
+            raise ValueError("law 'spring' has no cohesion; cohesion_n must be 0")
+        model, coeff, xgammat = granular_damping(spec, spec.ks_n_per_m / spec.kn_n_per_m)
+        lines += [
+            f"pair_style granular {cut}",
+            f"pair_coeff * * hooke {_g(spec.kn_n_per_m)} {_g(coeff)} "
+            f"tangential linear_history {_g(spec.ks_n_per_m)} {_g(xgammat)} {_g(spec.mu)} "
+            f"damping {model}",
+        ]
+    elif spec.law == "hertz_mindlin":
+        if spec.cohesion_n != 0.0:
+            raise ValueError("law 'hertz_mindlin' has no cohesion; cohesion_n must be 0")
+        hm = hertz_material(spec)
+        model, coeff, xgammat = granular_damping(spec, hm["kt"] / hm["K"])
+        lines += [
+            f"pair_style granular {cut}",
+            f"pair_coeff * * hertz/material {_g(hm['E'])} {_g(coeff)} {_g(hm['nu'])} "
+            f"tangential mindlin {_g(hm['kt'])} {_g(xgammat)} {_g(spec.mu)} "
+            f"damping {model}",
+        ]
+    else:
+        tangential = "distance" if spec.law == "distance" else "spring_literal"
+        style = (
+            f"pair_style gran/distance {_g(spec.kn_n_per_m)} {_g(spec.ks_n_per_m)} "
+            f"{_g(spec.damping_ratio_normal)} {_g(spec.damping_ratio_tangential)} "
+            f"{_g(spec.mu)} tangential {tangential} mass {spec.mass} xi {_g(spec.xi)} "
+            f"cohesion {_g(spec.cohesion_n)} cutoff {cut}"
+        )
+        if spec.wall_group is not None:
+            style += f" walls {spec.wall_group}"
+        lines += [style, "pair_coeff * *"]
+    return lines

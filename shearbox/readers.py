@@ -1,0 +1,316 @@
+"""Run-folder outputs -> Python objects and pandas DataFrames (layout: docs/CONTRACTS.md).
+
+What is read, and with what:
+- ``test.json`` and ``status.json`` with the standard library's ``json``;
+- the tidy series ``shear.csv`` / ``compact.csv`` with pandas, after a check of the text for
+  a last line cut off by a killed run;
+- LAMMPS ``write_data`` files of ``atom_style sphere`` with the small parser below.
+
+Every problem names the file, the field and the value. A test whose run stopped early is
+not an error here: :func:`read_series` reports ``truncated`` and the analysis flags it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+TEST_KEYS = (
+    "test_id", "specimen_id", "law", "n_particles", "seed", "sigma_pa", "width_m",
+    "thickness_m", "box_height_m", "split_height_m", "velocity_m_s", "shear_distance_m",
+    "dt_s", "d_min_m", "d_max_m", "d50_m", "grain_density_kg_m3", "mu", "kn_n_per_m",
+    "ks_n_per_m", "damping_ratio", "contact",
+)
+# The keys the analysis cannot do without; the rest are carried along when present.
+REQUIRED_TEST_KEYS = (
+    "test_id", "law", "n_particles", "seed", "sigma_pa", "width_m", "thickness_m",
+    "velocity_m_s", "shear_distance_m", "d50_m", "grain_density_kg_m3",
+)
+NUMERIC_TEST_KEYS = (
+    "n_particles", "seed", "sigma_pa", "width_m", "thickness_m", "velocity_m_s",
+    "shear_distance_m", "d50_m", "grain_density_kg_m3",
+)
+SERIES_COLUMNS = (
+    "step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "tau_pa", "fy_plate_n",
+    "sigma_plate_pa", "fy_bottom_n", "plate_y_m", "ke_j", "contacts", "sliding_fraction",
+)
+# Without these a shear series cannot be analysed at all.
+REQUIRED_SERIES_COLUMNS = ("disp_m", "tau_pa", "plate_y_m")
+
+ATOM_TYPE_GRAIN = 1
+ATOM_TYPE_LOWER_BOX = 2
+ATOM_TYPE_UPPER_BOX = 3
+ATOM_TYPE_PLATE = 4
+
+
+class RunFolderError(ValueError):
+    """A run-folder file that cannot be used as it is (the message names file and field)."""
+
+
+# --------------------------------------------------------------------------- JSON files
+def read_test_json(path: str | Path) -> dict:
+    """The resolved parameters of one test, checked for the keys the analysis needs."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: test.json not found") from None
+    try:
+        meta = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise RunFolderError(f"{path}: not valid JSON ({error.msg} at line {error.lineno})") from None
+    if not isinstance(meta, dict):
+        raise RunFolderError(f"{path}: expected a JSON object, found {type(meta).__name__}")
+    missing = [key for key in REQUIRED_TEST_KEYS if key not in meta]
+    if missing:
+        raise RunFolderError(f"{path}: missing key(s) {', '.join(missing)}")
+    for key in NUMERIC_TEST_KEYS:
+        value = meta[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise RunFolderError(f"{path}: field {key!r} must be a finite number, found {value!r}")
+    for key in ("sigma_pa", "width_m", "thickness_m", "shear_distance_m", "d50_m",
+                "grain_density_kg_m3"):
+        if meta[key] <= 0:
+            raise RunFolderError(f"{path}: field {key!r} must be > 0, found {meta[key]!r}")
+    if meta["velocity_m_s"] == 0:
+        raise RunFolderError(f"{path}: field 'velocity_m_s' must not be 0")
+    return meta
+
+
+def read_status(path: str | Path) -> dict | None:
+    """``status.json`` as a dict, or None (with a warning naming the file) when it is
+    missing or unreadable: a run killed hard may leave either."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        status = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        warnings.warn(f"{path}: unreadable status file ({error}); the test counts as not done",
+                      stacklevel=2)
+        return None
+    if not isinstance(status, dict):
+        warnings.warn(f"{path}: status is not a JSON object; the test counts as not done",
+                      stacklevel=2)
+        return None
+    return status
+
+
+def stage_state(status: dict | None, stage: str) -> str:
+    """The state of one stage ('done', 'failed', 'running', ...) or 'unknown'."""
+    if not status:
+        return "unknown"
+    stages = status.get("stages")
+    if not isinstance(stages, dict):
+        return "unknown"
+    return str(stages.get(stage, "unknown"))
+
+
+# --------------------------------------------------------------------------- CSV series
+@dataclass
+class Series:
+    """One tidy time series and what was wrong with its file, if anything."""
+
+    frame: pd.DataFrame
+    path: Path
+    truncated: bool = False
+    problems: list[str] = field(default_factory=list)
+
+
+def read_series(path: str | Path, required: tuple[str, ...] = REQUIRED_SERIES_COLUMNS) -> Series:
+    """A ``shear.csv`` / ``compact.csv``. A last line cut off (no newline at the end, or the
+    wrong number of fields) and rows that are not numbers are dropped and reported in
+    ``problems``, with ``truncated`` set; a missing header column is an error."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: series file not found") from None
+    lines = text.splitlines()
+    if not lines or not lines[0].strip():
+        raise RunFolderError(f"{path}: empty file, no header line")
+    header = [name.strip() for name in lines[0].split(",")]
+    missing = [name for name in required if name not in header]
+    if missing:
+        raise RunFolderError(
+            f"{path}: missing column(s) {', '.join(missing)} (header: {','.join(header)})")
+    problems: list[str] = []
+    body = [line for line in lines[1:] if line.strip()]
+    if body and not text.endswith("\n"):
+        problems.append(f"last line has no newline (cut off): {body[-1][:60]!r}")
+        body = body[:-1]
+    kept = []
+    for number, line in enumerate(body, start=2):
+        fields = line.split(",")
+        if len(fields) != len(header):
+            problems.append(f"line {number}: {len(fields)} fields, header has {len(header)}")
+            continue
+        kept.append(fields)
+    frame = pd.DataFrame(kept, columns=header)
+    frame = frame.apply(pd.to_numeric, errors="coerce").astype(float) if kept else \
+        pd.DataFrame({name: pd.Series(dtype=float) for name in header})
+    bad = frame[list(required)].isna().any(axis=1) if len(frame) else pd.Series(dtype=bool)
+    if bad.any():
+        problems.append(f"{int(bad.sum())} row(s) with non-numeric {'/'.join(required)} dropped")
+        frame = frame[~bad].reset_index(drop=True)
+    return Series(frame=frame, path=path, truncated=bool(problems), problems=problems)
+
+
+# --------------------------------------------------------------------------- data files
+@dataclass
+class DataFile:
+    """A LAMMPS data file of atom_style sphere: the atoms and the box."""
+
+    atoms: pd.DataFrame     # id, type, diameter_m, density_kg_m3, x_m, y_m, z_m, ix, iy, iz
+    box: dict[str, float]   # xlo, xhi, ylo, yhi, zlo, zhi
+    path: Path
+
+    def unwrapped_xy(self) -> tuple[np.ndarray, np.ndarray]:
+        """Positions with periodic images undone (image flags are 0 where absent)."""
+        lx = self.box["xhi"] - self.box["xlo"]
+        ly = self.box["yhi"] - self.box["ylo"]
+        x = self.atoms["x_m"].to_numpy() + self.atoms["ix"].to_numpy() * lx
+        y = self.atoms["y_m"].to_numpy() + self.atoms["iy"].to_numpy() * ly
+        return x, y
+
+
+ATOM_COLUMNS = ("id", "type", "diameter_m", "density_kg_m3", "x_m", "y_m", "z_m")
+VELOCITY_COLUMNS = ("id", "vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s", "wz_rad_s")
+_SECTION_NAMES = {
+    "Atoms", "Velocities", "Masses", "Bonds", "Angles", "Dihedrals", "Impropers",
+    "Pair Coeffs", "PairIJ Coeffs", "Bond Coeffs", "Angle Coeffs", "Ellipsoids", "Lines",
+    "Triangles", "Bodies",
+}
+
+
+def _section_name(line: str) -> str | None:
+    name = line.split("#", 1)[0].strip()
+    return name if name in _SECTION_NAMES else None
+
+
+def read_data_file(path: str | Path) -> DataFile:
+    """Atoms (and Velocities, when present) of a ``write_data`` file of atom_style sphere:
+    ``id type diameter density x y z [ix iy iz]``; ``vx vy vz wx wy wz``."""
+    path = Path(path)
+    try:
+        lines = path.read_text().splitlines()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: data file not found") from None
+    box: dict[str, float] = {}
+    n_atoms = None
+    sections: dict[str, list[str]] = {}
+    current = None
+    style_note = None
+    for number, raw in enumerate(lines[1:], start=2):   # line 1 is a free title
+        line = raw.strip()
+        if not line:
+            continue
+        name = _section_name(line)
+        if name is not None:
+            current = name
+            sections[current] = []
+            if name == "Atoms" and "#" in line:
+                style_note = line.split("#", 1)[1].strip()
+            continue
+        if current is None:
+            words = line.split("#", 1)[0].split()
+            if len(words) == 2 and words[1] == "atoms":
+                n_atoms = int(words[0])
+            for axis in "xyz":
+                if len(words) == 4 and words[2:] == [f"{axis}lo", f"{axis}hi"]:
+                    box[f"{axis}lo"], box[f"{axis}hi"] = float(words[0]), float(words[1])
+        else:
+            sections[current].append(line.split("#", 1)[0])
+    if style_note is not None and style_note != "sphere":
+        raise RunFolderError(f"{path}: Atoms section is '# {style_note}', expected '# sphere'")
+    if "Atoms" not in sections:
+        raise RunFolderError(f"{path}: no Atoms section")
+    for key in ("xlo", "xhi", "ylo", "yhi"):
+        if key not in box:
+            raise RunFolderError(f"{path}: box bound {key} missing from the header")
+    box.setdefault("zlo", -0.5)
+    box.setdefault("zhi", 0.5)
+    rows = [line.split() for line in sections["Atoms"]]
+    widths = {len(row) for row in rows}
+    if not rows or not widths <= {7, 10}:
+        raise RunFolderError(f"{path}: Atoms lines must have 7 or 10 fields "
+                             f"(id type diameter density x y z [ix iy iz]), found {sorted(widths)}")
+    atoms = pd.DataFrame([row + ["0", "0", "0"] if len(row) == 7 else row for row in rows],
+                         columns=[*ATOM_COLUMNS, "ix", "iy", "iz"])
+    atoms = atoms.apply(pd.to_numeric, errors="coerce")
+    if atoms.isna().any().any():
+        raise RunFolderError(f"{path}: non-numeric value in the Atoms section")
+    for name in ("id", "type", "ix", "iy", "iz"):
+        atoms[name] = atoms[name].astype(int)
+    if n_atoms is not None and n_atoms != len(atoms):
+        raise RunFolderError(f"{path}: header says {n_atoms} atoms, Atoms section has {len(atoms)}")
+    if "Velocities" in sections and sections["Velocities"]:
+        velocity_rows = [line.split() for line in sections["Velocities"]]
+        if {len(row) for row in velocity_rows} != {7}:
+            raise RunFolderError(f"{path}: Velocities lines must have 7 fields (id vx vy vz wx wy wz)")
+        velocities = pd.DataFrame(velocity_rows, columns=VELOCITY_COLUMNS).apply(pd.to_numeric)
+        velocities["id"] = velocities["id"].astype(int)
+        atoms = atoms.merge(velocities, on="id", how="left")
+    atoms = atoms.sort_values("id").reset_index(drop=True)
+    return DataFile(atoms=atoms, box=box, path=path)
+
+
+# --------------------------------------------------------------------------- run folders
+@dataclass
+class TestOutput:
+    """Everything read from one ``DIR/tests/<test_id>/`` folder."""
+
+    folder: Path
+    meta: dict
+    status: dict | None
+    shear: Series | None          # None when shear.csv does not exist (yet)
+
+
+def find_test_folders(run_dir: str | Path) -> list[Path]:
+    """The test folders of a run folder, sorted; an error when there are none."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise FileNotFoundError(f"{run_dir}: run folder not found")
+    tests_dir = run_dir / "tests"
+    if not tests_dir.is_dir():
+        raise FileNotFoundError(f"{tests_dir}: no tests/ folder (is {run_dir} a run folder?)")
+    folders = sorted(path for path in tests_dir.iterdir() if path.is_dir())
+    if not folders:
+        raise FileNotFoundError(f"{tests_dir}: no test folders")
+    return folders
+
+
+def read_test_output(folder: str | Path) -> TestOutput:
+    """One test folder: test.json (must be sound), status.json, shear.csv (may be absent)."""
+    folder = Path(folder)
+    meta = read_test_json(folder / "test.json")
+    status = read_status(folder / "status.json")
+    shear_path = folder / "shear.csv"
+    shear = read_series(shear_path) if shear_path.exists() else None
+    return TestOutput(folder=folder, meta=meta, status=status, shear=shear)
+
+
+def read_run_folder(run_dir: str | Path, strict: bool = False) -> tuple[list[TestOutput], list[str]]:
+    """All test folders of a run. A folder whose test.json is missing or unusable is
+    skipped with a warning naming the file (or raises, when ``strict``). Returns the tests
+    read and the messages about those skipped."""
+    outputs, skipped = [], []
+    for folder in find_test_folders(run_dir):
+        try:
+            outputs.append(read_test_output(folder))
+        except (RunFolderError, FileNotFoundError) as error:
+            if strict:
+                raise
+            message = f"skipped {folder.name}: {error}"
+            warnings.warn(message, stacklevel=2)
+            skipped.append(message)
+    if not outputs:
+        raise RunFolderError(f"{Path(run_dir) / 'tests'}: no usable test folder "
+                             f"({'; '.join(skipped)})")
+    return outputs, skipped
