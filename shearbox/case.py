@@ -1,0 +1,389 @@
+"""Load and validate a case file (TOML) -> a frozen :class:`Case`, all in SI.
+
+A case file describes a *study*: the product sizes x normal stresses x laws x seeds.
+Every table and key has a default taken from the paper (Maru & Yoshida 2019, Tables 1-2,
+converted to SI; see docs/method.md), so a case file only states what it changes.
+
+Quantities are plain numbers in the SI unit their name carries (``width_m = 0.2``) or
+strings with a unit (``width_m = "20 cm"``). Unknown keys, wrong types or units,
+non-positive values and impossible geometry are refused with one line naming the file,
+the field, the value and the reason (:class:`CaseError`). A time step beyond the
+stability figures is a warning (:class:`TimeStepWarning`), and refused past
+``HARD_DT_RATIO`` unless ``time.allow_unstable_dt = true``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import tomllib
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
+
+from shearbox import units
+from shearbox.laws import LAW_NAMES, MASS_OPTIONS
+
+# --- time step limits -------------------------------------------------------------
+#: dt / sqrt(m_min / kn) above which a warning is given (about 10 steps per contact)
+WARN_DT_RATIO = 0.3
+#: dt / sqrt(m_min / kn) above which the case is refused unless allow_unstable_dt.
+#: The paper's own setting (dt 1e-6 s, 1 cm thick discs of 2 mm) gives 1.1 and must be
+#: allowed. A lone grain on a heavy wall (m_eff = m) goes unstable under velocity Verlet
+#: at omega dt = 2, i.e. at this ratio = 2.0: beyond it even an isolated contact blows up.
+HARD_DT_RATIO = 2.0
+
+#: area fraction assumed for the settled specimen when checking that it fits the box
+#: before packing (a dense random packing of polydisperse discs is about 0.82-0.85).
+#: The paper's 2000 discs of 2-4 mm in a 20 cm x 10 cm box need about 0.84 to fit, so
+#: this is the optimistic end; after packing the upper box walls are raised if the real
+#: specimen is taller (see geometry.assemble_shear_box).
+PACKED_FRACTION_ESTIMATE = 0.84
+
+
+class CaseError(ValueError):
+    """A bad case file: one line with file, field, value and reason."""
+
+    def __init__(self, file: str | Path, field: str, value: Any, reason: str):
+        self.file, self.field, self.value, self.reason = str(file), field, value, reason
+        super().__init__(f"{file}: {field} = {value!r}: {reason}")
+
+
+class TimeStepWarning(UserWarning):
+    """The time step is beyond the stability figures (but below the hard limit)."""
+
+
+def _quantity(kind: str):
+    return BeforeValidator(lambda v: units.parse_quantity(v, kind))
+
+
+Length = Annotated[float, _quantity("length"), Field(gt=0, allow_inf_nan=False)]
+Stress = Annotated[float, _quantity("stress"), Field(gt=0, allow_inf_nan=False)]
+Stiffness = Annotated[float, _quantity("stiffness"), Field(gt=0, allow_inf_nan=False)]
+Density = Annotated[float, _quantity("density"), Field(gt=0, allow_inf_nan=False)]
+Time = Annotated[float, _quantity("time"), Field(gt=0, allow_inf_nan=False)]
+Velocity = Annotated[float, _quantity("velocity"), Field(gt=0, allow_inf_nan=False)]
+Acceleration = Annotated[float, _quantity("acceleration"), Field(gt=0, allow_inf_nan=False)]
+Force = Annotated[float, _quantity("force"), Field(ge=0, allow_inf_nan=False)]
+PositiveForce = Annotated[float, _quantity("force"), Field(gt=0, allow_inf_nan=False)]
+Fraction = Annotated[float, Field(gt=0, lt=1, strict=False, allow_inf_nan=False)]
+Ratio = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+PositiveRatio = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+Steps = Annotated[int, Field(gt=0, strict=True)]
+LawName = Literal["spring", "spring_literal", "distance", "hertz_mindlin"]
+assert set(LawName.__args__) == set(LAW_NAMES)
+
+
+class _Table(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class StudyTable(_Table):
+    name: str = "study"
+    description: str = ""
+    sizes: list[Steps] = Field(default=[1500, 2000], min_length=1)
+    normal_stresses_pa: list[Stress] = Field(default=[1e5, 2e5, 3e5, 4e5], min_length=1)
+    laws: list[LawName] = Field(default=["spring", "distance"], min_length=1)
+    seeds: list[Annotated[int, Field(ge=0, strict=True)]] = Field(default=[1], min_length=1)
+
+
+class BoxTable(_Table):
+    width_m: Length = 0.20            # bottom width (paper Table 2: 20 cm)
+    height_m: Length = 0.10           # box height (paper Table 2, "depth": 10 cm)
+    split_fraction: Fraction = 0.5    # split height / packed specimen height
+    wall_disc_diameter_m: Length | None = None   # default d_min / 2
+    plate_gap_m: Length | None = None            # plate end gap; default d_min / 4
+    flange_margin_m: Length | None = None        # flange = shear distance + this; default d_max
+    wall_mass_factor: PositiveRatio = 100.0      # wall disc mass / largest grain mass
+
+
+class ParticlesTable(_Table):
+    d_min_m: Length = 0.002
+    d_max_m: Length = 0.004
+    distribution: Literal["uniform"] = "uniform"   # diameters uniform in [d_min, d_max]
+    density_kg_m3: Density = 2650.0
+    thickness_m: Length = 0.01        # disc thickness: NOT stated in the paper (1 cm assumed)
+
+
+class ContactTable(_Table):
+    kn_n_per_m: Stiffness = 1.0e8     # Table 1: 1.0e6 N/cm
+    ks_n_per_m: Stiffness = 2.5e7     # Table 1: 2.5e5 N/cm
+    mu: Ratio = 0.51                  # Table 1 (tan 27 deg)
+    mass: Literal["neighbor", "reduced"] = "neighbor"   # distance / spring_literal
+    xi: Ratio = 2.0                   # distance: coefficient of m v / dt (paper: 2)
+    cohesion_n: Force = 0.0           # the paper's C (zero throughout)
+    # hertz_mindlin: stiffness matched at this contact force; default sigma * d50 * t
+    hertz_working_force_n: PositiveForce | None = None
+    hertz_reference_radius_m: Length | None = None    # default d50 / 2
+
+
+class PackingTable(_Table):
+    law: LawName = "spring"
+    damping_ratio: Ratio = 1.0        # Table 1: h while pouring
+    gravity_m_s2: Acceleration = 9.81
+    dt_s: Time | None = None          # default: time.dt_s
+    fill_fraction: Fraction = 0.40    # area fraction of the random initial cloud
+    ke_ratio: PositiveRatio = 1e-4    # settled: KE per grain / (m50 g d50) below this ...
+    min_time_s: Time = 0.05           # ... after at least this long ...
+    max_time_s: Time = 2.0            # ... or give up (stage fails) after this long
+    check_every_steps: Steps = 1000
+
+
+class CompactionTable(_Table):
+    damping_ratio: Ratio = 0.215      # Table 1: h otherwise
+    force_tolerance: Fraction = 0.01  # |plate contact force / (sigma W t) - 1| below this
+    plate_speed_m_s: Velocity = 1e-5  # |plate speed| below this
+    ke_ratio: PositiveRatio = 1e-6    # KE per grain / (m50 g d50) below this
+    min_time_s: Time = 0.01
+    max_time_s: Time = 1.0
+    check_every_steps: Steps = 1000   # criteria use the means over this window
+
+
+class ShearTable(_Table):
+    damping_ratio: Ratio = 0.215
+    velocity_m_s: Velocity = 1.0e-3   # Table 1: 1 mm/s
+    distance_m: Length = 0.010        # total shear displacement
+
+
+class TimeTable(_Table):
+    dt_s: Time = 1.0e-6               # Table 1
+    allow_unstable_dt: bool = False
+
+
+class OutputTable(_Table):
+    record_every_steps: Steps = 1000  # rows of compact.csv / shear.csv
+    snapshots: bool = False           # OVITO-readable dumps (dump custom)
+    snapshot_every_steps: Steps = 100000
+    keep_final_data: bool = True      # write sheared.data at the end of the shear
+
+
+class CaseModel(_Table):
+    study: StudyTable = StudyTable()
+    box: BoxTable = BoxTable()
+    particles: ParticlesTable = ParticlesTable()
+    contact: ContactTable = ContactTable()
+    packing: PackingTable = PackingTable()
+    compaction: CompactionTable = CompactionTable()
+    shear: ShearTable = ShearTable()
+    time: TimeTable = TimeTable()
+    output: OutputTable = OutputTable()
+
+
+# --- resolved objects ------------------------------------------------------------
+@dataclass(frozen=True)
+class SpecimenSpec:
+    specimen_id: str
+    n_particles: int
+    seed: int
+
+
+@dataclass(frozen=True)
+class TestSpec:
+    test_id: str
+    specimen: SpecimenSpec
+    law: str
+    sigma_pa: float
+
+
+def specimen_id(n: int, seed: int) -> str:
+    return f"n{n}-s{seed}"
+
+
+def test_id(n: int, seed: int, law: str, sigma_pa: float) -> str:
+    return f"{specimen_id(n, seed)}-{law}-{sigma_pa / 1e3:g}kpa"
+
+
+@dataclass(frozen=True)
+class Case:
+    """A validated study. ``model`` holds every table with defaults filled in."""
+
+    model: CaseModel
+    source: str                      # the file it came from (for messages)
+    warnings: tuple[str, ...] = ()
+
+    # derived figures (all SI)
+    @property
+    def d50_m(self) -> float:
+        p = self.model.particles
+        return 0.5 * (p.d_min_m + p.d_max_m)
+
+    @property
+    def wall_disc_diameter_m(self) -> float:
+        b, p = self.model.box, self.model.particles
+        return b.wall_disc_diameter_m if b.wall_disc_diameter_m is not None else 0.5 * p.d_min_m
+
+    @property
+    def plate_gap_m(self) -> float:
+        b, p = self.model.box, self.model.particles
+        return b.plate_gap_m if b.plate_gap_m is not None else 0.25 * p.d_min_m
+
+    @property
+    def flange_length_m(self) -> float:
+        b, p = self.model.box, self.model.particles
+        margin = b.flange_margin_m if b.flange_margin_m is not None else p.d_max_m
+        return self.model.shear.distance_m + margin
+
+    @property
+    def packing_dt_s(self) -> float:
+        return self.model.packing.dt_s or self.model.time.dt_s
+
+    def grain_mass(self, diameter_m: float) -> float:
+        p = self.model.particles
+        return units.disc_mass(diameter_m, p.density_kg_m3, p.thickness_m)
+
+    def specimens(self) -> list[SpecimenSpec]:
+        s = self.model.study
+        return [SpecimenSpec(specimen_id(n, seed), n, seed) for n in s.sizes for seed in s.seeds]
+
+    def tests(self) -> list[TestSpec]:
+        s = self.model.study
+        out = []
+        for spec in self.specimens():
+            for law in s.laws:
+                for sigma in s.normal_stresses_pa:
+                    out.append(TestSpec(test_id(spec.n_particles, spec.seed, law, sigma),
+                                        spec, law, sigma))
+        return out
+
+    def to_dict(self) -> dict:
+        return self.model.model_dump(mode="json")
+
+    def digest(self) -> str:
+        text = json.dumps(self.to_dict(), sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+def dt_figures(dt_s: float, m_min_kg: float, kn: float) -> dict[str, float]:
+    """Stability figures of a time step: dt / sqrt(m_min/kn), and the duration of a
+    binary contact of two smallest grains (m_eff = m_min/2), pi sqrt(m_eff/kn), in steps."""
+    ratio = dt_s / math.sqrt(m_min_kg / kn)
+    duration = math.pi * math.sqrt(0.5 * m_min_kg / kn)
+    return {"dt_ratio": ratio, "contact_steps": duration / dt_s, "contact_duration_s": duration}
+
+
+def _format_pydantic(error: ValidationError, source: str, raw: dict) -> str:
+    parts = []
+    for item in error.errors():
+        loc = ".".join(str(x) for x in item["loc"])
+        value = item.get("input")
+        reason = item["msg"]
+        if item["type"] == "extra_forbidden":
+            reason = "unknown key"
+        elif reason.startswith("Value error, "):
+            reason = reason[len("Value error, "):]
+        reason = reason.replace("Input should be", "must be")
+        parts.append(f"{loc} = {value!r}: {reason}")
+    return f"{source}: " + "; ".join(parts)
+
+
+class _PydanticCaseError(CaseError):
+    def __init__(self, message: str):
+        ValueError.__init__(self, message)
+
+
+def _check_geometry(case: Case) -> None:
+    m, src = case.model, case.source
+    p, b = m.particles, m.box
+    if p.d_min_m > p.d_max_m:
+        raise CaseError(src, "particles.d_min_m", p.d_min_m,
+                        f"larger than particles.d_max_m = {p.d_max_m!r}")
+    if b.width_m < 10 * p.d_max_m:
+        raise CaseError(src, "box.width_m", b.width_m,
+                        f"the box is narrower than 10 largest diameters (10 x {p.d_max_m:g} m)")
+    if case.wall_disc_diameter_m > p.d_min_m:
+        raise CaseError(src, "box.wall_disc_diameter_m", case.wall_disc_diameter_m,
+                        f"wall discs must not be larger than the smallest grain ({p.d_min_m:g} m)")
+    if case.plate_gap_m >= 0.5 * p.d_min_m:
+        raise CaseError(src, "box.plate_gap_m", case.plate_gap_m,
+                        f"the plate's end gap must be below d_min/2 = {0.5 * p.d_min_m:g} m "
+                        "so that no grain escapes past the plate")
+    if m.shear.distance_m > 0.5 * b.width_m:
+        raise CaseError(src, "shear.distance_m", m.shear.distance_m,
+                        f"more than half the box width ({0.5 * b.width_m:g} m)")
+    # do the largest specimens fit?
+    mean_d2 = (p.d_min_m**2 + p.d_min_m * p.d_max_m + p.d_max_m**2) / 3.0
+    n_max = max(m.study.sizes)
+    area = n_max * math.pi * mean_d2 / 4.0
+    height = area / (PACKED_FRACTION_ESTIMATE * b.width_m)
+    room = height + p.d_max_m + case.wall_disc_diameter_m
+    if room > b.height_m:
+        raise CaseError(src, "box.height_m", b.height_m,
+                        f"{n_max} discs of {p.d_min_m:g}-{p.d_max_m:g} m need about "
+                        f"{height:.4g} m of height in a {b.width_m:g} m wide box (area fraction "
+                        f"{PACKED_FRACTION_ESTIMATE}), plus room for the plate: the discs cannot fit")
+    if m.packing.min_time_s >= m.packing.max_time_s:
+        raise CaseError(src, "packing.min_time_s", m.packing.min_time_s,
+                        f"not below packing.max_time_s = {m.packing.max_time_s!r}")
+    if m.compaction.min_time_s >= m.compaction.max_time_s:
+        raise CaseError(src, "compaction.min_time_s", m.compaction.min_time_s,
+                        f"not below compaction.max_time_s = {m.compaction.max_time_s!r}")
+    if len(set(m.study.sizes)) != len(m.study.sizes):
+        raise CaseError(src, "study.sizes", m.study.sizes, "repeated values")
+    if len(set(m.study.seeds)) != len(m.study.seeds):
+        raise CaseError(src, "study.seeds", m.study.seeds, "repeated values")
+    if len(set(m.study.laws)) != len(m.study.laws):
+        raise CaseError(src, "study.laws", m.study.laws, "repeated values")
+    if len({round(s, 6) for s in m.study.normal_stresses_pa}) != len(m.study.normal_stresses_pa):
+        raise CaseError(src, "study.normal_stresses_pa", m.study.normal_stresses_pa, "repeated values")
+
+
+def _check_time_step(case: Case) -> list[str]:
+    m, src = case.model, case.source
+    m_min = case.grain_mass(m.particles.d_min_m)
+    found = []
+    for field, dt in (("time.dt_s", m.time.dt_s), ("packing.dt_s", case.packing_dt_s)):
+        fig = dt_figures(dt, m_min, m.contact.kn_n_per_m)
+        text = (f"dt/sqrt(m_min/kn) = {fig['dt_ratio']:.3g}, a binary contact of the smallest "
+                f"grains lasts {fig['contact_steps']:.3g} steps")
+        if fig["dt_ratio"] > HARD_DT_RATIO and not m.time.allow_unstable_dt:
+            raise CaseError(src, field, dt,
+                            f"time step beyond stability ({text}; hard limit {HARD_DT_RATIO}); "
+                            "set time.allow_unstable_dt = true to run it anyway")
+        if fig["dt_ratio"] > WARN_DT_RATIO:
+            found.append(f"{src}: {field} = {dt!r}: {text} (above {WARN_DT_RATIO}: "
+                         "contacts are barely resolved)")
+        if field == "time.dt_s" and case.packing_dt_s == dt:
+            break
+    return found
+
+
+def parse_case(raw: dict, source: str = "<case>") -> Case:
+    """Validate a case already read into a dict (see :func:`load_case`)."""
+    try:
+        model = CaseModel.model_validate(raw)
+    except ValidationError as error:
+        raise _PydanticCaseError(_format_pydantic(error, source, raw)) from None
+    case = Case(model=model, source=source)
+    _check_geometry(case)
+    found = _check_time_step(case)
+    for text in found:
+        warnings.warn(text, TimeStepWarning, stacklevel=2)
+    return Case(model=model, source=source, warnings=tuple(found))
+
+
+def load_case(path: str | Path) -> Case:
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"case file not found: {path}") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise CaseError(path, "<toml>", None, f"not valid TOML: {error}") from None
+    return parse_case(raw, str(path))
+
+
+def case_from_dict(data: dict, source: str = "<case.json>") -> Case:
+    """Rebuild a Case from its own to_dict() output (the resolved case in a run folder)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        return parse_case(data, source)
+
+
+__all__ = ["Case", "CaseError", "CaseModel", "SpecimenSpec", "TestSpec", "TimeStepWarning",
+           "load_case", "parse_case", "case_from_dict", "dt_figures", "MASS_OPTIONS"]

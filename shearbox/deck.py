@@ -1,0 +1,281 @@
+"""Case -> template context (all arithmetic is here) -> rendered LAMMPS decks.
+
+Three stages, three decks (templates/*.lmp.j2, sharing base.lmp.j2):
+
+* ``in.pack``   (per specimen): the random cloud in a tall container falls under gravity
+  with the packing law until settled -> packed.data
+* ``in.compact`` (per test): the assembled box (shearbox.geometry) with the plate loaded
+  by sigma W t until compacted -> compacted.data, compact.raw
+* ``in.shear``  (per test): the lower half moves at V -> shear.raw, sheared.data
+
+Stage criteria (documented in docs/method.md) are rendered as LAMMPS ``fix halt``
+conditions; the numbers they compare with are computed here.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import jinja2
+
+from shearbox import __version__ as VERSION
+from shearbox import geometry, units
+from shearbox.case import Case, SpecimenSpec, TestSpec
+from shearbox.laws import ContactSpec, pair_commands
+from shearbox.paths import templates_dir
+
+RAW_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "fy_plate_n",
+               "fy_bottom_n", "plate_y_m", "ke_j", "contacts", "sliding_fraction")
+
+WALL_TYPES = (geometry.LOWER, geometry.UPPER, geometry.PLATE)
+LAWS_WITH_PAIR_OUTPUT = ("distance", "spring_literal")   # gran/distance (custom_pair/)
+
+LAW_NOTES = {
+    "spring": "incremental Cundall-Strack spring with a Coulomb cap, pair granular",
+    "hertz_mindlin": "Hertz/Mindlin matched to kn, ks at the working force, pair granular",
+    "distance": "the paper's distance conversion, custom style gran/distance",
+    "spring_literal": "the paper's eq. (1)-(2) read literally, custom style gran/distance",
+}
+
+
+def num(value) -> str:
+    """A number as LAMMPS reads it back exactly (the templates' only formatting)."""
+    if isinstance(value, bool):
+        raise TypeError("a boolean is not a number for a deck")
+    if isinstance(value, int):
+        return str(value)
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"non-finite number {value!r} in a deck")
+    return repr(value)
+
+
+def environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(templates_dir())),
+        trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True,
+        undefined=jinja2.StrictUndefined, autoescape=False,
+    )
+    env.filters["num"] = num
+    return env
+
+
+def render(template: str, context: dict) -> str:
+    return environment().get_template(template).render(**context)
+
+
+# --------------------------------------------------------------------------- figures
+def mean_grain_mass(case: Case) -> float:
+    """Mean mass of a grain of the uniform diameter distribution: E[d^2] = (a^2+ab+b^2)/3."""
+    p = case.model.particles
+    mean_d2 = (p.d_min_m**2 + p.d_min_m * p.d_max_m + p.d_max_m**2) / 3.0
+    return units.areal_density(p.density_kg_m3, p.thickness_m) * math.pi * mean_d2 / 4.0
+
+
+def ke_scale(case: Case, n: int, gravity: float) -> float:
+    """N m50 g d50: the energy scale of the settling criteria (m50: mass of a d50 grain)."""
+    return n * case.grain_mass(case.d50_m) * gravity * case.d50_m
+
+
+def wall_areal_density(case: Case) -> float:
+    """Wall discs weigh wall_mass_factor times the largest grain."""
+    m_wall = case.model.box.wall_mass_factor * case.grain_mass(case.model.particles.d_max_m)
+    return m_wall / units.disc_area(case.wall_disc_diameter_m)
+
+
+def contact_spec(case: Case, law: str, damping: float, working_force_n: float | None) -> ContactSpec:
+    c = case.model.contact
+    hertz_force = c.hertz_working_force_n or working_force_n
+    radius = c.hertz_reference_radius_m or case.d50_m / 2
+    return ContactSpec(
+        law=law, kn_n_per_m=c.kn_n_per_m, ks_n_per_m=c.ks_n_per_m, mu=c.mu,
+        damping_ratio_normal=damping, damping_ratio_tangential=damping,
+        max_contact_distance_m=case.model.particles.d_max_m,
+        mass=c.mass, xi=c.xi, cohesion_n=c.cohesion_n,
+        hertz_working_force_n=hertz_force if law == "hertz_mindlin" else None,
+        hertz_reference_radius_m=radius if law == "hertz_mindlin" else None,
+        # only used where h exceeds what damping tsuji can give (pouring, h = 1):
+        # matched exactly for two d50 grains
+        reference_mass_kg=0.5 * case.grain_mass(case.d50_m),
+        wall_group="walls" if law in LAWS_WITH_PAIR_OUTPUT else None,
+    )
+
+
+def test_contact_spec(case: Case, test: TestSpec) -> ContactSpec:
+    """Compaction and shear: the test's law, h otherwise, hertz matched at sigma d50 t."""
+    force = test.sigma_pa * case.d50_m * case.model.particles.thickness_m
+    return contact_spec(case, test.law, case.model.shear.damping_ratio, force)
+
+
+def packing_contact_spec(case: Case, n: int) -> ContactSpec:
+    """Packing: the packing law, h while pouring; hertz matched at the mean geostatic
+    stress of the settled specimen (rho_s phi g h/2) times d50 t."""
+    m = case.model
+    phi = 0.84
+    height = n * mean_grain_mass(case) / (units.areal_density(m.particles.density_kg_m3,
+                                                              m.particles.thickness_m)
+                                           * phi * m.box.width_m)
+    stress = m.particles.density_kg_m3 * phi * m.packing.gravity_m_s2 * height / 2
+    force = stress * case.d50_m * m.particles.thickness_m
+    return contact_spec(case, m.packing.law, m.packing.damping_ratio, force)
+
+
+def _common(case: Case, spec: ContactSpec, dt: float, n: int, gravity: float) -> dict:
+    m = case.model
+    pair_lines = pair_commands(spec)
+    types = [str(t) for t in WALL_TYPES]
+    exclude = [f"{a} {b}" for i, a in enumerate(types) for b in types[i:]]
+    return {
+        "version": VERSION, "source": case.source,
+        "thickness": m.particles.thickness_m,
+        "grain_areal_density": units.areal_density(m.particles.density_kg_m3, m.particles.thickness_m),
+        "wall_areal_density": wall_areal_density(case),
+        "law": spec.law, "law_note": LAW_NOTES[spec.law], "pair_lines": pair_lines,
+        "skin": 0.1 * m.particles.d_max_m, "exclude_pairs": exclude, "dt": dt,
+        "gravity": gravity, "ke_scale": ke_scale(case, n, m.packing.gravity_m_s2),
+        "snapshot_every": 0, "snapshot_pattern": "",
+    }
+
+
+def _thermo_every(max_steps: int) -> int:
+    return max(100, max_steps // 200)
+
+
+def pack_context(case: Case, specimen: SpecimenSpec) -> dict:
+    m = case.model
+    p = m.packing
+    dt = case.packing_dt_s
+    ctx = _common(case, packing_contact_spec(case, specimen.n_particles), dt,
+                  specimen.n_particles, p.gravity_m_s2)
+    max_steps = math.ceil(p.max_time_s / dt)
+    ctx.update({
+        "title": f"shearbox packing of specimen {specimen.specimen_id}",
+        "wall_groups": [("lower", "2"), ("upper", "3"), ("walls", "2 3")],
+        "data_in": "initial.data", "data_out": "packed.data.part",
+        "ke_ratio": p.ke_ratio, "min_time": p.min_time_s,
+        "check_every": p.check_every_steps, "max_steps": max_steps,
+        "thermo_every": _thermo_every(max_steps),
+    })
+    return ctx
+
+
+def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
+    m = case.model
+    n = test.specimen.n_particles
+    spec = test_contact_spec(case, test)
+    ctx = _common(case, spec, m.time.dt_s, n, m.packing.gravity_m_s2)
+    width = m.box.width_m
+    d_w = case.wall_disc_diameter_m
+    n_bottom = geometry.bottom_count(width, d_w)
+    n_plate = geometry.plate_count(width, d_w, case.plate_gap_m)
+    load = units.stress_to_force(test.sigma_pa, width, m.particles.thickness_m)
+    if test.law in LAWS_WITH_PAIR_OUTPUT:
+        contacts_compute = None
+        contacts_expr, sliding_expr, sliding_field = "c_pairout[1]", "c_pairout[2]", "${sliding}"
+    else:
+        # contact/atom counts overlapping neighbours; wall-wall pairs are excluded from
+        # the neighbour lists, so the sum over all atoms counts every contact twice
+        contacts_compute = ("compute         ncontact all contact/atom\n"
+                            "compute         contacts_sum all reduce sum c_ncontact")
+        contacts_expr, sliding_expr, sliding_field = "c_contacts_sum/2", None, "nan"
+    ctx.update({
+        "wall_groups": [("lower", "2"), ("upper", "3"), ("plate", "4"), ("walls", "2 3 4"),
+                        ],
+        "bottom_ids": f"{n + 1}:{n + n_bottom}",
+        "n_plate": n_plate, "load": load, "load_per_disc": -load / n_plate,
+        "bottom_x0": width / 2,   # the bottom row is symmetric about x = W/2 (geometry.row)
+        "contacts_compute": contacts_compute, "contacts_expr": contacts_expr,
+        "sliding_expr": sliding_expr, "sliding_field": sliding_field,
+        "record_every": m.output.record_every_steps,
+        "raw_title": "# " + " ".join(RAW_COLUMNS),
+    })
+    if stage == "compact":
+        c = m.compaction
+        max_steps = math.ceil(c.max_time_s / m.time.dt_s)
+        ctx.update({
+            "title": f"shearbox compaction of test {test.test_id}",
+            "data_in": "assembled.data", "data_out": "compacted.data.part",
+            "raw_file": "compact.raw", "series_csv": "compact.csv",
+            "force_tolerance": c.force_tolerance, "plate_speed": c.plate_speed_m_s,
+            "ke_ratio": c.ke_ratio, "min_time": c.min_time_s,
+            "check_every": c.check_every_steps, "max_steps": max_steps,
+            "thermo_every": _thermo_every(max_steps),
+        })
+    else:
+        s = m.shear
+        max_steps = math.ceil(s.distance_m / (s.velocity_m_s * m.time.dt_s))
+        ctx.update({
+            "title": f"shearbox shear of test {test.test_id}",
+            "data_in": "compacted.data",
+            "data_out": "sheared.data.part" if m.output.keep_final_data else "",
+            "raw_file": "shear.raw", "series_csv": "shear.csv",
+            "velocity": s.velocity_m_s, "shear_distance": s.distance_m,
+            "max_steps": max_steps, "thermo_every": _thermo_every(max_steps),
+        })
+        if m.output.snapshots:
+            ctx["snapshot_every"] = m.output.snapshot_every_steps
+            ctx["snapshot_pattern"] = "snapshots/shear.*.dump"
+    return ctx
+
+
+def compact_context(case: Case, test: TestSpec) -> dict:
+    return _test_context(case, test, "compact")
+
+
+def shear_context(case: Case, test: TestSpec) -> dict:
+    return _test_context(case, test, "shear")
+
+
+def stage_steps(case: Case, stage: str) -> int:
+    """The most steps a stage runs (the progress bar's total)."""
+    m = case.model
+    if stage == "pack":
+        return math.ceil(m.packing.max_time_s / case.packing_dt_s)
+    if stage == "compact":
+        return math.ceil(m.compaction.max_time_s / m.time.dt_s)
+    return math.ceil(m.shear.distance_m / (m.shear.velocity_m_s * m.time.dt_s))
+
+
+# --------------------------------------------------------------------------- files
+def write_pack_deck(case: Case, specimen: SpecimenSpec, folder: Path) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "in.pack").write_text(render("pack.lmp.j2", pack_context(case, specimen)))
+
+
+def write_test_decks(case: Case, test: TestSpec, folder: Path) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "in.compact").write_text(render("compact.lmp.j2", compact_context(case, test)))
+    (folder / "in.shear").write_text(render("shear.lmp.j2", shear_context(case, test)))
+    if case.model.output.snapshots:
+        (folder / "snapshots").mkdir(exist_ok=True)
+
+
+def initial_specimen(case: Case, specimen: SpecimenSpec) -> tuple[geometry.Atoms, dict]:
+    """The random cloud and the packing container, and the box bounds around them."""
+    m = case.model
+    p = m.particles
+    cloud = geometry.random_cloud(specimen.n_particles, p.d_min_m, p.d_max_m, m.box.width_m,
+                                  m.packing.fill_fraction, specimen.seed)
+    top = float(max(cloud.y + cloud.diameter / 2))
+    d_w = case.wall_disc_diameter_m
+    walls = geometry.packing_container(m.box.width_m, top + p.d_max_m, d_w)
+    atoms = geometry.Atoms.concat([cloud, walls])
+    margin = 2 * p.d_max_m
+    bounds = {"xlo": -d_w - margin, "xhi": m.box.width_m + d_w + margin,
+              "ylo": -d_w - margin, "yhi": top + p.d_max_m + margin,
+              "zlo": -0.5 * p.d_max_m, "zhi": 0.5 * p.d_max_m}
+    return atoms, bounds
+
+
+def areal_densities(case: Case) -> dict[int, float]:
+    p = case.model.particles
+    wall = wall_areal_density(case)
+    return {geometry.GRAIN: units.areal_density(p.density_kg_m3, p.thickness_m),
+            geometry.LOWER: wall, geometry.UPPER: wall, geometry.PLATE: wall}
+
+
+def write_initial_data(case: Case, specimen: SpecimenSpec, folder: Path) -> None:
+    atoms, bounds = initial_specimen(case, specimen)
+    geometry.write_data(folder / "initial.data", atoms, bounds, areal_densities(case),
+                        title=f"shearbox initial cloud {specimen.specimen_id} (seed {specimen.seed})")

@@ -1,0 +1,357 @@
+"""The Markdown report of an analysed run folder, with its PNG figures beside it."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from shearbox import analysis, paper, plots, readers
+
+SETTINGS_FILE = "analysis.json"
+
+
+# --------------------------------------------------------------------------- tables on disk
+def write_tables(run_dir: Path, result: analysis.RunAnalysis, command: str) -> list[Path]:
+    """results.csv, phi.csv and analysis.json (the settings and the command) into run_dir."""
+    run_dir = Path(run_dir)
+    paths = [run_dir / "results.csv", run_dir / "phi.csv", run_dir / SETTINGS_FILE]
+    result.results.to_csv(paths[0], index=False, float_format="%.8g")
+    result.phi.to_csv(paths[1], index=False, float_format="%.8g")
+    paths[2].write_text(json.dumps({"settings": result.settings.to_dict(), "command": command,
+                                    "skipped": result.skipped}, indent=2) + "\n")
+    return paths
+
+
+def load_settings(run_dir: Path) -> tuple[analysis.Settings, str | None]:
+    """The settings that `shearbox analyze` used on run_dir (defaults when it was not run)."""
+    path = Path(run_dir) / SETTINGS_FILE
+    if not path.exists():
+        return analysis.Settings(), None
+    try:
+        saved = json.loads(path.read_text())
+        return analysis.Settings(**saved["settings"]), saved.get("command")
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
+        raise readers.RunFolderError(f"{path}: unusable analysis settings ({error}); "
+                                     "run `shearbox analyze` again") from None
+
+
+def run_command(run_dir: Path) -> str | None:
+    """How the run folder was made, where study.json says so."""
+    path = Path(run_dir) / "study.json"
+    try:
+        study = json.loads(path.read_text())
+    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+        return None
+    if not isinstance(study, dict):
+        return None
+    for key in ("command", "argv"):
+        value = study.get(key)
+        if isinstance(value, list):
+            return " ".join(str(v) for v in value)
+        if isinstance(value, str):
+            return value
+    for key in ("case_file", "case_path", "case"):
+        value = study.get(key)
+        if isinstance(value, str):
+            return f"shearbox run {value} -o {run_dir}"
+    return None
+
+
+# --------------------------------------------------------------------------- formatting
+def _fmt(value, digits: int = 1) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "–"
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return f"{value:.{digits}f}"
+    return str(value)
+
+
+def markdown_table(frame: pd.DataFrame) -> str:
+    """A pipe table of already formatted cells."""
+    header = "| " + " | ".join(str(c) for c in frame.columns) + " |"
+    rule = "| " + " | ".join("---" for _ in frame.columns) + " |"
+    body = ["| " + " | ".join(str(v).replace("|", "\\|") for v in row) + " |"
+            for row in frame.itertuples(index=False)]
+    return "\n".join([header, rule, *body])
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", str(text)).strip("_") or "x"
+
+
+def _pm(mean: float, spread: float, digits: int = 1) -> str:
+    if not math.isfinite(mean):
+        return "–"
+    if math.isfinite(spread):
+        return f"{mean:.{digits}f} ± {spread:.{digits}f}"
+    return f"{mean:.{digits}f}"
+
+
+# --------------------------------------------------------------------------- tables
+def _law_key(law: str) -> tuple:
+    """The laws in LAW_ORDER first, any other after them by name."""
+    order = plots.LAW_ORDER
+    return (order.index(law) if law in order else len(order), law)
+
+
+def strength_table(results: pd.DataFrame) -> pd.DataFrame:
+    """tau_f per particle count and load, a column per law (mean ± sd over complete seeds),
+    then the paper's values where its particle count and load are the same."""
+    laws = sorted(results["law"].unique(), key=_law_key)
+    rows = []
+    for (n, sigma), group in results.groupby(["n_particles", "sigma_kpa"], sort=True):
+        row = {"particles": int(n), "σ (kPa)": f"{sigma:g}"}
+        for law in laws:
+            sub = group[group["law"] == law]
+            done = sub[sub["complete"].astype(bool)]["tau_peak_kpa"].dropna()
+            if len(done):
+                sd = float(done.std(ddof=1)) if len(done) > 1 else math.nan
+                cell = _pm(float(done.mean()), sd) + (f" (n={len(done)})" if len(done) > 1 else "")
+            elif len(sub) and sub["tau_peak_kpa"].notna().any():
+                cell = f"({sub['tau_peak_kpa'].max():.1f}, incomplete)"
+            else:
+                cell = "–"
+            row[f"τ_f {law}"] = cell
+        for method in ("spring", "distance"):
+            row[f"paper {method}"] = _fmt(paper.paper_tau_peak(method, n, sigma))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def phi_report_table(phi: pd.DataFrame) -> pd.DataFrame:
+    rows = []
+    for _, r in phi.iterrows():
+        seed_ci = "–"
+        if math.isfinite(r["phi_seed_ci_low_deg"]):
+            seed_ci = f"{r['phi_seed_ci_low_deg']:.1f} – {r['phi_seed_ci_high_deg']:.1f}"
+        rows.append({
+            "law": r["law"], "particles": int(r["n_particles"]), "tests": int(r["n_tests"]),
+            "excluded (incomplete)": int(r["n_incomplete_excluded"]),
+            "φ, c=0 (°)": _pm(r["phi_origin_deg"], r["phi_origin_se_deg"], 2),
+            "φ, free c (°)": _pm(r["phi_free_deg"], r["phi_free_se_deg"], 2),
+            "c (kPa)": _pm(r["c_free_kpa"], r["c_free_se_kpa"]),
+            "seeds": int(r["n_seeds"]),
+            f"φ seed CI {int(round(100 * r['ci_level']))}% (°)": seed_ci,
+            "paper φ (°)": _fmt(paper.paper_phi(r["law"], r["n_particles"])),
+        })
+    return pd.DataFrame(rows)
+
+
+def test_table(results: pd.DataFrame) -> pd.DataFrame:
+    rows = []
+    for _, r in results.iterrows():
+        rows.append({
+            "test": r["test_id"], "law": r["law"], "particles": int(r["n_particles"]),
+            "seed": int(r["seed"]), "σ (kPa)": f"{r['sigma_kpa']:g}",
+            "τ_f (kPa)": _fmt(r["tau_peak_kpa"]), "raw max (kPa)": _fmt(r["tau_peak_raw_kpa"]),
+            "at (mm)": _fmt(r["disp_at_peak_mm"], 2), "τ_res (kPa)": _fmt(r["tau_residual_kpa"]),
+            "ψ_max (°)": _fmt(r["dilation_angle_deg"]), "I": f"{r['inertial_number']:.2e}",
+            "complete": _fmt(bool(r["complete"])),
+            "reached (mm)": _fmt(r["disp_reached_mm"], 2),
+        })
+    return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------- figures
+def _long_curves(result: analysis.RunAnalysis, tests: pd.DataFrame) -> pd.DataFrame:
+    parts = []
+    for _, row in tests.iterrows():
+        curve = result.curves.get(row["test_id"])
+        if curve is not None and len(curve):
+            parts.append(curve.assign(test_id=row["test_id"], law=row["law"], seed=row["seed"],
+                                      sigma_kpa=row["sigma_kpa"], complete=row["complete"]))
+    if not parts:
+        return pd.DataFrame(columns=["test_id", "law", "seed", "sigma_kpa", "complete",
+                                     "disp_mm", "tau_kpa", "tau_smooth_kpa", "dh_smooth_mm"])
+    return pd.concat(parts, ignore_index=True)
+
+
+def _save(figure, path: Path) -> Path:
+    figure.savefig(path, dpi=figure.dpi)   # no tight bbox: the pixel size stays known
+    return path
+
+
+def _matched(current: readers.DataFile, reference: readers.DataFile) -> pd.DataFrame:
+    """current's atoms with ux_mm, uy_mm: displacement since reference, matched by id."""
+    x, y = current.unwrapped_xy()
+    x0, y0 = reference.unwrapped_xy()
+    now = pd.DataFrame({"id": current.atoms["id"], "x": x, "y": y})
+    before = pd.DataFrame({"id": reference.atoms["id"], "x0": x0, "y0": y0})
+    merged = now.merge(before, on="id", how="left")
+    atoms = current.atoms.copy()
+    atoms["ux_mm"] = (merged["x"] - merged["x0"]).to_numpy() * 1e3
+    atoms["uy_mm"] = (merged["y"] - merged["y0"]).to_numpy() * 1e3
+    return atoms
+
+
+def snapshot_panels(run_dir: Path, meta_row: pd.Series) -> list:
+    """Packed (by diameter), compacted (settlement since packing), sheared (horizontal
+    displacement since compaction) -- whichever of the three files exist."""
+    specimen = run_dir / "specimens" / str(meta_row["specimen_id"]) / "packed.data"
+    test_dir = run_dir / "tests" / str(meta_row["test_id"])
+    files = {}
+    for name, path in (("packed", specimen), ("compacted", test_dir / "compacted.data"),
+                       ("sheared", test_dir / "sheared.data")):
+        if path.exists():
+            try:
+                files[name] = readers.read_data_file(path)
+            except readers.RunFolderError as error:
+                warnings.warn(f"snapshot skipped: {error}", stacklevel=2)
+    panels = []
+    if "packed" in files:
+        atoms = files["packed"].atoms.assign(d_mm=lambda a: a["diameter_m"] * 1e3)
+        panels.append(("after packing", atoms, "d_mm", "diameter (mm)"))
+    if "compacted" in files:
+        if "packed" in files:
+            atoms = _matched(files["compacted"], files["packed"])
+            panels.append(("after compaction", atoms, "uy_mm", "vertical displacement since packing (mm)"))
+        else:
+            panels.append(("after compaction", files["compacted"].atoms, None, ""))
+    if "sheared" in files:
+        if "compacted" in files:
+            atoms = _matched(files["sheared"], files["compacted"])
+            panels.append(("after shear", atoms, "ux_mm", "horizontal displacement in shear (mm)"))
+        else:
+            panels.append(("after shear", files["sheared"].atoms, None, ""))
+    return panels
+
+
+def make_figures(run_dir: Path, result: analysis.RunAnalysis, snapshots: str = "seed0",
+                 out_dir: Path | None = None) -> dict[str, list[tuple[str, Path]]]:
+    """Every figure, saved as PNG in out_dir (default run_dir); returns (caption, path)
+    grouped by section."""
+    out_dir = Path(out_dir or run_dir)
+    results = result.results
+    figures: dict[str, list[tuple[str, Path]]] = {"tau": [], "mohr": [], "dilatancy": [],
+                                                  "snapshots": []}
+    for (n, sigma), tests in results.groupby(["n_particles", "sigma_kpa"], sort=True):
+        curves = _long_curves(result, tests)
+        title = f"{int(n)} particles, σ = {sigma:g} kPa"
+        figure = plots.tau_displacement_figure(curves, tests, f"τ–displacement: {title}")
+        path = _save(figure, out_dir / f"tau_n{int(n)}_s{sigma:g}.png")
+        figures["tau"].append((title, path))
+    for n, tests in results.groupby("n_particles", sort=True):
+        paper_points = paper.tau_peak_table()
+        paper_points = paper_points[paper_points["n_particles"] == int(n)]
+        figure = plots.mohr_coulomb_figure(tests, result.phi[result.phi["n_particles"] == n],
+                                           f"σ–τ_f, {int(n)} particles", paper=paper_points)
+        figures["mohr"].append((f"{int(n)} particles",
+                                _save(figure, out_dir / f"mohr_coulomb_n{int(n)}.png")))
+        figure = plots.dilatancy_figure(_long_curves(result, tests),
+                                        f"dilatancy, {int(n)} particles")
+        figures["dilatancy"].append((f"{int(n)} particles",
+                                     _save(figure, out_dir / f"dilatancy_n{int(n)}.png")))
+    if snapshots != "none":
+        chosen = results
+        if snapshots == "seed0":
+            first = results.groupby(["law", "n_particles"])["seed"].transform("min")
+            chosen = results[results["seed"] == first]
+        for _, row in chosen.iterrows():
+            panels = snapshot_panels(run_dir, row)
+            if not panels:
+                continue
+            title = (f"{row['test_id']}: {row['law']}, {int(row['n_particles'])} particles, "
+                     f"σ = {row['sigma_kpa']:g} kPa")
+            figure = plots.specimen_figure(panels, title)
+            path = _save(figure, out_dir / f"snapshot_{_slug(row['test_id'])}.png")
+            figures["snapshots"].append((title, path))
+    return figures
+
+
+# --------------------------------------------------------------------------- the report
+def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
+                 run_cmd: str | None = None) -> Path:
+    """Write run_dir/report.md and its figures; returns the report's path."""
+    run_dir = Path(run_dir)
+    settings, analyze_command = load_settings(run_dir)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = analysis.analyze_run(run_dir, settings)
+        figures = make_figures(run_dir, result, snapshots)
+    notes = [str(w.message) for w in caught]
+    run_cmd = run_cmd or run_command(run_dir)
+    results = result.results
+    lines = [f"# shearbox report: `{run_dir.name}`", ""]
+    lines += ["## How this was made", "", "```"]
+    lines.append(run_cmd or f"# the run command is not recorded in {run_dir.name}/study.json")
+    lines.append(analyze_command or f"# (no {SETTINGS_FILE}: default analysis settings)")
+    lines += [command, "```", ""]
+    s = settings
+    lines += [
+        "Rules (docs/analysis.md): τ_f = maximum of the τ–displacement curve after a moving "
+        f"median over {s.peak_window_m * 1e3:g} mm of displacement (widened to at least "
+        f"{s.min_window_samples} samples); the raw maximum is listed too. Residual τ = mean "
+        f"over the last {100 * s.residual_fraction:g}% of the shear (complete tests only). "
+        "Dilatancy: plate rise Δh since the start of shear; ψ_max = max atan(dΔh/dx), the "
+        "slope by least squares over the same window on the smoothed Δh. Inertial number "
+        f"I = γ̇ d50 √(ρ/σ) with γ̇ = V / ({s.band_thickness_d50:g} d50). φ from eq. (10) on "
+        "the nominal σ; incomplete tests are "
+        + ("included on request." if s.include_incomplete else "excluded from the fits."),
+        "",
+    ]
+    incomplete = results[~results["complete"].astype(bool)]
+    if len(incomplete) or result.skipped or notes:
+        lines += ["## Warnings", ""]
+        for _, r in incomplete.iterrows():
+            lines.append(f"- incomplete test `{r['test_id']}`: {r['incomplete_reason']}")
+        lines += [f"- {message}" for message in result.skipped]
+        lines += [f"- {message}" for message in notes if message not in result.skipped]
+        lines.append("")
+    lines += ["## Peak shear strength τ_f (kPa)", "",
+              "Mean ± standard deviation over complete seeds. The paper's values "
+              f"({paper.SOURCE}) stand beside ours where its particle count and load are the "
+              "same; its spring conversion is set against both `spring` and "
+              "`spring_literal`.", "", markdown_table(strength_table(results)), ""]
+    lines += [_conditions_note(run_dir, results), ""]
+    lines += ["## Angle of shear resistance φ", "",
+              "Eq. (10), τ_f = c + σ tan φ, fitted through the origin (c = 0, as the paper's "
+              "printed values imply) and with free c; ± is the standard error (delta method on "
+              "the slope). The seed CI is a t-interval of the per-seed φ (c = 0).", "",
+              markdown_table(phi_report_table(result.phi)), ""]
+    lines += ["## τ–displacement curves (cf. the paper's Figs. 5–12)", ""]
+    lines += [f"![{caption}]({path.name})" for caption, path in figures["tau"]] + [""]
+    lines += ["## σ–τ_f with fitted lines (cf. Figs. 13–14)", ""]
+    lines += [f"![{caption}]({path.name})" for caption, path in figures["mohr"]] + [""]
+    lines += ["## Dilatancy", ""]
+    lines += [f"![{caption}]({path.name})" for caption, path in figures["dilatancy"]] + [""]
+    lines += ["## Every test (with its inertial number I, the quasi-static check)", "",
+              markdown_table(test_table(results)), ""]
+    lines += [f"Largest I: {results['inertial_number'].max():.2e} "
+              "(I < 1e-3 is the usual quasi-static bound)." if len(results) else "", ""]
+    if figures["snapshots"]:
+        lines += ["## Specimens after packing, compaction and shear (cf. Figs. 2–4)", "",
+                  "Discs to scale; walls and plate grey. Colour: diameter after packing; "
+                  "vertical displacement since packing after compaction; horizontal "
+                  "displacement since compaction after shear (the shear band is where the "
+                  "colour changes), matched by atom id.", ""]
+        lines += [f"![{caption}]({path.name})\n" for caption, path in figures["snapshots"]]
+    path = run_dir / "report.md"
+    path.write_text("\n".join(lines).rstrip() + "\n")
+    return path
+
+
+def _conditions_note(run_dir: Path, results: pd.DataFrame) -> str:
+    """Whether the box width and grain sizes are the paper's too (20 cm; 0.2–0.4 cm)."""
+    widths, sizes = set(), set()
+    for _, row in results.iterrows():
+        try:
+            meta = json.loads((run_dir / "tests" / str(row["test_id"]) / "test.json").read_text())
+        except (FileNotFoundError, json.JSONDecodeError):
+            continue
+        widths.add(round(float(meta.get("width_m", math.nan)) * 100, 3))
+        sizes.add((round(float(meta.get("d_min_m", math.nan)) * 100, 3),
+                   round(float(meta.get("d_max_m", math.nan)) * 100, 3)))
+    same = widths == {20.0} and sizes == {(0.2, 0.4)}
+    return ("Box width and grain sizes: " + ", ".join(f"{w:g} cm" for w in sorted(widths))
+            + "; diameters " + ", ".join(f"{a:g}–{b:g} cm" for a, b in sorted(sizes))
+            + (" (the paper's)." if same else " (the paper: 20 cm, 0.2–0.4 cm; compare with care)."))

@@ -1,0 +1,161 @@
+"""Run one LAMMPS deck with lmp_shearbox (serial or MPI), follow its step counter, and
+turn a failure into a plain diagnosis with the log's tail.
+
+A run fails when LAMMPS exits non-zero, prints an ERROR line (lost atoms among them),
+prints NaN/inf in its thermo output (a blow-up), or stops before "Total wall time".
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from shearbox.paths import engine_path
+
+LOG_TAIL_LINES = 30
+_THERMO = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]")
+_NONFINITE = re.compile(r"(?<![A-Za-z_])([-+]?nan|[-+]?inf)(?![A-Za-z_])", re.IGNORECASE)
+_HALT = re.compile(r"Fix halt condition for fix-id (\S+) met on step (\d+)")
+
+
+class RunError(RuntimeError):
+    """A LAMMPS run that failed: ``diagnosis`` in plain words and the log's tail."""
+
+    def __init__(self, diagnosis: str, log_tail: str, log_path: Path | None = None):
+        self.diagnosis, self.log_tail, self.log_path = diagnosis, log_tail, log_path
+        where = f" (log: {log_path})" if log_path else ""
+        super().__init__(f"{diagnosis}{where}\n--- last lines of the log ---\n{log_tail}")
+
+
+@dataclass
+class RunResult:
+    wall_s: float
+    last_step: int
+    halted_at: int | None        # step at which a fix halt criterion was met, if any
+    log_path: Path
+
+
+def log_tail(path: Path, lines: int = LOG_TAIL_LINES) -> str:
+    try:
+        text = Path(path).read_text(errors="replace").splitlines()
+    except FileNotFoundError:
+        return "(no log file)"
+    return "\n".join(text[-lines:])
+
+
+def diagnose(log_text: str, returncode: int | None) -> str | None:
+    """Why a run failed, in plain words; None if the log shows a clean finish."""
+    for line in log_text.splitlines():
+        if "ERROR" in line and "Lost atoms" in line:
+            numbers = re.findall(r"original (\d+) current (\d+)", line)
+            detail = f" ({numbers[0][0]} -> {numbers[0][1]} atoms)" if numbers else ""
+            return (f"lost atoms{detail}: grains left the simulation box (escaped the shear "
+                    "box, or the run blew up): " + line.strip())
+    for line in log_text.splitlines():
+        if line.startswith("ERROR") or " ERROR:" in line or line.startswith("ERROR on proc"):
+            return "LAMMPS error: " + line.strip()
+    for line in log_text.splitlines():
+        if _THERMO.match(line) and _NONFINITE.search(line):
+            return ("blow-up: NaN/inf in the thermo output (the time step is too large for "
+                    "the contacts, or a contact law diverged): " + line.strip())
+    if returncode not in (0, None):
+        return (f"LAMMPS exited with code {returncode} and no ERROR line "
+                "(killed, out of memory, or an MPI failure)")
+    if "Total wall time" not in log_text:
+        return "LAMMPS stopped before the end of its input (no 'Total wall time' in the log)"
+    return None
+
+
+def command(deck: str, log: str, np: int = 1, engine: Path | None = None) -> list[str]:
+    exe = str(engine or engine_path())
+    base = [exe, "-in", deck, "-log", log, "-nocite"]
+    if np <= 1:
+        return base
+    mpi = ["mpirun"]
+    if hasattr(os, "geteuid") and os.geteuid() == 0:
+        mpi.append("--allow-run-as-root")
+    return mpi + ["-np", str(np)] + base
+
+
+def _progress_bar(total: int | None, label: str, position: int, enabled: bool | None):
+    try:
+        from tqdm import tqdm
+    except ImportError:   # pragma: no cover - tqdm is a dependency
+        return None
+    if enabled is None:
+        enabled = sys.stderr.isatty()
+    if not enabled:
+        return None
+    return tqdm(total=total, desc=label, unit="step", position=position, leave=False,
+                dynamic_ncols=True, mininterval=0.5)
+
+
+def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | None = None,
+             label: str = "", position: int = 0, progress: bool | None = None,
+             engine: Path | None = None) -> RunResult:
+    """Run ``folder/deck`` with the engine (cwd = folder), writing ``folder/log``.
+
+    Raises RunError with a diagnosis and the log tail on failure; FileNotFoundError when
+    no engine is found."""
+    folder = Path(folder)
+    cmd = command(deck, log, np, engine)
+    if not Path(cmd[0]).exists() and "/" in cmd[0]:
+        raise FileNotFoundError(f"LAMMPS engine not found: {cmd[0]}")
+    bar = _progress_bar(total_steps, label, position, progress)
+    start = time.monotonic()
+    last_step = 0
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    try:
+        with subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                              text=True, errors="replace", env=env) as proc:
+            assert proc.stdout is not None
+            for line in proc.stdout:
+                match = _THERMO.match(line)
+                if match:
+                    step = int(match.group(1))
+                    if bar is not None and step > last_step:
+                        bar.update(step - last_step)
+                    last_step = max(last_step, step)
+            returncode = proc.wait()
+    except KeyboardInterrupt:
+        raise
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.monotonic() - start
+    log_path = folder / log
+    text = log_path.read_text(errors="replace") if log_path.exists() else ""
+    reason = diagnose(text, returncode)
+    if reason is not None:
+        raise RunError(reason, log_tail(log_path), log_path)
+    halted = _HALT.search(text)
+    return RunResult(wall_s=wall, last_step=last_step,
+                     halted_at=int(halted.group(2)) if halted else None, log_path=log_path)
+
+
+def engine_version(engine: Path | None = None) -> str | None:
+    """The engine's LAMMPS version line (from ``-h``), or None when it cannot be run."""
+    try:
+        exe = str(engine or engine_path())
+        out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=30,
+                             stdin=subprocess.DEVNULL).stdout
+    except (OSError, subprocess.SubprocessError, FileNotFoundError):
+        return None
+    for line in out.splitlines():
+        if "Large-scale Atomic/Molecular Massively Parallel Simulator" in line:
+            return line.strip()
+    return out.splitlines()[1].strip() if len(out.splitlines()) > 1 else None
+
+
+def finite_or_nan(value: str) -> float:
+    try:
+        number = float(value)
+    except ValueError:
+        return math.nan
+    return number

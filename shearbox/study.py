@@ -1,0 +1,421 @@
+"""A study on disk: build its run folder, run its stages, resume where it stopped.
+
+Layout (docs/CONTRACTS.md): DIR/study.json, DIR/case.json (the resolved case),
+DIR/specimens/<id>/ (in.pack, initial.data -> packed.data), DIR/tests/<id>/ (test.json,
+manifest.json, in.compact, in.shear -> assembled.data, compacted.data, compact.csv,
+shear.csv, sheared.data). Every folder has a status.json.
+
+Rules:
+- a stage whose status is "done" and whose output file exists is never rerun;
+- stage outputs are written under temporary names and renamed on success, so a partial
+  file never looks finished; the shear series is the exception: its raw file grows as the
+  run goes and is converted to shear.csv even when the run fails (status says so);
+- one failed test (or specimen) does not stop the others.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import math
+import os
+import platform
+import sys
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from shearbox import __version__ as VERSION
+from shearbox import deck, geometry, units
+from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
+from shearbox.runner import RunError, run_deck, engine_version
+
+SERIES_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "tau_pa", "fy_plate_n",
+                  "sigma_plate_pa", "fy_bottom_n", "plate_y_m", "ke_j", "contacts",
+                  "sliding_fraction")
+SPECIMEN_STAGES = ("pack",)
+TEST_STAGES = ("compact", "shear")
+STAGE_OUTPUT = {"pack": "packed.data", "compact": "compacted.data", "shear": "shear.csv"}
+
+
+class StudyError(ValueError):
+    """A run folder that cannot be used as asked (one line)."""
+
+
+# --------------------------------------------------------------------------- json helpers
+def _write_json(path: Path, data: dict) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2, sort_keys=False, allow_nan=True) + "\n")
+    tmp.replace(path)
+
+
+def _read_json(path: Path) -> dict:
+    return json.loads(path.read_text())
+
+
+_status_lock = threading.Lock()
+
+
+def read_status(folder: Path, stages: tuple[str, ...]) -> dict:
+    path = folder / "status.json"
+    if path.exists():
+        try:
+            status = _read_json(path)
+        except json.JSONDecodeError:
+            status = {}
+    else:
+        status = {}
+    status.setdefault("stages", {})
+    for stage in stages:
+        status["stages"].setdefault(stage, "pending")
+    status.setdefault("error", None)
+    status.setdefault("warnings", [])
+    status.setdefault("wall_s", {})
+    status.setdefault("steps", {})
+    return status
+
+
+def write_status(folder: Path, status: dict) -> None:
+    with _status_lock:
+        _write_json(folder / "status.json", status)
+
+
+def stage_done(folder: Path, status: dict, stage: str) -> bool:
+    return status["stages"].get(stage) == "done" and (folder / STAGE_OUTPUT[stage]).exists()
+
+
+# --------------------------------------------------------------------------- test.json
+def test_record(case: Case, test: TestSpec, split_height: float | None = None) -> dict:
+    m = case.model
+    spec = deck.test_contact_spec(case, test)
+    return {
+        "test_id": test.test_id, "specimen_id": test.specimen.specimen_id, "law": test.law,
+        "n_particles": test.specimen.n_particles, "seed": test.specimen.seed,
+        "sigma_pa": test.sigma_pa, "width_m": m.box.width_m,
+        "thickness_m": m.particles.thickness_m, "box_height_m": m.box.height_m,
+        "split_height_m": split_height, "velocity_m_s": m.shear.velocity_m_s,
+        "shear_distance_m": m.shear.distance_m, "dt_s": m.time.dt_s,
+        "d_min_m": m.particles.d_min_m, "d_max_m": m.particles.d_max_m, "d50_m": case.d50_m,
+        "grain_density_kg_m3": m.particles.density_kg_m3, "mu": m.contact.mu,
+        "kn_n_per_m": m.contact.kn_n_per_m, "ks_n_per_m": m.contact.ks_n_per_m,
+        "damping_ratio": m.shear.damping_ratio,
+        "contact": {k: v for k, v in spec.__dict__.items()},
+        "load_n": units.stress_to_force(test.sigma_pa, m.box.width_m, m.particles.thickness_m),
+        "record_every_steps": m.output.record_every_steps,
+    }
+
+
+def _parameters_hash(record: dict) -> str:
+    data = {k: v for k, v in record.items() if k != "split_height_m"}
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def manifest(case: Case, record: dict | None, engine_line: str | None) -> dict:
+    import jinja2
+    import pydantic
+
+    source = Path(case.source)
+    return {
+        "shearbox_version": VERSION,
+        "python": sys.version.split()[0], "platform": platform.platform(),
+        "numpy": np.__version__, "jinja2": jinja2.__version__, "pydantic": pydantic.__version__,
+        "engine": os.environ.get("SHEARBOX_LMP") or "lmp_shearbox", "engine_version": engine_line,
+        "case_file": str(source),
+        "case_file_sha256": hashlib.sha256(source.read_bytes()).hexdigest() if source.is_file() else None,
+        "case_sha256": case.digest(),
+        "parameters_sha256": _parameters_hash(record) if record else None,
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    }
+
+
+# --------------------------------------------------------------------------- build
+def build(case: Case, out_dir: Path) -> Path:
+    """Write the run folder of a study (decks, resolved case, manifests). Building again
+    into a folder of the same study rewrites the decks and keeps every result; a folder
+    of another study is refused."""
+    out_dir = Path(out_dir)
+    study_file = out_dir / "study.json"
+    if study_file.exists():
+        old = _read_json(study_file)
+        if old.get("case_sha256") != case.digest():
+            raise StudyError(f"{out_dir} holds another study (case hash differs): "
+                             "use a new output folder")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    engine_line = engine_version()
+    _write_json(out_dir / "case.json", case.to_dict())
+    _write_json(study_file, {
+        "name": case.model.study.name, "case_file": case.source, "case_sha256": case.digest(),
+        "specimens": [s.specimen_id for s in case.specimens()],
+        "tests": [{"test_id": t.test_id, "specimen_id": t.specimen.specimen_id, "law": t.law,
+                   "sigma_pa": t.sigma_pa} for t in case.tests()],
+        "warnings": list(case.warnings),
+    })
+    for spec in case.specimens():
+        folder = out_dir / "specimens" / spec.specimen_id
+        folder.mkdir(parents=True, exist_ok=True)
+        deck.write_pack_deck(case, spec, folder)
+        if not (folder / "initial.data").exists():
+            deck.write_initial_data(case, spec, folder)
+        _write_json(folder / "manifest.json", manifest(case, None, engine_line))
+        write_status(folder, read_status(folder, SPECIMEN_STAGES))
+    for test in case.tests():
+        folder = out_dir / "tests" / test.test_id
+        folder.mkdir(parents=True, exist_ok=True)
+        deck.write_test_decks(case, test, folder)
+        record = test_record(case, test)
+        if (folder / "test.json").exists():   # keep the split height found after packing
+            record["split_height_m"] = _read_json(folder / "test.json").get("split_height_m")
+        _write_json(folder / "test.json", record)
+        _write_json(folder / "manifest.json", manifest(case, record, engine_line))
+        write_status(folder, read_status(folder, TEST_STAGES))
+    return out_dir
+
+
+def load_run_folder(out_dir: Path) -> Case:
+    out_dir = Path(out_dir)
+    if not (out_dir / "case.json").exists():
+        raise StudyError(f"{out_dir} is not a shearbox run folder (no case.json)")
+    data = _read_json(out_dir / "case.json")
+    study = _read_json(out_dir / "study.json")
+    return case_from_dict(data, study.get("case_file", str(out_dir / "case.json")))
+
+
+# --------------------------------------------------------------------------- series
+def raw_to_series(raw_path: Path, test: dict, sliding_available: bool) -> tuple[list[list[float]], int]:
+    """Rows of the tidy series from a fix print file; lines cut short (a killed run) are
+    dropped and counted."""
+    rows, dropped = [], 0
+    if not raw_path.exists():
+        return rows, 0
+    area = test["width_m"] * test["thickness_m"]
+    for line in raw_path.read_text(errors="replace").splitlines():
+        if not line.strip() or line.startswith("#"):
+            continue
+        words = line.split()
+        if len(words) != len(deck.RAW_COLUMNS):
+            dropped += 1
+            continue
+        try:
+            v = dict(zip(deck.RAW_COLUMNS, (float(w) for w in words)))
+        except ValueError:
+            dropped += 1
+            continue
+        sliding = v["sliding_fraction"] if sliding_available else math.nan
+        rows.append([int(v["step"]), v["time_s"], v["disp_m"], v["fx_box_n"], v["fx_upper_n"],
+                     v["fx_box_n"] / area, v["fy_plate_n"], v["fy_plate_n"] / area,
+                     v["fy_bottom_n"], v["plate_y_m"], v["ke_j"], v["contacts"], sliding])
+    return rows, dropped
+
+
+def write_series(rows: list[list[float]], path: Path) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w") as fh:
+        fh.write(",".join(SERIES_COLUMNS) + "\n")
+        for r in rows:
+            fh.write(",".join([str(r[0])] + [repr(float(x)) for x in r[1:]]) + "\n")
+    tmp.replace(path)
+
+
+# --------------------------------------------------------------------------- stages
+@dataclass
+class Outcome:
+    name: str
+    ok: bool
+    message: str = ""
+    wall_s: dict = field(default_factory=dict)
+
+
+def _fail(folder: Path, status: dict, stage: str, error: Exception | str) -> str:
+    text = str(error)
+    status["stages"][stage] = "failed"
+    status["error"] = f"{stage}: {text}"
+    write_status(folder, status)
+    return text
+
+
+def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path, np_ranks: int = 1,
+                  progress: bool | None = None, position: int = 0) -> Outcome:
+    folder = out_dir / "specimens" / spec.specimen_id
+    status = read_status(folder, SPECIMEN_STAGES)
+    if stage_done(folder, status, "pack"):
+        return Outcome(spec.specimen_id, True, "already packed", status["wall_s"])
+    status["stages"]["pack"] = "running"
+    status["error"] = None
+    write_status(folder, status)
+    try:
+        result = run_deck(folder, "in.pack", "log.pack", np=np_ranks,
+                          total_steps=deck.stage_steps(case, "pack"),
+                          label=f"pack {spec.specimen_id}", position=position, progress=progress)
+    except KeyboardInterrupt:
+        _fail(folder, status, "pack", "interrupted")
+        raise
+    except (RunError, FileNotFoundError) as error:
+        return Outcome(spec.specimen_id, False, _fail(folder, status, "pack", error))
+    status["wall_s"]["pack"] = round(result.wall_s, 2)
+    status["steps"]["pack"] = result.last_step
+    if result.halted_at is None:
+        return Outcome(spec.specimen_id, False, _fail(
+            folder, status, "pack",
+            f"not settled: the settling criterion (KE per grain < {case.model.packing.ke_ratio} "
+            f"m50 g d50) was not met within packing.max_time_s = {case.model.packing.max_time_s} s; "
+            "raise it or check the log"))
+    (folder / "packed.data.part").replace(folder / "packed.data")
+    status["stages"]["pack"] = "done"
+    write_status(folder, status)
+    return Outcome(spec.specimen_id, True, f"packed in {result.wall_s:.1f} s", status["wall_s"])
+
+
+def assemble(case: Case, test: TestSpec, out_dir: Path) -> geometry.BoxLayout:
+    """packed.data of the test's specimen -> assembled.data (the shear box around it)."""
+    m = case.model
+    packed = out_dir / "specimens" / test.specimen.specimen_id / "packed.data"
+    atoms = geometry.read_atoms(packed)
+    grains = geometry.Atoms(type=atoms.type[atoms.type == geometry.GRAIN],
+                            diameter=atoms.diameter[atoms.type == geometry.GRAIN],
+                            x=atoms.x[atoms.type == geometry.GRAIN],
+                            y=atoms.y[atoms.type == geometry.GRAIN])
+    if len(grains) != test.specimen.n_particles:
+        raise StudyError(f"{packed}: {len(grains)} grains, expected {test.specimen.n_particles}")
+    box, layout = geometry.assemble_shear_box(
+        grains, m.box.width_m, m.box.height_m, case.wall_disc_diameter_m, m.particles.d_max_m,
+        m.box.split_fraction, case.flange_length_m, case.plate_gap_m, m.shear.distance_m)
+    expected = deck.compact_context(case, test)
+    if layout.n_plate != expected["n_plate"] or layout.bottom_ids != (
+            test.specimen.n_particles + 1, test.specimen.n_particles + layout.n_bottom):
+        raise StudyError("assembled box does not match the decks (plate or bottom ids)")
+    folder = out_dir / "tests" / test.test_id
+    geometry.write_data(folder / "assembled.data", box, layout.bounds, deck.areal_densities(case),
+                        title=f"shearbox assembled box for {test.test_id}")
+    _write_json(folder / "layout.json", layout.to_dict())
+    record = _read_json(folder / "test.json")
+    record["split_height_m"] = layout.split_height_m
+    _write_json(folder / "test.json", record)
+    return layout
+
+
+def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
+             progress: bool | None = None, position: int = 0) -> Outcome:
+    folder = out_dir / "tests" / test.test_id
+    status = read_status(folder, TEST_STAGES)
+    record = _read_json(folder / "test.json")
+    sliding = test.law in deck.LAWS_WITH_PAIR_OUTPUT
+    spec_status = read_status(out_dir / "specimens" / test.specimen.specimen_id, SPECIMEN_STAGES)
+    if spec_status["stages"]["pack"] != "done":
+        text = f"specimen {test.specimen.specimen_id} is not packed: {spec_status.get('error')}"
+        status["error"] = text
+        write_status(folder, status)
+        return Outcome(test.test_id, False, text)
+    notes = []
+    # ---- compaction
+    if not stage_done(folder, status, "compact"):
+        status["stages"]["compact"] = "running"
+        status["stages"]["shear"] = "pending"
+        status["error"] = None
+        write_status(folder, status)
+        try:
+            layout = assemble(case, test, out_dir)
+            status["warnings"] = list(layout.notes)
+            result = run_deck(folder, "in.compact", "log.compact", np=np_ranks,
+                              total_steps=deck.stage_steps(case, "compact"),
+                              label=f"compact {test.test_id}", position=position, progress=progress)
+        except KeyboardInterrupt:
+            _fail(folder, status, "compact", "interrupted")
+            raise
+        except (RunError, FileNotFoundError, StudyError, ValueError) as error:
+            rows, _ = raw_to_series(folder / "compact.raw", record, sliding)
+            write_series(rows, folder / "compact.csv")
+            return Outcome(test.test_id, False, _fail(folder, status, "compact", error))
+        rows, dropped = raw_to_series(folder / "compact.raw", record, sliding)
+        write_series(rows, folder / "compact.csv")
+        status["wall_s"]["compact"] = round(result.wall_s, 2)
+        status["steps"]["compact"] = result.last_step
+        if result.halted_at is None:
+            c = case.model.compaction
+            text = (f"compaction criterion not met within compaction.max_time_s = {c.max_time_s} s "
+                    f"(plate force within {c.force_tolerance} of sigma W t, plate speed < "
+                    f"{c.plate_speed_m_s} m/s, KE ratio < {c.ke_ratio}); sheared anyway")
+            status["warnings"].append(text)
+            notes.append(text)
+        (folder / "compacted.data.part").replace(folder / "compacted.data")
+        status["stages"]["compact"] = "done"
+        write_status(folder, status)
+    # ---- shear
+    if not stage_done(folder, status, "shear"):
+        status["stages"]["shear"] = "running"
+        status["error"] = None
+        write_status(folder, status)
+        for stale in ("shear.raw", "sheared.data.part"):
+            (folder / stale).unlink(missing_ok=True)
+        try:
+            result = run_deck(folder, "in.shear", "log.shear", np=np_ranks,
+                              total_steps=deck.stage_steps(case, "shear"),
+                              label=f"shear {test.test_id}", position=position, progress=progress)
+        except KeyboardInterrupt:
+            rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
+            write_series(rows, folder / "shear.csv")
+            _fail(folder, status, "shear", "interrupted (shear.csv holds the series so far)")
+            raise
+        except (RunError, FileNotFoundError) as error:
+            rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
+            write_series(rows, folder / "shear.csv")
+            return Outcome(test.test_id, False, _fail(
+                folder, status, "shear", f"{error}\n(shear.csv holds the {len(rows)} rows recorded "
+                "before the failure)"))
+        rows, dropped = raw_to_series(folder / "shear.raw", record, sliding)
+        write_series(rows, folder / "shear.csv")
+        if (folder / "sheared.data.part").exists():
+            (folder / "sheared.data.part").replace(folder / "sheared.data")
+        status["wall_s"]["shear"] = round(result.wall_s, 2)
+        status["steps"]["shear"] = result.last_step
+        status["stages"]["shear"] = "done"
+        write_status(folder, status)
+    return Outcome(test.test_id, True, "; ".join(notes) or "done", status["wall_s"])
+
+
+# --------------------------------------------------------------------------- the study
+def run_study(case: Case, out_dir: Path, jobs: int = 1, np_ranks: int = 1,
+              progress: bool | None = None, log=print) -> list[Outcome]:
+    """Pack every specimen, then run every test; ``jobs`` at a time. Returns one
+    Outcome per specimen and test; never raises for a failed test."""
+    out_dir = Path(out_dir)
+    outcomes: list[Outcome] = []
+    specimens = case.specimens()
+    pending = [s for s in specimens
+               if not stage_done(out_dir / "specimens" / s.specimen_id,
+                                 read_status(out_dir / "specimens" / s.specimen_id, SPECIMEN_STAGES),
+                                 "pack")]
+    # fewer specimens to pack than job slots: give each packing run the spare cores
+    pack_ranks = np_ranks * max(1, jobs // max(1, len(pending))) if pending else np_ranks
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        futures = [pool.submit(pack_specimen, case, s, out_dir, pack_ranks, progress, i % max(1, jobs))
+                   for i, s in enumerate(specimens)]
+        for f in futures:
+            o = f.result()
+            outcomes.append(o)
+            log(f"{'ok  ' if o.ok else 'FAIL'} specimen {o.name}: {o.message.splitlines()[0] if o.message else ''}")
+        tests = case.tests()
+        futures = [pool.submit(run_test, case, t, out_dir, np_ranks, progress, i % max(1, jobs))
+                   for i, t in enumerate(tests)]
+        for f in futures:
+            o = f.result()
+            outcomes.append(o)
+            first = o.message.splitlines()[0] if o.message else ""
+            log(f"{'ok  ' if o.ok else 'FAIL'} test {o.name}: {first}")
+    return outcomes
+
+
+def resolve(source: Path, out_dir: Path | None) -> tuple[Case, Path]:
+    """A case file (built into out_dir, default runs/<study name>) or a run folder."""
+    source = Path(source)
+    if source.is_dir():
+        if out_dir is not None and Path(out_dir).resolve() != source.resolve():
+            raise StudyError(f"-o {out_dir} given with a run folder {source}: run the folder itself")
+        return load_run_folder(source), source
+    case = load_case(source)
+    target = Path(out_dir) if out_dir is not None else Path("runs") / case.model.study.name
+    build(case, target)
+    return case, target

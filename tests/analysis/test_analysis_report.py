@@ -1,0 +1,129 @@
+"""Figures as PNG files, and analyze + report end to end through the CLI."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib import image
+
+from shearbox import analysis, plots, report
+from shearbox.cli import main
+
+TRUE_PHI = {"spring": 20.0, "distance": 25.0}
+
+
+def check_png(path, expected_shape):
+    pixels = image.imread(path)
+    assert pixels.shape[:2] == expected_shape, path
+    grey = pixels[..., :3].mean(axis=2)
+    assert (grey < 0.9).mean() > 0.005, f"{path} is (nearly) blank"
+    assert grey.std() > 0.01
+
+
+def test_every_figure_saves_a_non_empty_png_of_its_size(tmp_path, synthetic_run):
+    run = synthetic_run()
+    result = analysis.analyze_run(run)
+    figures = report.make_figures(run, result, snapshots="seed0", out_dir=tmp_path)
+    assert len(figures["tau"]) == 4 and len(figures["mohr"]) == 1
+    assert len(figures["dilatancy"]) == 1 and len(figures["snapshots"]) == 8
+    inches = {
+        "tau": plots.CURVE_SIZE, "mohr": plots.CURVE_SIZE,
+        "dilatancy": (plots.DILATANCY_PANEL[0] * 4, plots.DILATANCY_PANEL[1]),
+        "snapshots": (plots.SNAPSHOT_PANEL[0] * 3, plots.SNAPSHOT_PANEL[1]),
+    }
+    for kind, items in figures.items():
+        width, height = inches[kind]
+        for _, path in items:
+            check_png(path, (round(height * plots.DPI), round(width * plots.DPI)))
+
+
+def test_discs_are_drawn_to_scale():
+    atoms = pd.DataFrame({"type": [1, 4], "diameter_m": [0.004, 0.002],
+                          "x_m": [0.01, 0.02], "y_m": [0.01, 0.01], "value": [1.0, 2.0]})
+    figure = plots.specimen_figure([("one", atoms, "value", "v")], "scale")
+    ax = figure.axes[0]
+    walls, grains = ax.collections[:2]
+    # EllipseCollection keeps its sizes in data units; widths are stored as half-sizes
+    assert grains._widths * 2 == pytest.approx([4.0])       # mm
+    assert walls._widths * 2 == pytest.approx([2.0])
+    assert ax.get_aspect() == 1.0
+
+
+def test_analyze_and_report_end_to_end(tmp_path, synthetic_run, capsys):
+    from .synthetic import write_test
+
+    run = synthetic_run(laws=TRUE_PHI)
+    # a third seed killed half-way through the 300 kPa spring test
+    write_test(run, test_id="spring_n1500_s300_seed3", law="spring", n_particles=1500, seed=3,
+               sigma_pa=3e5, phi_deg=20.0, stop_at_m=2.0e-3, state="running",
+               cut_last_line=True)
+    assert main(["analyze", str(run)]) == 0
+    out = capsys.readouterr().out
+    assert "17 test(s), 1 incomplete" in out
+
+    results = pd.read_csv(run / "results.csv")
+    for column in ("test_id", "law", "n_particles", "seed", "sigma_kpa", "tau_peak_kpa",
+                   "tau_peak_raw_kpa", "disp_at_peak_mm", "tau_residual_kpa",
+                   "dilation_angle_deg", "inertial_number", "complete", "n_samples"):
+        assert column in results.columns
+    assert len(results) == 17
+    killed = results.set_index("test_id").loc["spring_n1500_s300_seed3"]
+    assert not killed["complete"] and killed["n_samples"] == 200
+    done = results[results["complete"]]
+    expected = done["sigma_kpa"] * np.tan(np.radians(done["law"].map(TRUE_PHI)))
+    assert done["tau_peak_kpa"].to_numpy() == pytest.approx(expected.to_numpy(), rel=0.03)
+    assert done["dilation_angle_deg"].to_numpy() == pytest.approx(8.0, abs=0.3)
+
+    phi = pd.read_csv(run / "phi.csv").set_index("law")
+    for column in ("n_particles", "n_tests", "phi_origin_deg", "phi_origin_se_deg",
+                   "phi_free_deg", "phi_free_se_deg", "c_free_kpa", "c_free_se_kpa", "n_seeds",
+                   "phi_seed_ci_low_deg", "phi_seed_ci_high_deg", "n_incomplete_excluded"):
+        assert column in phi.columns
+    for law, true in TRUE_PHI.items():
+        assert phi.loc[law, "phi_origin_deg"] == pytest.approx(true, abs=0.4)
+        assert phi.loc[law, "phi_free_deg"] == pytest.approx(true, abs=0.8)
+        assert abs(phi.loc[law, "c_free_kpa"]) < 3
+    assert phi.loc["spring", "n_incomplete_excluded"] == 1
+    assert phi.loc["spring", "n_tests"] == 8 and phi.loc["spring", "n_seeds"] == 2
+    assert phi.loc["distance", "n_incomplete_excluded"] == 0
+
+    assert main(["report", str(run)]) == 0
+    text = (run / "report.md").read_text()
+    assert "shearbox run cases/synthetic.toml -o X" in text
+    assert f"shearbox analyze {run}" in text and f"shearbox report {run}" in text
+    assert "incomplete test `spring_n1500_s300_seed3`" in text
+    assert "| 1500 | 100 |" in text and "46.2" in text and "47.0" in text   # Table 3 beside
+    assert "16.7" in text and "16.2" in text
+    images = [line.split("(")[1].rstrip(")") for line in text.splitlines()
+              if line.startswith("![")]
+    assert len(images) == 4 + 1 + 1 + 4 * 2
+    for name in images:
+        assert (run / name).exists(), name
+        assert image.imread(run / name).size > 0
+
+
+def test_analyze_reports_clear_errors(tmp_path, capsys, synthetic_run):
+    assert main(["analyze", str(tmp_path / "nowhere")]) == 2
+    assert "nowhere: run folder not found" in capsys.readouterr().err
+    run = synthetic_run(laws={"spring": 20.0}, sigmas_kpa=(100,), seeds=(1,), data_files=False)
+    (run / "tests" / "spring_n1500_s100_seed1" / "test.json").write_text("[]")
+    assert main(["analyze", str(run), "--strict"]) == 2
+    assert "test.json: expected a JSON object" in capsys.readouterr().err
+    assert main(["analyze", str(run)]) == 2
+    assert "no usable test folder" in capsys.readouterr().err
+
+
+def test_report_reuses_the_analysis_settings(synthetic_run):
+    run = synthetic_run(laws={"spring": 20.0}, sigmas_kpa=(100, 200, 300), seeds=(1,),
+                        data_files=False)
+    assert main(["analyze", str(run), "--peak-window-mm", "0.5", "--band-thickness-d50", "5"]) == 0
+    assert main(["report", str(run), "--snapshots", "none"]) == 0
+    text = (run / "report.md").read_text()
+    assert "--peak-window-mm 0.5" in text and "over 0.5 mm" in text and "(5 d50)" in text
+    results = pd.read_csv(run / "results.csv")
+    assert results["inertial_number"].iloc[0] == pytest.approx(
+        analysis.inertial_number(1e-3, 3e-3, 2650.0, 1e5, 5), rel=1e-6)   # 8 digits in CSV
+    assert not math.isnan(results["tau_residual_kpa"].iloc[0])
