@@ -143,11 +143,12 @@ def main(argv=None) -> int:
     print(f"engine {engine}\nfolder {folder}\nsettling {natoms} atoms ...", flush=True)
     run_deck(engine, folder, "settle", settle_deck("start.data", "settled.data"), 1)
 
+    # round-robin over the laws, best of --repeat: a shared machine's noise then hits
+    # every law alike
     results: dict[tuple[str, int], float] = {}
-    for nprocs in args.nprocs:
-        for law in LAWS:
-            best = 0.0
-            for rep in range(args.repeat):
+    for rep in range(args.repeat):
+        for nprocs in args.nprocs:
+            for law in LAWS:
                 deck = COMMON.format(newton="off" if nprocs > 1 else "on", data="settled.data")
                 deck += "\n".join(law_lines(law) + [
                     "fix 1 grains nve/sphere disc", "fix 2 all enforce2d",
@@ -155,14 +156,15 @@ def main(argv=None) -> int:
                     f"timestep {DT!r}", "thermo 5000", f"run {args.steps}"]) + "\n"
                 tag = f"{law.replace('/', '_').replace(':', '_')}_np{nprocs}_{rep}"
                 log = run_deck(engine, folder, tag, deck, nprocs)
-                m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", log)
+                m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps "
+                              r"with (\d+) atoms", log)
                 loop, steps, n = float(m.group(1)), int(m.group(3)), int(m.group(4))
-                best = max(best, n * steps / loop / 1e6)
-            results[(law, nprocs)] = best
-            print(f"  np {nprocs} {law:26s} {best:7.2f} M atom-steps/s", flush=True)
+                rate = n * steps / loop / 1e6
+                results[(law, nprocs)] = max(results.get((law, nprocs), 0.0), rate)
+                print(f"  run {rep} np {nprocs} {law:26s} {rate:7.2f} M atom-steps/s", flush=True)
 
     print(f"\n{natoms} atoms, {args.steps} steps, dt {DT:g} s; million atom-steps per second "
-          "(ratio to the fastest built-in on the same rank count)")
+          f"(best of {args.repeat}; ratio to the fastest built-in on the same rank count)")
     header = "| law | " + " | ".join(f"np {p} | ratio" for p in args.nprocs) + " |"
     print(header)
     print("|" + "---|" * (1 + 2 * len(args.nprocs)))

@@ -98,7 +98,9 @@ class BoxTable(_Table):
     wall_disc_diameter_m: Length | None = None   # default d_min / 2
     plate_gap_m: Length | None = None            # plate end gap; default d_min / 4
     flange_margin_m: Length | None = None        # flange = shear distance + this; default d_max
-    wall_mass_factor: PositiveRatio = 100.0      # wall disc mass / largest grain mass
+    wall_mass_factor: PositiveRatio = 100.0      # box wall disc mass / largest grain mass
+    plate_mass_kg: Annotated[float, _quantity("mass"), Field(gt=0)] | None = None
+    # total plate mass; default: one layer of grains across the width, (W/d50) m(d50)
 
 
 class ParticlesTable(_Table):
@@ -136,11 +138,11 @@ class PackingTable(_Table):
 class CompactionTable(_Table):
     damping_ratio: Ratio = 0.215      # Table 1: h otherwise
     force_tolerance: Fraction = 0.01  # |plate contact force / (sigma W t) - 1| below this
-    plate_speed_m_s: Velocity = 1e-5  # |plate speed| below this
-    ke_ratio: PositiveRatio = 1e-6    # KE per grain / (m50 g d50) below this
+    plate_speed_m_s: Velocity = 1e-4  # |mean plate speed over the window| below this
+    ke_ratio: PositiveRatio = 1e-4    # KE per grain / (m50 g d50) below this
     min_time_s: Time = 0.01
     max_time_s: Time = 1.0
-    check_every_steps: Steps = 1000   # criteria use the means over this window
+    window_s: Time = 0.002            # criteria use the means over this window
 
 
 class ShearTable(_Table):
@@ -226,6 +228,13 @@ class Case:
         b, p = self.model.box, self.model.particles
         margin = b.flange_margin_m if b.flange_margin_m is not None else p.d_max_m
         return self.model.shear.distance_m + margin
+
+    @property
+    def plate_mass_kg(self) -> float:
+        b = self.model.box
+        if b.plate_mass_kg is not None:
+            return b.plate_mass_kg
+        return b.width_m / self.d50_m * self.grain_mass(self.d50_m)
 
     @property
     def packing_dt_s(self) -> float:

@@ -183,7 +183,8 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
         "wall_groups": [("lower", "2"), ("upper", "3"), ("plate", "4"), ("walls", "2 3 4"),
                         ],
         "bottom_ids": f"{n + 1}:{n + n_bottom}",
-        "n_plate": n_plate, "load": load, "load_per_disc": -load / n_plate,
+        "n_plate": n_plate, "load": load, "plate_mass": case.plate_mass_kg,
+        "plate_areal_density": case.plate_mass_kg / n_plate / units.disc_area(d_w), "load_per_disc": -load / n_plate,
         "bottom_x0": width / 2,   # the bottom row is symmetric about x = W/2 (geometry.row)
         "contacts_compute": contacts_compute, "contacts_expr": contacts_expr,
         "sliding_expr": sliding_expr, "sliding_field": sliding_field,
@@ -199,7 +200,7 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
             "raw_file": "compact.raw", "series_csv": "compact.csv",
             "force_tolerance": c.force_tolerance, "plate_speed": c.plate_speed_m_s,
             "ke_ratio": c.ke_ratio, "min_time": c.min_time_s,
-            "check_every": c.check_every_steps, "max_steps": max_steps,
+            "check_every": max(1, round(c.window_s / m.time.dt_s)), "max_steps": max_steps,
             "thermo_every": _thermo_every(max_steps),
         })
     else:
@@ -271,8 +272,10 @@ def initial_specimen(case: Case, specimen: SpecimenSpec) -> tuple[geometry.Atoms
 def areal_densities(case: Case) -> dict[int, float]:
     p = case.model.particles
     wall = wall_areal_density(case)
+    n_plate = geometry.plate_count(case.model.box.width_m, case.wall_disc_diameter_m, case.plate_gap_m)
+    plate = case.plate_mass_kg / n_plate / units.disc_area(case.wall_disc_diameter_m)
     return {geometry.GRAIN: units.areal_density(p.density_kg_m3, p.thickness_m),
-            geometry.LOWER: wall, geometry.UPPER: wall, geometry.PLATE: wall}
+            geometry.LOWER: wall, geometry.UPPER: wall, geometry.PLATE: plate}
 
 
 def write_initial_data(case: Case, specimen: SpecimenSpec, folder: Path) -> None:

@@ -11,7 +11,9 @@ Atom types: 1 grains, 2 lower (moving) box half (and the floor of the packing co
 
 Shear box (assemble_shear_box), with y_s the split height and L_f the flange length:
 - lower half (type 2): bottom row y = -d_w/2 from x = -d_w/2 to W + d_w/2; side columns
-  x = -d_w/2 and x = W + d_w/2 up to y_s - d_w/2; a horizontal flange at y = y_s - d_w/2
+  x = -d_w/2 and x = W + d_w/2 up to y_s - d_w/2 (side walls lie on one lattice
+  y = -d_w/2 + k d_w shared with the packing container, so y_s is a multiple of d_w
+  nearest to split_fraction x the specimen height); a horizontal flange at y = y_s - d_w/2
   running from the left column L_f further left. When the lower half has moved by D it
   still closes the gap [0, D] that opens under the upper half's left wall (L_f >= D + d_max).
 - upper half (type 3): side columns from y = y_s + d_w/2 up to the box height; a flange at
@@ -123,12 +125,27 @@ def random_cloud(n: int, d_min: float, d_max: float, width: float, fill_fraction
     return Atoms(type=np.full(n, GRAIN), diameter=diam, x=xs, y=ys)
 
 
+def column(x: float, k_from: int, k_to: int, d: float, kind: int) -> Atoms:
+    """Wall discs at (x, -d/2 + k d) for k = k_from..k_to: every side wall (packing
+    container and both box halves) uses this one lattice, so the box's side walls sit
+    exactly where the container's were and the packed grains overlap none of them."""
+    k = np.arange(k_from, k_to + 1)
+    return Atoms(type=np.full(len(k), kind), diameter=np.full(len(k), d), x=np.full(len(k), x),
+                 y=-d / 2 + k * d)
+
+
+def lattice_index(y: float, d: float) -> int:
+    """The smallest k with -d/2 + k d >= y."""
+    return max(1, math.ceil((y + d / 2) / d - 1e-9))
+
+
 def packing_container(width: float, height: float, d_w: float) -> Atoms:
     """Floor (type 2) and two side walls (type 3) up to ``height``."""
     r = d_w / 2
     floor = row(-r, -r, width + r, -r, d_w, LOWER)
-    left = row(-r, -r + d_w, -r, height, d_w, UPPER)
-    right = row(width + r, -r + d_w, width + r, height, d_w, UPPER)
+    k_top = lattice_index(height, d_w)
+    left = column(-r, 1, k_top, d_w, UPPER)
+    right = column(width + r, 1, k_top, d_w, UPPER)
     return Atoms.concat([floor, left, right])
 
 
@@ -185,20 +202,23 @@ def assemble_shear_box(grains: Atoms, width: float, box_height: float, d_w: floa
     r = d_w / 2
     n = len(grains)
     top = float(np.max(grains.y + grains.diameter / 2))
-    split = split_fraction * top
+    # the split lies on the side walls' lattice: y_s = k d_w, nearest to the asked fraction
+    k_lo = max(1, round(split_fraction * top / d_w))
+    split = k_lo * d_w
     plate_y = top + plate_gap / 2 + r
-    wall_top = max(box_height, plate_y + 2 * d_max)
+    k_top = max(lattice_index(box_height, d_w), lattice_index(plate_y + 2 * d_max, d_w))
+    wall_top = -r + k_top * d_w
     notes = []
-    if wall_top > box_height:
+    if wall_top > box_height + d_w:
         notes.append(f"the packed specimen ({top:.4g} m) leaves too little room under the "
                      f"box height {box_height:g} m: upper walls raised to {wall_top:.4g} m")
     y_lo, y_up = split - r, split + r
     bottom = row(-r, -r, width + r, -r, d_w, LOWER)
-    lower_left = row(-r, -r + d_w, -r, y_lo, d_w, LOWER)
-    lower_right = row(width + r, -r + d_w, width + r, y_lo, d_w, LOWER)
+    lower_left = column(-r, 1, k_lo, d_w, LOWER)
+    lower_right = column(width + r, 1, k_lo, d_w, LOWER)
     lower_flange = row(-r - d_w, y_lo, -r - flange_length, y_lo, d_w, LOWER)
-    upper_left = row(-r, y_up, -r, wall_top, d_w, UPPER)
-    upper_right = row(width + r, y_up, width + r, wall_top, d_w, UPPER)
+    upper_left = column(-r, k_lo + 1, k_top, d_w, UPPER)
+    upper_right = column(width + r, k_lo + 1, k_top, d_w, UPPER)
     upper_flange = row(width + r + d_w, y_up, width + r + flange_length, y_up, d_w, UPPER)
     plate = row(plate_gap + r, plate_y, width - plate_gap - r, plate_y, d_w, PLATE)
     g = Atoms(type=np.full(n, GRAIN), diameter=grains.diameter.copy(), x=grains.x.copy(),

@@ -11,7 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-from matplotlib.collections import EllipseCollection  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 DPI = 100
@@ -153,14 +154,16 @@ def draw_discs(ax, atoms: pd.DataFrame, value: str | None = None, cmap: str = "v
     Returns the grains' collection (for a colour bar) or None."""
     walls = atoms[atoms["type"] != 1]
     grains = atoms[atoms["type"] == 1]
+    grain_collection = None
+    # Circle patches live in data coordinates, so they stay to scale however the axes
+    # are resized (EllipseCollection's 'xy' units were seen to draw tall boxes too small)
     for part, is_grain in ((walls, False), (grains, True)):
         if not len(part):
             continue
-        diameters = part["diameter_m"].to_numpy() * 1e3
-        offsets = np.column_stack([part["x_m"].to_numpy() * 1e3, part["y_m"].to_numpy() * 1e3])
-        collection = EllipseCollection(diameters, diameters, np.zeros(len(part)), units="xy",
-                                       offsets=offsets, offset_transform=ax.transData,
-                                       edgecolors="k", linewidths=0.1)
+        circles = [Circle((x * 1e3, y * 1e3), 0.5 * d * 1e3) for x, y, d in
+                   zip(part["x_m"].to_numpy(), part["y_m"].to_numpy(),
+                       part["diameter_m"].to_numpy())]
+        collection = PatchCollection(circles, edgecolors="k", linewidths=0.1)
         if not is_grain:
             collection.set_facecolor(WALL_GREY)
         elif value is not None:
@@ -168,6 +171,7 @@ def draw_discs(ax, atoms: pd.DataFrame, value: str | None = None, cmap: str = "v
             collection.set_cmap(plt.get_cmap(cmap).with_extremes(bad="0.85"))
             if norm is not None:
                 collection.set_norm(norm)
+            grain_collection = collection
         else:
             collection.set_facecolor("tan")
         ax.add_collection(collection)
@@ -178,9 +182,7 @@ def draw_discs(ax, atoms: pd.DataFrame, value: str | None = None, cmap: str = "v
     ax.set_aspect("equal")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
-    if value is not None and len(grains):
-        return ax.collections[-1]
-    return None
+    return grain_collection
 
 
 def specimen_figure(panels: list[tuple[str, pd.DataFrame, str | None, str]], title: str) -> Figure:

@@ -40,16 +40,25 @@ def test_every_figure_saves_a_non_empty_png_of_its_size(tmp_path, synthetic_run)
             check_png(path, (round(height * plots.DPI), round(width * plots.DPI)))
 
 
-def test_discs_are_drawn_to_scale():
-    atoms = pd.DataFrame({"type": [1, 4], "diameter_m": [0.004, 0.002],
-                          "x_m": [0.01, 0.02], "y_m": [0.01, 0.01], "value": [1.0, 2.0]})
-    figure = plots.specimen_figure([("one", atoms, "value", "v")], "scale")
+@pytest.mark.parametrize("top_mm", [100.0, 300.0])      # a square and a tall box
+def test_discs_are_drawn_to_scale(top_mm):
+    """Render one 10 mm grain and measure it in pixels against the axes' own scale."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    atoms = pd.DataFrame({"type": [1, 2, 2], "diameter_m": [0.010, 0.001, 0.001],
+                          "x_m": [0.05, 0.0, 0.1], "y_m": [0.05, 0.0, top_mm / 1e3]})
+    figure = plots.specimen_figure([("one", atoms, None, "")], "scale")
+    canvas = FigureCanvasAgg(figure)
+    canvas.draw()
     ax = figure.axes[0]
-    walls, grains = ax.collections[:2]
-    # EllipseCollection keeps its sizes in data units; widths are stored as half-sizes
-    assert grains._widths * 2 == pytest.approx([4.0])       # mm
-    assert walls._widths * 2 == pytest.approx([2.0])
     assert ax.get_aspect() == 1.0
+    (x0, y0), (x1, _) = ax.transData.transform([(50.0, 50.0), (60.0, 50.0)])
+    expected = x1 - x0                                   # pixels for 10 mm
+    pixels = np.asarray(canvas.buffer_rgba())[..., :3].astype(float) / 255
+    row = pixels[int(round(canvas.get_width_height()[1] - y0))]
+    tan = np.array([0.824, 0.706, 0.549])                # matplotlib's "tan"
+    width = int((np.abs(row - tan).sum(axis=1) < 0.05).sum())
+    assert width == pytest.approx(expected, abs=2)
 
 
 def test_analyze_and_report_end_to_end(tmp_path, synthetic_run, capsys):

@@ -64,6 +64,6 @@ def test_impossible_granular_damping_raises():
         pair_commands(spec(h=1.0))
     with pytest.raises(ValueError, match="impossible"):
         pair_commands(ContactSpec("spring", KN, KS, MU, 0.0, 0.2, 0.008))
-    assert 2 * 0.6364 < TSUJI_ALPHA_MAX
+    assert TSUJI_ALPHA_MAX == pytest.approx(1.2728)
     with pytest.raises(ValueError, match="hertz_working_force_n"):
         ContactSpec("hertz_mindlin", KN, KS, MU, 0.2, 0.2, 0.008)
