@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from shearbox import readers
+from shearbox import readers, stability
 
 
 @dataclass(frozen=True)
@@ -303,6 +303,8 @@ RESULT_COLUMNS = [
     "dilation_angle_deg", "dh_final_mm", "sigma_plate_mean_kpa", "inertial_number",
     "velocity_mm_s", "shear_distance_mm", "disp_reached_mm", "complete",
     "incomplete_reason", "n_samples",
+    # stability diagnostics of the shear (shearbox.stability, docs/stability.md)
+    *stability.RESULT_FIELDS,
 ]
 
 
@@ -327,7 +329,9 @@ def analyze_run(run_dir: str | Path, settings: Settings = Settings(),
             raise readers.RunFolderError(f"{output.folder / 'test.json'}: test_id {test_id!r} "
                                          "appears in another test folder too")
         seen.add(test_id)
-        rows.append(summarize_test(output, settings))
+        row = summarize_test(output, settings)
+        row.update(stability.result_columns(output.folder))
+        rows.append(row)
         curves[test_id] = shear_curve(output.shear.frame if output.shear else None, settings)
     results = pd.DataFrame(rows, columns=RESULT_COLUMNS)
     results = results.sort_values(["n_particles", "law", "sigma_kpa", "seed"]).reset_index(drop=True)

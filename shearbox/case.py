@@ -31,6 +31,10 @@ from shearbox.laws import LAW_NAMES, MASS_OPTIONS
 # --- time step limits -------------------------------------------------------------
 #: dt / sqrt(m_min / kn) above which a warning is given (about 10 steps per contact)
 WARN_DT_RATIO = 0.3
+#: above this ratio a loaded dense packing was measured not to come to rest: at 1.1 (the
+#: paper's setting) a 300-disc specimen under 100 kPa kept KE/(N m50 g d50) ~ 0.05 and a
+#: plate force fluctuating by +-30 %; at 0.44 it settled to ~3e-4 and +-0.1 %
+BOIL_DT_RATIO = 0.6
 #: dt / sqrt(m_min / kn) above which the case is refused unless allow_unstable_dt.
 #: The paper's own setting (dt 1e-6 s, 1 cm thick discs of 2 mm) gives 1.1 and must be
 #: allowed. A lone grain on a heavy wall (m_eff = m) goes unstable under velocity Verlet
@@ -139,7 +143,10 @@ class CompactionTable(_Table):
     damping_ratio: Ratio = 0.215      # Table 1: h otherwise
     force_tolerance: Fraction = 0.01  # |plate contact force / (sigma W t) - 1| below this
     plate_speed_m_s: Velocity = 1e-4  # |mean plate speed over the window| below this
-    ke_ratio: PositiveRatio = 1e-4    # KE per grain / (m50 g d50) below this
+    # KE per grain / (m50 g d50) below this; loose on purpose: caged grains (rattlers)
+    # roll without loss and keep ~1e-4 of it; the force and the plate carry the criterion
+    ke_ratio: PositiveRatio = 1e-3
+    ramp_time_s: Time = 0.005         # the plate load grows linearly from 0 over this time
     min_time_s: Time = 0.01
     max_time_s: Time = 1.0
     window_s: Time = 0.002            # criteria use the means over this window
@@ -330,6 +337,9 @@ def _check_geometry(case: Case) -> None:
     if m.compaction.min_time_s >= m.compaction.max_time_s:
         raise CaseError(src, "compaction.min_time_s", m.compaction.min_time_s,
                         f"not below compaction.max_time_s = {m.compaction.max_time_s!r}")
+    if m.compaction.ramp_time_s >= m.compaction.min_time_s:
+        raise CaseError(src, "compaction.ramp_time_s", m.compaction.ramp_time_s,
+                        f"not below compaction.min_time_s = {m.compaction.min_time_s!r}")
     if len(set(m.study.sizes)) != len(m.study.sizes):
         raise CaseError(src, "study.sizes", m.study.sizes, "repeated values")
     if len(set(m.study.seeds)) != len(m.study.seeds):
@@ -340,11 +350,20 @@ def _check_geometry(case: Case) -> None:
         raise CaseError(src, "study.normal_stresses_pa", m.study.normal_stresses_pa, "repeated values")
 
 
+def damped_limit(h: float) -> float:
+    """Largest omega dt of a damped linear spring (damping ratio h) that velocity Verlet
+    integrates stably: 2 (sqrt(1 + h^2) - h) (2 at h = 0, 0.83 at h = 1)."""
+    return 2.0 * (math.sqrt(1.0 + h * h) - h)
+
+
 def _check_time_step(case: Case) -> list[str]:
     m, src = case.model, case.source
     m_min = case.grain_mass(m.particles.d_min_m)
     found = []
-    for field, dt in (("time.dt_s", m.time.dt_s), ("packing.dt_s", case.packing_dt_s)):
+    h_test = max(m.compaction.damping_ratio, m.shear.damping_ratio)
+    checks = [("time.dt_s", m.time.dt_s, h_test, "compaction and shear"),
+              ("packing.dt_s", case.packing_dt_s, m.packing.damping_ratio, "packing")]
+    for field, dt, h, stages in checks:
         fig = dt_figures(dt, m_min, m.contact.kn_n_per_m)
         text = (f"dt/sqrt(m_min/kn) = {fig['dt_ratio']:.3g}, a binary contact of the smallest "
                 f"grains lasts {fig['contact_steps']:.3g} steps")
@@ -352,11 +371,19 @@ def _check_time_step(case: Case) -> list[str]:
             raise CaseError(src, field, dt,
                             f"time step beyond stability ({text}; hard limit {HARD_DT_RATIO}); "
                             "set time.allow_unstable_dt = true to run it anyway")
-        if fig["dt_ratio"] > WARN_DT_RATIO:
+        # two smallest grains: omega = sqrt(kn / (m_min/2))
+        omega_dt = math.sqrt(2.0) * fig["dt_ratio"]
+        if omega_dt > damped_limit(h):
+            found.append(f"{src}: {field} = {dt!r}: {text}; with damping ratio {h} ({stages}) "
+                         f"omega dt = {omega_dt:.3g} exceeds the damped stability limit "
+                         f"{damped_limit(h):.3g}: expect a blow-up")
+        elif fig["dt_ratio"] > BOIL_DT_RATIO and field == "time.dt_s":
+            found.append(f"{src}: {field} = {dt!r}: {text}: above {BOIL_DT_RATIO} a loaded dense "
+                         "packing was measured not to come to rest (grains keep rattling, the "
+                         "plate force fluctuates by tens of %; docs/method.md)")
+        elif fig["dt_ratio"] > WARN_DT_RATIO:
             found.append(f"{src}: {field} = {dt!r}: {text} (above {WARN_DT_RATIO}: "
                          "contacts are barely resolved)")
-        if field == "time.dt_s" and case.packing_dt_s == dt:
-            break
     return found
 
 

@@ -30,6 +30,9 @@ RAW_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "fy_plate_n
 
 WALL_TYPES = (geometry.LOWER, geometry.UPPER, geometry.PLATE)
 LAWS_WITH_PAIR_OUTPUT = ("distance", "spring_literal")   # gran/distance (custom_pair/)
+# laws whose contacts carry history (tangential springs): compaction hands over to the
+# shear by a restart file, which keeps it (a data file would reset every spring to zero)
+LAWS_WITH_HISTORY = ("spring", "hertz_mindlin")
 
 LAW_NOTES = {
     "spring": "incremental Cundall-Strack spring with a Coulomb cap, pair granular",
@@ -152,7 +155,7 @@ def pack_context(case: Case, specimen: SpecimenSpec) -> dict:
     ctx.update({
         "title": f"shearbox packing of specimen {specimen.specimen_id}",
         "wall_groups": [("lower", "2"), ("upper", "3"), ("walls", "2 3")],
-        "data_in": "initial.data", "data_out": "packed.data.part",
+        "data_in": "initial.data", "data_out": "packed.data.part", "restart_in": "",
         "ke_ratio": p.ke_ratio, "min_time": p.min_time_s,
         "check_every": p.check_every_steps, "max_steps": max_steps,
         "thermo_every": _thermo_every(max_steps),
@@ -171,8 +174,11 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
     n_plate = geometry.plate_count(width, d_w, case.plate_gap_m)
     load = units.stress_to_force(test.sigma_pa, width, m.particles.thickness_m)
     if test.law in LAWS_WITH_PAIR_OUTPUT:
-        contacts_compute = None
-        contacts_expr, sliding_expr, sliding_field = "c_pairout[1]", "c_pairout[2]", "${sliding}"
+        # gran/distance counts its contacts and those at the Coulomb limit (custom_pair/README.md)
+        contacts_compute = "compute         pairout all pair gran/distance"
+        contacts_expr = "c_pairout[1]"
+        sliding_expr = "c_pairout[2]/(c_pairout[1]+(c_pairout[1]==0))"
+        sliding_field = "${sliding}"
     else:
         # contact/atom counts overlapping neighbours; wall-wall pairs are excluded from
         # the neighbour lists, so the sum over all atoms counts every contact twice
@@ -197,8 +203,10 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
         ctx.update({
             "title": f"shearbox compaction of test {test.test_id}",
             "data_in": "assembled.data", "data_out": "compacted.data.part",
+            "restart_in": "", "restart_out": "compacted.restart.part",
             "raw_file": "compact.raw", "series_csv": "compact.csv",
             "force_tolerance": c.force_tolerance, "plate_speed": c.plate_speed_m_s,
+            "ramp_time": c.ramp_time_s,
             "ke_ratio": c.ke_ratio, "min_time": c.min_time_s,
             "check_every": max(1, round(c.window_s / m.time.dt_s)), "max_steps": max_steps,
             "thermo_every": _thermo_every(max_steps),
@@ -209,6 +217,7 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
         ctx.update({
             "title": f"shearbox shear of test {test.test_id}",
             "data_in": "compacted.data",
+            "restart_in": "compacted.restart" if test.law in LAWS_WITH_HISTORY else "",
             "data_out": "sheared.data.part" if m.output.keep_final_data else "",
             "raw_file": "shear.raw", "series_csv": "shear.csv",
             "velocity": s.velocity_m_s, "shear_distance": s.distance_m,

@@ -19,8 +19,8 @@ Shear box (assemble_shear_box), with y_s the split height and L_f the flange len
 - upper half (type 3): side columns from y = y_s + d_w/2 up to the box height; a flange at
   y = y_s + d_w/2 running L_f to the right of its right column, which covers the lower
   grains that the moving half carries past x = W.
-- plate (type 4): a row of touching discs at y = (top of the highest grain) + gap +
-  d_w/2, from x = g + d_w/2 to W - g - d_w/2, g (the plate's end gap) < d_min/2.
+- plate (type 4): a row of touching discs at y = (top of the highest grain) + d_w/2
+  (resting on it), from x = g + d_w/2 to W - g - d_w/2, g (the plate's end gap) < d_min/2.
 """
 
 from __future__ import annotations
@@ -205,7 +205,7 @@ def assemble_shear_box(grains: Atoms, width: float, box_height: float, d_w: floa
     # the split lies on the side walls' lattice: y_s = k d_w, nearest to the asked fraction
     k_lo = max(1, round(split_fraction * top / d_w))
     split = k_lo * d_w
-    plate_y = top + plate_gap / 2 + r
+    plate_y = top + r     # touching the highest grain: the plate does not fall onto it
     k_top = max(lattice_index(box_height, d_w), lattice_index(plate_y + 2 * d_max, d_w))
     wall_top = -r + k_top * d_w
     notes = []

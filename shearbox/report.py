@@ -158,6 +158,11 @@ def test_table(results: pd.DataFrame) -> pd.DataFrame:
             "ψ_max (°)": _fmt(r["dilation_angle_deg"]), "I": f"{r['inertial_number']:.2e}",
             "complete": _fmt(bool(r["complete"])),
             "reached (mm)": _fmt(r["disp_reached_mm"], 2),
+            "Δt/√(m/k)": _fmt(r.get("dt_ratio", math.nan), 2),
+            "chatter (%)": _fmt(100 * float(r.get("chatter_share", math.nan)), 1),
+            "overlap (% d)": _fmt(100 * float(r.get("max_overlap_share", math.nan)), 3),
+            "KE ratio": _fmt(r.get("energy_ratio", math.nan), 1),
+            "stable": _fmt(bool(r.get("stable", False))),
         })
     return pd.DataFrame(rows)
 
@@ -300,10 +305,14 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
         "",
     ]
     incomplete = results[~results["complete"].astype(bool)]
-    if len(incomplete) or result.skipped or notes:
+    unstable = results[~results["stable"].astype(bool)] if "stable" in results else results[:0]
+    if len(incomplete) or len(unstable) or result.skipped or notes:
         lines += ["## Warnings", ""]
         for _, r in incomplete.iterrows():
             lines.append(f"- incomplete test `{r['test_id']}`: {r['incomplete_reason']}")
+        for _, r in unstable.iterrows():
+            lines.append(f"- **unstable region** `{r['test_id']}`: {r['warnings'] or 'shear not done'} "
+                         "(checks and limits: docs/stability.md)")
         lines += [f"- {message}" for message in result.skipped]
         lines += [f"- {message}" for message in notes if message not in result.skipped]
         lines.append("")
@@ -327,7 +336,13 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     lines += ["## Every test (with its inertial number I, the quasi-static check)", "",
               markdown_table(test_table(results)), ""]
     lines += [f"Largest I: {results['inertial_number'].max():.2e} "
-              "(I < 1e-3 is the usual quasi-static bound)." if len(results) else "", ""]
+              "(I < 1e-3 is the usual quasi-static bound; docs/speed_accuracy.md gives the "
+              "threshold measured for φ)." if len(results) else "", ""]
+    lines += ["Stability columns (docs/stability.md): chatter = share of persistent contacts "
+              "whose tangential force flips sign every step in 4-step windows during the "
+              "shear; overlap = largest overlap in those windows over the smaller diameter; "
+              "KE ratio = median grain kinetic energy over the last quarter of the shear over "
+              "that of the specimen moving at V; stable = every check passed.", ""]
     if figures["snapshots"]:
         lines += ["## Specimens after packing, compaction and shear (cf. Figs. 2–4)", "",
                   "Discs to scale; walls and plate grey. Colour: diameter after packing; "

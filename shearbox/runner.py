@@ -12,6 +12,7 @@ import os
 import re
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,9 +20,19 @@ from pathlib import Path
 from shearbox.paths import engine_path
 
 LOG_TAIL_LINES = 30
-_THERMO = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]")
+_THERMO = re.compile(r"^\s*(\d+)(\s+[-+]?(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|nan|inf|-nan|-inf))+\s*$",
+                     re.IGNORECASE)
 _NONFINITE = re.compile(r"(?<![A-Za-z_])([-+]?nan|[-+]?inf)(?![A-Za-z_])", re.IGNORECASE)
 _HALT = re.compile(r"Fix halt condition for fix-id (\S+) met on step (\d+)")
+
+
+#: set to stop every running deck (Ctrl-C, SIGTERM): each run terminates its LAMMPS
+#: process and raises RunInterrupted
+STOP = threading.Event()
+
+
+class RunInterrupted(Exception):
+    """The run was stopped from outside (STOP was set); its LAMMPS process is gone."""
 
 
 class RunError(RuntimeError):
@@ -111,23 +122,43 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
     start = time.monotonic()
     last_step = 0
     env = dict(os.environ, OMP_NUM_THREADS="1")
+    proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, errors="replace", env=env)
+
+    def watch() -> None:   # terminate LAMMPS when asked to stop
+        while proc.poll() is None:
+            if STOP.wait(0.5):
+                if proc.poll() is None:
+                    proc.terminate()
+                return
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
     try:
-        with subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                              text=True, errors="replace", env=env) as proc:
-            assert proc.stdout is not None
-            for line in proc.stdout:
-                match = _THERMO.match(line)
-                if match:
-                    step = int(match.group(1))
-                    if bar is not None and step > last_step:
-                        bar.update(step - last_step)
-                    last_step = max(last_step, step)
-            returncode = proc.wait()
-    except KeyboardInterrupt:
+        assert proc.stdout is not None
+        for line in proc.stdout:
+            match = _THERMO.match(line)
+            if match:
+                step = int(match.group(1))
+                if bar is not None and step > last_step:
+                    bar.update(step - last_step)
+                last_step = max(last_step, step)
+        returncode = proc.wait()
+    except BaseException:
+        if proc.poll() is None:
+            proc.terminate()
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
         raise
     finally:
         if bar is not None:
             bar.close()
+        if proc.stdout is not None:
+            proc.stdout.close()
+    if STOP.is_set():
+        raise RunInterrupted(f"{deck} stopped at step {last_step} (interrupted)")
     wall = time.monotonic() - start
     log_path = folder / log
     text = log_path.read_text(errors="replace") if log_path.exists() else ""

@@ -32,7 +32,7 @@ import numpy as np
 from shearbox import __version__ as VERSION
 from shearbox import deck, geometry, units
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
-from shearbox.runner import RunError, run_deck, engine_version
+from shearbox.runner import STOP, RunError, RunInterrupted, run_deck, engine_version
 
 SERIES_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "tau_pa", "fy_plate_n",
                   "sigma_plate_pa", "fy_bottom_n", "plate_y_m", "ke_j", "contacts",
@@ -85,7 +85,8 @@ def write_status(folder: Path, status: dict) -> None:
 
 
 def stage_done(folder: Path, status: dict, stage: str) -> bool:
-    return status["stages"].get(stage) == "done" and (folder / STAGE_OUTPUT[stage]).exists()
+    outputs = [STAGE_OUTPUT[stage]] + (["compacted.restart"] if stage == "compact" else [])
+    return status["stages"].get(stage) == "done" and all((folder / f).exists() for f in outputs)
 
 
 # --------------------------------------------------------------------------- test.json
@@ -250,9 +251,9 @@ def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path, np_ranks: int =
         result = run_deck(folder, "in.pack", "log.pack", np=np_ranks,
                           total_steps=deck.stage_steps(case, "pack"),
                           label=f"pack {spec.specimen_id}", position=position, progress=progress)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, RunInterrupted):
         _fail(folder, status, "pack", "interrupted")
-        raise
+        return Outcome(spec.specimen_id, False, "interrupted")
     except (RunError, FileNotFoundError) as error:
         return Outcome(spec.specimen_id, False, _fail(folder, status, "pack", error))
     status["wall_s"]["pack"] = round(result.wall_s, 2)
@@ -322,9 +323,9 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
             result = run_deck(folder, "in.compact", "log.compact", np=np_ranks,
                               total_steps=deck.stage_steps(case, "compact"),
                               label=f"compact {test.test_id}", position=position, progress=progress)
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, RunInterrupted):
             _fail(folder, status, "compact", "interrupted")
-            raise
+            return Outcome(test.test_id, False, "interrupted")
         except (RunError, FileNotFoundError, StudyError, ValueError) as error:
             rows, _ = raw_to_series(folder / "compact.raw", record, sliding)
             write_series(rows, folder / "compact.csv")
@@ -341,6 +342,7 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
             status["warnings"].append(text)
             notes.append(text)
         (folder / "compacted.data.part").replace(folder / "compacted.data")
+        (folder / "compacted.restart.part").replace(folder / "compacted.restart")
         status["stages"]["compact"] = "done"
         write_status(folder, status)
     # ---- shear
@@ -354,11 +356,12 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
             result = run_deck(folder, "in.shear", "log.shear", np=np_ranks,
                               total_steps=deck.stage_steps(case, "shear"),
                               label=f"shear {test.test_id}", position=position, progress=progress)
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, RunInterrupted):
             rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
             write_series(rows, folder / "shear.csv")
-            _fail(folder, status, "shear", "interrupted (shear.csv holds the series so far)")
-            raise
+            _fail(folder, status, "shear", f"interrupted (shear.csv holds the {len(rows)} rows "
+                  "recorded so far; rerun to shear again from the compacted state)")
+            return Outcome(test.test_id, False, "interrupted")
         except (RunError, FileNotFoundError) as error:
             rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
             write_series(rows, folder / "shear.csv")
@@ -390,13 +393,17 @@ def run_study(case: Case, out_dir: Path, jobs: int = 1, np_ranks: int = 1,
                                  "pack")]
     # fewer specimens to pack than job slots: give each packing run the spare cores
     pack_ranks = np_ranks * max(1, jobs // max(1, len(pending))) if pending else np_ranks
-    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+    STOP.clear()
+    pool = ThreadPoolExecutor(max_workers=max(1, jobs))
+    try:
         futures = [pool.submit(pack_specimen, case, s, out_dir, pack_ranks, progress, i % max(1, jobs))
                    for i, s in enumerate(specimens)]
         for f in futures:
             o = f.result()
             outcomes.append(o)
             log(f"{'ok  ' if o.ok else 'FAIL'} specimen {o.name}: {o.message.splitlines()[0] if o.message else ''}")
+        if STOP.is_set():
+            raise KeyboardInterrupt
         tests = case.tests()
         futures = [pool.submit(run_test, case, t, out_dir, np_ranks, progress, i % max(1, jobs))
                    for i, t in enumerate(tests)]
@@ -405,6 +412,12 @@ def run_study(case: Case, out_dir: Path, jobs: int = 1, np_ranks: int = 1,
             outcomes.append(o)
             first = o.message.splitlines()[0] if o.message else ""
             log(f"{'ok  ' if o.ok else 'FAIL'} test {o.name}: {first}")
+    except KeyboardInterrupt:
+        # stop every running LAMMPS, let each stage record what it had, then re-raise
+        STOP.set()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
     return outcomes
 
 

@@ -31,9 +31,20 @@ def main(args: argparse.Namespace) -> int:
         case, out = resolve(args.source, args.output)
     for text in case.warnings:
         print(f"warning: {text}")
+    import signal
+
+    def on_term(signum, frame):   # SIGTERM (e.g. `timeout`): stop like Ctrl-C
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, on_term)
     start = time.monotonic()
-    outcomes = run_study(case, out, jobs=args.jobs, np_ranks=args.np,
-                         progress=False if args.no_progress else None)
+    try:
+        outcomes = run_study(case, out, jobs=args.jobs, np_ranks=args.np,
+                             progress=False if args.no_progress else None)
+    except KeyboardInterrupt:
+        print(f"interrupted after {time.monotonic() - start:.0f} s: finished stages are kept in "
+              f"{out}; run `shearbox run {out}` to continue")
+        return 130
     failed = [o for o in outcomes if not o.ok]
     print(f"{len(outcomes) - len(failed)} of {len(outcomes)} specimen(s)/test(s) ok in "
           f"{time.monotonic() - start:.0f} s; results in {out}")

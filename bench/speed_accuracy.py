@@ -1,0 +1,158 @@
+"""Speed against accuracy (issue 5, part 2) and the quasi-static check (part 4).
+
+One command runs every variant of cases/quick.toml (300 discs, 6 cm box, 100 and
+200 kPa, 2 mm of shear, one seed, one packed specimen shared by all) and writes the
+sweep table, the chart and the figures quoted in docs/speed_accuracy.md:
+
+    .venv/bin/python bench/speed_accuracy.py --out runs/speed_accuracy --jobs 1
+
+Resumable: finished variants are not rerun. ``--only NAME ...`` runs a subset;
+``--report`` only rebuilds the table and chart from what is on disk.
+What varies (each alone, from the fast base: V = 10 mm/s, dt = 4e-7 s):
+shear velocity, time step (as dt / sqrt(m_min/kn)), stiffness scaling (kn, ks x 0.1,
+dt x sqrt(10)), output frequency, compaction (settling) criteria. The reference is the
+paper-faithful protocol: dt = 1e-6 s, V = 1 mm/s (``ref_paper``); where that is not
+stable, the finest stable time step at 1 mm/s (``ref_fine``) is the reference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from shearbox import sweep
+from shearbox.sweep import Variant
+
+BASE = Path(__file__).resolve().parent.parent / "cases" / "quick.toml"
+LAWS = ["spring", "distance"]
+
+
+def variants(laws=LAWS) -> list[Variant]:
+    law = {"study.laws": list(laws)}
+    v = [
+        # time step at 10 mm/s (the paper's dt = 1e-6 s is dt ratio 1.1)
+        Variant("v10_dt1.1", {**law, "time.dt_s": 1e-6}, "paper dt, 10 mm/s"),
+        Variant("v10_dt0.8", {**law, "time.dt_s": 7.3e-7}, "dt ratio 0.8"),
+        Variant("v10_dt0.44", {**law, "time.dt_s": 4e-7}, "quick.toml as it is"),
+        # velocity at the paper's dt (1 mm/s is ref_paper)
+        Variant("v30_dt1.1", {**law, "shear.velocity_m_s": 0.03, "time.dt_s": 1e-6}, "30 mm/s"),
+        Variant("v3_dt1.1", {**law, "shear.velocity_m_s": 0.003, "time.dt_s": 1e-6}, "3 mm/s"),
+        # stiffness scaling: kn, ks x 0.1 and dt x sqrt(10) (dt ratio unchanged)
+        Variant("soft_v10", {**law, "contact.kn_n_per_m": 1e7, "contact.ks_n_per_m": 2.5e6,
+                             "time.dt_s": 4e-7 * math.sqrt(10)}, "kn, ks x 0.1, dt ratio 0.44"),
+        Variant("soft_v30", {**law, "contact.kn_n_per_m": 1e7, "contact.ks_n_per_m": 2.5e6,
+                             "time.dt_s": 4e-7 * math.sqrt(10), "shear.velocity_m_s": 0.03},
+                "kn, ks x 0.1, dt ratio 0.44, 30 mm/s"),
+        # output frequency (rows of shear.csv), at 10 mm/s and the paper's dt
+        Variant("v10_dt1.1_rec100", {**law, "time.dt_s": 1e-6, "output.record_every_steps": 100},
+                "a row every 100 steps"),
+        Variant("v10_dt1.1_rec10000", {**law, "time.dt_s": 1e-6,
+                                       "output.record_every_steps": 10000}, "a row every 10000 steps"),
+        # settling (compaction) criteria: looser and shorter
+        Variant("v10_dt1.1_settle_loose", {**law, "time.dt_s": 1e-6,
+                                           "compaction.force_tolerance": 0.05,
+                                           "compaction.plate_speed_m_s": 1e-3,
+                                           "compaction.ramp_time_s": 0.002,
+                                           "compaction.min_time_s": 0.004,
+                                           "compaction.max_time_s": 0.02}, "loose compaction"),
+        # the paper-faithful protocol: dt 1e-6 s, 1 mm/s
+        Variant("ref_paper", {**law, "shear.velocity_m_s": 0.001, "time.dt_s": 1e-6},
+                "paper-faithful: dt 1e-6 s, 1 mm/s"),
+        # finer time steps (the most expensive, last)
+        Variant("v10_dt0.22", {**law, "time.dt_s": 2e-7}, "dt ratio 0.22"),
+        Variant("ref_fine", {**law, "shear.velocity_m_s": 0.001, "time.dt_s": 7.3e-7},
+                "1 mm/s at dt ratio 0.8"),
+    ]
+    return v
+
+
+REFERENCE = "ref_paper"
+FIGURE = Path(__file__).resolve().parent.parent / "docs" / "figures" / "speed_accuracy.png"
+
+
+def deviations(table: pd.DataFrame, reference: str = REFERENCE) -> pd.DataFrame:
+    """Per (variant, law): phi, tau_f and their deviations from the reference variant of
+    the same law, the cost and its speed-up (reference wall s / wall s, and atom-steps)."""
+    rows = []
+    tau_cols = [c for c in table.columns if c.startswith("tau_peak_")]
+    for law, group in table.groupby("law"):
+        ref = group[group["variant"] == reference]
+        if not len(ref):
+            continue
+        ref = ref.iloc[0]
+        for _, r in group.iterrows():
+            row = {"variant": r["variant"], "law": law, "dt_ratio": r["dt_ratio"],
+                   "velocity_mm_s": 1e3 * r["velocity_m_s"], "kn_n_per_m": r["kn_n_per_m"],
+                   "record_every_steps": r["record_every_steps"], "wall_s": r["wall_s"],
+                   "atom_steps": r["atom_steps"], "phi_deg": r["phi_origin_deg"],
+                   "dphi_deg": r["phi_origin_deg"] - ref["phi_origin_deg"],
+                   "speedup_wall": ref["wall_s"] / r["wall_s"],
+                   "speedup_atom_steps": ref["atom_steps"] / r["atom_steps"],
+                   "I_max": r["inertial_number_max"], "stable": r["stable"],
+                   "chatter_share": r.get("chatter_share", math.nan),
+                   "energy_ratio": r.get("energy_ratio", math.nan)}
+            for c in tau_cols:
+                row["d" + c.replace("tau_peak_", "tau_") + "_pct"] = 100 * (r[c] / ref[c] - 1)
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def chart(dev: pd.DataFrame, path: Path = FIGURE) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(9, 5.5), dpi=100)
+    for (law, g), colour in zip(dev.groupby("law"), ("tab:orange", "tab:blue", "tab:green")):
+        g = g.sort_values("wall_s")
+        ax.scatter(g["wall_s"], g["dphi_deg"].abs(), label=law, color=colour, s=40,
+                   marker="o")
+        for _, r in g.iterrows():
+            ax.annotate(r["variant"], (r["wall_s"], abs(r["dphi_deg"])), fontsize=6,
+                        xytext=(3, 2), textcoords="offset points", color=colour)
+    ax.axhline(0.5, color="k", ls="--", lw=0.8)
+    ax.text(ax.get_xlim()[0], 0.52, " 0.5 deg target", fontsize=8)
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time of the variant's 2 tests of this law, LAMMPS compaction + shear (s)")
+    ax.set_ylabel(f"|phi - phi({REFERENCE})| (deg), phi through the origin")
+    ax.set_title("Speed against accuracy: 300 discs, 100 + 200 kPa, 2 mm of shear, one seed",
+                 fontsize=9)
+    ax.legend()
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default="runs/speed_accuracy")
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--only", nargs="*", help="variant names to run (default: all)")
+    ap.add_argument("--report", action="store_true", help="no running: table and chart only")
+    args = ap.parse_args(argv)
+    every = variants()
+    chosen = [v for v in every if not args.only or v.name in args.only]
+    out = Path(args.out)
+    if not args.report:
+        sweep.run_sweep(BASE, chosen, out, jobs=args.jobs)
+    table = sweep.collect(BASE, every, out)
+    table.to_csv(out / "sweep.csv", index=False)
+    pd.set_option("display.width", 250)
+    if (table["variant"] == REFERENCE).any():
+        dev = deviations(table)
+        dev.to_csv(out / "deviations.csv", index=False)
+        chart(dev)
+        print(dev.to_string())
+    else:
+        print(table.to_string())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,151 @@
+"""Stability map (issue 5, part 3): where each contact law fails as the time step grows.
+
+    .venv/bin/python bench/stability_map.py --out runs/stability_map --jobs 1
+
+For each law (spring, spring_literal, hertz_mindlin, distance) and, for the distance
+law, each coefficient xi and mass option, the time step dt = ratio x sqrt(m_min/kn) is
+swept. Every run is one short test on cases/quick.toml's specimen (300 discs, packed once
+and shared): compaction to 200 kPa at that dt, then 0.3 mm of shear at 10 mm/s.
+Failure is detected automatically by every run's diagnostics (shearbox.stability):
+lost atoms / blow-up / failed stage, sustained grain kinetic energy above 100 x that of
+the specimen moving at V, overlaps above 5% of the smaller diameter, tangential chatter
+above 5% of the persistent contacts. Writes OUT/sweep.csv, OUT/stability_map.csv and
+docs/figures/stability_map.png. Resumable; ``--report`` only redraws.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from shearbox import sweep
+from shearbox.sweep import Variant
+
+ROOT = Path(__file__).resolve().parent.parent
+BASE = ROOT / "cases" / "quick.toml"
+RATIOS = (0.2, 0.5, 0.8, 1.1, 1.4, 1.8)
+# sqrt(m_min / kn) of quick.toml's grains (d_min 2 mm, 1 cm thick, 2650 kg/m3, kn 1e8 N/m)
+T0 = math.sqrt(2650.0 * 0.01 * math.pi * 0.001**2 / 1e8)
+COMMON = {"study.normal_stresses_pa": [2e5], "shear.distance_m": 3e-4,
+          "shear.velocity_m_s": 0.01, "compaction.max_time_s": 0.03,
+          "output.record_every_steps": 200}
+#: (label, law, overrides)
+CONFIGS = [
+    ("spring", "spring", {}),
+    ("hertz_mindlin", "hertz_mindlin", {}),
+    ("spring_literal", "spring_literal", {}),
+    ("distance_xi2_neighbor", "distance", {"contact.xi": 2.0, "contact.mass": "neighbor"}),
+    ("distance_xi1_neighbor", "distance", {"contact.xi": 1.0, "contact.mass": "neighbor"}),
+    ("distance_xi0.67_neighbor", "distance", {"contact.xi": 0.67, "contact.mass": "neighbor"}),
+    ("distance_xi0.3_neighbor", "distance", {"contact.xi": 0.3, "contact.mass": "neighbor"}),
+    ("distance_xi2_reduced", "distance", {"contact.xi": 2.0, "contact.mass": "reduced"}),
+    ("distance_xi1_reduced", "distance", {"contact.xi": 1.0, "contact.mass": "reduced"}),
+    ("distance_xi0.67_reduced", "distance", {"contact.xi": 0.67, "contact.mass": "reduced"}),
+    ("distance_xi0.3_reduced", "distance", {"contact.xi": 0.3, "contact.mass": "reduced"}),
+]
+PAPER_RATIO = 1e-6 / T0     # the paper's dt = 1e-6 s with 1 cm thick discs: 1.096
+
+
+#: the distance law's xi / mass variants: a coarser sweep (compute budget)
+RATIOS_EXTRA = (0.5, 0.8, 1.1, 1.8)
+FULL_SWEEP = ("spring", "hertz_mindlin", "spring_literal", "distance_xi2_neighbor")
+
+
+def variants(ratios=RATIOS) -> list[Variant]:
+    out = []
+    for label, law, extra in CONFIGS:
+        for r in (ratios if label in FULL_SWEEP else RATIOS_EXTRA):
+            out.append(Variant(f"{label}_r{r:g}", {**COMMON, **extra, "study.laws": [law],
+                                                   "time.dt_s": r * T0}, label))
+    return out
+
+
+def map_table(table: pd.DataFrame) -> pd.DataFrame:
+    """One row per (config, ratio) with the verdict and the figures behind it."""
+    t = table.copy()
+    t["config"] = t["variant"].str.replace(r"_r[0-9.]+$", "", regex=True)
+    keep = ["config", "law", "xi", "mass", "dt_ratio", "dt_s", "stable", "chatter_share",
+            "max_overlap_share", "energy_ratio", "warnings"]
+    t = t[[c for c in keep if c in t.columns]]
+    return t.sort_values(["config", "dt_ratio"]).reset_index(drop=True)
+
+
+def boundaries(m: pd.DataFrame) -> pd.DataFrame:
+    """Per config: the largest ratio below which every run passed, the smallest failed."""
+    rows = []
+    for config, g in m.groupby("config", sort=False):
+        g = g.sort_values("dt_ratio")
+        failed = g[~g["stable"].astype(bool)]
+        first_fail = float(failed["dt_ratio"].min()) if len(failed) else math.nan
+        ok = g[g["dt_ratio"] < first_fail] if len(failed) else g
+        last_ok = float(ok["dt_ratio"].max()) if len(ok) else math.nan
+        rows.append({"config": config, "largest_stable_ratio": last_ok,
+                     "first_failed_ratio": first_fail,
+                     "paper_setting_stable": bool(g.loc[(g["dt_ratio"] - PAPER_RATIO).abs().idxmin(),
+                                                        "stable"])})
+    return pd.DataFrame(rows)
+
+
+def figure(m: pd.DataFrame, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    configs = list(dict.fromkeys(c for c, *_ in CONFIGS if c in set(m["config"])))
+    fig, ax = plt.subplots(figsize=(9, 0.45 * len(configs) + 1.6), dpi=100)
+    for y, config in enumerate(configs):
+        g = m[m["config"] == config]
+        for _, r in g.iterrows():
+            stable = bool(r["stable"])
+            ax.scatter(r["dt_ratio"], y, s=140, marker="o" if stable else "X",
+                       c="tab:green" if stable else "tab:red", edgecolors="k", linewidths=0.5)
+            ch = r.get("chatter_share", math.nan)
+            if isinstance(ch, float) and math.isfinite(ch):
+                ax.annotate(f"{100 * ch:.0f}", (r["dt_ratio"], y), xytext=(0, 9),
+                            textcoords="offset points", ha="center", fontsize=7)
+    ax.axvline(PAPER_RATIO, color="tab:blue", ls="--", lw=1)
+    ax.text(PAPER_RATIO, len(configs) - 0.4, " paper: dt 1e-6 s, 1 cm discs", color="tab:blue",
+            fontsize=8, va="bottom")
+    ax.set_yticks(range(len(configs)), configs)
+    ax.set_ylim(-0.6, len(configs) + 0.2)
+    ax.set_xlabel("dt / sqrt(m_min / k_n)")
+    ax.set_title("Stability map (green: every check passed; red X: a check failed;\n"
+                 "numbers: chatter share in %), 300 discs, 200 kPa, 0.3 mm of shear", fontsize=9)
+    ax.grid(axis="x", alpha=0.3)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default="runs/stability_map")
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--only", nargs="*", help="config labels to run (default: all)")
+    ap.add_argument("--report", action="store_true")
+    ap.add_argument("--figure", default=str(ROOT / "docs" / "figures" / "stability_map.png"))
+    args = ap.parse_args(argv)
+    every = variants()
+    chosen = [v for v in every if not args.only or v.note in args.only]
+    out = Path(args.out)
+    if not args.report:
+        sweep.run_sweep(BASE, chosen, out, jobs=args.jobs)
+    table = sweep.collect(BASE, every, out)
+    table.to_csv(out / "sweep.csv", index=False)
+    m = map_table(table)
+    m.to_csv(out / "stability_map.csv", index=False)
+    b = boundaries(m)
+    b.to_csv(out / "boundaries.csv", index=False)
+    figure(m, Path(args.figure))
+    pd.set_option("display.width", 250)
+    print(m.drop(columns=["warnings"]).to_string())
+    print(b.to_string())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

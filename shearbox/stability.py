@@ -1,0 +1,290 @@
+"""Every shear run's stability diagnostics: the deck lines that record them, and the
+reduction of a test folder to ``diagnostics.json`` (the checks are shearbox.diagnostics).
+
+During the shear stage LAMMPS writes ``diag.local`` (``dump local``): at ``WINDOWS``
+evenly spaced points of the shear, ``WINDOW_STEPS`` consecutive steps of every
+neighbour pair: the two atom ids, the centre distance and the tangential force on i
+(``compute pair/local``). For ``gran/distance`` (distance, spring_literal) that force is
+its p2, the signed f_s on i in the paper's frame; for ``pair granular`` (spring,
+hertz_mindlin) it is the vector (p1, p2) with x_i - x_j = (p10, p11), turned into the
+signed scalar by :func:`shearbox.diagnostics.signed_tangential_force`. The file stays
+small (16 frames of ~1000-5000 pairs).
+
+From it, the shear series and the status, :func:`diagnose_folder` computes
+
+- the chatter share (diagnostics.chatter_share per window; the largest is reported);
+- the largest overlap as a share of the smaller diameter, over the windows;
+- the energy ratio of the grains' kinetic energy (shear.csv) to that of the specimen
+  moving at the drive speed: sustained (median over the last quarter of the shear; the
+  verdict uses this one) and peak (the largest sample; slip events in a small specimen
+  reach a few hundred without anything being wrong, so it is reported, not judged);
+- lost atoms and blow-ups (from the run's status);
+
+and writes them with the verdict (:func:`shearbox.diagnostics.assess`) to
+``diagnostics.json`` in the test folder.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from shearbox import diagnostics
+
+DIAG_FILE = "diag.local"
+DIAGNOSTICS_JSON = "diagnostics.json"
+WINDOWS = 4          # diagnostics windows per shear stage
+WINDOW_STEPS = 4     # consecutive steps per window (chatter needs >= 3)
+GRAN_DISTANCE_LAWS = ("distance", "spring_literal")
+
+#: the columns shearbox analyze carries into results.csv
+RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio",
+                 "energy_ratio_peak", "lost_atoms", "stable", "warnings")
+
+#: The largest dt / sqrt(m_min/kn) at which each law passed every check in the stability
+#: map (docs/stability.md, bench/stability_map.py). A run above it is warned about
+#: even if its own checks pass (its windows may have missed the failure).
+STABLE_DT_RATIO: dict[str, float] = {}
+
+
+def deck_lines(law: str, max_steps: int, windows: int = WINDOWS,
+               steps: int = WINDOW_STEPS, filename: str = DIAG_FILE) -> list[str]:
+    """LAMMPS lines for the shear deck (after the pair style, before ``run``)."""
+    period = max(steps + 1, max_steps // (windows + 1))
+    if law in GRAN_DISTANCE_LAWS:
+        pair = "dist p2"            # p2: signed f_s on i (custom_pair/README.md)
+        names = "dist fs"
+    else:
+        pair = "dist p1 p2 p10 p11"  # pair granular single(): fs_x fs_y, x_i - x_j
+        names = "dist fs_x fs_y dx dy"
+    n_pair = len(pair.split())
+    cols = " ".join(f"c_diag_pair[{k}]" for k in range(1, n_pair + 1))
+    return [
+        f"# stability diagnostics (shearbox.stability): {steps} consecutive steps at "
+        f"{windows} points of the shear, every pair: ids {names}",
+        "compute         diag_ids all property/local patom1 patom2",
+        f"compute         diag_pair all pair/local {pair}",
+        # next dump step: the following step inside a window, else the next window's start
+        f"variable        diag_in equal (step>={period})*((step%{period})<{steps - 1})",
+        f'variable        diag_next equal "v_diag_in*(step+1)+(1-v_diag_in)*'
+        f'(floor(step/{period})+1)*{period}"',
+        f"dump            diag all local {period} {filename} index c_diag_ids[1] c_diag_ids[2] {cols}",
+        "dump_modify     diag every v_diag_next format float %.10g",
+    ]
+
+
+def patch_shear_deck(path: Path, law: str, max_steps: int) -> bool:
+    """Insert :func:`deck_lines` before the first ``run`` of a shear deck that lacks them
+    (for decks rendered by templates without the diagnostics block). True if changed."""
+    path = Path(path)
+    text = path.read_text()
+    if "diag_pair" in text:
+        return False
+    out, done = [], False
+    for line in text.splitlines():
+        if not done and line.startswith("run "):
+            out += deck_lines(law, max_steps)
+            done = True
+        out.append(line)
+    if not done:
+        raise ValueError(f"{path}: no run command")
+    path.write_text("\n".join(out) + "\n")
+    return True
+
+
+# --------------------------------------------------------------------------- reading
+def read_dump_local(path: Path) -> list[tuple[int, pd.DataFrame]]:
+    """A LAMMPS ``dump local`` text file -> [(step, table)], columns named from the
+    ENTRIES header. A frame cut short by a killed run is dropped."""
+    frames = []
+    lines = Path(path).read_text(errors="replace").splitlines()
+    i, n = 0, len(lines)
+    while i < n:
+        if not lines[i].startswith("ITEM: TIMESTEP"):
+            i += 1
+            continue
+        try:
+            step = int(lines[i + 1])
+            count = int(lines[i + 3])
+            j = i + 4
+            while not lines[j].startswith("ITEM: ENTRIES"):
+                j += 1
+            columns = lines[j].split()[2:]
+            body = lines[j + 1:j + 1 + count]
+        except (IndexError, ValueError):
+            break
+        if len(body) < count:
+            break
+        data = np.array([row.split() for row in body], dtype=float).reshape(count, len(columns))
+        frames.append((step, pd.DataFrame(data, columns=columns)))
+        i = j + 1 + count
+    return frames
+
+
+def pair_table(frame: pd.DataFrame, law: str) -> pd.DataFrame:
+    """id_i, id_j, dist and the signed tangential force fs of one dump frame."""
+    out = pd.DataFrame({"id_i": frame["c_diag_ids[1]"].astype(int).to_numpy(),
+                        "id_j": frame["c_diag_ids[2]"].astype(int).to_numpy(),
+                        "dist": frame["c_diag_pair[1]"].to_numpy()})
+    if law in GRAN_DISTANCE_LAWS:
+        out["fs"] = frame["c_diag_pair[2]"].to_numpy()
+    else:
+        vec = pd.DataFrame({"fs_x": frame["c_diag_pair[2]"].to_numpy(),
+                            "fs_y": frame["c_diag_pair[3]"].to_numpy(),
+                            "dx": frame["c_diag_pair[4]"].to_numpy(),
+                            "dy": frame["c_diag_pair[5]"].to_numpy()})
+        # pairs not in contact: single() leaves every extra at 0 (no frame, no force)
+        touching = np.hypot(vec["dx"].to_numpy(), vec["dy"].to_numpy()) > 0
+        fs = np.zeros(len(vec))
+        if touching.any():
+            fs[touching] = diagnostics.signed_tangential_force(vec[touching])
+        out["fs"] = fs
+    return out
+
+
+def consecutive_windows(steps: list[int]) -> list[list[int]]:
+    """Indices of runs of consecutive steps (step k+1 follows step k)."""
+    groups: list[list[int]] = []
+    for index, step in enumerate(steps):
+        if groups and step == steps[groups[-1][-1]] + 1:
+            groups[-1].append(index)
+        else:
+            groups.append([index])
+    return groups
+
+
+def _radii(folder: Path) -> dict[int, float] | None:
+    from shearbox import readers
+    for name in ("compacted.data", "assembled.data"):
+        path = folder / name
+        if path.exists():
+            atoms = readers.read_data_file(path).atoms
+            return dict(zip(atoms["id"].astype(int), 0.5 * atoms["diameter_m"].astype(float)))
+    return None
+
+
+def dt_ratio(meta: dict) -> float:
+    """dt / sqrt(m_min / kn) of a test (test.json keys)."""
+    try:
+        m_min = (float(meta["grain_density_kg_m3"]) * float(meta["thickness_m"]) * math.pi
+                 * float(meta["d_min_m"]) ** 2 / 4)
+        return float(meta["dt_s"]) / math.sqrt(m_min / float(meta["kn_n_per_m"]))
+    except (KeyError, TypeError, ValueError, ZeroDivisionError):
+        return math.nan
+
+
+def specimen_mass(meta: dict) -> float:
+    """Total grain mass of the uniform diameter distribution [kg]."""
+    a, b = float(meta["d_min_m"]), float(meta["d_max_m"])
+    mean_d2 = (a * a + a * b + b * b) / 3
+    return (int(meta["n_particles"]) * float(meta["grain_density_kg_m3"])
+            * float(meta["thickness_m"]) * math.pi * mean_d2 / 4)
+
+
+def diagnose_frames(frames: list[tuple[int, pd.DataFrame]], law: str,
+                    radii: dict[int, float] | None) -> dict:
+    """Chatter per window and the largest overlap share, from dump frames."""
+    tables = [(step, pair_table(frame, law)) for step, frame in frames]
+    steps = [s for s, _ in tables]
+    chatter = []
+    for group in consecutive_windows(steps):
+        if len(group) < 3:
+            continue
+        window = [tables[k][1] for k in group]
+        scale = max(float(np.max(np.abs(t["fs"]))) if len(t) else 0.0 for t in window)
+        share = diagnostics.chatter_share(window, min_force=1e-9 * scale)
+        chatter.append({"first_step": steps[group[0]], "steps": len(group), "share": share})
+    overlap = math.nan
+    if radii is not None and tables:
+        best = 0.0
+        for _, t in tables:
+            if not len(t):
+                continue
+            ri = t["id_i"].map(radii).to_numpy(float)
+            rj = t["id_j"].map(radii).to_numpy(float)
+            ok = np.isfinite(ri) & np.isfinite(rj)
+            shares = diagnostics.overlap_shares(t["dist"].to_numpy()[ok], ri[ok], rj[ok])
+            if len(shares):
+                best = max(best, float(np.max(shares)))
+        overlap = best
+    finite = [c["share"] for c in chatter if math.isfinite(c["share"])]
+    return {"chatter_share": max(finite) if finite else math.nan, "chatter_windows": chatter,
+            "max_overlap_share": overlap}
+
+
+def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
+    """The diagnostics of one test folder (see the module docstring); written to
+    diagnostics.json unless ``write`` is False."""
+    folder = Path(folder)
+    meta = json.loads((folder / "test.json").read_text())
+    status_path = folder / "status.json"
+    status = json.loads(status_path.read_text()) if status_path.exists() else {}
+    law = meta["law"]
+    frames = read_dump_local(folder / DIAG_FILE) if (folder / DIAG_FILE).exists() else []
+    result = diagnose_frames(frames, law, _radii(folder) if frames else None)
+    energy = energy_peak = math.nan
+    shear_csv = folder / "shear.csv"
+    if shear_csv.exists():
+        series = pd.read_csv(shear_csv)
+        if "ke_j" in series.columns and len(series):
+            ke = pd.to_numeric(series["ke_j"], errors="coerce").to_numpy(float)
+            energy_peak = diagnostics.energy_ratio(ke, specimen_mass(meta),
+                                                   float(meta["velocity_m_s"]))
+            energy = diagnostics.sustained_energy_ratio(ke, specimen_mass(meta),
+                                                        float(meta["velocity_m_s"]))
+    error = str(status.get("error") or "")
+    shear_state = status.get("stages", {}).get("shear", "pending")
+    lost = "lost atoms" in error.lower()
+    verdict = diagnostics.assess(max_overlap_share=result["max_overlap_share"],
+                                 chatter=result["chatter_share"], energy=energy, lost_atoms=lost)
+    warnings_ = list(verdict.warnings)
+    failed = [stage for stage, state in status.get("stages", {}).items() if state == "failed"]
+    if failed and not lost:
+        first = error.splitlines()[0] if error else ""
+        warnings_.append(f"{failed[0]} failed: {first}" if first else f"{failed[0]} failed")
+    ratio = dt_ratio(meta)
+    limit = STABLE_DT_RATIO.get(law)
+    if limit is not None and math.isfinite(ratio) and ratio > limit:
+        warnings_.append(f"time step: dt/sqrt(m_min/kn) = {ratio:.2f} is beyond {limit:g}, the "
+                         f"largest at which {law} passed every check in docs/stability.md")
+    if not frames and shear_state == "done":
+        warnings_.append(f"no {DIAG_FILE}: chatter and overlap not measured")
+    out = {
+        "test_id": meta["test_id"], "law": law, "dt_ratio": ratio,
+        "shear_stage": shear_state, "chatter_share": result["chatter_share"],
+        "chatter_windows": result["chatter_windows"],
+        "max_overlap_share": result["max_overlap_share"], "energy_ratio": energy,
+        "energy_ratio_peak": energy_peak,
+        "lost_atoms": lost,
+        "stable": (not warnings_) and shear_state == "done",
+        "warnings": warnings_,
+        "limits": {"overlap_share": diagnostics.OVERLAP_LIMIT_SHARE,
+                   "chatter_share": diagnostics.CHATTER_LIMIT_SHARE,
+                   "energy_ratio": diagnostics.ENERGY_GROWTH_LIMIT},
+    }
+    if write and (shear_state in ("done", "failed") or failed):
+        text = json.dumps(out, indent=2, allow_nan=True)
+        (folder / DIAGNOSTICS_JSON).write_text(text + "\n")
+    return out
+
+
+def result_columns(folder: str | Path) -> dict:
+    """The RESULT_FIELDS of one test for results.csv: diagnostics.json when it is newer
+    than the shear output, else computed now (and written)."""
+    folder = Path(folder)
+    path = folder / DIAGNOSTICS_JSON
+    sources = [folder / n for n in ("shear.csv", DIAG_FILE, "status.json") if (folder / n).exists()]
+    try:
+        fresh = path.exists() and all(path.stat().st_mtime >= s.stat().st_mtime for s in sources)
+        data = json.loads(path.read_text()) if fresh else diagnose_folder(folder)
+    except (FileNotFoundError, json.JSONDecodeError, KeyError, ValueError) as error:
+        data = {"warnings": [f"diagnostics unavailable: {error}"], "stable": False}
+    row = {name: data.get(name, math.nan) for name in RESULT_FIELDS}
+    row["warnings"] = "; ".join(data.get("warnings") or [])
+    row["stable"] = bool(data.get("stable", False))
+    row["lost_atoms"] = bool(data.get("lost_atoms", False))
+    return row

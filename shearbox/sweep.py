@@ -1,0 +1,336 @@
+"""Parameter sweeps: one base case file, a list of named variants, one tidy table.
+
+A variant is a name and a set of dotted-key overrides of the case file
+(``{"time.dt_s": 1e-6, "shear.velocity_m_s": 0.001}``). For each variant this module
+
+1. merges the overrides into the base file's TOML tables (before validation, so every
+   variant is checked exactly as a case file would be) and writes the result to
+   ``OUT/<variant>/case.toml`` (so ``shearbox run OUT/<variant>/case.toml -o OUT/<variant>``
+   reproduces it by hand);
+2. builds and runs it with :func:`shearbox.study.run_study` into ``OUT/<variant>/``
+   (resumable: finished stages are never rerun, so a finished variant costs nothing);
+3. analyses it (:func:`shearbox.analysis.analyze_run`) and collects one row per
+   (variant, law) into ``OUT/sweep.csv``.
+
+Variants whose packing is the same as the base case's (same particles, box, packing and
+contact tables, sizes and seeds) share one packed specimen: it is packed once in
+``OUT/_specimens/`` and copied into each variant's run folder before its run.
+
+Cost is measured two ways: wall seconds of LAMMPS (compaction + shear, from each test's
+status.json; the machine may be shared, so these are noisy) and atom-steps (atoms x steps,
+independent of the machine's load).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import shutil
+import time
+import tomllib
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable
+
+import numpy as np
+import pandas as pd
+
+from shearbox import analysis, readers
+from shearbox.case import Case, TimeStepWarning, parse_case
+
+#: tables whose content decides the packed specimen (see :func:`packing_key`)
+PACKING_TABLES = ("box", "particles", "packing", "contact")
+
+
+@dataclass(frozen=True)
+class Variant:
+    name: str
+    overrides: dict[str, Any] = field(default_factory=dict)
+    note: str = ""
+
+    def __post_init__(self):
+        if not self.name or any(ch in self.name for ch in "/\\ ") or self.name.startswith("_"):
+            raise ValueError(f"variant name {self.name!r}: must be non-empty, without '/', "
+                             "'\\' or spaces, and not start with '_'")
+
+
+# --------------------------------------------------------------------------- overrides
+def set_dotted(raw: dict, key: str, value: Any) -> None:
+    """Set ``raw["a"]["b"] = value`` for ``key = "a.b"``, creating tables on the way.
+    Refuses to descend into a value that is not a table."""
+    parts = key.split(".")
+    if not all(parts):
+        raise ValueError(f"override key {key!r}: empty part")
+    node = raw
+    for i, part in enumerate(parts[:-1]):
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise ValueError(f"override key {key!r}: {'.'.join(parts[:i + 1])} is not a table")
+        node = child
+    node[parts[-1]] = value
+
+
+def merge_overrides(raw: dict, overrides: dict[str, Any]) -> dict:
+    """A deep copy of ``raw`` with every dotted-key override applied (the original is
+    left alone)."""
+    merged = copy.deepcopy(raw)
+    for key, value in overrides.items():
+        set_dotted(merged, key, copy.deepcopy(value))
+    return merged
+
+
+def variant_raw(base_path: str | Path, overrides: dict[str, Any]) -> dict:
+    raw = tomllib.loads(Path(base_path).read_text())
+    return merge_overrides(raw, overrides)
+
+
+def variant_case(base_path: str | Path, variant: Variant) -> Case:
+    """The validated Case of one variant (time-step warnings are kept in case.warnings)."""
+    raw = variant_raw(base_path, variant.overrides)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        return parse_case(raw, f"{base_path} + variant {variant.name}")
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        text = repr(value)
+        return text if any(c in text for c in ".eE") else text + ".0"
+    if isinstance(value, str):
+        return json.dumps(value)   # a JSON string is a valid TOML basic string
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} {value!r} as TOML")
+
+
+def to_toml(raw: dict) -> str:
+    """A case dict (top-level tables of scalars and lists) as TOML text."""
+    lines = []
+    for name, table in raw.items():
+        if not isinstance(table, dict):
+            lines.append(f"{name} = {_toml_value(table)}")
+    for name, table in raw.items():
+        if isinstance(table, dict):
+            lines += ["", f"[{name}]"]
+            for key, value in table.items():
+                if isinstance(value, dict):
+                    raise TypeError(f"nested table {name}.{key} is not supported")
+                lines.append(f"{key} = {_toml_value(value)}")
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def packing_key(case: Case) -> str:
+    """What decides the packed specimen: equal keys -> the same packed.data."""
+    d = case.to_dict()
+    key = {t: d[t] for t in PACKING_TABLES}
+    key["sizes"], key["seeds"] = d["study"]["sizes"], d["study"]["seeds"]
+    key["packing_dt_s"] = case.packing_dt_s
+    return json.dumps(key, sort_keys=True)
+
+
+# --------------------------------------------------------------------------- running
+def _share_specimens(source: Path, target: Path) -> None:
+    """Copy packed specimens (every file) from source/specimens into target/specimens,
+    where the target has none packed yet."""
+    for spec_dir in sorted((source / "specimens").glob("*")):
+        status = spec_dir / "status.json"
+        if not (spec_dir / "packed.data").exists() or not status.exists():
+            continue
+        if json.loads(status.read_text())["stages"].get("pack") != "done":
+            continue
+        dest = target / "specimens" / spec_dir.name
+        if (dest / "packed.data").exists():
+            continue
+        dest.mkdir(parents=True, exist_ok=True)
+        for item in spec_dir.iterdir():
+            if item.is_file() and item.name not in ("manifest.json",):
+                shutil.copy2(item, dest / item.name)
+
+
+def _data_atoms(path: Path) -> int | None:
+    try:
+        with path.open() as fh:
+            for _ in range(10):
+                words = fh.readline().split()
+                if len(words) == 2 and words[1] == "atoms":
+                    return int(words[0])
+    except FileNotFoundError:
+        return None
+    return None
+
+
+def test_costs(run_dir: Path) -> pd.DataFrame:
+    """Per test: LAMMPS wall seconds and steps of compaction and shear, the atom count,
+    and atom-steps."""
+    rows = []
+    for folder in sorted((Path(run_dir) / "tests").glob("*")):
+        status = readers.read_status(folder / "status.json") or {}
+        meta = json.loads((folder / "test.json").read_text())
+        n_atoms = _data_atoms(folder / "assembled.data") or _data_atoms(folder / "compacted.data")
+        wall, steps = status.get("wall_s", {}), status.get("steps", {})
+        total_steps = sum(int(steps.get(s, 0) or 0) for s in ("compact", "shear"))
+        rows.append({
+            "test_id": meta["test_id"], "law": meta["law"],
+            "compact_wall_s": float(wall.get("compact", math.nan)),
+            "shear_wall_s": float(wall.get("shear", math.nan)),
+            "compact_steps": int(steps.get("compact", 0) or 0),
+            "shear_steps": int(steps.get("shear", 0) or 0),
+            "n_atoms": n_atoms or 0,
+            "atom_steps": (n_atoms or 0) * total_steps,
+        })
+    return pd.DataFrame(rows)
+
+
+def _ensure_diagnostics(case: Case, folder: Path) -> None:
+    """Shear decks rendered without the diagnostics block get it (no-op otherwise)."""
+    from shearbox import deck, stability
+    steps = deck.stage_steps(case, "shear")
+    for test in case.tests():
+        path = folder / "tests" / test.test_id / "in.shear"
+        if path.exists():
+            stability.patch_shear_deck(path, test.law, steps)
+
+
+def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path | None,
+                jobs: int = 1, log=print) -> dict:
+    """Write, build and run one variant; returns its record (also variant.json)."""
+    from shearbox import study   # late: keeps the pure helpers importable without it
+
+    folder = Path(out_dir) / variant.name
+    folder.mkdir(parents=True, exist_ok=True)
+    raw = variant_raw(base_path, variant.overrides)
+    (folder / "case.toml").write_text(
+        f"# variant {variant.name} of {base_path}: {json.dumps(variant.overrides)}\n"
+        + to_toml(raw))
+    case = variant_case(base_path, variant)
+    record_path = folder / "variant.json"
+    old = json.loads(record_path.read_text()) if record_path.exists() else {}
+    study.build(case, folder)
+    _ensure_diagnostics(case, folder)
+    if shared is not None:
+        _share_specimens(shared, folder)
+    start = time.monotonic()
+    outcomes = study.run_study(case, folder, jobs=jobs, progress=False, log=lambda *_: None)
+    elapsed = time.monotonic() - start
+    failed = [o.name for o in outcomes if not o.ok]
+    record = {
+        "name": variant.name, "overrides": variant.overrides, "note": variant.note,
+        "base": str(base_path), "case_warnings": list(case.warnings), "failed": failed,
+        # wall time of the call that did the work (a resumed, finished variant keeps the
+        # figure of the run that computed it)
+        "run_wall_s": old.get("run_wall_s") if elapsed < 1.0 and old else round(elapsed, 2),
+    }
+    record_path.write_text(json.dumps(record, indent=2) + "\n")
+    log(f"variant {variant.name}: {len(outcomes) - len(failed)}/{len(outcomes)} ok "
+        f"in {elapsed:.1f} s" + (f"; failed: {', '.join(failed)}" if failed else ""))
+    return record
+
+
+def settings_of(case: Case) -> dict:
+    """The settings a sweep varies, as columns (SI)."""
+    m = case.model
+    m_min = case.grain_mass(m.particles.d_min_m)
+    return {
+        "dt_s": m.time.dt_s, "dt_ratio": m.time.dt_s / math.sqrt(m_min / m.contact.kn_n_per_m),
+        "velocity_m_s": m.shear.velocity_m_s, "shear_distance_m": m.shear.distance_m,
+        "kn_n_per_m": m.contact.kn_n_per_m, "ks_n_per_m": m.contact.ks_n_per_m,
+        "xi": m.contact.xi, "mass": m.contact.mass,
+        "record_every_steps": m.output.record_every_steps,
+        "n_particles": ";".join(str(s) for s in m.study.sizes),
+        "seeds": ";".join(str(s) for s in m.study.seeds),
+    }
+
+
+def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.DataFrame,
+                 costs: pd.DataFrame) -> list[dict]:
+    """One row per law of one variant: settings, cost, phi, tau_f per load, stability.
+
+    ``results``: analysis results (one row per test, with the diagnostics columns when
+    present); ``phi``: the friction-angle table; ``costs``: :func:`test_costs`."""
+    rows = []
+    for law in sorted(results["law"].unique()):
+        res = results[results["law"] == law]
+        cost = costs[costs["law"] == law] if len(costs) else costs
+        row = {"variant": variant, "law": law, **settings}
+        row["n_tests"] = len(res)
+        row["complete"] = bool(res["complete"].astype(bool).all())
+        row["wall_s"] = float(cost[["compact_wall_s", "shear_wall_s"]].sum().sum()) if len(cost) else math.nan
+        row["shear_wall_s"] = float(cost["shear_wall_s"].sum()) if len(cost) else math.nan
+        row["atom_steps"] = int(cost["atom_steps"].sum()) if len(cost) else 0
+        p = phi[phi["law"] == law]
+        row["phi_origin_deg"] = float(p["phi_origin_deg"].mean()) if len(p) else math.nan
+        for sigma, group in res.groupby("sigma_kpa"):
+            row[f"tau_peak_{sigma:g}kpa"] = float(group["tau_peak_kpa"].mean())
+            row[f"I_{sigma:g}kpa"] = float(group["inertial_number"].mean())
+        row["inertial_number_max"] = float(res["inertial_number"].max())
+        for column, how in (("chatter_share", "max"), ("max_overlap_share", "max"),
+                            ("energy_ratio", "max")):
+            if column in res.columns:
+                values = pd.to_numeric(res[column], errors="coerce")
+                row[column] = float(values.max()) if values.notna().any() else math.nan
+        if "stable" in res.columns:
+            row["stable"] = bool(res["stable"].fillna(False).astype(bool).all()) and row["complete"]
+        else:
+            row["stable"] = row["complete"]
+        notes = []
+        if "warnings" in res.columns:
+            notes += [str(w) for w in res["warnings"] if isinstance(w, str) and w]
+        notes += [f"{r['test_id']}: {r['incomplete_reason']}" for _, r in res.iterrows()
+                  if not bool(r["complete"])]
+        row["warnings"] = " | ".join(notes)
+        rows.append(row)
+    return rows
+
+
+def collect(base_path: Path, variants: Iterable[Variant], out_dir: Path) -> pd.DataFrame:
+    """The sweep table from the run folders as they are (no running)."""
+    rows = []
+    for variant in variants:
+        folder = Path(out_dir) / variant.name
+        if not (folder / "tests").is_dir():
+            continue
+        case = variant_case(base_path, variant)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            result = analysis.analyze_run(folder)
+        rows += variant_rows(variant.name, settings_of(case), result.results, result.phi,
+                             test_costs(folder))
+    return pd.DataFrame(rows)
+
+
+def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Path,
+              jobs: int = 1, share_packing: bool = True, log=print) -> pd.DataFrame:
+    """Run every variant (resumable) and write OUT/sweep.csv; returns the table."""
+    base_path, out_dir = Path(base_path), Path(out_dir)
+    names = [v.name for v in variants]
+    if len(set(names)) != len(names):
+        raise ValueError(f"repeated variant names: {names}")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    shared = None
+    if share_packing:
+        from shearbox import study
+        base = variant_case(base_path, Variant("base"))
+        shared = out_dir / "_specimens"
+        key = packing_key(base)
+        pack_case = parse_case(merge_overrides(tomllib.loads(base_path.read_text()), {}),
+                               str(base_path))
+        study.build(pack_case, shared)
+        for spec in pack_case.specimens():
+            study.pack_specimen(pack_case, spec, shared, progress=False)
+    for variant in variants:
+        case = variant_case(base_path, variant)
+        use = shared if shared is not None and packing_key(case) == key else None
+        run_variant(base_path, variant, out_dir, use, jobs=jobs, log=log)
+    table = collect(base_path, variants, out_dir)
+    table.to_csv(out_dir / "sweep.csv", index=False)
+    return table

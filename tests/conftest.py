@@ -1,0 +1,14 @@
+"""Shared fixtures of the simulation tests (case, geometry, decks, runner, real runs)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def repo() -> Path:
+    return REPO

@@ -1,0 +1,170 @@
+"""shearbox.stability without LAMMPS: the dump window schedule, the dump reader, the
+reduction of frames and of a test folder."""
+
+import json
+import math
+import re
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from shearbox import diagnostics, stability
+
+
+def _schedule(lines, last_step):
+    """The dump steps LAMMPS would write, by evaluating the deck's variables here
+    (LAMMPS: no dump at the run's setup; then every value the variable returns)."""
+    text = "\n".join(lines)
+    inside = re.search(r"variable\s+diag_in equal (.+)", text).group(1)
+    nxt = re.search(r'variable\s+diag_next equal "(.+)"', text).group(1)
+    to_py = lambda expr, step: eval(expr.replace("floor", "math.floor").replace("step", str(step))
+                                    .replace("&&", " and "), {"math": math})
+    steps, step = [], 0
+    while True:
+        flag = float(to_py(inside, step))
+        step = int(to_py(nxt.replace("v_diag_in", repr(flag)), step))
+        if step > last_step:
+            return steps
+        steps.append(step)
+
+
+def test_deck_schedule_gives_windows_of_consecutive_steps():
+    lines = stability.deck_lines("spring", 5000, windows=4, steps=4)
+    steps = _schedule(lines, 5000)
+    assert steps == [1000, 1001, 1002, 1003, 2000, 2001, 2002, 2003, 3000, 3001, 3002, 3003,
+                     4000, 4001, 4002, 4003, 5000]
+    windows = stability.consecutive_windows(steps)
+    assert [len(w) for w in windows] == [4, 4, 4, 4, 1]
+
+
+def test_deck_columns_by_law():
+    granular = "\n".join(stability.deck_lines("hertz_mindlin", 1000))
+    distance = "\n".join(stability.deck_lines("distance", 1000))
+    assert "pair/local dist p1 p2 p10 p11" in granular and "c_diag_pair[5]" in granular
+    assert "pair/local dist p2" in distance and "c_diag_pair[3]" not in distance
+
+
+DUMP = """ITEM: TIMESTEP
+10
+ITEM: NUMBER OF ENTRIES
+2
+ITEM: BOX BOUNDS ff ff pp
+0 1
+0 1
+-1 1
+ITEM: ENTRIES index c_diag_ids[1] c_diag_ids[2] c_diag_pair[1] c_diag_pair[2]
+1 1 2 0.0019 0.5
+2 1 3 0.0030 -0.25
+ITEM: TIMESTEP
+11
+ITEM: NUMBER OF ENTRIES
+1
+ITEM: BOX BOUNDS ff ff pp
+0 1
+0 1
+-1 1
+ITEM: ENTRIES index c_diag_ids[1] c_diag_ids[2] c_diag_pair[1] c_diag_pair[2]
+1 1 2 0.0019 -0.5
+ITEM: TIMESTEP
+12
+ITEM: NUMBER OF ENTRIES
+3
+ITEM: BOX BOUNDS ff ff pp
+0 1
+0 1
+-1 1
+ITEM: ENTRIES index c_diag_ids[1] c_diag_ids[2] c_diag_pair[1] c_diag_pair[2]
+1 1 2 0.0019 0.5
+"""
+
+
+def test_read_dump_local_drops_a_cut_frame(tmp_path):
+    path = tmp_path / "diag.local"
+    path.write_text(DUMP)
+    frames = stability.read_dump_local(path)
+    assert [s for s, _ in frames] == [10, 11]
+    assert list(frames[0][1].columns) == ["index", "c_diag_ids[1]", "c_diag_ids[2]",
+                                          "c_diag_pair[1]", "c_diag_pair[2]"]
+    assert frames[0][1]["c_diag_pair[2]"].tolist() == [0.5, -0.25]
+
+
+def _frame(rows, law="distance"):
+    if law == "distance":
+        cols = ["index", "c_diag_ids[1]", "c_diag_ids[2]", "c_diag_pair[1]", "c_diag_pair[2]"]
+    else:
+        cols = ["index", "c_diag_ids[1]", "c_diag_ids[2]", "c_diag_pair[1]", "c_diag_pair[2]",
+                "c_diag_pair[3]", "c_diag_pair[4]", "c_diag_pair[5]"]
+    return pd.DataFrame([[k + 1, *r] for k, r in enumerate(rows)], columns=cols, dtype=float)
+
+
+def test_diagnose_frames_chatter_and_overlap():
+    # three contacts over 4 consecutive steps: 1-2 flips every step, 1-3 and 2-3 do not
+    radii = {1: 1e-3, 2: 1e-3, 3: 2e-3}
+    frames = []
+    for k in range(4):
+        sign = 1 if k % 2 == 0 else -1
+        frames.append((100 + k, _frame([[1, 2, 1.99e-3, 0.4 * sign],     # overlap 1e-5 m
+                                        [1, 3, 2.9e-3, 0.2],             # overlap 1e-4 m
+                                        [2, 3, 3.5e-3, -0.1]])))         # apart (still > 0)
+    out = stability.diagnose_frames(frames, "distance", radii)
+    assert out["chatter_share"] == pytest.approx(1 / 3)
+    assert len(out["chatter_windows"]) == 1 and out["chatter_windows"][0]["steps"] == 4
+    # 1e-4 m over the smaller diameter 2e-3 m
+    assert out["max_overlap_share"] == pytest.approx(0.05)
+
+
+def test_pair_table_granular_ignores_pairs_out_of_contact():
+    # pair 1-2 in contact along x: i at the right of j (x_i - x_j = +d): n = -x, s = -y;
+    # a tangential force on i of (0, -0.3) is +0.3 along s. Pair 1-3 out of contact: zeros.
+    frame = _frame([[1, 2, 2e-3, 0.0, -0.3, 2e-3, 0.0], [1, 3, 4e-3, 0, 0, 0, 0]], law="spring")
+    table = stability.pair_table(frame, "spring")
+    assert table["fs"].tolist() == pytest.approx([0.3, 0.0])
+
+
+def test_sustained_energy_ratio_ignores_a_burst_but_not_growth():
+    mass, speed = 2.0, 0.01      # reference 1e-4 J
+    calm = np.full(100, 2e-4)
+    burst = calm.copy()
+    burst[90] = 1.0               # one slip event: the peak ratio is 1e4
+    assert diagnostics.energy_ratio(burst, mass, speed) == pytest.approx(1e4)
+    assert diagnostics.sustained_energy_ratio(burst, mass, speed) == pytest.approx(2.0)
+    growing = 1e-4 * np.exp(np.linspace(0, 12, 100))
+    assert diagnostics.sustained_energy_ratio(growing, mass, speed) > 1e3
+    assert diagnostics.sustained_energy_ratio(np.array([1.0, np.nan]), mass, speed) == math.inf
+    with pytest.raises(ValueError):
+        diagnostics.sustained_energy_ratio(calm, mass, speed, tail=0)
+
+
+def _test_folder(tmp_path, status, ke):
+    meta = {"test_id": "t", "law": "distance", "n_particles": 10, "sigma_pa": 1e5,
+            "velocity_m_s": 0.01, "dt_s": 1e-6, "d_min_m": 0.002, "d_max_m": 0.004,
+            "grain_density_kg_m3": 2650.0, "thickness_m": 0.01, "kn_n_per_m": 1e8}
+    (tmp_path / "test.json").write_text(json.dumps(meta))
+    (tmp_path / "status.json").write_text(json.dumps(status))
+    pd.DataFrame({"step": np.arange(len(ke)), "ke_j": ke}).to_csv(tmp_path / "shear.csv",
+                                                                   index=False)
+    return meta
+
+
+def test_diagnose_folder_lost_atoms_and_missing_dump(tmp_path):
+    _test_folder(tmp_path, {"stages": {"compact": "done", "shear": "failed"},
+                            "error": "shear: lost atoms (370 -> 369 atoms): ..."}, [1e-6] * 8)
+    out = stability.diagnose_folder(tmp_path)
+    assert out["lost_atoms"] is True and out["stable"] is False
+    assert any("lost atoms" in w for w in out["warnings"])
+    assert (tmp_path / "diagnostics.json").exists()
+    # dt ratio of the paper's setting: 1e-6 / sqrt(2650 * 0.01 * pi * 1e-6 / 1e8)
+    assert out["dt_ratio"] == pytest.approx(1e-6 / math.sqrt(2650 * 0.01 * math.pi * 1e-6 / 1e8))
+
+
+def test_diagnose_folder_calm_run_without_dump_is_flagged_unmeasured(tmp_path):
+    meta = _test_folder(tmp_path, {"stages": {"compact": "done", "shear": "done"}, "error": None},
+                        [1e-7] * 8)
+    out = stability.diagnose_folder(tmp_path)
+    reference = 0.5 * stability.specimen_mass(meta) * 0.01 ** 2
+    assert out["energy_ratio"] == pytest.approx(1e-7 / reference)
+    assert out["stable"] is False and any("not measured" in w for w in out["warnings"])
+    row = stability.result_columns(tmp_path)
+    assert set(row) == set(stability.RESULT_FIELDS)
+    assert "not measured" in row["warnings"]

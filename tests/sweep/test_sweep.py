@@ -1,0 +1,119 @@
+"""shearbox.sweep without LAMMPS: overrides, the TOML round trip, the table."""
+
+import math
+import tomllib
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from shearbox import sweep
+from shearbox.case import parse_case
+
+ROOT = Path(__file__).resolve().parents[2]
+QUICK = ROOT / "cases" / "quick.toml"
+
+
+def test_set_dotted_creates_and_replaces():
+    raw = {"time": {"dt_s": 4e-7}}
+    sweep.set_dotted(raw, "time.dt_s", 1e-6)
+    sweep.set_dotted(raw, "shear.velocity_m_s", 0.001)
+    assert raw == {"time": {"dt_s": 1e-6}, "shear": {"velocity_m_s": 0.001}}
+
+
+def test_set_dotted_refuses_scalar_parent_and_empty_parts():
+    raw = {"time": 3}
+    with pytest.raises(ValueError, match="not a table"):
+        sweep.set_dotted(raw, "time.dt_s", 1e-6)
+    with pytest.raises(ValueError, match="empty"):
+        sweep.set_dotted({}, "time..dt_s", 1)
+
+
+def test_merge_leaves_the_original_alone():
+    raw = {"study": {"laws": ["spring"]}, "time": {"dt_s": 4e-7}}
+    merged = sweep.merge_overrides(raw, {"study.laws": ["distance"], "time.dt_s": 1e-6})
+    assert raw == {"study": {"laws": ["spring"]}, "time": {"dt_s": 4e-7}}
+    assert merged["study"]["laws"] == ["distance"] and merged["time"]["dt_s"] == 1e-6
+
+
+def test_variant_case_is_validated_with_the_override():
+    case = sweep.variant_case(QUICK, sweep.Variant("a", {"time.dt_s": 1e-6,
+                                                         "shear.velocity_m_s": 0.001}))
+    assert case.model.time.dt_s == 1e-6
+    assert case.model.shear.velocity_m_s == 0.001
+    # the rest of the base file is kept
+    assert case.model.box.width_m == pytest.approx(0.06)
+    with pytest.raises(ValueError):     # an unknown key is refused as in a case file
+        sweep.variant_case(QUICK, sweep.Variant("b", {"time.dtt_s": 1e-6}))
+
+
+def test_variant_names_are_folder_safe():
+    for bad in ("", "a/b", "a b", "_x"):
+        with pytest.raises(ValueError):
+            sweep.Variant(bad)
+
+
+def test_to_toml_round_trip_of_the_quick_case():
+    raw = sweep.variant_raw(QUICK, {"time.dt_s": 1e-6, "contact.xi": 0.67,
+                                    "time.allow_unstable_dt": True,
+                                    "study.normal_stresses_pa": [1e5, "200 kPa"]})
+    text = sweep.to_toml(raw)
+    assert tomllib.loads(text) == raw
+    a, b = parse_case(raw), parse_case(tomllib.loads(text))
+    assert a.digest() == b.digest()
+
+
+def test_to_toml_floats_stay_floats():
+    text = sweep.to_toml({"t": {"a": 2.0, "b": 1e-06, "c": 3, "d": math.inf}})
+    back = tomllib.loads(text)["t"]
+    assert back == {"a": 2.0, "b": 1e-6, "c": 3, "d": math.inf}
+    assert isinstance(back["a"], float) and isinstance(back["c"], int)
+
+
+def test_packing_key_ignores_what_the_packing_does_not_use():
+    a = sweep.variant_case(QUICK, sweep.Variant("a"))
+    b = sweep.variant_case(QUICK, sweep.Variant("b", {"shear.velocity_m_s": 0.001,
+                                                      "time.dt_s": 1e-6}))
+    c = sweep.variant_case(QUICK, sweep.Variant("c", {"contact.kn_n_per_m": 1e7}))
+    assert sweep.packing_key(a) == sweep.packing_key(b)   # packing.dt_s is set in quick
+    assert sweep.packing_key(a) != sweep.packing_key(c)
+
+
+def _results():
+    return pd.DataFrame({
+        "test_id": ["s-100", "s-200", "d-100", "d-200"],
+        "law": ["spring", "spring", "distance", "distance"],
+        "sigma_kpa": [100.0, 200.0, 100.0, 200.0],
+        "tau_peak_kpa": [50.0, 90.0, 45.0, 80.0],
+        "inertial_number": [1.6e-4, 1.1e-4, 1.6e-4, 1.1e-4],
+        "complete": [True, True, True, False],
+        "incomplete_reason": ["", "", "", "reached 1 of 2 mm"],
+        "chatter_share": [0.0, 0.01, 0.3, 0.2],
+        "max_overlap_share": [1e-4, 2e-4, 1e-4, 3e-4],
+        "energy_ratio": [2.0, 3.0, 1.0, 5.0],
+        "stable": [True, True, False, False],
+        "warnings": ["", "", "tangential chatter: 30%", ""],
+    })
+
+
+def test_variant_rows_one_row_per_law_with_costs_and_flags():
+    phi = pd.DataFrame({"law": ["distance", "spring"], "phi_origin_deg": [22.0, 25.0]})
+    costs = pd.DataFrame({"test_id": ["s-100", "s-200", "d-100", "d-200"],
+                          "law": ["spring", "spring", "distance", "distance"],
+                          "compact_wall_s": [1.0, 2.0, 3.0, 4.0],
+                          "shear_wall_s": [10.0, 20.0, 30.0, 40.0],
+                          "atom_steps": [100, 200, 300, 400]})
+    rows = sweep.variant_rows("v", {"dt_s": 1e-6}, _results(), phi, costs)
+    by_law = {r["law"]: r for r in rows}
+    s, d = by_law["spring"], by_law["distance"]
+    assert s["variant"] == "v" and s["dt_s"] == 1e-6
+    assert s["wall_s"] == pytest.approx(33.0) and s["shear_wall_s"] == pytest.approx(30.0)
+    assert s["atom_steps"] == 300 and d["atom_steps"] == 700
+    assert s["phi_origin_deg"] == 25.0 and d["phi_origin_deg"] == 22.0
+    assert s["tau_peak_100kpa"] == 50.0 and s["tau_peak_200kpa"] == 90.0
+    assert s["I_100kpa"] == pytest.approx(1.6e-4)
+    assert s["stable"] is True and d["stable"] is False
+    assert d["chatter_share"] == pytest.approx(0.3)
+    assert d["energy_ratio"] == pytest.approx(5.0)
+    assert "tangential chatter" in d["warnings"] and "reached 1 of 2 mm" in d["warnings"]
+    assert s["complete"] is True and d["complete"] is False

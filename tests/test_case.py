@@ -1,0 +1,192 @@
+"""Case files: defaults are the paper's, every bad input is refused with one line naming
+the file, the field and the value."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import pytest
+
+from shearbox.case import (HARD_DT_RATIO, CaseError, TimeStepWarning, dt_figures, load_case,
+                           parse_case)
+from shearbox.units import parse_quantity
+
+
+def quiet_parse(raw, source="case.toml"):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        return parse_case(raw, source)
+
+
+def refused(raw, field, value_text, reason_part=""):
+    with pytest.raises(CaseError) as info:
+        quiet_parse(raw, "bad.toml")
+    message = str(info.value)
+    assert "\n" not in message
+    assert message.startswith("bad.toml: ")
+    assert field in message, message
+    assert value_text in message, message
+    assert reason_part in message, message
+    return message
+
+
+def test_defaults_are_the_papers_table_1_and_2_in_si():
+    case = quiet_parse({})
+    m = case.model
+    assert m.contact.kn_n_per_m == 1.0e8       # 1.0e6 N/cm
+    assert m.contact.ks_n_per_m == 2.5e7       # 2.5e5 N/cm
+    assert m.contact.mu == 0.51
+    assert m.particles.density_kg_m3 == 2650.0  # 2.65e-3 kg/cm^3
+    assert (m.particles.d_min_m, m.particles.d_max_m) == (0.002, 0.004)
+    assert m.particles.thickness_m == 0.01
+    assert m.packing.damping_ratio == 1.0 and m.shear.damping_ratio == 0.215
+    assert m.compaction.damping_ratio == 0.215
+    assert m.time.dt_s == 1e-6 and m.shear.velocity_m_s == 1e-3
+    assert (m.box.width_m, m.box.height_m) == (0.2, 0.1)
+    assert m.study.sizes == [1500, 2000]
+    assert m.study.normal_stresses_pa == [1e5, 2e5, 3e5, 4e5]
+
+
+def test_paper_time_step_is_allowed_with_a_warning_giving_the_figures():
+    with pytest.warns(TimeStepWarning) as record:
+        case = parse_case({}, "paper.toml")
+    text = str(record[0].message)
+    assert "time.dt_s = 1e-06" in text and "paper.toml" in text
+    # independent figures: m_min = 2650 * 0.01 * pi * 0.001^2
+    m_min = 2650 * 0.01 * math.pi * 0.001**2
+    ratio = 1e-6 / math.sqrt(m_min / 1e8)
+    steps = math.pi * math.sqrt(m_min / 2 / 1e8) / 1e-6
+    assert f"{ratio:.3g}" in text and f"{steps:.3g}" in text
+    assert 1.0 < ratio < 1.2 and 1.9 < steps < 2.2
+    assert case.warnings
+
+
+def test_time_step_past_the_hard_limit_is_refused_unless_insisted():
+    message = refused({"time": {"dt_s": 3e-6}}, "time.dt_s", "3e-06", "allow_unstable_dt")
+    assert str(HARD_DT_RATIO) in message
+    case = quiet_parse({"time": {"dt_s": 3e-6, "allow_unstable_dt": True}})
+    assert case.model.time.dt_s == 3e-6
+
+
+def test_packing_time_step_is_checked_too():
+    refused({"packing": {"dt_s": 5e-6}}, "packing.dt_s", "5e-06", "beyond stability")
+
+
+def test_dt_figures_independent():
+    fig = dt_figures(1e-7, 4.0e-4, 1e8)
+    assert fig["dt_ratio"] == pytest.approx(1e-7 / math.sqrt(4e-12))
+    assert fig["contact_steps"] == pytest.approx(math.pi * math.sqrt(2e-12) / 1e-7)
+
+
+@pytest.mark.parametrize("raw, field, value", [
+    ({"box": {"widht_m": 0.2}}, "box.widht_m", "0.2"),
+    ({"colour": "red"}, "colour", "'red'"),
+    ({"shear": {"velocity": 1e-3}}, "shear.velocity", "0.001"),
+])
+def test_unknown_keys_are_refused(raw, field, value):
+    refused(raw, field, value, "unknown key")
+
+
+@pytest.mark.parametrize("raw, field, value", [
+    ({"study": {"sizes": [1.5]}}, "study.sizes.0", "1.5"),
+    ({"study": {"sizes": "300"}}, "study.sizes", "'300'"),
+    ({"study": {"seeds": ["a"]}}, "study.seeds.0", "'a'"),
+    ({"box": {"width_m": True}}, "box.width_m", "True"),
+    ({"time": {"allow_unstable_dt": "maybe"}}, "time.allow_unstable_dt", "'maybe'"),
+    ({"output": {"record_every_steps": 10.5}}, "output.record_every_steps", "10.5"),
+])
+def test_wrong_types_are_refused(raw, field, value):
+    refused(raw, field, value)
+
+
+@pytest.mark.parametrize("raw, field, value, reason", [
+    ({"box": {"width_m": "20 kPa"}}, "box.width_m", "'20 kPa'", "is a stress, expected a length"),
+    ({"contact": {"kn_n_per_m": "1e6 Pa"}}, "contact.kn_n_per_m", "'1e6 Pa'", "expected a stiffness"),
+    ({"shear": {"velocity_m_s": "1 mm"}}, "shear.velocity_m_s", "'1 mm'", "expected a velocity"),
+    ({"particles": {"d_min_m": "2 furlongs"}}, "particles.d_min_m", "'2 furlongs'", "unknown unit"),
+])
+def test_wrong_units_are_refused(raw, field, value, reason):
+    refused(raw, field, value, reason)
+
+
+def test_units_are_converted_to_si():
+    case = quiet_parse({"box": {"width_m": "20 cm"}, "contact": {"kn_n_per_m": "1.0e6 N/cm"},
+                        "study": {"normal_stresses_pa": ["100 kPa", 2e5]},
+                        "shear": {"velocity_m_s": "1 mm/s"}})
+    assert case.model.box.width_m == pytest.approx(0.2)
+    assert case.model.contact.kn_n_per_m == pytest.approx(1e8)
+    assert case.model.study.normal_stresses_pa == pytest.approx([1e5, 2e5])
+    assert case.model.shear.velocity_m_s == pytest.approx(1e-3)
+    assert parse_quantity("2.65 g/cm3", "density") == pytest.approx(2650)
+
+
+@pytest.mark.parametrize("raw, field, value", [
+    ({"box": {"width_m": -0.2}}, "box.width_m", "-0.2"),
+    ({"box": {"height_m": 0}}, "box.height_m", "0"),
+    ({"particles": {"density_kg_m3": -2650}}, "particles.density_kg_m3", "-2650"),
+    ({"particles": {"thickness_m": 0.0}}, "particles.thickness_m", "0.0"),
+    ({"contact": {"mu": -0.1}}, "contact.mu", "-0.1"),
+    ({"study": {"normal_stresses_pa": [1e5, -2e5]}}, "study.normal_stresses_pa.1", "-200000.0"),
+    ({"study": {"sizes": [0]}}, "study.sizes.0", "0"),
+    ({"time": {"dt_s": 0}}, "time.dt_s", "0"),
+    ({"shear": {"distance_m": "-1 mm"}}, "shear.distance_m", "'-1 mm'"),
+    ({"box": {"split_fraction": 1.2}}, "box.split_fraction", "1.2"),
+])
+def test_non_positive_or_out_of_range_values_are_refused(raw, field, value):
+    refused(raw, field, value)
+
+
+def test_impossible_geometry_is_refused():
+    refused({"box": {"width_m": 0.03}}, "box.width_m", "0.03", "narrower than 10 largest diameters")
+    refused({"study": {"sizes": [5000]}}, "box.height_m", "0.1", "cannot fit")
+    refused({"particles": {"d_min_m": 0.005, "d_max_m": 0.004}}, "particles.d_min_m", "0.005",
+            "larger than particles.d_max_m")
+    refused({"box": {"plate_gap_m": 0.0015}}, "box.plate_gap_m", "0.0015", "below d_min/2")
+    refused({"box": {"wall_disc_diameter_m": 0.003}}, "box.wall_disc_diameter_m", "0.003")
+    refused({"shear": {"distance_m": 0.15}}, "shear.distance_m", "0.15", "half the box width")
+
+
+def test_bad_law_and_repeats_are_refused():
+    refused({"study": {"laws": ["springy"]}}, "study.laws.0", "'springy'", "'spring'")
+    refused({"study": {"laws": ["spring", "spring"]}}, "study.laws", "['spring', 'spring']", "repeated")
+
+
+def test_the_paper_fits_its_own_box():
+    """2000 discs of 2-4 mm in 20 x 10 cm: the paper's largest specimen must be accepted."""
+    case = quiet_parse({"study": {"sizes": [2000]}})
+    assert case.model.study.sizes == [2000]
+
+
+def test_bad_toml_and_missing_file(tmp_path):
+    bad = tmp_path / "broken.toml"
+    bad.write_text("[box\nwidth_m = 1\n")
+    with pytest.raises(CaseError) as info:
+        load_case(bad)
+    assert str(bad) in str(info.value) and "TOML" in str(info.value)
+    with pytest.raises(FileNotFoundError):
+        load_case(tmp_path / "nope.toml")
+
+
+def test_error_names_the_file_it_came_from(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text("[box]\nwidth_m = -1\n")
+    with pytest.raises(CaseError) as info:
+        load_case(path)
+    assert str(info.value).startswith(f"{path}: box.width_m = -1")
+
+
+def test_study_is_the_product_of_its_choices(repo):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        full = load_case(repo / "cases" / "maru2019.toml")
+        quick = load_case(repo / "cases" / "quick.toml")
+    assert len(full.specimens()) == 2 and len(full.tests()) == 2 * 4 * 3
+    assert len({t.test_id for t in full.tests()}) == 24
+    assert {t.law for t in full.tests()} == {"spring", "distance", "hertz_mindlin"}
+    assert full.model.time.dt_s == 1e-6 and full.model.shear.velocity_m_s == 1e-3
+    q = quick.model
+    assert 200 <= q.study.sizes[0] <= 400 and len(q.study.normal_stresses_pa) >= 2
+    assert {"spring", "distance"} <= set(q.study.laws)
+    assert q.box.width_m >= 10 * q.particles.d_max_m
+    assert q.time.dt_s <= 1e-6

@@ -1,0 +1,155 @@
+"""Decks: the expected commands with the numbers computed in Python, nothing left
+unrendered, and templates that do no arithmetic."""
+
+from __future__ import annotations
+
+import math
+import re
+import warnings
+
+import pytest
+
+from shearbox import deck
+from shearbox.case import TimeStepWarning, parse_case
+from shearbox.paths import templates_dir
+
+SMALL = {
+    "study": {"sizes": [150], "normal_stresses_pa": [1e5, 2e5],
+              "laws": ["spring", "distance", "hertz_mindlin", "spring_literal"]},
+    "box": {"width_m": 0.04, "height_m": 0.05},
+    "time": {"dt_s": 4e-7}, "packing": {"dt_s": 2e-7},
+    "shear": {"velocity_m_s": 0.01, "distance_m": 0.001},
+}
+
+
+@pytest.fixture(scope="module")
+def case():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        return parse_case(SMALL, "small.toml")
+
+
+def decks_of(case, law, sigma=1e5):
+    test = next(t for t in case.tests() if t.law == law and t.sigma_pa == sigma)
+    return (deck.render("compact.lmp.j2", deck.compact_context(case, test)),
+            deck.render("shear.lmp.j2", deck.shear_context(case, test)), test)
+
+
+def test_templates_do_no_arithmetic():
+    """Every {{ }} is a bare name, optionally through the `num` filter; every {% %} tests
+    or loops over bare names."""
+    expr = re.compile(r"{{(.*?)}}", re.S)
+    stmt = re.compile(r"{%(.*?)%}", re.S)
+    name = r"[A-Za-z_][A-Za-z_0-9]*"
+    for path in templates_dir().glob("*.j2"):
+        text = path.read_text()
+        for e in expr.findall(text):
+            assert re.fullmatch(rf"\s*{name}(\s*\|\s*num)?\s*", e), f"{path.name}: {{{{{e}}}}}"
+        for s in stmt.findall(text):
+            s = s.strip()
+            ok = (re.fullmatch(rf"(if|elif) {name}( is defined)?", s)
+                  or re.fullmatch(rf"for {name}(, {name})? in {name}", s)
+                  or re.fullmatch(r"(else|endif|endfor|endblock)", s)
+                  or re.fullmatch(rf"block {name}", s)
+                  or re.fullmatch(r'(extends|include) "[a-z_.]+"', s.replace('.lmp.j2', '')))
+            assert ok, f"{path.name}: {{% {s} %}}"
+
+
+def test_pack_deck(case):
+    text = deck.render("pack.lmp.j2", deck.pack_context(case, case.specimens()[0]))
+    assert "{{" not in text and "{%" not in text
+    for line in ("dimension       2", "boundary        f f p", "atom_style      sphere",
+                 "fix             integrate grains nve/sphere disc", "fix             flat all enforce2d",
+                 "comm_modify vel yes", "read_data       initial.data", "write_data      packed.data.part"):
+        assert line in text
+    # areal density rho t and the KE scale N m50 g d50, computed independently
+    assert f"set             type 1 density/disc {2650 * 0.01!r}" in text
+    m50 = 2650 * 0.01 * math.pi * 0.003**2 / 4
+    scale = 150 * m50 * 9.81 * 0.003
+    found = float(re.search(r"v_ke/(\S+)", text).group(1))
+    assert found == pytest.approx(scale, rel=1e-12)
+    assert "fix             settle all halt" in text and "error soft" in text
+    assert f"run             {math.ceil(2.0 / 2e-7)}" in text
+    assert "timestep        2e-07" in text
+    assert "neigh_modify" in text and "exclude type 2 3" in text and "exclude type 4 4" in text
+    assert "dump" not in text
+
+
+def test_compact_deck_loads_the_plate_with_sigma_w_t(case):
+    compact, _, test = decks_of(case, "spring")
+    assert "{{" not in compact and "{%" not in compact
+    n_plate = int(re.search(r"shared by\n# (\d+) discs", compact).group(1))
+    per_disc = float(re.search(r"variable        plate_force equal (\S+?)\*", compact).group(1))
+    assert per_disc * n_plate == pytest.approx(-1e5 * 0.04 * 0.01, rel=1e-12)
+    assert "fix             load plate aveforce NULL v_plate_force NULL" in compact
+    assert "(time<0.005)*time/0.005+(time>=0.005)" in compact   # the ramp, default 5 ms
+    assert "fix             hold plate setforce 0.0 NULL 0.0" in compact
+    assert compact.index("fix             hold") < compact.index("fix             load")
+    assert "variable        fy_plate equal f_load[2]" in compact
+    assert "variable        fx_box equal -c_f_lower" in compact
+    assert "write_restart   compacted.restart.part" in compact
+    assert "fix             gravity grains gravity 9.81" in compact
+    assert "gravity plate" not in compact
+    # the tolerance, the window and the load appear in the halt condition
+    assert "abs(f_window[1]-40.0)/40.0" in compact
+    window = round(0.002 / 4e-7)
+    assert f"fix             window all ave/time 1 {window} {window}" in compact
+
+
+def test_shear_deck(case):
+    _, shear, test = decks_of(case, "spring", 2e5)
+    assert "{{" not in shear and "{%" not in shear
+    assert "fix             shear_move lower move linear 0.01 0.0 0.0 units box" in shear
+    assert f"run             {math.ceil(0.001 / (0.01 * 4e-7))}" in shear
+    assert "read_restart    compacted.restart" in shear and "reset_timestep  0" in shear
+    assert "aveforce NULL" in shear
+    assert "file shear.raw" in shear and "title \"# step time_s disp_m" in shear
+    assert "compute         ncontact all contact/atom" in shear
+    assert " nan\"" in shear   # pair granular gives no sliding count
+    assert "dump" not in shear
+
+
+def test_custom_law_decks_use_the_engine_outputs(case):
+    for law in ("distance", "spring_literal"):
+        compact, shear, _ = decks_of(case, law)
+        assert "pair_style gran/distance" in compact and " walls walls" in compact
+        assert "compute         pairout all pair gran/distance" in shear
+        assert "${sliding}" in shear and "read_data       compacted.data" in shear
+        assert f"tangential {law}" in compact
+
+
+def test_hertz_mindlin_deck(case):
+    compact, shear, _ = decks_of(case, "hertz_mindlin")
+    assert "hertz/material" in compact and "tangential mindlin" in compact
+    assert "read_restart    compacted.restart" in shear
+
+
+def test_snapshots_only_when_asked():
+    raw = dict(SMALL, output={"snapshots": True, "snapshot_every_steps": 5000})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        case = parse_case(raw, "snap.toml")
+    test = case.tests()[0]
+    shear = deck.render("shear.lmp.j2", deck.shear_context(case, test))
+    assert ("dump            snapshots all custom 5000 snapshots/shear.*.dump id type x y radius "
+            "vx vy omegaz fx fy") in shear
+    compact = deck.render("compact.lmp.j2", deck.compact_context(case, test))
+    assert "dump" not in compact
+
+
+def test_num_filter_is_exact_and_refuses_non_numbers():
+    assert float(deck.num(0.1 + 0.2)) == 0.1 + 0.2
+    assert deck.num(7) == "7"
+    with pytest.raises(ValueError):
+        deck.num(float("nan"))
+    with pytest.raises(TypeError):
+        deck.num(True)
+
+
+def test_missing_context_value_is_an_error(case):
+    import jinja2
+
+    ctx = deck.pack_context(case, case.specimens()[0])
+    del ctx["dt"]
+    with pytest.raises(jinja2.UndefinedError):
+        deck.render("pack.lmp.j2", ctx)

@@ -1,0 +1,178 @@
+"""Runner and study bookkeeping without LAMMPS: diagnoses, a fake engine, the tidy
+series, resume rules, build folders and the CLI's one-line errors."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import stat
+import warnings
+from pathlib import Path
+
+import pytest
+
+from shearbox import study
+from shearbox.case import TimeStepWarning, parse_case
+from shearbox.cli import main as cli_main
+from shearbox.runner import RunError, diagnose, run_deck
+
+CLEAN = "LAMMPS (29 Sep 2021)\nStep Time\n 0 0\n 100 1e-4\nLoop time of 1\nTotal wall time: 0:00:01\n"
+
+
+def test_diagnose_clean_run():
+    assert diagnose(CLEAN, 0) is None
+
+
+def test_diagnose_lost_atoms():
+    log = CLEAN.replace("Loop time", "ERROR: Lost atoms: original 532 current 473 (src/thermo.cpp:439)\nLoop")
+    text = diagnose(log, 1)
+    assert text.startswith("lost atoms (532 -> 473 atoms)")
+
+
+def test_diagnose_error_line():
+    log = "ERROR: Unrecognized pair style 'gran/distance' (src/force.cpp:270)\n"
+    assert diagnose(log, 1) == "LAMMPS error: " + log.strip()
+
+
+def test_diagnose_blow_up():
+    log = CLEAN.replace(" 100 1e-4", " 100 nan")
+    assert diagnose(log, 0).startswith("blow-up: NaN/inf")
+
+
+def test_diagnose_killed_and_unfinished():
+    assert "exited with code -9" in diagnose("Step Time\n 0 0\n", -9)
+    assert "stopped before the end" in diagnose("Step Time\n 0 0\n", 0)
+
+
+def fake_engine(tmp_path: Path, body: str) -> Path:
+    exe = tmp_path / "fake_lmp"
+    exe.write_text("#!/bin/sh\n# args: -in DECK -log LOG -nocite\n" + body)
+    exe.chmod(exe.stat().st_mode | stat.S_IEXEC)
+    return exe
+
+
+def test_run_deck_raises_with_diagnosis_and_tail(tmp_path):
+    lines = "".join(f"echo 'line {i}' >> \"$4\"\n" for i in range(40))
+    exe = fake_engine(tmp_path, lines + "echo 'ERROR: Lost atoms: original 10 current 9' >> \"$4\"\nexit 1\n")
+    (tmp_path / "in.x").write_text("")
+    with pytest.raises(RunError) as info:
+        run_deck(tmp_path, "in.x", "log.x", engine=exe, progress=False)
+    err = info.value
+    assert err.diagnosis.startswith("lost atoms (10 -> 9 atoms)")
+    assert "line 39" in err.log_tail and "line 5\n" not in err.log_tail   # the last 30 lines
+    assert len(err.log_tail.splitlines()) == 30
+
+
+def test_run_deck_success_and_halt(tmp_path):
+    exe = fake_engine(tmp_path, "printf 'Step\\n 0 1\\n 500 2\\nFix halt condition for fix-id settle met on step 500 with value 1\\nTotal wall time: 0:00:00\\n' | tee \"$4\"\n")
+    result = run_deck(tmp_path, "in.x", "log.x", engine=exe, progress=False)
+    assert result.halted_at == 500 and result.last_step == 500
+
+
+def test_raw_to_series_drops_a_cut_line_and_computes_stresses(tmp_path):
+    raw = tmp_path / "shear.raw"
+    raw.write_text("# step time_s disp_m fx_box_n fx_upper_n fy_plate_n fy_bottom_n plate_y_m ke_j contacts sliding_fraction\n"
+                   "0 0 0 1.0 -1.0 60 61 0.05 1e-7 400 nan\n"
+                   "1000 0.0004 4e-6 12.0 -11.0 60.6 62 0.05 2e-7 390 0.1\n"
+                   "2000 0.0008 8e-6 13.0 -1")
+    record = {"width_m": 0.06, "thickness_m": 0.01}
+    rows, dropped = study.raw_to_series(raw, record, sliding_available=True)
+    assert dropped == 1 and len(rows) == 2
+    cols = dict(zip(study.SERIES_COLUMNS, rows[1]))
+    assert cols["tau_pa"] == pytest.approx(12.0 / 6e-4)
+    assert cols["sigma_plate_pa"] == pytest.approx(60.6 / 6e-4)
+    assert cols["sliding_fraction"] == 0.1
+    rows, _ = study.raw_to_series(raw, record, sliding_available=False)
+    assert math.isnan(rows[1][-1])
+    out = tmp_path / "shear.csv"
+    study.write_series(rows, out)
+    assert out.read_text().splitlines()[0] == ",".join(study.SERIES_COLUMNS)
+
+
+SMALL = {"study": {"sizes": [120], "normal_stresses_pa": [1e5], "laws": ["spring"]},
+         "box": {"width_m": 0.04, "height_m": 0.05}, "time": {"dt_s": 4e-7},
+         "packing": {"dt_s": 2e-7}, "shear": {"velocity_m_s": 0.01, "distance_m": 0.0005}}
+
+
+def small_case(source="small.toml", **changes):
+    raw = json.loads(json.dumps(SMALL))
+    for table, values in changes.items():
+        raw.setdefault(table, {}).update(values)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        return parse_case(raw, source)
+
+
+def test_build_writes_the_run_folder(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
+    case = small_case()
+    out = study.build(case, tmp_path / "run")
+    spec = out / "specimens" / "n120-s1"
+    test = out / "tests" / "n120-s1-spring-100kpa"
+    for f in ("in.pack", "initial.data", "status.json", "manifest.json"):
+        assert (spec / f).exists(), f
+    for f in ("in.compact", "in.shear", "test.json", "status.json", "manifest.json"):
+        assert (test / f).exists(), f
+    record = json.loads((test / "test.json").read_text())
+    from shearbox.readers import TEST_KEYS
+
+    assert set(TEST_KEYS) <= set(record)
+    assert record["sigma_pa"] == 1e5 and record["contact"]["law"] == "spring"
+    man = json.loads((test / "manifest.json").read_text())
+    assert len(man["parameters_sha256"]) == 64 and man["shearbox_version"]
+    assert json.loads((out / "study.json").read_text())["tests"][0]["test_id"] == test.name
+    status = json.loads((test / "status.json").read_text())
+    assert status["stages"] == {"compact": "pending", "shear": "pending"}
+    # the resolved case reloads as the same case
+    assert study.load_run_folder(out).digest() == case.digest()
+
+
+def test_rebuild_keeps_results_and_other_study_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
+    out = study.build(small_case(), tmp_path / "run")
+    folder = out / "tests" / "n120-s1-spring-100kpa"
+    status = study.read_status(folder, study.TEST_STAGES)
+    status["stages"]["compact"] = "done"
+    study.write_status(folder, status)
+    (folder / "compacted.data").write_text("x")
+    study.build(small_case(), out)
+    again = study.read_status(folder, study.TEST_STAGES)
+    assert again["stages"]["compact"] == "done"
+    with pytest.raises(study.StudyError, match="another study"):
+        study.build(small_case(shear={"distance_m": 0.001}), out)
+
+
+def test_a_stage_is_done_only_with_its_output(tmp_path):
+    status = {"stages": {"compact": "done", "shear": "done"}}
+    assert not study.stage_done(tmp_path, status, "compact")
+    (tmp_path / "compacted.data").write_text("x")
+    assert not study.stage_done(tmp_path, status, "compact")     # restart missing too
+    (tmp_path / "compacted.restart").write_text("x")
+    assert study.stage_done(tmp_path, status, "compact")
+    status["stages"]["compact"] = "running"
+    assert not study.stage_done(tmp_path, status, "compact")
+    assert not study.stage_done(tmp_path, status, "shear")
+
+
+def test_failed_engine_fails_the_test_not_the_study(tmp_path, monkeypatch):
+    exe = fake_engine(tmp_path, "echo 'ERROR: Unrecognized pair style' > \"$4\"\nexit 1\n")
+    monkeypatch.setenv("SHEARBOX_LMP", str(exe))
+    case = small_case(study={"normal_stresses_pa": [1e5, 2e5]})
+    out = study.build(case, tmp_path / "run")
+    outcomes = study.run_study(case, out, jobs=2, progress=False, log=lambda *_: None)
+    assert [o.ok for o in outcomes] == [False, False, False]
+    spec = json.loads((out / "specimens" / "n120-s1" / "status.json").read_text())
+    assert spec["stages"]["pack"] == "failed" and "Unrecognized pair style" in spec["error"]
+    for t in case.tests():
+        status = json.loads((out / "tests" / t.test_id / "status.json").read_text())
+        assert "not packed" in status["error"]
+
+
+def test_cli_refuses_a_bad_case_in_one_line(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[box]\nwidth_m = '20 kPa'\n")
+    code = cli_main(["build", str(bad), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1
+    assert str(bad) in err and "box.width_m" in err and "20 kPa" in err
