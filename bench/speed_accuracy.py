@@ -8,11 +8,12 @@ sweep table, the chart and the figures quoted in docs/speed_accuracy.md:
 
 Resumable: finished variants are not rerun. ``--only NAME ...`` runs a subset;
 ``--report`` only rebuilds the table and chart from what is on disk.
-What varies (each alone, from the fast base: V = 10 mm/s, dt = 4e-7 s):
-shear velocity, time step (as dt / sqrt(m_min/kn)), stiffness scaling (kn, ks x 0.1,
-dt x sqrt(10)), output frequency, compaction (settling) criteria. The reference is the
-paper-faithful protocol: dt = 1e-6 s, V = 1 mm/s (``ref_paper``); where that is not
-stable, the finest stable time step at 1 mm/s (``ref_fine``) is the reference.
+What varies: shear velocity (1, 3, 10, 30 mm/s), time step (as dt / sqrt(m_min/kn):
+1.1 = the paper's 1e-6 s, 0.8, 0.44), stiffness scaling (kn, ks x 0.1, dt x sqrt(10)),
+output frequency, compaction (settling) criteria. The paper-faithful protocol (dt 1e-6 s,
+1 mm/s, ``ref_paper``) failed the stability checks (docs/stability.md), so the reference
+is 1 mm/s at the largest time step that passed them for both laws, dt ratio 0.8
+(``ref_fine``).
 """
 
 from __future__ import annotations
@@ -35,44 +36,47 @@ LAWS = ["spring", "distance"]
 
 def variants(laws=LAWS) -> list[Variant]:
     law = {"study.laws": list(laws)}
+    dt08 = {"time.dt_s": 7.3e-7}          # dt ratio 0.8: the largest stable for both laws
     v = [
-        # time step at 10 mm/s (the paper's dt = 1e-6 s is dt ratio 1.1)
+        # the reference: the paper's 1 mm/s at the largest time step that passed every
+        # stability check for both laws (docs/stability.md: the paper's 1e-6 s did not)
+        Variant("ref_fine", {**law, **dt08, "shear.velocity_m_s": 0.001},
+                "reference: 1 mm/s, dt ratio 0.8"),
+        # velocity at dt ratio 0.8
+        Variant("v10_dt0.8", {**law, **dt08}, "10 mm/s"),
+        Variant("v30_dt0.8", {**law, **dt08, "shear.velocity_m_s": 0.03}, "30 mm/s"),
+        Variant("v3_dt0.8", {**law, **dt08, "shear.velocity_m_s": 0.003}, "3 mm/s"),
+        # time step at 10 mm/s: 1.1 (the paper's 1e-6 s), 0.8, 0.44 (quick.toml as it is)
         Variant("v10_dt1.1", {**law, "time.dt_s": 1e-6}, "paper dt, 10 mm/s"),
-        Variant("v10_dt0.8", {**law, "time.dt_s": 7.3e-7}, "dt ratio 0.8"),
-        Variant("v10_dt0.44", {**law, "time.dt_s": 4e-7}, "quick.toml as it is"),
-        # velocity at the paper's dt (1 mm/s is ref_paper)
-        Variant("v30_dt1.1", {**law, "shear.velocity_m_s": 0.03, "time.dt_s": 1e-6}, "30 mm/s"),
-        Variant("v3_dt1.1", {**law, "shear.velocity_m_s": 0.003, "time.dt_s": 1e-6}, "3 mm/s"),
-        # stiffness scaling: kn, ks x 0.1 and dt x sqrt(10) (dt ratio unchanged)
+        # stiffness scaling: kn, ks x 0.1 and dt x sqrt(10) (dt ratio unchanged, 0.44)
         Variant("soft_v10", {**law, "contact.kn_n_per_m": 1e7, "contact.ks_n_per_m": 2.5e6,
-                             "time.dt_s": 4e-7 * math.sqrt(10)}, "kn, ks x 0.1, dt ratio 0.44"),
+                             "time.dt_s": 4e-7 * math.sqrt(10)}, "kn, ks x 0.1, 10 mm/s"),
         Variant("soft_v30", {**law, "contact.kn_n_per_m": 1e7, "contact.ks_n_per_m": 2.5e6,
                              "time.dt_s": 4e-7 * math.sqrt(10), "shear.velocity_m_s": 0.03},
-                "kn, ks x 0.1, dt ratio 0.44, 30 mm/s"),
-        # output frequency (rows of shear.csv), at 10 mm/s and the paper's dt
-        Variant("v10_dt1.1_rec100", {**law, "time.dt_s": 1e-6, "output.record_every_steps": 100},
-                "a row every 100 steps"),
-        Variant("v10_dt1.1_rec10000", {**law, "time.dt_s": 1e-6,
-                                       "output.record_every_steps": 10000}, "a row every 10000 steps"),
-        # settling (compaction) criteria: looser and shorter
-        Variant("v10_dt1.1_settle_loose", {**law, "time.dt_s": 1e-6,
+                "kn, ks x 0.1, 30 mm/s"),
+        # output frequency (rows of shear.csv; the base has 1000) at 30 mm/s, dt ratio 0.8
+        Variant("v30_dt0.8_rec100", {**law, **dt08, "shear.velocity_m_s": 0.03,
+                                     "output.record_every_steps": 100}, "a row every 100 steps"),
+        Variant("v30_dt0.8_rec10000", {**law, **dt08, "shear.velocity_m_s": 0.03,
+                                       "output.record_every_steps": 10000},
+                "a row every 10000 steps"),
+        # settling (compaction) criteria: looser and shorter, at 30 mm/s, dt ratio 0.8
+        Variant("v30_dt0.8_settle_loose", {**law, **dt08, "shear.velocity_m_s": 0.03,
                                            "compaction.force_tolerance": 0.05,
                                            "compaction.plate_speed_m_s": 1e-3,
                                            "compaction.ramp_time_s": 0.002,
                                            "compaction.min_time_s": 0.004,
                                            "compaction.max_time_s": 0.02}, "loose compaction"),
-        # the paper-faithful protocol: dt 1e-6 s, 1 mm/s
+        Variant("v10_dt0.44", {**law, "time.dt_s": 4e-7}, "quick.toml as it is"),
+        # the paper-faithful protocol as printed: dt 1e-6 s, 1 mm/s (the most expensive
+        # after the reference; last)
         Variant("ref_paper", {**law, "shear.velocity_m_s": 0.001, "time.dt_s": 1e-6},
                 "paper-faithful: dt 1e-6 s, 1 mm/s"),
-        # finer time steps (the most expensive, last)
-        Variant("v10_dt0.22", {**law, "time.dt_s": 2e-7}, "dt ratio 0.22"),
-        Variant("ref_fine", {**law, "shear.velocity_m_s": 0.001, "time.dt_s": 7.3e-7},
-                "1 mm/s at dt ratio 0.8"),
     ]
     return v
 
 
-REFERENCE = "ref_paper"
+REFERENCE = "ref_fine"
 FIGURE = Path(__file__).resolve().parent.parent / "docs" / "figures" / "speed_accuracy.png"
 
 
@@ -127,6 +131,37 @@ def chart(dev: pd.DataFrame, path: Path = FIGURE) -> None:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
+
+
+def full_study_cost(table: pd.DataFrame, protocols: dict[str, dict]) -> pd.DataFrame:
+    """Estimated cost of the full paper study (cases/maru2019.toml: 1500 and 2000 discs,
+    4 loads, each law, 10 mm of shear) under each protocol, from the throughput this sweep
+    measured (atom-steps per wall second of the variant named in the protocol, per law).
+
+    Atoms per test: the grains plus the box (bottom row, plate, two side walls of the box
+    height, two flanges of shear distance + d_max; wall discs of d_min/2 = 1 mm): 629.
+    Steps: shear distance / (V dt); compaction: 0.01 s (compaction.min_time_s) for laws
+    that settle, 1.0 s (compaction.max_time_s) for the distance law, which never does."""
+    walls = 202 + 199 + 2 * 100 + 2 * 14
+    rows = []
+    for name, p in protocols.items():
+        for law in LAWS:
+            src = table[(table["variant"] == p["throughput_from"]) & (table["law"] == law)]
+            if not len(src):
+                continue
+            rate = float(src["atom_steps"].iloc[0]) / float(src["wall_s"].iloc[0])
+            compact_s = 1.0 if law == "distance" else 0.01
+            if "compaction_time_s" in p:
+                compact_s = p["compaction_time_s"]
+            atom_steps = sum((n + walls) * (0.010 / (p["velocity_m_s"] * p["dt_s"])
+                                            + compact_s / p["dt_s"])
+                             for n in (1500, 2000) for _ in range(4))
+            rows.append({"protocol": name, "law": law, "dt_s": p["dt_s"],
+                         "velocity_mm_s": 1e3 * p["velocity_m_s"],
+                         "atom_steps": atom_steps, "throughput_M_atom_steps_s": rate / 1e6,
+                         "throughput_from": p["throughput_from"],
+                         "hours_one_core": atom_steps / rate / 3600})
+    return pd.DataFrame(rows)
 
 
 def main(argv=None) -> int:

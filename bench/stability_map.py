@@ -56,10 +56,16 @@ RATIOS_EXTRA = (0.5, 0.8, 1.1, 1.8)
 FULL_SWEEP = ("spring", "hertz_mindlin", "spring_literal", "distance_xi2_neighbor")
 
 
+#: extra ratios near each boundary found by the first pass
+REFINE = {"spring": (1.25,), "spring_literal": (1.25,), "hertz_mindlin": (0.65,),
+          "distance_xi2_neighbor": (0.95,)}
+
+
 def variants(ratios=RATIOS) -> list[Variant]:
     out = []
     for label, law, extra in CONFIGS:
-        for r in (ratios if label in FULL_SWEEP else RATIOS_EXTRA):
+        chosen = ratios if label in FULL_SWEEP else RATIOS_EXTRA
+        for r in sorted(set(chosen) | set(REFINE.get(label, ()))):
             out.append(Variant(f"{label}_r{r:g}", {**COMMON, **extra, "study.laws": [law],
                                                    "time.dt_s": r * T0}, label))
     return out
@@ -70,7 +76,7 @@ def map_table(table: pd.DataFrame) -> pd.DataFrame:
     t = table.copy()
     t["config"] = t["variant"].str.replace(r"_r[0-9.]+$", "", regex=True)
     keep = ["config", "law", "xi", "mass", "dt_ratio", "dt_s", "stable", "chatter_share",
-            "max_overlap_share", "energy_ratio", "warnings"]
+            "max_overlap_share", "energy_ratio", "compaction_settled", "warnings"]
     t = t[[c for c in keep if c in t.columns]]
     return t.sort_values(["config", "dt_ratio"]).reset_index(drop=True)
 
@@ -121,6 +127,33 @@ def figure(m: pd.DataFrame, path: Path) -> None:
     fig.savefig(path)
 
 
+def _pct(x, digits=1):
+    return "–" if not (isinstance(x, float) and math.isfinite(x)) else f"{100 * x:.{digits}f}"
+
+
+def markdown(m: pd.DataFrame, b: pd.DataFrame) -> str:
+    """The tables of docs/stability.md."""
+    from shearbox.report import markdown_table
+    rows = []
+    for _, r in m.iterrows():
+        why = str(r["warnings"]) if isinstance(r["warnings"], str) else ""
+        why = why.replace("|", "/")
+        if "lost atoms" in why:
+            why = "lost atoms (blow-up)"
+        rows.append({"config": r["config"], "dt ratio": f"{r['dt_ratio']:.2f}",
+                     "dt (s)": f"{r['dt_s']:.3g}", "stable": "yes" if r["stable"] else "**no**",
+                     "chatter %": _pct(r["chatter_share"]),
+                     "max overlap % d": _pct(r["max_overlap_share"], 3),
+                     "KE ratio": "–" if not math.isfinite(r["energy_ratio"]) else f"{r['energy_ratio']:.3g}",
+                     "compaction settled": "yes" if r.get("compaction_settled") else "no",
+                     "failed checks": why[:160]})
+    bounds = [{"config": r["config"], "largest stable ratio": f"{r['largest_stable_ratio']:.2f}",
+               "first failed ratio": f"{r['first_failed_ratio']:.2f}",
+               f"paper's setting ({PAPER_RATIO:.2f}) stable": "yes" if r["paper_setting_stable"] else "no"}
+              for _, r in b.iterrows()]
+    return (markdown_table(pd.DataFrame(bounds)) + "\n\n" + markdown_table(pd.DataFrame(rows)) + "\n")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="runs/stability_map")
@@ -141,6 +174,7 @@ def main(argv=None) -> int:
     b = boundaries(m)
     b.to_csv(out / "boundaries.csv", index=False)
     figure(m, Path(args.figure))
+    (out / "stability_map.md").write_text(markdown(m, b))
     pd.set_option("display.width", 250)
     print(m.drop(columns=["warnings"]).to_string())
     print(b.to_string())

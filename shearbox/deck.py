@@ -253,10 +253,15 @@ def write_pack_deck(case: Case, specimen: SpecimenSpec, folder: Path) -> None:
     (folder / "in.pack").write_text(render("pack.lmp.j2", pack_context(case, specimen)))
 
 
-def write_test_decks(case: Case, test: TestSpec, folder: Path) -> None:
+def write_test_decks(case: Case, test: TestSpec, folder: Path,
+                     skip: tuple[str, ...] = ()) -> None:
+    """in.compact and in.shear; stages named in ``skip`` (already run) keep their deck,
+    which is the record of what was run."""
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / "in.compact").write_text(render("compact.lmp.j2", compact_context(case, test)))
-    (folder / "in.shear").write_text(render("shear.lmp.j2", shear_context(case, test)))
+    if "compact" not in skip:
+        (folder / "in.compact").write_text(render("compact.lmp.j2", compact_context(case, test)))
+    if "shear" not in skip:
+        (folder / "in.shear").write_text(render("shear.lmp.j2", shear_context(case, test)))
     if case.model.output.snapshots:
         (folder / "snapshots").mkdir(exist_ok=True)
 

@@ -43,7 +43,7 @@ GRAN_DISTANCE_LAWS = ("distance", "spring_literal")
 
 #: the columns shearbox analyze carries into results.csv
 RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio",
-                 "energy_ratio_peak", "lost_atoms", "stable", "warnings")
+                 "energy_ratio_peak", "compaction_settled", "lost_atoms", "stable", "warnings")
 
 #: The largest dt / sqrt(m_min/kn) at which each law passed every check in the stability
 #: map (docs/stability.md, bench/stability_map.py). A run above it is warned about
@@ -260,6 +260,10 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
         "max_overlap_share": result["max_overlap_share"], "energy_ratio": energy,
         "energy_ratio_peak": energy_peak,
         "lost_atoms": lost,
+        # reported, not judged: the distance law creeps under load at any dt (no static
+        # friction), so its compaction does not meet the criterion either way
+        "compaction_settled": status.get("stages", {}).get("compact") == "done" and not any(
+            "compaction criterion not met" in str(w) for w in status.get("warnings", [])),
         "stable": (not warnings_) and shear_state == "done",
         "warnings": warnings_,
         "limits": {"overlap_share": diagnostics.OVERLAP_LIMIT_SHARE,
@@ -287,4 +291,5 @@ def result_columns(folder: str | Path) -> dict:
     row["warnings"] = "; ".join(data.get("warnings") or [])
     row["stable"] = bool(data.get("stable", False))
     row["lost_atoms"] = bool(data.get("lost_atoms", False))
+    row["compaction_settled"] = bool(data.get("compaction_settled", False))
     return row

@@ -158,7 +158,8 @@ def build(case: Case, out_dir: Path) -> Path:
     for spec in case.specimens():
         folder = out_dir / "specimens" / spec.specimen_id
         folder.mkdir(parents=True, exist_ok=True)
-        deck.write_pack_deck(case, spec, folder)
+        if not stage_done(folder, read_status(folder, SPECIMEN_STAGES), "pack"):
+            deck.write_pack_deck(case, spec, folder)
         if not (folder / "initial.data").exists():
             deck.write_initial_data(case, spec, folder)
         _write_json(folder / "manifest.json", manifest(case, None, engine_line))
@@ -166,7 +167,9 @@ def build(case: Case, out_dir: Path) -> Path:
     for test in case.tests():
         folder = out_dir / "tests" / test.test_id
         folder.mkdir(parents=True, exist_ok=True)
-        deck.write_test_decks(case, test, folder)
+        status = read_status(folder, TEST_STAGES)
+        deck.write_test_decks(case, test, folder,
+                              skip=tuple(s for s in TEST_STAGES if stage_done(folder, status, s)))
         record = test_record(case, test)
         if (folder / "test.json").exists():   # keep the split height found after packing
             record["split_height_m"] = _read_json(folder / "test.json").get("split_height_m")

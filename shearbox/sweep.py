@@ -133,6 +133,9 @@ def packing_key(case: Case) -> str:
     """What decides the packed specimen: equal keys -> the same packed.data."""
     d = case.to_dict()
     key = {t: d[t] for t in PACKING_TABLES}
+    if d["packing"]["law"] not in ("distance", "spring_literal"):
+        # the distance-law options do not enter a spring or hertz packing
+        key["contact"] = {k: v for k, v in d["contact"].items() if k not in ("xi", "mass")}
     key["sizes"], key["seeds"] = d["study"]["sizes"], d["study"]["seeds"]
     key["packing_dt_s"] = case.packing_dt_s
     return json.dumps(key, sort_keys=True)
@@ -278,6 +281,8 @@ def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.Da
             if column in res.columns:
                 values = pd.to_numeric(res[column], errors="coerce")
                 row[column] = float(values.max()) if values.notna().any() else math.nan
+        if "compaction_settled" in res.columns:
+            row["compaction_settled"] = bool(res["compaction_settled"].fillna(False).astype(bool).all())
         if "stable" in res.columns:
             row["stable"] = bool(res["stable"].fillna(False).astype(bool).all()) and row["complete"]
         else:

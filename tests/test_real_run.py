@@ -124,7 +124,7 @@ def test_three_stages_make_physical_sense(run_folder, law):
 def test_snapshots_are_ovito_readable_dumps(run_folder):
     case, out, _ = run_folder
     folder = out / "tests" / case.tests()[0].test_id / "snapshots"
-    dumps = sorted(folder.glob("shear.*.dump"))
+    dumps = sorted(folder.glob("shear.*.dump"), key=lambda p: int(p.name.split(".")[1]))
     assert [d.name for d in dumps] == ["shear.0.dump", "shear.62500.dump", "shear.125000.dump"]
     lines = dumps[-1].read_text().splitlines()
     assert "ITEM: ATOMS id type x y radius vx vy omegaz fx fy" in lines

@@ -70,6 +70,23 @@ def test_run_deck_success_and_halt(tmp_path):
     assert result.halted_at == 500 and result.last_step == 500
 
 
+def test_progress_bar_follows_the_step_counter(tmp_path, capsys):
+    exe = fake_engine(tmp_path, "printf 'Step\\n 0 1\\n 250 2\\n 500 3\\nTotal wall time: 0:00:00\\n' | tee \"$4\"\n")
+    result = run_deck(tmp_path, "in.x", "log.x", engine=exe, progress=True, total_steps=500,
+                      label="demo")
+    assert result.last_step == 500
+    assert "demo" in capsys.readouterr().err
+
+
+def test_run_refuses_a_missing_engine_in_one_line(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-such-lmp"))
+    case = tmp_path / "c.toml"
+    case.write_text("")
+    code = cli_main(["run", str(case), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and "no-such-lmp" in err
+
+
 def test_raw_to_series_drops_a_cut_line_and_computes_stresses(tmp_path):
     raw = tmp_path / "shear.raw"
     raw.write_text("# step time_s disp_m fx_box_n fx_upper_n fy_plate_n fy_bottom_n plate_y_m ke_j contacts sliding_fraction\n"
@@ -136,9 +153,13 @@ def test_rebuild_keeps_results_and_other_study_is_refused(tmp_path, monkeypatch)
     status["stages"]["compact"] = "done"
     study.write_status(folder, status)
     (folder / "compacted.data").write_text("x")
+    (folder / "compacted.restart").write_text("x")
+    (folder / "in.compact").write_text("the deck that was run")
     study.build(small_case(), out)
     again = study.read_status(folder, study.TEST_STAGES)
     assert again["stages"]["compact"] == "done"
+    assert (folder / "in.compact").read_text() == "the deck that was run"   # kept
+    assert "fix             shear_move" in (folder / "in.shear").read_text()   # rewritten
     with pytest.raises(study.StudyError, match="another study"):
         study.build(small_case(shear={"distance_m": 0.001}), out)
 

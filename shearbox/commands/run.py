@@ -24,8 +24,13 @@ def main(args: argparse.Namespace) -> int:
     from shearbox.case import TimeStepWarning
     from shearbox.study import resolve, run_study
 
+    from shearbox.paths import engine_path
+
     if args.jobs < 1 or args.np < 1:
         raise ValueError(f"--jobs and --np must be >= 1 (got {args.jobs}, {args.np})")
+    engine = engine_path()   # FileNotFoundError (one line) before anything is built
+    if not engine.exists():
+        raise FileNotFoundError(f"LAMMPS engine not found: {engine} (run `make setup` or set $SHEARBOX_LMP)")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)
         case, out = resolve(args.source, args.output)

@@ -168,3 +168,25 @@ def test_diagnose_folder_calm_run_without_dump_is_flagged_unmeasured(tmp_path):
     row = stability.result_columns(tmp_path)
     assert set(row) == set(stability.RESULT_FIELDS)
     assert "not measured" in row["warnings"]
+
+
+def test_every_shear_deck_carries_the_diagnostics_window():
+    import warnings
+    from shearbox import deck
+    from shearbox.case import TimeStepWarning, parse_case
+    raw = {"study": {"sizes": [150], "normal_stresses_pa": [1e5],
+                     "laws": ["spring", "distance", "hertz_mindlin", "spring_literal"]},
+           "box": {"width_m": 0.04, "height_m": 0.05}, "time": {"dt_s": 4e-7},
+           "packing": {"dt_s": 2e-7}, "shear": {"velocity_m_s": 0.01, "distance_m": 0.001}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        case = parse_case(raw, "small.toml")
+    steps = deck.stage_steps(case, "shear")
+    for test in case.tests():
+        text = deck.render("shear.lmp.j2", deck.shear_context(case, test))
+        lines = text.splitlines()
+        expected = stability.deck_lines(test.law, steps)
+        start = lines.index(expected[0])
+        assert lines[start:start + len(expected)] == expected
+        run_at = next(i for i, line in enumerate(lines) if line.startswith("run "))
+        assert start < run_at          # defined before the run

@@ -77,6 +77,11 @@ def test_packing_key_ignores_what_the_packing_does_not_use():
     c = sweep.variant_case(QUICK, sweep.Variant("c", {"contact.kn_n_per_m": 1e7}))
     assert sweep.packing_key(a) == sweep.packing_key(b)   # packing.dt_s is set in quick
     assert sweep.packing_key(a) != sweep.packing_key(c)
+    # the distance law's options do not change a spring packing
+    d = sweep.variant_case(QUICK, sweep.Variant("d", {"contact.xi": 0.3, "contact.mass": "reduced"}))
+    assert sweep.packing_key(a) == sweep.packing_key(d)
+    e = sweep.variant_case(QUICK, sweep.Variant("e", {"contact.xi": 0.3, "packing.law": "distance"}))
+    assert sweep.packing_key(a) != sweep.packing_key(e)
 
 
 def _results():
