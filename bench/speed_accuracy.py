@@ -164,6 +164,31 @@ def full_study_cost(table: pd.DataFrame, protocols: dict[str, dict]) -> pd.DataF
     return pd.DataFrame(rows)
 
 
+def _f(x, fmt):
+    return "–" if not (isinstance(x, (int, float)) and math.isfinite(x)) else format(x, fmt)
+
+
+def markdown(dev: pd.DataFrame) -> str:
+    """The per-run table of docs/speed_accuracy.md."""
+    from shearbox.report import markdown_table
+    order = {v.name: i for i, v in enumerate(variants())}
+    rows = []
+    for _, r in dev.sort_values(["law", "variant"], key=lambda c: c.map(order) if c.name == "variant" else c).iterrows():
+        rows.append({
+            "variant": r["variant"], "law": r["law"], "dt ratio": _f(r["dt_ratio"], ".2f"),
+            "V (mm/s)": _f(r["velocity_mm_s"], "g"), "kn (N/m)": _f(r["kn_n_per_m"], ".0e"),
+            "rows every": int(r["record_every_steps"]),
+            "wall (s)": _f(r["wall_s"], ".0f"), "atom-steps": _f(r["atom_steps"], ".3g"),
+            "speed-up (atom-steps)": _f(r["speedup_atom_steps"], ".1f"),
+            "φ (°)": _f(r["phi_deg"], ".2f"), "Δφ (°)": _f(r["dphi_deg"], "+.2f"),
+            "Δτ_f 100 kPa (%)": _f(r.get("dtau_100kpa_pct", math.nan), "+.1f"),
+            "Δτ_f 200 kPa (%)": _f(r.get("dtau_200kpa_pct", math.nan), "+.1f"),
+            "I (100 kPa)": _f(r["I_max"], ".1e"),
+            "stable": "yes" if r["stable"] else "**no**",
+        })
+    return markdown_table(pd.DataFrame(rows)) + "\n"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="runs/speed_accuracy")
@@ -183,6 +208,7 @@ def main(argv=None) -> int:
         dev = deviations(table)
         dev.to_csv(out / "deviations.csv", index=False)
         chart(dev)
+        (out / "speed_accuracy.md").write_text(markdown(dev))
         print(dev.to_string())
     else:
         print(table.to_string())

@@ -20,7 +20,7 @@ from pathlib import Path
 import jinja2
 
 from shearbox import __version__ as VERSION
-from shearbox import geometry, units
+from shearbox import geometry, stability, units
 from shearbox.case import Case, SpecimenSpec, TestSpec
 from shearbox.laws import ContactSpec, pair_commands
 from shearbox.paths import templates_dir
@@ -222,6 +222,8 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
             "raw_file": "shear.raw", "series_csv": "shear.csv",
             "velocity": s.velocity_m_s, "shear_distance": s.distance_m,
             "max_steps": max_steps, "thermo_every": _thermo_every(max_steps),
+            # stability diagnostics windows (shearbox.stability, docs/stability.md)
+            "diag_lines": stability.deck_lines(test.law, max_steps),
         })
         if m.output.snapshots:
             ctx["snapshot_every"] = m.output.snapshot_every_steps

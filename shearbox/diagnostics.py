@@ -112,11 +112,14 @@ def energy_ratio(kinetic_energy_j: np.ndarray, grain_mass_kg: float, drive_speed
 
 
 def sustained_energy_ratio(kinetic_energy_j: np.ndarray, grain_mass_kg: float,
-                           drive_speed_m_s: float, tail: float = 0.25) -> float:
+                           drive_speed_m_s: float, tail: float = 0.25,
+                           floor_j: float = 0.0) -> float:
     """Median grain kinetic energy over the last ``tail`` share of the samples, over that
-    of the whole specimen moving at the drive speed. Unlike :func:`energy_ratio` (the
-    largest sample), a burst of a slip event does not move it; an instability that keeps
-    feeding energy in (chatter heating, a growing oscillation) does."""
+    of the whole specimen moving at the drive speed, or over ``floor_j`` where that is
+    larger. Unlike :func:`energy_ratio` (the largest sample), a burst of a slip event does
+    not move it; an instability that keeps feeding energy in (chatter heating, a growing
+    oscillation) does. The floor (the kinetic energy a packing is taken to be at rest
+    with) keeps a slow shear, whose ½ M V² is tiny, from being judged by its rattlers."""
     if not 0 < tail <= 1:
         raise ValueError(f"tail must be in (0, 1], got {tail}")
     values = np.asarray(kinetic_energy_j, dtype=float)
@@ -124,7 +127,7 @@ def sustained_energy_ratio(kinetic_energy_j: np.ndarray, grain_mass_kg: float,
         return float("nan")
     if not np.all(np.isfinite(values)):
         return float("inf")
-    reference = 0.5 * grain_mass_kg * drive_speed_m_s**2
+    reference = max(0.5 * grain_mass_kg * drive_speed_m_s**2, floor_j)
     if reference <= 0:
         raise ValueError(f"reference kinetic energy must be positive, got {reference}")
     start = min(len(values) - 1, int(np.floor((1 - tail) * len(values))))

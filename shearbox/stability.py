@@ -15,7 +15,8 @@ From it, the shear series and the status, :func:`diagnose_folder` computes
 - the chatter share (diagnostics.chatter_share per window; the largest is reported);
 - the largest overlap as a share of the smaller diameter, over the windows;
 - the energy ratio of the grains' kinetic energy (shear.csv) to that of the specimen
-  moving at the drive speed: sustained (median over the last quarter of the shear; the
+  moving at the drive speed, or to the at-rest level of the compaction criterion
+  (:func:`rest_energy`) where that is larger: sustained (median over the last quarter of the shear; the
   verdict uses this one) and peak (the largest sample; slip events in a small specimen
   reach a few hundred without anything being wrong, so it is reported, not judged);
 - lost atoms and blow-ups (from the run's status);
@@ -53,7 +54,8 @@ STABLE_DT_RATIO: dict[str, float] = {}
 
 def deck_lines(law: str, max_steps: int, windows: int = WINDOWS,
                steps: int = WINDOW_STEPS, filename: str = DIAG_FILE) -> list[str]:
-    """LAMMPS lines for the shear deck (after the pair style, before ``run``)."""
+    """LAMMPS lines for the shear deck (after the pair style, before ``run``); deck.py
+    puts them in every shear deck (templates/shear.lmp.j2)."""
     period = max(steps + 1, max_steps // (windows + 1))
     if law in GRAN_DISTANCE_LAWS:
         pair = "dist p2"            # p2: signed f_s on i (custom_pair/README.md)
@@ -75,25 +77,6 @@ def deck_lines(law: str, max_steps: int, windows: int = WINDOWS,
         f"dump            diag all local {period} {filename} index c_diag_ids[1] c_diag_ids[2] {cols}",
         "dump_modify     diag every v_diag_next format float %.10g",
     ]
-
-
-def patch_shear_deck(path: Path, law: str, max_steps: int) -> bool:
-    """Insert :func:`deck_lines` before the first ``run`` of a shear deck that lacks them
-    (for decks rendered by templates without the diagnostics block). True if changed."""
-    path = Path(path)
-    text = path.read_text()
-    if "diag_pair" in text:
-        return False
-    out, done = [], False
-    for line in text.splitlines():
-        if not done and line.startswith("run "):
-            out += deck_lines(law, max_steps)
-            done = True
-        out.append(line)
-    if not done:
-        raise ValueError(f"{path}: no run command")
-    path.write_text("\n".join(out) + "\n")
-    return True
 
 
 # --------------------------------------------------------------------------- reading
@@ -185,6 +168,18 @@ def specimen_mass(meta: dict) -> float:
             * float(meta["thickness_m"]) * math.pi * mean_d2 / 4)
 
 
+#: a packing counts as at rest with KE below this x N m50 g d50 (the compaction
+#: criterion's default, compaction.ke_ratio; g = 9.81 m/s2)
+REST_KE_RATIO = 1e-3
+
+
+def rest_energy(meta: dict) -> float:
+    """REST_KE_RATIO x N m50 g d50 [J], m50 the mass of a d50 disc."""
+    d50 = float(meta.get("d50_m", 0.5 * (float(meta["d_min_m"]) + float(meta["d_max_m"]))))
+    m50 = float(meta["grain_density_kg_m3"]) * float(meta["thickness_m"]) * math.pi * d50**2 / 4
+    return REST_KE_RATIO * int(meta["n_particles"]) * m50 * 9.81 * d50
+
+
 def diagnose_frames(frames: list[tuple[int, pd.DataFrame]], law: str,
                     radii: dict[int, float] | None) -> dict:
     """Chatter per window and the largest overlap share, from dump frames."""
@@ -235,7 +230,8 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
             energy_peak = diagnostics.energy_ratio(ke, specimen_mass(meta),
                                                    float(meta["velocity_m_s"]))
             energy = diagnostics.sustained_energy_ratio(ke, specimen_mass(meta),
-                                                        float(meta["velocity_m_s"]))
+                                                        float(meta["velocity_m_s"]),
+                                                        floor_j=rest_energy(meta))
     error = str(status.get("error") or "")
     shear_state = status.get("stages", {}).get("shear", "pending")
     lost = "lost atoms" in error.lower()

@@ -368,9 +368,10 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
         except (RunError, FileNotFoundError) as error:
             rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
             write_series(rows, folder / "shear.csv")
-            return Outcome(test.test_id, False, _fail(
-                folder, status, "shear", f"{error}\n(shear.csv holds the {len(rows)} rows recorded "
-                "before the failure)"))
+            text = _fail(folder, status, "shear", f"{error}\n(shear.csv holds the {len(rows)} "
+                         "rows recorded before the failure)")
+            _diagnose(folder)
+            return Outcome(test.test_id, False, text)
         rows, dropped = raw_to_series(folder / "shear.raw", record, sliding)
         write_series(rows, folder / "shear.csv")
         if (folder / "sheared.data.part").exists():
@@ -379,7 +380,19 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
         status["steps"]["shear"] = result.last_step
         status["stages"]["shear"] = "done"
         write_status(folder, status)
+        notes += _diagnose(folder)
     return Outcome(test.test_id, True, "; ".join(notes) or "done", status["wall_s"])
+
+
+def _diagnose(folder: Path) -> list[str]:
+    """diagnostics.json of a sheared test (shearbox.stability); its warnings, each
+    prefixed 'UNSTABLE' so that the run's log shows them."""
+    from shearbox import stability
+    try:
+        found = stability.diagnose_folder(folder)
+    except (OSError, ValueError, KeyError) as error:
+        return [f"diagnostics failed: {error}"]
+    return [f"UNSTABLE: {w}" for w in found["warnings"]]
 
 
 # --------------------------------------------------------------------------- the study

@@ -194,16 +194,6 @@ def test_costs(run_dir: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _ensure_diagnostics(case: Case, folder: Path) -> None:
-    """Shear decks rendered without the diagnostics block get it (no-op otherwise)."""
-    from shearbox import deck, stability
-    steps = deck.stage_steps(case, "shear")
-    for test in case.tests():
-        path = folder / "tests" / test.test_id / "in.shear"
-        if path.exists():
-            stability.patch_shear_deck(path, test.law, steps)
-
-
 def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path | None,
                 jobs: int = 1, log=print) -> dict:
     """Write, build and run one variant; returns its record (also variant.json)."""
@@ -219,7 +209,6 @@ def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path |
     record_path = folder / "variant.json"
     old = json.loads(record_path.read_text()) if record_path.exists() else {}
     study.build(case, folder)
-    _ensure_diagnostics(case, folder)
     if shared is not None:
         _share_specimens(shared, folder)
     start = time.monotonic()
@@ -327,8 +316,7 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
         base = variant_case(base_path, Variant("base"))
         shared = out_dir / "_specimens"
         key = packing_key(base)
-        pack_case = parse_case(merge_overrides(tomllib.loads(base_path.read_text()), {}),
-                               str(base_path))
+        pack_case = base
         study.build(pack_case, shared)
         for spec in pack_case.specimens():
             study.pack_specimen(pack_case, spec, shared, progress=False)

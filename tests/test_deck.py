@@ -106,7 +106,8 @@ def test_shear_deck(case):
     assert "file shear.raw" in shear and "title \"# step time_s disp_m" in shear
     assert "compute         ncontact all contact/atom" in shear
     assert " nan\"" in shear   # pair granular gives no sliding count
-    assert "dump" not in shear
+    # no snapshots unless asked (the stability diagnostics' dump local is always there)
+    assert "dump            snapshots" not in shear
 
 
 def test_custom_law_decks_use_the_engine_outputs(case):

@@ -190,3 +190,20 @@ def test_every_shear_deck_carries_the_diagnostics_window():
         assert lines[start:start + len(expected)] == expected
         run_at = next(i for i, line in enumerate(lines) if line.startswith("run "))
         assert start < run_at          # defined before the run
+
+
+def test_slow_shear_is_judged_against_the_rest_level_not_its_tiny_drive_energy():
+    mass, slow = 2.0, 1e-3            # 1/2 M V^2 = 1e-6 J
+    ke = np.full(40, 5e-5)            # 50 x the drive energy, but below a 1e-4 J rest level
+    assert diagnostics.sustained_energy_ratio(ke, mass, slow) == pytest.approx(50.0)
+    assert diagnostics.sustained_energy_ratio(ke, mass, slow, floor_j=1e-4) == pytest.approx(0.5)
+    # the floor does not lower a fast shear's reference
+    fast = 0.1                         # 1/2 M V^2 = 1e-2 J
+    assert diagnostics.sustained_energy_ratio(ke, mass, fast, floor_j=1e-4) == pytest.approx(5e-3)
+
+
+def test_rest_energy_is_the_compaction_criterion_level():
+    meta = {"d_min_m": 0.002, "d_max_m": 0.004, "d50_m": 0.003, "n_particles": 300,
+            "grain_density_kg_m3": 2650.0, "thickness_m": 0.01}
+    m50 = 2650.0 * 0.01 * math.pi * 0.003 ** 2 / 4
+    assert stability.rest_energy(meta) == pytest.approx(1e-3 * 300 * m50 * 9.81 * 0.003)
