@@ -68,6 +68,12 @@ def variants(laws=LAWS) -> list[Variant]:
                                            "compaction.min_time_s": 0.004,
                                            "compaction.max_time_s": 0.02}, "loose compaction"),
         Variant("v10_dt0.44", {**law, "time.dt_s": 4e-7}, "quick.toml as it is"),
+        # other specimens (seeds 2, 3) at 30 mm/s, dt ratio 0.8: the seed-to-seed spread
+        # that puts the 0.5 deg target in context (each packs its own specimen)
+        Variant("v30_dt0.8_seed2", {**law, **dt08, "shear.velocity_m_s": 0.03,
+                                    "study.seeds": [2]}, "seed 2"),
+        Variant("v30_dt0.8_seed3", {**law, **dt08, "shear.velocity_m_s": 0.03,
+                                    "study.seeds": [3]}, "seed 3"),
         # the paper-faithful protocol as printed: dt 1e-6 s, 1 mm/s (the most expensive
         # after the reference; last)
         Variant("ref_paper", {**law, "shear.velocity_m_s": 0.001, "time.dt_s": 1e-6},
@@ -96,6 +102,8 @@ def deviations(table: pd.DataFrame, reference: str = REFERENCE) -> pd.DataFrame:
                    "record_every_steps": r["record_every_steps"], "wall_s": r["wall_s"],
                    "atom_steps": r["atom_steps"], "phi_deg": r["phi_origin_deg"],
                    "dphi_deg": r["phi_origin_deg"] - ref["phi_origin_deg"],
+                   "phi_res_deg": r.get("phi_residual_deg", math.nan),
+                   "dphi_res_deg": r.get("phi_residual_deg", math.nan) - ref.get("phi_residual_deg", math.nan),
                    "speedup_wall": ref["wall_s"] / r["wall_s"],
                    "speedup_atom_steps": ref["atom_steps"] / r["atom_steps"],
                    "I_max": r["inertial_number_max"], "stable": r["stable"],
@@ -114,8 +122,12 @@ def chart(dev: pd.DataFrame, path: Path = FIGURE) -> None:
     fig, ax = plt.subplots(figsize=(9, 5.5), dpi=100)
     for (law, g), colour in zip(dev.groupby("law"), ("tab:orange", "tab:blue", "tab:green")):
         g = g.sort_values("wall_s")
-        ax.scatter(g["wall_s"], g["dphi_deg"].abs(), label=law, color=colour, s=40,
-                   marker="o")
+        ok = g["stable"].astype(bool)
+        ax.scatter(g.loc[ok, "wall_s"], g.loc[ok, "dphi_deg"].abs(), label=f"{law} (stable)",
+                   color=colour, s=40, marker="o")
+        ax.scatter(g.loc[~ok, "wall_s"], g.loc[~ok, "dphi_deg"].abs(),
+                   label=f"{law} (a stability check failed or unmeasured)", color=colour, s=55,
+                   marker="x")
         for _, r in g.iterrows():
             ax.annotate(r["variant"], (r["wall_s"], abs(r["dphi_deg"])), fontsize=6,
                         xytext=(3, 2), textcoords="offset points", color=colour)
@@ -131,6 +143,17 @@ def chart(dev: pd.DataFrame, path: Path = FIGURE) -> None:
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
+
+
+#: the protocols whose full-study cost is estimated (throughput: measured, per law)
+PROTOCOLS = {
+    "paper-faithful (dt 1e-6 s, 1 mm/s)": {"dt_s": 1e-6, "velocity_m_s": 1e-3,
+                                           "throughput_from": "ref_fine"},
+    "stable reference (dt 7.3e-7 s, 1 mm/s)": {"dt_s": 7.3e-7, "velocity_m_s": 1e-3,
+                                               "throughput_from": "ref_fine"},
+    "fast (dt 7.3e-7 s, 30 mm/s)": {"dt_s": 7.3e-7, "velocity_m_s": 3e-2,
+                                    "throughput_from": "v30_dt0.8"},
+}
 
 
 def full_study_cost(table: pd.DataFrame, protocols: dict[str, dict]) -> pd.DataFrame:
@@ -181,6 +204,7 @@ def markdown(dev: pd.DataFrame) -> str:
             "wall (s)": _f(r["wall_s"], ".0f"), "atom-steps": _f(r["atom_steps"], ".3g"),
             "speed-up (atom-steps)": _f(r["speedup_atom_steps"], ".1f"),
             "φ (°)": _f(r["phi_deg"], ".2f"), "Δφ (°)": _f(r["dphi_deg"], "+.2f"),
+            "φ_res (°)": _f(r["phi_res_deg"], ".2f"), "Δφ_res (°)": _f(r["dphi_res_deg"], "+.2f"),
             "Δτ_f 100 kPa (%)": _f(r.get("dtau_100kpa_pct", math.nan), "+.1f"),
             "Δτ_f 200 kPa (%)": _f(r.get("dtau_200kpa_pct", math.nan), "+.1f"),
             "I (100 kPa)": _f(r["I_max"], ".1e"),
@@ -209,6 +233,9 @@ def main(argv=None) -> int:
         dev.to_csv(out / "deviations.csv", index=False)
         chart(dev)
         (out / "speed_accuracy.md").write_text(markdown(dev))
+        cost = full_study_cost(table, PROTOCOLS)
+        cost.to_csv(out / "full_study_cost.csv", index=False)
+        print(cost.to_string())
         print(dev.to_string())
     else:
         print(table.to_string())

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -75,6 +76,14 @@ def map_table(table: pd.DataFrame) -> pd.DataFrame:
     """One row per (config, ratio) with the verdict and the figures behind it."""
     t = table.copy()
     t["config"] = t["variant"].str.replace(r"_r[0-9.]+$", "", regex=True)
+    # judge on the measured checks only: the "time step: beyond the mapped boundary"
+    # warning comes from this map itself (shearbox.stability.STABLE_DT_RATIO)
+    def measured(text):
+        parts = re.split(r" \| |; ", text) if isinstance(text, str) else []
+        return [p for p in parts if p and not p.startswith("time step:")]
+    only_dt = t["warnings"].map(lambda w: isinstance(w, str) and bool(w) and not measured(w))
+    t.loc[only_dt & t["complete"].astype(bool), "stable"] = True
+    t["warnings"] = t["warnings"].map(lambda w: "; ".join(measured(w)))
     keep = ["config", "law", "xi", "mass", "dt_ratio", "dt_s", "stable", "chatter_share",
             "max_overlap_share", "energy_ratio", "compaction_settled", "warnings"]
     t = t[[c for c in keep if c in t.columns]]

@@ -152,7 +152,8 @@ def assess(
     if energy > energy_limit:
         warnings.append(
             f"energy growth: grain kinetic energy reached {energy:.3g} x that of the specimen "
-            f"moving at the drive speed (limit {energy_limit:g})"
+            f"moving at the drive speed (or of a packing at rest, if larger; limit "
+            f"{energy_limit:g})"
         )
     if max_overlap_share > overlap_limit:
         warnings.append(

@@ -49,7 +49,11 @@ RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio
 #: The largest dt / sqrt(m_min/kn) at which each law passed every check in the stability
 #: map (docs/stability.md, bench/stability_map.py). A run above it is warned about
 #: even if its own checks pass (its windows may have missed the failure).
-STABLE_DT_RATIO: dict[str, float] = {}
+#: 300 discs at 200 kPa, 0.3 mm of shear at 10 mm/s; distance: its default xi = 2 and
+#: neighbour mass (every xi / mass tried was stable to 0.8 too).
+STABLE_DT_RATIO: dict[str, float] = {
+    "spring": 0.8, "distance": 0.8, "spring_literal": 1.1, "hertz_mindlin": 0.5,
+}
 
 
 def deck_lines(law: str, max_steps: int, windows: int = WINDOWS,
@@ -70,10 +74,11 @@ def deck_lines(law: str, max_steps: int, windows: int = WINDOWS,
         f"{windows} points of the shear, every pair: ids {names}",
         "compute         diag_ids all property/local patom1 patom2",
         f"compute         diag_pair all pair/local {pair}",
-        # next dump step: the following step inside a window, else the next window's start
+        # next dump step: the following step inside a window, else the next window's
+        # start; after the last window, a step beyond the run
         f"variable        diag_in equal (step>={period})*((step%{period})<{steps - 1})",
         f'variable        diag_next equal "v_diag_in*(step+1)+(1-v_diag_in)*'
-        f'(floor(step/{period})+1)*{period}"',
+        f'((floor(step/{period})+1)*{period}+(floor(step/{period})>={windows})*{2 * max_steps + 1})"',
         f"dump            diag all local {period} {filename} index c_diag_ids[1] c_diag_ids[2] {cols}",
         "dump_modify     diag every v_diag_next format float %.10g",
     ]
@@ -186,7 +191,8 @@ def diagnose_frames(frames: list[tuple[int, pd.DataFrame]], law: str,
     tables = [(step, pair_table(frame, law)) for step, frame in frames]
     steps = [s for s, _ in tables]
     chatter = []
-    for group in consecutive_windows(steps):
+    # the first WINDOWS windows (decks before the last-window stop wrote one more at the end)
+    for group in consecutive_windows(steps)[:WINDOWS]:
         if len(group) < 3:
             continue
         window = [tables[k][1] for k in group]
@@ -244,7 +250,8 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
         warnings_.append(f"{failed[0]} failed: {first}" if first else f"{failed[0]} failed")
     ratio = dt_ratio(meta)
     limit = STABLE_DT_RATIO.get(law)
-    if limit is not None and math.isfinite(ratio) and ratio > limit:
+    # 1 % slack: the map's time steps are rounded (7.3e-7 s is ratio 0.80006)
+    if limit is not None and math.isfinite(ratio) and ratio > 1.01 * limit:
         warnings_.append(f"time step: dt/sqrt(m_min/kn) = {ratio:.2f} is beyond {limit:g}, the "
                          f"largest at which {law} passed every check in docs/stability.md")
     if not frames and shear_state == "done":

@@ -264,6 +264,12 @@ def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.Da
         for sigma, group in res.groupby("sigma_kpa"):
             row[f"tau_peak_{sigma:g}kpa"] = float(group["tau_peak_kpa"].mean())
             row[f"I_{sigma:g}kpa"] = float(group["inertial_number"].mean())
+        if "tau_residual_kpa" in res.columns:
+            # a steadier figure than the peak of a small specimen's noisy curve: eq. (10)
+            # through the origin on the residual strength (mean over the last 20 %)
+            ok = res[np.isfinite(pd.to_numeric(res["tau_residual_kpa"], errors="coerce"))]
+            fit = analysis.fit_through_origin(ok["sigma_kpa"], ok["tau_residual_kpa"])
+            row["phi_residual_deg"] = fit.phi_deg
         row["inertial_number_max"] = float(res["inertial_number"].max())
         for column, how in (("chatter_share", "max"), ("max_overlap_share", "max"),
                             ("energy_ratio", "max")):

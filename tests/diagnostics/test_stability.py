@@ -23,7 +23,7 @@ def _schedule(lines, last_step):
     steps, step = [], 0
     while True:
         flag = float(to_py(inside, step))
-        step = int(to_py(nxt.replace("v_diag_in", repr(flag)), step))
+        step = int(to_py(nxt.replace("v_diag_in", repr(flag)).replace(">=", ">="), step))
         if step > last_step:
             return steps
         steps.append(step)
@@ -33,9 +33,11 @@ def test_deck_schedule_gives_windows_of_consecutive_steps():
     lines = stability.deck_lines("spring", 5000, windows=4, steps=4)
     steps = _schedule(lines, 5000)
     assert steps == [1000, 1001, 1002, 1003, 2000, 2001, 2002, 2003, 3000, 3001, 3002, 3003,
-                     4000, 4001, 4002, 4003, 5000]
+                     4000, 4001, 4002, 4003]
     windows = stability.consecutive_windows(steps)
-    assert [len(w) for w in windows] == [4, 4, 4, 4, 1]
+    assert [len(w) for w in windows] == [4, 4, 4, 4]
+    # a run not divisible by windows + 1
+    assert len(_schedule(stability.deck_lines("distance", 5003), 5003)) == 16
 
 
 def test_deck_columns_by_law():
@@ -207,3 +209,11 @@ def test_rest_energy_is_the_compaction_criterion_level():
             "grain_density_kg_m3": 2650.0, "thickness_m": 0.01}
     m50 = 2650.0 * 0.01 * math.pi * 0.003 ** 2 / 4
     assert stability.rest_energy(meta) == pytest.approx(1e-3 * 300 * m50 * 9.81 * 0.003)
+
+
+def test_a_run_beyond_the_mapped_boundary_is_warned(tmp_path):
+    # the paper's dt (ratio 1.10) for the distance law: beyond its mapped 0.8
+    _test_folder(tmp_path, {"stages": {"compact": "done", "shear": "done"}, "error": None},
+                 [1e-7] * 8)
+    out = stability.diagnose_folder(tmp_path)
+    assert any("beyond 0.8" in w and "docs/stability.md" in w for w in out["warnings"])
