@@ -44,7 +44,8 @@ GRAN_DISTANCE_LAWS = ("distance", "spring_literal")
 
 #: the columns shearbox analyze carries into results.csv
 RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio",
-                 "energy_ratio_peak", "compaction_settled", "lost_atoms", "stable", "warnings")
+                 "energy_ratio_peak", "compaction_settled", "lost_atoms", "stable", "warnings",
+                 "diagnostic_notes")
 
 #: The largest dt / sqrt(m_min/kn) at which each law passed every check in the stability
 #: map (docs/stability.md, bench/stability_map.py). A run above it is warned about
@@ -254,8 +255,11 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     if limit is not None and math.isfinite(ratio) and ratio > 1.01 * limit:
         warnings_.append(f"time step: dt/sqrt(m_min/kn) = {ratio:.2f} is beyond {limit:g}, the "
                          f"largest at which {law} passed every check in docs/stability.md")
+    # a check that could not be made is a note, not a failure: "stable" judges only what
+    # was measured (a run from before the diagnostics window existed has no diag file)
+    notes = []
     if not frames and shear_state == "done":
-        warnings_.append(f"no {DIAG_FILE}: chatter and overlap not measured")
+        notes.append(f"no {DIAG_FILE}: chatter and overlap not measured")
     out = {
         "test_id": meta["test_id"], "law": law, "dt_ratio": ratio,
         "shear_stage": shear_state, "chatter_share": result["chatter_share"],
@@ -269,6 +273,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
             "compaction criterion not met" in str(w) for w in status.get("warnings", [])),
         "stable": (not warnings_) and shear_state == "done",
         "warnings": warnings_,
+        "notes": notes,
         "limits": {"overlap_share": diagnostics.OVERLAP_LIMIT_SHARE,
                    "chatter_share": diagnostics.CHATTER_LIMIT_SHARE,
                    "energy_ratio": diagnostics.ENERGY_GROWTH_LIMIT},
@@ -292,6 +297,7 @@ def result_columns(folder: str | Path) -> dict:
         data = {"warnings": [f"diagnostics unavailable: {error}"], "stable": False}
     row = {name: data.get(name, math.nan) for name in RESULT_FIELDS}
     row["warnings"] = "; ".join(data.get("warnings") or [])
+    row["diagnostic_notes"] = "; ".join(data.get("notes") or [])
     row["stable"] = bool(data.get("stable", False))
     row["lost_atoms"] = bool(data.get("lost_atoms", False))
     row["compaction_settled"] = bool(data.get("compaction_settled", False))

@@ -160,16 +160,19 @@ def test_diagnose_folder_lost_atoms_and_missing_dump(tmp_path):
     assert out["dt_ratio"] == pytest.approx(1e-6 / math.sqrt(2650 * 0.01 * math.pi * 1e-6 / 1e8))
 
 
-def test_diagnose_folder_calm_run_without_dump_is_flagged_unmeasured(tmp_path):
+def test_diagnose_folder_calm_run_without_dump_is_noted_unmeasured_not_unstable(tmp_path):
     meta = _test_folder(tmp_path, {"stages": {"compact": "done", "shear": "done"}, "error": None},
                         [1e-7] * 8)
     out = stability.diagnose_folder(tmp_path)
     reference = 0.5 * stability.specimen_mass(meta) * 0.01 ** 2
     assert out["energy_ratio"] == pytest.approx(1e-7 / reference)
-    assert out["stable"] is False and any("not measured" in w for w in out["warnings"])
+    # what was measured passed; what could not be measured is a note, not a failure
+    # (the fixture's dt = 1e-6 s is beyond the map's boundary: that is the only warning)
+    assert [w.split(":")[0] for w in out["warnings"]] == ["time step"]
+    assert any("not measured" in n for n in out["notes"])
     row = stability.result_columns(tmp_path)
     assert set(row) == set(stability.RESULT_FIELDS)
-    assert "not measured" in row["warnings"]
+    assert "not measured" in row["diagnostic_notes"] and "not measured" not in row["warnings"]
 
 
 def test_every_shear_deck_carries_the_diagnostics_window():
