@@ -15,7 +15,7 @@ JOBS ?= 2
 # Debian packages: LAMMPS and its development files, MPI, the C++ tool chain.
 DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ make dpkg-dev
 
-.PHONY: setup system-deps engine venv demo test bench clean
+.PHONY: setup system-deps engine venv demo test bench docs-quick clean
 
 setup: system-deps engine venv
 
@@ -49,6 +49,16 @@ demo: setup
 
 test: setup
 	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" $(VENV)/bin/pytest -q
+
+# The committed docs/quick/ report: serial (one MPI rank), so it is reproducible exactly
+# (a packing on 2 ranks takes another, equally valid, trajectory).
+QUICK_DOCS := runs/quick-docs
+docs-quick: setup
+	rm -rf $(QUICK_DOCS)
+	$(VENV)/bin/shearbox run cases/quick.toml -o $(QUICK_DOCS) --jobs 1
+	$(VENV)/bin/shearbox analyze $(QUICK_DOCS)
+	$(VENV)/bin/shearbox report $(QUICK_DOCS) --run-command "make docs-quick  # = shearbox run cases/quick.toml -o $(QUICK_DOCS) --jobs 1"
+	rm -rf docs/quick && mkdir -p docs/quick && cp $(QUICK_DOCS)/report.md $(QUICK_DOCS)/*.png docs/quick/
 
 bench: setup
 	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" $(VENV)/bin/python bench/bench_laws.py
