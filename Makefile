@@ -15,7 +15,7 @@ JOBS ?= 2
 # Debian packages: LAMMPS and its development files, MPI, the C++ tool chain.
 DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ make dpkg-dev
 
-.PHONY: setup system-deps engine venv demo test bench docs-quick clean
+.PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 clean
 
 setup: system-deps engine venv
 
@@ -59,6 +59,18 @@ docs-quick: setup
 	$(VENV)/bin/shearbox analyze $(QUICK_DOCS)
 	$(VENV)/bin/shearbox report $(QUICK_DOCS) --run-command "make docs-quick  # = shearbox run cases/quick.toml -o $(QUICK_DOCS) --jobs 1"
 	rm -rf docs/quick && mkdir -p docs/quick && cp $(QUICK_DOCS)/report.md $(QUICK_DOCS)/*.png docs/quick/
+
+# docs/results/: the paper's study under the fast protocol (about 2 h of one core per
+# half on this machine; resumable: a finished test is never rerun)
+MARU_CASES := maru2019_fast maru2019_fast_n2000
+docs-maru2019: setup
+	for c in $(MARU_CASES); do \
+	  $(VENV)/bin/shearbox run cases/$$c.toml -o runs/$$c --jobs 1 && \
+	  $(VENV)/bin/shearbox analyze runs/$$c && \
+	  $(VENV)/bin/shearbox report runs/$$c && \
+	  rm -rf docs/results/$$c && mkdir -p docs/results/$$c && \
+	  cp runs/$$c/report.md runs/$$c/*.png runs/$$c/results.csv runs/$$c/phi.csv docs/results/$$c/ || exit 1; \
+	done
 
 bench: setup
 	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" $(VENV)/bin/python bench/bench_laws.py
