@@ -12,8 +12,9 @@ ENGINE := $(BUILD)/lmp_shearbox
 DEMO_DIR ?= runs/quick
 JOBS ?= 2
 
-# Debian packages: LAMMPS and its development files, MPI, the C++ tool chain.
-DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ make dpkg-dev
+# Debian packages: LAMMPS and its development files, MPI, the C++ tool chain, and
+# what unpacking the LAMMPS source package needs.
+DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ make dpkg-dev xz-utils
 
 .PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 clean
 
