@@ -174,10 +174,7 @@ def main(argv=None) -> int:
     every = variants()
     chosen = [v for v in every if not args.only or v.note in args.only]
     out = Path(args.out)
-    if not args.report:
-        sweep.run_sweep(BASE, chosen, out, jobs=args.jobs)
-    table = sweep.collect(BASE, every, out)
-    table.to_csv(out / "sweep.csv", index=False)
+    table = sweep.sweep_table(BASE, every, chosen, out, jobs=args.jobs, report_only=args.report)
     m = map_table(table)
     m.to_csv(out / "stability_map.csv", index=False)
     b = boundaries(m)

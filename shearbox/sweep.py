@@ -309,8 +309,10 @@ def collect(base_path: Path, variants: Iterable[Variant], out_dir: Path) -> pd.D
 
 
 def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Path,
-              jobs: int = 1, share_packing: bool = True, log=print) -> pd.DataFrame:
-    """Run every variant (resumable) and write OUT/sweep.csv; returns the table."""
+              jobs: int = 1, share_packing: bool = True, log=print,
+              write_table: bool = True) -> pd.DataFrame | None:
+    """Run every variant (resumable) and write OUT/sweep.csv; returns the table
+    (None with write_table=False, for a caller that tabulates a larger set itself)."""
     base_path, out_dir = Path(base_path), Path(out_dir)
     names = [v.name for v in variants]
     if len(set(names)) != len(names):
@@ -330,6 +332,20 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
         case = variant_case(base_path, variant)
         use = shared if shared is not None and packing_key(case) == key else None
         run_variant(base_path, variant, out_dir, use, jobs=jobs, log=log)
+    if not write_table:
+        return None
     table = collect(base_path, variants, out_dir)
+    table.to_csv(out_dir / "sweep.csv", index=False)
+    return table
+
+
+def sweep_table(base_path: str | Path, every: list[Variant], chosen: list[Variant],
+                out_dir: str | Path, jobs: int = 1, report_only: bool = False) -> pd.DataFrame:
+    """What a sweep script does: run the chosen variants (unless report_only), then
+    tabulate every variant found on disk into OUT/sweep.csv, analysing each once."""
+    out_dir = Path(out_dir)
+    if not report_only:
+        run_sweep(base_path, chosen, out_dir, jobs=jobs, write_table=False)
+    table = collect(Path(base_path), every, out_dir)
     table.to_csv(out_dir / "sweep.csv", index=False)
     return table
