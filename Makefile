@@ -61,12 +61,16 @@ docs-quick: setup
 	$(VENV)/bin/shearbox report $(QUICK_DOCS) --run-command "make docs-quick  # = shearbox run cases/quick.toml -o $(QUICK_DOCS) --jobs 1"
 	rm -rf docs/quick && mkdir -p docs/quick && cp $(QUICK_DOCS)/report.md $(QUICK_DOCS)/*.png docs/quick/
 
-# docs/results/: the paper's study under the fast protocol (about 2 h of one core per
-# half on this machine; resumable: a finished test is never rerun)
-MARU_CASES := maru2019_fast maru2019_fast_n2000
+# docs/results/: the paper's study (docs/results/maru2019.md; several hours of one core
+# on this machine; resumable: a finished test is never rerun). The first two cases pack
+# the seed-1 specimens; the others take them over where their packing is the same.
+MARU_CASES := maru2019_fast maru2019_fast_n2000 maru2019_fast_hertz maru2019_fast_hertz_n2000 \
+              maru2019_fast_reduced maru2019_seeds
+MARU_SPECIMENS := --specimens-from runs/maru2019_fast --specimens-from runs/maru2019_fast_n2000
 docs-maru2019: setup
 	for c in $(MARU_CASES); do \
-	  $(VENV)/bin/shearbox run cases/$$c.toml -o runs/$$c --jobs 1 && \
+	  specimens=""; [ -d runs/maru2019_fast_n2000/specimens ] && specimens="$(MARU_SPECIMENS)"; \
+	  $(VENV)/bin/shearbox run cases/$$c.toml -o runs/$$c --jobs 1 $$specimens && \
 	  $(VENV)/bin/shearbox analyze runs/$$c && \
 	  $(VENV)/bin/shearbox report runs/$$c && \
 	  rm -rf docs/results/$$c && mkdir -p docs/results/$$c && \

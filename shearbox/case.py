@@ -26,15 +26,11 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
 
 from shearbox import units
-from shearbox.laws import LAW_NAMES, MASS_OPTIONS
+from shearbox.laws import LAW_NAMES, MASS_OPTIONS, STABLE_DT_RATIO
 
 # --- time step limits -------------------------------------------------------------
 #: dt / sqrt(m_min / kn) above which a warning is given (about 10 steps per contact)
 WARN_DT_RATIO = 0.3
-#: above this ratio a loaded dense packing was measured not to come to rest: at 1.1 (the
-#: paper's setting) a 300-disc specimen under 100 kPa kept KE/(N m50 g d50) ~ 0.05 and a
-#: plate force fluctuating by +-30 %; at 0.44 it settled to ~3e-4 and +-0.1 %
-BOIL_DT_RATIO = 0.6
 #: dt / sqrt(m_min / kn) above which the case is refused unless allow_unstable_dt.
 #: The paper's own setting (dt 1e-6 s, 1 cm thick discs of 2 mm) gives 1.1 and must be
 #: allowed. A lone grain on a heavy wall (m_eff = m) goes unstable under velocity Verlet
@@ -356,6 +352,13 @@ def damped_limit(h: float) -> float:
     return 2.0 * (math.sqrt(1.0 + h * h) - h)
 
 
+def _beyond_the_map(ratio: float, laws: list[str]) -> str:
+    """The laws (with their limits) of a study whose stability-map limit the ratio passes;
+    1 % slack, the map's steps being rounded (7.3e-7 s is ratio 0.80006)."""
+    return ", ".join(f"{law} ({STABLE_DT_RATIO[law]:g})" for law in laws
+                     if law in STABLE_DT_RATIO and ratio > 1.01 * STABLE_DT_RATIO[law])
+
+
 def _check_time_step(case: Case) -> list[str]:
     m, src = case.model, case.source
     m_min = case.grain_mass(m.particles.d_min_m)
@@ -377,10 +380,10 @@ def _check_time_step(case: Case) -> list[str]:
             found.append(f"{src}: {field} = {dt!r}: {text}; with damping ratio {h} ({stages}) "
                          f"omega dt = {omega_dt:.3g} exceeds the damped stability limit "
                          f"{damped_limit(h):.3g}: expect a blow-up")
-        elif fig["dt_ratio"] > BOIL_DT_RATIO and field == "time.dt_s":
-            found.append(f"{src}: {field} = {dt!r}: {text}: above {BOIL_DT_RATIO} a loaded dense "
-                         "packing was measured not to come to rest (grains keep rattling, the "
-                         "plate force fluctuates by tens of %; docs/method.md)")
+        elif field == "time.dt_s" and (beyond := _beyond_the_map(fig["dt_ratio"], m.study.laws)):
+            found.append(f"{src}: {field} = {dt!r}: {text}: beyond the largest stable ratio "
+                         f"of the stability map for {beyond} (docs/stability.md): expect "
+                         "grains that never come to rest and chattering contacts")
         elif fig["dt_ratio"] > WARN_DT_RATIO:
             found.append(f"{src}: {field} = {dt!r}: {text} (above {WARN_DT_RATIO}: "
                          "contacts are barely resolved)")

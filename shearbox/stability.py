@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import diagnostics
+from shearbox import diagnostics, laws
 
 DIAG_FILE = "diag.local"
 DIAGNOSTICS_JSON = "diagnostics.json"
@@ -47,14 +47,9 @@ RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio
                  "energy_ratio_peak", "compaction_settled", "lost_atoms", "stable", "warnings",
                  "diagnostic_notes")
 
-#: The largest dt / sqrt(m_min/kn) at which each law passed every check in the stability
-#: map (docs/stability.md, bench/stability_map.py). A run above it is warned about
-#: even if its own checks pass (its windows may have missed the failure).
-#: 300 discs at 200 kPa, 0.3 mm of shear at 10 mm/s; distance: its default xi = 2 and
-#: neighbour mass (every xi / mass tried was stable to 0.8 too).
-STABLE_DT_RATIO: dict[str, float] = {
-    "spring": 0.8, "distance": 0.8, "spring_literal": 1.1, "hertz_mindlin": 0.5,
-}
+#: the stability map's limits (shearbox.laws); a run above its law's limit is warned
+#: about even if its own checks pass (its windows may have missed the failure)
+STABLE_DT_RATIO = laws.STABLE_DT_RATIO
 
 
 def deck_lines(law: str, max_steps: int, windows: int = WINDOWS,

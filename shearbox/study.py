@@ -241,26 +241,36 @@ def _fail(folder: Path, status: dict, stage: str, error: Exception | str) -> str
     return text
 
 
+def _run_stage(case: Case, folder: Path, status: dict, stage: str, name: str, np_ranks: int,
+               progress: bool | None, position: int):
+    """Mark a stage running, run its deck (in.<stage> -> log.<stage>) and record its wall
+    seconds and last step in the status. The engine's errors and interrupts propagate:
+    what a failed stage leaves behind differs by stage, so the callers handle them."""
+    status["stages"][stage] = "running"
+    status["error"] = None
+    write_status(folder, status)
+    result = run_deck(folder, f"in.{stage}", f"log.{stage}", np=np_ranks,
+                      total_steps=deck.stage_steps(case, stage), label=f"{stage} {name}",
+                      position=position, progress=progress)
+    status["wall_s"][stage] = round(result.wall_s, 2)
+    status["steps"][stage] = result.last_step
+    return result
+
+
 def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path, np_ranks: int = 1,
                   progress: bool | None = None, position: int = 0) -> Outcome:
     folder = out_dir / "specimens" / spec.specimen_id
     status = read_status(folder, SPECIMEN_STAGES)
     if stage_done(folder, status, "pack"):
         return Outcome(spec.specimen_id, True, "already packed", status["wall_s"])
-    status["stages"]["pack"] = "running"
-    status["error"] = None
-    write_status(folder, status)
     try:
-        result = run_deck(folder, "in.pack", "log.pack", np=np_ranks,
-                          total_steps=deck.stage_steps(case, "pack"),
-                          label=f"pack {spec.specimen_id}", position=position, progress=progress)
+        result = _run_stage(case, folder, status, "pack", spec.specimen_id, np_ranks,
+                            progress, position)
     except (KeyboardInterrupt, RunInterrupted):
         _fail(folder, status, "pack", "interrupted")
         return Outcome(spec.specimen_id, False, "interrupted")
     except (RunError, FileNotFoundError) as error:
         return Outcome(spec.specimen_id, False, _fail(folder, status, "pack", error))
-    status["wall_s"]["pack"] = round(result.wall_s, 2)
-    status["steps"]["pack"] = result.last_step
     if result.halted_at is None:
         return Outcome(spec.specimen_id, False, _fail(
             folder, status, "pack",
@@ -271,6 +281,49 @@ def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path, np_ranks: int =
     status["stages"]["pack"] = "done"
     write_status(folder, status)
     return Outcome(spec.specimen_id, True, f"packed in {result.wall_s:.1f} s", status["wall_s"])
+
+
+#: the files of a packed specimen that another run folder may take over
+_PACKED_FILES = ("packed.data", "log.pack", "status.json")
+
+
+def _without_comments(path: Path) -> list[str]:
+    """The lines of a deck or data file that LAMMPS reads (its '#' comments name the
+    case file the deck came from, which may differ between equal decks)."""
+    return [line for line in path.read_text().splitlines() if not line.lstrip().startswith("#")]
+
+
+def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:
+    """Take over packed specimens from another run folder (built) instead of packing
+    them again. A specimen is taken only when its packing deck (in.pack) and its initial
+    state (initial.data) are, comments aside, the ones this case wrote, so the packed state
+    is the one this case would produce. Returns one line per specimen taken or refused
+(specimens already packed here, or not packed there, are passed over in silence)."""
+    out_dir, source_dir = Path(out_dir), Path(source_dir)
+    if not (source_dir / "specimens").is_dir():
+        raise StudyError(f"{source_dir} is not a run folder with specimens")
+    lines = []
+    for spec in case.specimens():
+        mine = out_dir / "specimens" / spec.specimen_id
+        theirs = source_dir / "specimens" / spec.specimen_id
+        if (stage_done(mine, read_status(mine, SPECIMEN_STAGES), "pack")
+                or not stage_done(theirs, read_status(theirs, SPECIMEN_STAGES), "pack")):
+            continue   # nothing to take, or nothing to take it from
+        differs = [name for name in ("in.pack", "initial.data")
+                   if not (theirs / name).is_file()
+                   or _without_comments(theirs / name) != _without_comments(mine / name)]
+        if differs:
+            lines.append(f"{spec.specimen_id}: {' and '.join(differs)} differ from "
+                         f"{source_dir}'s; will pack")
+            continue
+        for name in _PACKED_FILES:   # status.json last: "done" only once the data is here
+            if not (theirs / name).is_file():
+                continue
+            tmp = mine / (name + ".adopt")
+            tmp.write_bytes((theirs / name).read_bytes())
+            tmp.replace(mine / name)
+        lines.append(f"{spec.specimen_id}: packed specimen taken from {theirs}")
+    return lines
 
 
 def assemble(case: Case, test: TestSpec, out_dir: Path) -> geometry.BoxLayout:
@@ -316,16 +369,12 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     notes = []
     # ---- compaction
     if not stage_done(folder, status, "compact"):
-        status["stages"]["compact"] = "running"
-        status["stages"]["shear"] = "pending"
-        status["error"] = None
-        write_status(folder, status)
+        status["stages"]["shear"] = "pending"   # a new compaction voids any earlier shear
         try:
             layout = assemble(case, test, out_dir)
             status["warnings"] = list(layout.notes)
-            result = run_deck(folder, "in.compact", "log.compact", np=np_ranks,
-                              total_steps=deck.stage_steps(case, "compact"),
-                              label=f"compact {test.test_id}", position=position, progress=progress)
+            result = _run_stage(case, folder, status, "compact", test.test_id, np_ranks,
+                                progress, position)
         except (KeyboardInterrupt, RunInterrupted):
             _fail(folder, status, "compact", "interrupted")
             return Outcome(test.test_id, False, "interrupted")
@@ -335,8 +384,6 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
             return Outcome(test.test_id, False, _fail(folder, status, "compact", error))
         rows, dropped = raw_to_series(folder / "compact.raw", record, sliding)
         write_series(rows, folder / "compact.csv")
-        status["wall_s"]["compact"] = round(result.wall_s, 2)
-        status["steps"]["compact"] = result.last_step
         if result.halted_at is None:
             c = case.model.compaction
             text = (f"compaction criterion not met within compaction.max_time_s = {c.max_time_s} s "
@@ -350,15 +397,11 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
         write_status(folder, status)
     # ---- shear
     if not stage_done(folder, status, "shear"):
-        status["stages"]["shear"] = "running"
-        status["error"] = None
-        write_status(folder, status)
         for stale in ("shear.raw", "sheared.data.part"):
             (folder / stale).unlink(missing_ok=True)
         try:
-            result = run_deck(folder, "in.shear", "log.shear", np=np_ranks,
-                              total_steps=deck.stage_steps(case, "shear"),
-                              label=f"shear {test.test_id}", position=position, progress=progress)
+            result = _run_stage(case, folder, status, "shear", test.test_id, np_ranks,
+                                progress, position)
         except (KeyboardInterrupt, RunInterrupted):
             rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
             write_series(rows, folder / "shear.csv")
@@ -376,8 +419,6 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
         write_series(rows, folder / "shear.csv")
         if (folder / "sheared.data.part").exists():
             (folder / "sheared.data.part").replace(folder / "sheared.data")
-        status["wall_s"]["shear"] = round(result.wall_s, 2)
-        status["steps"]["shear"] = result.last_step
         status["stages"]["shear"] = "done"
         write_status(folder, status)
         notes += _diagnose(folder)

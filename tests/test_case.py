@@ -62,6 +62,18 @@ def test_paper_time_step_is_allowed_with_a_warning_giving_the_figures():
     assert case.warnings
 
 
+def test_time_step_warning_names_the_laws_it_is_unstable_for():
+    # ratio 0.6: inside the map for spring (0.8), beyond it for hertz_mindlin (0.5)
+    m_min = 2650 * 0.01 * math.pi * 0.001**2
+    dt = 0.6 * math.sqrt(m_min / 1e8)
+    mixed = quiet_parse({"time": {"dt_s": dt}, "study": {"laws": ["spring", "hertz_mindlin"]}})
+    text = " ".join(mixed.warnings)
+    assert "hertz_mindlin (0.5)" in text and "spring (" not in text
+    spring_only = quiet_parse({"time": {"dt_s": dt}, "study": {"laws": ["spring"]}})
+    assert "stability map" not in " ".join(spring_only.warnings)
+    assert "barely resolved" in " ".join(spring_only.warnings)
+
+
 def test_time_step_past_the_hard_limit_is_refused_unless_insisted():
     message = refused({"time": {"dt_s": 3e-6}}, "time.dt_s", "3e-06", "allow_unstable_dt")
     assert str(HARD_DT_RATIO) in message

@@ -164,6 +164,36 @@ def test_rebuild_keeps_results_and_other_study_is_refused(tmp_path, monkeypatch)
         study.build(small_case(shear={"distance_m": 0.001}), out)
 
 
+def _mark_packed(folder: Path, text: str) -> None:
+    (folder / "packed.data").write_text(text)
+    status = study.read_status(folder, study.SPECIMEN_STAGES)
+    status["stages"]["pack"] = "done"
+    study.write_status(folder, status)
+
+
+def test_packed_specimens_are_taken_over_only_from_an_equal_packing(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
+    # a first study (another name, loads and shear: none of that enters the packing)
+    first = study.build(small_case("first.toml", study={"name": "first"}), tmp_path / "first")
+    _mark_packed(first / "specimens" / "n120-s1", "the packed state")
+    case = small_case("second.toml", study={"name": "second", "normal_stresses_pa": [2e5]},
+                      shear={"distance_m": 0.001})
+    second = study.build(case, tmp_path / "second")
+    mine = second / "specimens" / "n120-s1"
+    assert "packed specimen taken" in " ".join(study.adopt_specimens(case, second, first))
+    assert (mine / "packed.data").read_text() == "the packed state"
+    assert study.stage_done(mine, study.read_status(mine, study.SPECIMEN_STAGES), "pack")
+    assert study.adopt_specimens(case, second, first) == []      # already packed here
+    # another packing (other grain density): refused, nothing copied
+    other = small_case("third.toml", study={"name": "third"}, particles={"density_kg_m3": 2000.0})
+    third = study.build(other, tmp_path / "third")
+    lines = study.adopt_specimens(other, third, first)
+    assert len(lines) == 1 and "in.pack" in lines[0] and "will pack" in lines[0]
+    assert not (third / "specimens" / "n120-s1" / "packed.data").exists()
+    with pytest.raises(study.StudyError, match="not a run folder"):
+        study.adopt_specimens(other, third, tmp_path / "nowhere")
+
+
 def test_a_stage_is_done_only_with_its_output(tmp_path):
     status = {"stages": {"compact": "done", "shear": "done"}}
     assert not study.stage_done(tmp_path, status, "compact")

@@ -15,6 +15,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jobs", type=int, default=1, help="tests run at the same time")
     parser.add_argument("--np", type=int, default=1, help="MPI ranks per LAMMPS run")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    parser.add_argument("--specimens-from", type=Path, action="append", default=[],
+                        metavar="DIR",
+                        help="take packed specimens from another run folder when their "
+                             "packing deck is this case's (repeatable)")
 
 
 def main(args: argparse.Namespace) -> int:
@@ -22,7 +26,7 @@ def main(args: argparse.Namespace) -> int:
     import warnings
 
     from shearbox.case import TimeStepWarning
-    from shearbox.study import resolve, run_study
+    from shearbox.study import adopt_specimens, resolve, run_study
 
     from shearbox.paths import engine_path
 
@@ -36,6 +40,9 @@ def main(args: argparse.Namespace) -> int:
         case, out = resolve(args.source, args.output)
     for text in case.warnings:
         print(f"warning: {text}")
+    for source in args.specimens_from:
+        for line in adopt_specimens(case, out, source):
+            print(line)
     import signal
 
     def on_term(signum, frame):   # SIGTERM (e.g. `timeout`): stop like Ctrl-C
