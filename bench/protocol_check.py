@@ -8,7 +8,9 @@ hides a 0.5 deg error. This script runs one full-size load pair of the paper's s
 * ``paper``      the paper-faithful protocol: dt 1e-6 s (ratio 1.10), 1 mm/s;
 * ``reference``  1 mm/s at the largest stable step, dt 7.3e-7 s (ratio 0.8);
 * ``fast``       the recommended fast protocol: dt 7.3e-7 s, 30 mm/s;
-* ``study``      the protocol of docs/results (dt 4e-7 s, 15 mm/s).
+* ``study``      the protocol of docs/results (dt 4e-7 s, ratio 0.44, 15 mm/s);
+* ``study_v30``  the same step at 30 mm/s;
+* ``reference_044`` 1 mm/s at that step, at 100 kPa only (the costliest run: 7.5 M steps).
 
     .venv/bin/python bench/protocol_check.py --out runs/protocol_check
 
@@ -51,13 +53,25 @@ def variants() -> list[Variant]:
         Variant("paper", {**pair, "time.dt_s": 1e-6, "shear.velocity_m_s": 0.001},
                 "paper-faithful: dt 1e-6 s (ratio 1.10), 1 mm/s"),
         Variant("study", pair, "the protocol of docs/results: dt 4e-7 s, 15 mm/s"),
+        Variant("study_v30", {**pair, "shear.velocity_m_s": 0.03},
+                "dt 4e-7 s (ratio 0.44), 30 mm/s"),
+        # the paper's 1 mm/s at a step that lets the full-size specimen come to rest
+        # (ratio 0.44, bench/creep_limit.py); 100 kPa only, for lack of compute
+        Variant("reference_044", {**pair, "study.normal_stresses_pa": LOADS[:1],
+                                  "shear.velocity_m_s": 0.001},
+                "creep-free reference: dt 4e-7 s (ratio 0.44), 1 mm/s, 100 kPa only"),
     ]
 
 
 def compare(table: pd.DataFrame) -> pd.DataFrame:
     """One row per protocol: phi, tau_f at each load, their deviations from the
     reference and the paper protocols, cost and speed-up against each."""
-    by_name = {r["variant"]: r for _, r in table.iterrows()}
+    by_name = {}
+    for _, r in table.iterrows():
+        r = r.copy()
+        if not bool(r["complete"]):   # a fit over the finished loads only is not this phi
+            r["phi_origin_deg"] = r["phi_residual_deg"] = math.nan
+        by_name[r["variant"]] = r
     taus = [c for c in table.columns if c.startswith("tau_peak_")]
     rows = []
     for name, r in by_name.items():
@@ -66,6 +80,7 @@ def compare(table: pd.DataFrame) -> pd.DataFrame:
                "atom_steps": r["atom_steps"], "phi_deg": r["phi_origin_deg"],
                "phi_res_deg": r.get("phi_residual_deg", math.nan),
                "I_max": r["inertial_number_max"], "stable": bool(r["stable"]),
+               "complete": bool(r["complete"]),
                "chatter_share": r.get("chatter_share", math.nan),
                "energy_ratio": r.get("energy_ratio", math.nan)}
         for c in taus:
@@ -104,6 +119,7 @@ def markdown(cmp: pd.DataFrame) -> str:
                 r.get(f"speedup_atom_steps_vs_{ref}", math.nan), ".1f")
         row["I (100 kPa)"] = _f(r["I_max"], ".1e")
         row["stable"] = "yes" if r["stable"] else "**no**"
+        row["complete"] = "yes" if r["complete"] else "**no**"
         rows.append(row)
     return markdown_table(pd.DataFrame(rows)) + "\n"
 
@@ -119,7 +135,7 @@ def chart(out_dir: Path, names: list[str], path: Path = FIGURE) -> None:
     from shearbox import analysis
 
     fig, axes = plt.subplots(1, len(LOADS), figsize=(11, 4.2), dpi=100, sharex=True)
-    colours = dict(zip(names, ("tab:green", "k", "tab:red", "tab:blue")))
+    colours = dict(zip(names, ("tab:green", "k", "tab:red", "tab:blue", "tab:purple", "tab:orange")))
     for name in names:
         folder = out_dir / name
         if not (folder / "tests").is_dir():

@@ -2,6 +2,12 @@
 its status.json (shearbox run writes them), summed per stage and law.
 
     .venv/bin/python bench/study_cost.py runs/maru2019_fast runs/maru2019_fast_n2000 ...
+    .venv/bin/python bench/study_cost.py --full-study runs/maru2019_fast runs/maru2019_fast_n2000 runs/maru2019_fast_hertz
+
+With ``--full-study``, also the cost of the paper's whole study (2 sizes x 4 loads x
+spring, distance, hertz_mindlin; 3 mm of shear) under each protocol of FULL_STUDY:
+atom-steps counted exactly (atoms of the assembled box x steps), hours from the throughput
+(atom-steps per wall second of the shear stages) that the given runs measured per law.
 
 Only finished stages count; a failed or interrupted stage is listed apart. Wall times
 are those of the machine as it was (say how loaded it was when quoting them).
@@ -31,9 +37,70 @@ def stage_rows(run_dir: Path):
                    status.get("wall_s", {}).get(stage), status.get("steps", {}).get(stage))
 
 
+#: atoms of the assembled box (grains + wall discs + plate) of the paper's two sizes, as
+#: the full-size runs wrote them (assembled.data)
+BOX_ATOMS = {1500: 2117, 2000: 2625}
+#: per protocol and law: (dt s, V m/s, compaction s). The compaction runs to its criterion:
+#: 0.026 s for spring, 0.03 s for hertz_mindlin at their creep-free steps (docs/results);
+#: the full 0.05 s for the distance law (it never settles) and at the paper's unstable step
+FULL_STUDY = {
+    "paper-faithful (dt 1e-6 s, 1 mm/s)": {
+        "spring": (1e-6, 1e-3, 0.05), "distance": (1e-6, 1e-3, 0.05),
+        "hertz_mindlin": (1e-6, 1e-3, 0.05)},
+    "creep-free, 1 mm/s (dt 4e-7 s; Hertz 2e-7 s)": {
+        "spring": (4e-7, 1e-3, 0.026), "distance": (4e-7, 1e-3, 0.05),
+        "hertz_mindlin": (2e-7, 1e-3, 0.03)},
+    "recommended fast (dt 4e-7 s; Hertz 2e-7 s; 30 mm/s)": {
+        "spring": (4e-7, 3e-2, 0.026), "distance": (4e-7, 3e-2, 0.05),
+        "hertz_mindlin": (2e-7, 3e-2, 0.03)},
+}
+SHEAR_M = 0.003
+
+
+def throughput(run_dirs) -> dict[str, float]:
+    """Atom-steps per wall second of the finished shear stages, per law."""
+    from shearbox.sweep import _data_atoms
+    work = defaultdict(lambda: [0.0, 0.0])
+    for run_dir in run_dirs:
+        for status_path in sorted(run_dir.glob("tests/*/status.json")):
+            status = json.loads(status_path.read_text())
+            if status.get("stages", {}).get("shear") != "done":
+                continue
+            law = json.loads((status_path.parent / "test.json").read_text())["law"]
+            atoms = _data_atoms(status_path.parent / "assembled.data") or 0
+            work[law][0] += atoms * int(status["steps"]["shear"])
+            work[law][1] += float(status["wall_s"]["shear"])
+    return {law: steps / wall for law, (steps, wall) in work.items() if wall > 0}
+
+
+def full_study(rates: dict[str, float]) -> None:
+    print("\n| protocol | law | atom-steps | M atom-steps/s (measured) | hours, one core |")
+    print("| --- | --- | --- | --- | --- |")
+    totals = {}
+    for name, laws in FULL_STUDY.items():
+        total_steps = total_h = 0.0
+        for law, (dt, velocity, compact_s) in laws.items():
+            steps = sum(atoms * (SHEAR_M / (velocity * dt) + compact_s / dt)
+                        for atoms in BOX_ATOMS.values() for _ in range(4))
+            rate = rates.get(law, float("nan"))
+            hours = steps / rate / 3600
+            total_steps += steps
+            total_h += hours
+            print(f"| {name} | {law} | {steps:.3g} | {rate / 1e6:.1f} | {hours:.2f} |")
+        totals[name] = (total_steps, total_h)
+        print(f"| {name} | **all 24 tests** | {total_steps:.3g} | | **{total_h:.2f}** |")
+    names = list(totals)
+    fast = totals[names[-1]]
+    for name in names[:-1]:
+        print(f"\n{names[-1]} against {name}: {totals[name][0] / fast[0]:.1f} x fewer "
+              f"atom-steps, {totals[name][1] / fast[1]:.1f} x fewer hours")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run_dirs", nargs="+", type=Path)
+    parser.add_argument("--full-study", action="store_true",
+                        help="also the whole paper study's cost under each protocol")
     args = parser.parse_args()
     done = defaultdict(lambda: [0, 0.0, 0])  # (law, n, stage) -> count, wall, steps
     unfinished = []
@@ -62,6 +129,8 @@ def main() -> None:
         print("\nnot finished:")
         for line in unfinished:
             print(f"- {line}")
+    if args.full_study:
+        full_study(throughput(args.run_dirs))
 
 
 if __name__ == "__main__":

@@ -82,12 +82,16 @@ from dataclasses import dataclass
 LAW_NAMES = ("spring", "spring_literal", "distance", "hertz_mindlin")
 MASS_OPTIONS = ("neighbor", "reduced")
 
-#: The largest dt / sqrt(m_min/kn) at which each law passed every check in the stability
-#: map (docs/stability.md, bench/stability_map.py): 300 discs at 200 kPa, 0.3 mm of shear
-#: at 10 mm/s; distance: its default xi = 2 and neighbour mass (every xi / mass tried was
-#: stable to 0.8 too). Cases beyond it are warned about, and so are runs (shearbox.stability).
+#: The largest dt / sqrt(m_min/kn) at which each law passed every check at every size
+#: tried (docs/stability.md). The map (bench/stability_map.py: 300 discs at 200 kPa, 0.3 mm
+#: of shear at 10 mm/s) gave spring 0.8, distance 0.8 (its default xi = 2 and neighbour
+#: mass; every xi / mass tried was stable to 0.8 too), spring_literal 1.1, hertz_mindlin
+#: 0.5. At full size (bench/creep_limit.py: 1500 discs compacted under 400 kPa) the spring
+#: law's specimen creeps under the plate at 0.8 and comes to rest at 0.75; hertz_mindlin
+#: comes to rest at 0.4 and lost atoms at 0.44 (100 kPa, the plate's first impact).
+#: Cases beyond these are warned about, and so are runs (shearbox.stability).
 STABLE_DT_RATIO: dict[str, float] = {
-    "spring": 0.8, "distance": 0.8, "spring_literal": 1.1, "hertz_mindlin": 0.5,
+    "spring": 0.75, "distance": 0.8, "spring_literal": 1.1, "hertz_mindlin": 0.4,
 }
 
 #: Poisson's ratio used to express the hertz_mindlin stiffness as a Young's modulus.

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import signal
 import subprocess
 import sys
 import threading
@@ -122,14 +123,23 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
     start = time.monotonic()
     last_step = 0
     env = dict(os.environ, OMP_NUM_THREADS="1")
+    # its own process group, so that stopping it stops every process it started (mpirun's
+    # ranks, or a wrapper script's child) and a terminal's Ctrl-C reaches only shearbox,
+    # which then stops it through STOP
     proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, errors="replace", env=env)
+                            text=True, errors="replace", env=env, start_new_session=True)
+
+    def terminate() -> None:
+        try:
+            os.killpg(proc.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
 
     def watch() -> None:   # terminate LAMMPS when asked to stop
         while proc.poll() is None:
             if STOP.wait(0.5):
                 if proc.poll() is None:
-                    proc.terminate()
+                    terminate()
                 return
 
     watcher = threading.Thread(target=watch, daemon=True)
@@ -146,11 +156,11 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
         returncode = proc.wait()
     except BaseException:
         if proc.poll() is None:
-            proc.terminate()
+            terminate()
             try:
                 proc.wait(timeout=10)
             except subprocess.TimeoutExpired:
-                proc.kill()
+                os.killpg(proc.pid, signal.SIGKILL)
         raise
     finally:
         if bar is not None:

@@ -20,6 +20,10 @@ From it, the shear series and the status, :func:`diagnose_folder` computes
   verdict uses this one) and peak (the largest sample; slip events in a small specimen
   reach a few hundred without anything being wrong, so it is reported, not judged);
 - lost atoms and blow-ups (from the run's status);
+- creep under load: the plate's sinking speed over the end of the compaction
+  (compact.csv); for a law with static friction whose compaction did not settle, a speed
+  above CREEP_LIMIT_M_S fails the run (a loaded specimen of such a law must stop; at full
+  size and dt ratio 0.8 the spring law's did not);
 
 and writes them with the verdict (:func:`shearbox.diagnostics.assess`) to
 ``diagnostics.json`` in the test folder.
@@ -44,8 +48,18 @@ GRAN_DISTANCE_LAWS = ("distance", "spring_literal")
 
 #: the columns shearbox analyze carries into results.csv
 RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio",
-                 "energy_ratio_peak", "compaction_settled", "lost_atoms", "stable", "warnings",
-                 "diagnostic_notes")
+                 "energy_ratio_peak", "compaction_settled", "compaction_creep_mm_s",
+                 "lost_atoms", "stable", "warnings", "diagnostic_notes")
+
+#: laws whose contacts hold a tangential load at rest (a spring with memory): under a
+#: constant plate load their specimen must stop; steady creep is then a numerical symptom.
+#: distance and spring_literal have no static friction and creep by construction.
+LAWS_WITH_STATIC_FRICTION = ("spring", "hertz_mindlin")
+#: plate speed at the end of compaction above which such a specimen is said to creep: the
+#: compaction criterion's default plate speed (compaction.plate_speed_m_s)
+CREEP_LIMIT_M_S = 1e-4
+#: the end of the compaction over which the plate speed is fitted
+CREEP_WINDOW_S = 0.005
 
 #: the stability map's limits (shearbox.laws); a run above its law's limit is warned
 #: about even if its own checks pass (its windows may have missed the failure)
@@ -213,6 +227,25 @@ def diagnose_frames(frames: list[tuple[int, pd.DataFrame]], law: str,
             "max_overlap_share": overlap}
 
 
+def compaction_creep(compact_csv: Path, window_s: float = CREEP_WINDOW_S) -> float:
+    """Sinking speed of the plate (m/s, > 0 downwards) over the last ``window_s`` of the
+    compaction: the least-squares slope of plate_y against time. NaN without enough rows."""
+    try:
+        series = pd.read_csv(compact_csv)
+    except (FileNotFoundError, pd.errors.EmptyDataError):
+        return math.nan
+    if not {"time_s", "plate_y_m"} <= set(series.columns) or len(series) < 3:
+        return math.nan
+    t = pd.to_numeric(series["time_s"], errors="coerce").to_numpy(float)
+    y = pd.to_numeric(series["plate_y_m"], errors="coerce").to_numpy(float)
+    ok = np.isfinite(t) & np.isfinite(y)
+    t, y = t[ok], y[ok]
+    tail = t >= t[-1] - window_s if len(t) else t
+    if tail.sum() < 3 or np.ptp(t[tail]) <= 0:
+        return math.nan
+    return -float(np.polyfit(t[tail], y[tail], 1)[0])
+
+
 def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     """The diagnostics of one test folder (see the module docstring); written to
     diagnostics.json unless ``write`` is False."""
@@ -244,6 +277,23 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     if failed and not lost:
         first = error.splitlines()[0] if error else ""
         warnings_.append(f"{failed[0]} failed: {first}" if first else f"{failed[0]} failed")
+    settled = status.get("stages", {}).get("compact") == "done" and not any(
+        "compaction criterion not met" in str(w) for w in status.get("warnings", []))
+    creep = compaction_creep(folder / "compact.csv")
+    if (law in LAWS_WITH_STATIC_FRICTION and not settled and math.isfinite(creep)
+            and abs(creep) > CREEP_LIMIT_M_S):
+        warnings_.append(
+            f"creep under load: the plate still moved at {1e3 * creep:+.2f} mm/s (downwards > 0) "
+            f"at the end of the compaction, {abs(creep) / float(meta['velocity_m_s']):.0%} of the "
+            f"shear velocity; {law} has static friction, so its specimen should stop: the time "
+            "step is too large for this specimen (docs/stability.md)")
+    creep_note = None
+    if (law not in LAWS_WITH_STATIC_FRICTION and not settled and math.isfinite(creep)
+            and abs(creep) > CREEP_LIMIT_M_S):
+        creep_note = (f"creep under load: the plate still moved at {1e3 * creep:+.2f} mm/s at "
+                      f"the end of the compaction ({abs(creep) / float(meta['velocity_m_s']):.0%} "
+                      f"of the shear velocity); {law} has no static friction, so this is the "
+                      "law's own creep, not judged (docs/distance_law.md)")
     ratio = dt_ratio(meta)
     limit = STABLE_DT_RATIO.get(law)
     # 1 % slack: the map's time steps are rounded (7.3e-7 s is ratio 0.80006)
@@ -255,6 +305,8 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     notes = []
     if not frames and shear_state == "done":
         notes.append(f"no {DIAG_FILE}: chatter and overlap not measured")
+    if creep_note:
+        notes.append(creep_note)
     out = {
         "test_id": meta["test_id"], "law": law, "dt_ratio": ratio,
         "shear_stage": shear_state, "chatter_share": result["chatter_share"],
@@ -262,10 +314,10 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
         "max_overlap_share": result["max_overlap_share"], "energy_ratio": energy,
         "energy_ratio_peak": energy_peak,
         "lost_atoms": lost,
-        # reported, not judged: the distance law creeps under load at any dt (no static
-        # friction), so its compaction does not meet the criterion either way
-        "compaction_settled": status.get("stages", {}).get("compact") == "done" and not any(
-            "compaction criterion not met" in str(w) for w in status.get("warnings", [])),
+        # judged only for laws with static friction (above): the distance law creeps
+        # under load at any dt, so its compaction does not meet the criterion either way
+        "compaction_settled": settled,
+        "compaction_creep_mm_s": 1e3 * creep,
         "stable": (not warnings_) and shear_state == "done",
         "warnings": warnings_,
         "notes": notes,
@@ -284,10 +336,14 @@ def result_columns(folder: str | Path) -> dict:
     than the shear output, else computed now (and written)."""
     folder = Path(folder)
     path = folder / DIAGNOSTICS_JSON
-    sources = [folder / n for n in ("shear.csv", DIAG_FILE, "status.json") if (folder / n).exists()]
+    sources = [folder / n for n in ("compact.csv", "shear.csv", DIAG_FILE, "status.json")
+               if (folder / n).exists()]
     try:
         fresh = path.exists() and all(path.stat().st_mtime >= s.stat().st_mtime for s in sources)
-        data = json.loads(path.read_text()) if fresh else diagnose_folder(folder)
+        data = json.loads(path.read_text()) if fresh else None
+        if data is None or any(name not in data for name in RESULT_FIELDS
+                               if name not in ("warnings", "diagnostic_notes")):
+            data = diagnose_folder(folder)   # stale, or written before a check existed
     except (FileNotFoundError, json.JSONDecodeError, KeyError, ValueError) as error:
         data = {"warnings": [f"diagnostics unavailable: {error}"], "stable": False}
     row = {name: data.get(name, math.nan) for name in RESULT_FIELDS}

@@ -16,6 +16,7 @@ Rules:
 from __future__ import annotations
 
 import datetime as _dt
+import fnmatch
 import hashlib
 import json
 import math
@@ -24,6 +25,7 @@ import platform
 import sys
 import threading
 from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import TimeoutError as FutureTimeout
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -437,13 +439,40 @@ def _diagnose(folder: Path) -> list[str]:
 
 
 # --------------------------------------------------------------------------- the study
+def select_tests(case: Case, patterns: list[str] | None) -> tuple[list[SpecimenSpec], list[TestSpec]]:
+    """The tests whose id matches one of the glob patterns (all without patterns), and
+    the specimens they need. A pattern that matches nothing is an error naming it."""
+    tests = case.tests()
+    if patterns:
+        for pattern in patterns:
+            if not any(fnmatch.fnmatchcase(t.test_id, pattern) for t in tests):
+                raise StudyError(f"--tests {pattern!r} matches none of the study's "
+                                 f"{len(tests)} tests (e.g. {tests[0].test_id})")
+        tests = [t for t in tests if any(fnmatch.fnmatchcase(t.test_id, p) for p in patterns)]
+    needed = {t.specimen.specimen_id for t in tests}
+    return [s for s in case.specimens() if s.specimen_id in needed], tests
+
+
+def _result(future):
+    """future.result(), waiting in short slices: a wait without a timeout does not let
+    the main thread see Ctrl-C or SIGTERM until the LAMMPS run ends."""
+    while True:
+        try:
+            return future.result(timeout=0.5)
+        except FutureTimeout:
+            continue
+
+
 def run_study(case: Case, out_dir: Path, jobs: int = 1, np_ranks: int = 1,
-              progress: bool | None = None, log=print) -> list[Outcome]:
-    """Pack every specimen, then run every test; ``jobs`` at a time. Returns one
-    Outcome per specimen and test; never raises for a failed test."""
+              progress: bool | None = None, log=print,
+              patterns: list[str] | None = None) -> list[Outcome]:
+    """Pack every specimen, then run every test; ``jobs`` at a time. ``patterns`` (globs
+    on the test id) restrict both to some tests, e.g. to share a study between processes
+    that each take other tests. Returns one Outcome per specimen and test; never raises
+    for a failed test."""
     out_dir = Path(out_dir)
     outcomes: list[Outcome] = []
-    specimens = case.specimens()
+    specimens, tests = select_tests(case, patterns)
     pending = [s for s in specimens
                if not stage_done(out_dir / "specimens" / s.specimen_id,
                                  read_status(out_dir / "specimens" / s.specimen_id, SPECIMEN_STAGES),
@@ -456,16 +485,15 @@ def run_study(case: Case, out_dir: Path, jobs: int = 1, np_ranks: int = 1,
         futures = [pool.submit(pack_specimen, case, s, out_dir, pack_ranks, progress, i % max(1, jobs))
                    for i, s in enumerate(specimens)]
         for f in futures:
-            o = f.result()
+            o = _result(f)
             outcomes.append(o)
             log(f"{'ok  ' if o.ok else 'FAIL'} specimen {o.name}: {o.message.splitlines()[0] if o.message else ''}")
         if STOP.is_set():
             raise KeyboardInterrupt
-        tests = case.tests()
         futures = [pool.submit(run_test, case, t, out_dir, np_ranks, progress, i % max(1, jobs))
                    for i, t in enumerate(tests)]
         for f in futures:
-            o = f.result()
+            o = _result(f)
             outcomes.append(o)
             first = o.message.splitlines()[0] if o.message else ""
             log(f"{'ok  ' if o.ok else 'FAIL'} test {o.name}: {first}")

@@ -261,13 +261,17 @@ def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.Da
         row["atom_steps"] = int(cost["atom_steps"].sum()) if len(cost) else 0
         p = phi[phi["law"] == law]
         row["phi_origin_deg"] = float(p["phi_origin_deg"].mean()) if len(p) else math.nan
+        done = res["complete"].astype(bool)
         for sigma, group in res.groupby("sigma_kpa"):
-            row[f"tau_peak_{sigma:g}kpa"] = float(group["tau_peak_kpa"].mean())
+            # an incomplete test's largest tau is not a peak: no figure for that load
+            finished = group[done[group.index]]
+            row[f"tau_peak_{sigma:g}kpa"] = (float(finished["tau_peak_kpa"].mean())
+                                             if len(finished) else math.nan)
             row[f"I_{sigma:g}kpa"] = float(group["inertial_number"].mean())
         if "tau_residual_kpa" in res.columns:
             # a steadier figure than the peak of a small specimen's noisy curve: eq. (10)
             # through the origin on the residual strength (mean over the last 20 %)
-            ok = res[np.isfinite(pd.to_numeric(res["tau_residual_kpa"], errors="coerce"))]
+            ok = res[done & np.isfinite(pd.to_numeric(res["tau_residual_kpa"], errors="coerce"))]
             fit = analysis.fit_through_origin(ok["sigma_kpa"], ok["tau_residual_kpa"])
             row["phi_residual_deg"] = fit.phi_deg
         row["inertial_number_max"] = float(res["inertial_number"].max())

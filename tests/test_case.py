@@ -63,12 +63,14 @@ def test_paper_time_step_is_allowed_with_a_warning_giving_the_figures():
 
 
 def test_time_step_warning_names_the_laws_it_is_unstable_for():
-    # ratio 0.6: inside the map for spring (0.8), beyond it for hertz_mindlin (0.5)
+    from shearbox.laws import STABLE_DT_RATIO
+    # a ratio between the two laws' limits: inside for spring, beyond for hertz_mindlin
+    ratio = 0.5 * (STABLE_DT_RATIO["spring"] + STABLE_DT_RATIO["hertz_mindlin"])
     m_min = 2650 * 0.01 * math.pi * 0.001**2
-    dt = 0.6 * math.sqrt(m_min / 1e8)
+    dt = ratio * math.sqrt(m_min / 1e8)
     mixed = quiet_parse({"time": {"dt_s": dt}, "study": {"laws": ["spring", "hertz_mindlin"]}})
     text = " ".join(mixed.warnings)
-    assert "hertz_mindlin (0.5)" in text and "spring (" not in text
+    assert f"hertz_mindlin ({STABLE_DT_RATIO['hertz_mindlin']:g})" in text and "spring (" not in text
     spring_only = quiet_parse({"time": {"dt_s": dt}, "study": {"laws": ["spring"]}})
     assert "stability map" not in " ".join(spring_only.warnings)
     assert "barely resolved" in " ".join(spring_only.warnings)

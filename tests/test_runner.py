@@ -227,3 +227,45 @@ def test_cli_refuses_a_bad_case_in_one_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1
     assert str(bad) in err and "box.width_m" in err and "20 kPa" in err
+
+
+def test_only_the_selected_tests_and_their_specimens_run(tmp_path):
+    case = small_case(study={"normal_stresses_pa": [1e5, 2e5], "seeds": [1, 2]})
+    specimens, tests = study.select_tests(case, ["n120-s2-*-200kpa"])
+    assert [t.test_id for t in tests] == ["n120-s2-spring-200kpa"]
+    assert [s.specimen_id for s in specimens] == ["n120-s2"]
+    specimens, tests = study.select_tests(case, None)
+    assert len(tests) == 4 and len(specimens) == 2
+    with pytest.raises(study.StudyError, match="'n999-\\*' matches none"):
+        study.select_tests(case, ["n999-*"])
+
+
+def test_ctrl_c_stops_a_running_study_at_once(tmp_path, monkeypatch):
+    """A SIGINT while LAMMPS runs stops the run within seconds (not when LAMMPS would have
+    ended) and leaves the stage marked interrupted."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    exe = fake_engine(tmp_path, 'if [ "$1" = "-h" ]; then echo "LAMMPS (fake)"; exit 0; fi\nsleep 60\n')
+    case_file = tmp_path / "small.toml"
+    from shearbox.sweep import to_toml
+    case_file.write_text(to_toml(SMALL))
+    env = {**os.environ, "SHEARBOX_LMP": str(exe)}
+    proc = subprocess.Popen([sys.executable, "-m", "shearbox.cli", "run", str(case_file),
+                             "-o", str(tmp_path / "run"), "--no-progress"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    status = tmp_path / "run" / "specimens" / "n120-s1" / "status.json"
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline and not (
+            status.exists() and '"running"' in status.read_text()):
+        time.sleep(0.1)
+    start = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=20)
+    assert time.monotonic() - start < 10, out
+    assert proc.returncode == 130, out
+    assert "interrupted" in out
+    assert json.loads(status.read_text())["stages"]["pack"] == "failed"
+    assert "interrupted" in json.loads(status.read_text())["error"]

@@ -15,6 +15,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jobs", type=int, default=1, help="tests run at the same time")
     parser.add_argument("--np", type=int, default=1, help="MPI ranks per LAMMPS run")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    parser.add_argument("--tests", nargs="+", metavar="GLOB", default=None,
+                        help="run only the tests whose id matches (e.g. 'n2000-*'), and the "
+                             "specimens they need")
     parser.add_argument("--specimens-from", type=Path, action="append", default=[],
                         metavar="DIR",
                         help="take packed specimens from another run folder when their "
@@ -52,7 +55,8 @@ def main(args: argparse.Namespace) -> int:
     start = time.monotonic()
     try:
         outcomes = run_study(case, out, jobs=args.jobs, np_ranks=args.np,
-                             progress=False if args.no_progress else None)
+                             progress=False if args.no_progress else None,
+                             patterns=args.tests)
     except KeyboardInterrupt:
         print(f"interrupted after {time.monotonic() - start:.0f} s: finished stages are kept in "
               f"{out}; run `shearbox run {out}` to continue")

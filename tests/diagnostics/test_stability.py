@@ -220,3 +220,51 @@ def test_a_run_beyond_the_mapped_boundary_is_warned(tmp_path):
                  [1e-7] * 8)
     out = stability.diagnose_folder(tmp_path)
     assert any("beyond 0.8" in w and "docs/stability.md" in w for w in out["warnings"])
+
+
+def _compaction(tmp_path, law, plate_speed_m_s, settled):
+    """A test folder whose compaction ends with the plate sinking at a steady speed."""
+    status = {"stages": {"compact": "done", "shear": "done"}, "error": None,
+              "warnings": [] if settled else ["compaction criterion not met within ..."]}
+    meta = _test_folder(tmp_path, status, [1e-7] * 8)
+    meta.update(law=law, dt_s=4e-7)             # inside the map: no time-step warning
+    (tmp_path / "test.json").write_text(json.dumps(meta))
+    t = np.arange(0.0, 0.05, 5e-4)
+    pd.DataFrame({"time_s": t, "plate_y_m": 0.07 - plate_speed_m_s * t}).to_csv(
+        tmp_path / "compact.csv", index=False)
+
+
+@pytest.mark.parametrize("law", ["spring", "hertz_mindlin"])
+def test_a_creeping_specimen_of_a_law_with_static_friction_is_unstable(tmp_path, law):
+    _compaction(tmp_path, law, 2e-3, settled=False)        # 2 mm/s, 20 % of V = 10 mm/s
+    out = stability.diagnose_folder(tmp_path)
+    assert out["compaction_creep_mm_s"] == pytest.approx(2.0)
+    assert out["stable"] is False
+    [creep] = [w for w in out["warnings"] if w.startswith("creep under load")]
+    assert "+2.00 mm/s" in creep and "20%" in creep
+    assert stability.result_columns(tmp_path)["compaction_creep_mm_s"] == pytest.approx(2.0)
+
+
+def test_creep_is_reported_not_judged_for_the_distance_law_or_below_the_limit(tmp_path):
+    (tmp_path / "a").mkdir()
+    _compaction(tmp_path / "a", "distance", 2e-3, settled=False)
+    out = stability.diagnose_folder(tmp_path / "a")
+    assert out["compaction_creep_mm_s"] == pytest.approx(2.0) and out["stable"] is True
+    assert any(n.startswith("creep under load") and "no static friction" in n
+               for n in out["notes"])
+    (tmp_path / "b").mkdir()
+    _compaction(tmp_path / "b", "spring", 0.5 * stability.CREEP_LIMIT_M_S, settled=False)
+    assert stability.diagnose_folder(tmp_path / "b")["stable"] is True
+    (tmp_path / "c").mkdir()
+    _compaction(tmp_path / "c", "spring", 2e-3, settled=True)   # the criterion said settled
+    assert stability.diagnose_folder(tmp_path / "c")["stable"] is True
+
+
+def test_an_old_diagnostics_file_without_a_newer_check_is_recomputed(tmp_path):
+    _compaction(tmp_path, "spring", 2e-3, settled=False)
+    out = stability.diagnose_folder(tmp_path)
+    old = {k: v for k, v in out.items() if k != "compaction_creep_mm_s"}
+    old["stable"] = True
+    (tmp_path / "diagnostics.json").write_text(json.dumps(old))
+    row = stability.result_columns(tmp_path)
+    assert row["stable"] is False and row["compaction_creep_mm_s"] == pytest.approx(2.0)

@@ -123,6 +123,10 @@ def test_variant_rows_one_row_per_law_with_costs_and_flags():
     # residual: tau = 0.4 sigma exactly for spring -> atan(0.4)
     assert s["phi_residual_deg"] == pytest.approx(math.degrees(math.atan(0.4)))
     assert s["tau_peak_100kpa"] == 50.0 and s["tau_peak_200kpa"] == 90.0
+    # the distance law's 200 kPa test stopped short: no peak figure for that load
+    assert d["tau_peak_100kpa"] == 45.0 and math.isnan(d["tau_peak_200kpa"])
+    # and its residual envelope uses the finished test only: tau = 0.3 sigma
+    assert d["phi_residual_deg"] == pytest.approx(math.degrees(math.atan(0.3)))
     assert s["I_100kpa"] == pytest.approx(1.6e-4)
     assert s["stable"] is True and d["stable"] is False
     assert d["chatter_share"] == pytest.approx(0.3)

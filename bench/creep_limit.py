@@ -1,0 +1,103 @@
+"""Where a full-size loaded specimen stops coming to rest (issue 5, part 3).
+
+The stability map (bench/stability_map.py, docs/stability.md) was made on 300 discs and
+judges the shear stage. At full size a larger step shows a failure the map could not:
+under the constant plate load a specimen of a law *with* static friction keeps sinking
+(creep), which it must not. This script compacts the 1500-disc specimen of
+cases/maru2019_fast.toml (seed 1) under 400 kPa, the worst load, at several time steps per
+law, shears it 0.2 mm only (so that every stage and check runs), and reports the plate's
+sinking speed over the last 5 ms of the compaction (shearbox.stability.compaction_creep),
+whether the compaction criterion was met, and the verdict of every check.
+
+    .venv/bin/python bench/creep_limit.py --out runs/creep_limit --specimens-from runs/maru2019_fast
+
+Resumable; ``--report`` only tabulates. Prints Markdown (docs/stability.md quotes it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from shearbox import stability, study, sweep
+from shearbox.report import markdown_table
+from shearbox.sweep import Variant
+
+ROOT = Path(__file__).resolve().parent.parent
+BASE = ROOT / "cases" / "maru2019_fast.toml"
+#: sqrt(m_min / kn) of the case: 2 mm discs, 1 cm thick, 2650 kg/m3, kn 1e8 N/m
+UNIT_S = math.sqrt(2650.0 * 0.01 * math.pi * 0.001 ** 2 / 1e8)
+RATIOS = {"spring": [0.44, 0.5, 0.6, 0.7, 0.75, 0.8], "hertz_mindlin": [0.22, 0.3, 0.4]}
+
+
+def variants() -> list[Variant]:
+    out = []
+    for law, ratios in RATIOS.items():
+        for ratio in ratios:
+            out.append(Variant(f"{law}_r{ratio:g}", {
+                "study.laws": [law], "study.normal_stresses_pa": ["400 kPa"],
+                "shear.distance_m": 0.0002, "time.dt_s": float(f"{ratio * UNIT_S:.3g}")},
+                f"{law}, dt ratio {ratio:g}, 400 kPa"))
+    return out
+
+
+def table(out_dir: Path) -> pd.DataFrame:
+    rows = []
+    for v in variants():
+        for folder in sorted((out_dir / v.name / "tests").glob("*")):
+            meta = json.loads((folder / "test.json").read_text())
+            status = json.loads((folder / "status.json").read_text())
+            if status["stages"].get("compact") != "done":
+                rows.append({"law": meta["law"], "dt (s)": f"{meta['dt_s']:.3g}",
+                             "dt ratio": f"{meta['dt_s'] / UNIT_S:.2f}",
+                             "compaction": status["stages"].get("compact"),
+                             "plate creep (mm/s)": "–", "settled": "–", "stable": "**no**",
+                             "failed checks": ((status.get("error") or "").splitlines() or [""])[0][:80]})
+                continue
+            diag = stability.diagnose_folder(folder, write=False)
+            failed = [w.split(":")[0] for w in diag["warnings"]]
+            rows.append({
+                "law": meta["law"], "dt (s)": f"{meta['dt_s']:.3g}",
+                "dt ratio": f"{meta['dt_s'] / UNIT_S:.2f}", "compaction": "done",
+                "plate creep (mm/s)": f"{diag['compaction_creep_mm_s']:+.3f}",
+                "settled": "yes" if diag["compaction_settled"] else "no",
+                "stable": "yes" if diag["stable"] else "**no**",
+                "failed checks": ", ".join(failed) or "–"})
+    return pd.DataFrame(rows)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, default=Path("runs/creep_limit"))
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--only", nargs="*", help="variant names to run (default: all)")
+    ap.add_argument("--report", action="store_true", help="no running: table only")
+    ap.add_argument("--specimens-from", type=Path, default=None,
+                    help="a run folder whose packed specimen n1500-s1 is reused if its "
+                         "packing deck matches")
+    args = ap.parse_args(argv)
+    every = variants()
+    if not args.report:
+        if args.specimens_from is not None:
+            shared = args.out / "_specimens"
+            base = sweep.variant_case(BASE, Variant("base"))
+            study.build(base, shared)
+            for line in study.adopt_specimens(base, shared, args.specimens_from):
+                print(line)
+        chosen = [v for v in every if not args.only or v.name in args.only]
+        sweep.run_sweep(BASE, chosen, args.out, jobs=args.jobs, write_table=False)
+    result = table(args.out)
+    text = markdown_table(result) + "\n"
+    (args.out / "creep_limit.md").write_text(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
