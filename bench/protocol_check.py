@@ -69,7 +69,9 @@ def compare(table: pd.DataFrame) -> pd.DataFrame:
     by_name = {}
     for _, r in table.iterrows():
         r = r.copy()
-        if not bool(r["complete"]):   # a fit over the finished loads only is not this phi
+        taus = [c for c in table.columns if c.startswith("tau_peak_")]
+        if not bool(r["complete"]) or r[taus].isna().any():
+            # a fit over fewer loads than the others' is not the same phi
             r["phi_origin_deg"] = r["phi_residual_deg"] = math.nan
         by_name[r["variant"]] = r
     taus = [c for c in table.columns if c.startswith("tau_peak_")]

@@ -60,6 +60,9 @@ LAWS_WITH_STATIC_FRICTION = ("spring", "hertz_mindlin")
 CREEP_LIMIT_M_S = 1e-4
 #: the end of the compaction over which the plate speed is fitted
 CREEP_WINDOW_S = 0.005
+#: raised whenever a check or its rule changes: a diagnostics.json of another version is
+#: recomputed by result_columns (the run's own files hold everything it needs)
+DIAGNOSTICS_VERSION = 2
 
 #: the stability map's limits (shearbox.laws); a run above its law's limit is warned
 #: about even if its own checks pass (its windows may have missed the failure)
@@ -277,9 +280,11 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     if failed and not lost:
         first = error.splitlines()[0] if error else ""
         warnings_.append(f"{failed[0]} failed: {first}" if first else f"{failed[0]} failed")
-    settled = status.get("stages", {}).get("compact") == "done" and not any(
+    compacted = status.get("stages", {}).get("compact") == "done"
+    settled = compacted and not any(
         "compaction criterion not met" in str(w) for w in status.get("warnings", []))
-    creep = compaction_creep(folder / "compact.csv")
+    # a compaction that failed (lost atoms, interrupted) has no end state to judge
+    creep = compaction_creep(folder / "compact.csv") if compacted else math.nan
     if (law in LAWS_WITH_STATIC_FRICTION and not settled and math.isfinite(creep)
             and abs(creep) > CREEP_LIMIT_M_S):
         warnings_.append(
@@ -308,6 +313,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     if creep_note:
         notes.append(creep_note)
     out = {
+        "version": DIAGNOSTICS_VERSION,
         "test_id": meta["test_id"], "law": law, "dt_ratio": ratio,
         "shear_stage": shear_state, "chatter_share": result["chatter_share"],
         "chatter_windows": result["chatter_windows"],
@@ -341,9 +347,8 @@ def result_columns(folder: str | Path) -> dict:
     try:
         fresh = path.exists() and all(path.stat().st_mtime >= s.stat().st_mtime for s in sources)
         data = json.loads(path.read_text()) if fresh else None
-        if data is None or any(name not in data for name in RESULT_FIELDS
-                               if name not in ("warnings", "diagnostic_notes")):
-            data = diagnose_folder(folder)   # stale, or written before a check existed
+        if data is None or data.get("version") != DIAGNOSTICS_VERSION:
+            data = diagnose_folder(folder)   # stale, or written under other rules
     except (FileNotFoundError, json.JSONDecodeError, KeyError, ValueError) as error:
         data = {"warnings": [f"diagnostics unavailable: {error}"], "stable": False}
     row = {name: data.get(name, math.nan) for name in RESULT_FIELDS}

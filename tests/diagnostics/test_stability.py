@@ -263,8 +263,20 @@ def test_creep_is_reported_not_judged_for_the_distance_law_or_below_the_limit(tm
 def test_an_old_diagnostics_file_without_a_newer_check_is_recomputed(tmp_path):
     _compaction(tmp_path, "spring", 2e-3, settled=False)
     out = stability.diagnose_folder(tmp_path)
-    old = {k: v for k, v in out.items() if k != "compaction_creep_mm_s"}
+    old = {k: v for k, v in out.items() if k not in ("compaction_creep_mm_s", "version")}
     old["stable"] = True
     (tmp_path / "diagnostics.json").write_text(json.dumps(old))
     row = stability.result_columns(tmp_path)
     assert row["stable"] is False and row["compaction_creep_mm_s"] == pytest.approx(2.0)
+
+
+def test_a_failed_compaction_is_not_judged_for_creep(tmp_path):
+    _compaction(tmp_path, "spring", 2.0, settled=False)   # the plate flew off: 2 m/s
+    status = json.loads((tmp_path / "status.json").read_text())
+    status["stages"] = {"compact": "failed", "shear": "pending"}
+    status["error"] = "compact: lost atoms (370 -> 369 atoms)"
+    (tmp_path / "status.json").write_text(json.dumps(status))
+    out = stability.diagnose_folder(tmp_path)
+    assert math.isnan(out["compaction_creep_mm_s"])
+    assert not any(w.startswith("creep") for w in out["warnings"])
+    assert out["lost_atoms"] is True
