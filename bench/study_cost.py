@@ -50,7 +50,7 @@ FULL_STUDY = {
     "creep-free, 1 mm/s (dt 4e-7 s; Hertz 2e-7 s)": {
         "spring": (4e-7, 1e-3, 0.026), "distance": (4e-7, 1e-3, 0.05),
         "hertz_mindlin": (2e-7, 1e-3, 0.03)},
-    "recommended fast (dt 4e-7 s; Hertz 2e-7 s; 30 mm/s)": {
+    "fast (dt 4e-7 s; Hertz 2e-7 s; 30 mm/s)": {
         "spring": (4e-7, 3e-2, 0.026), "distance": (4e-7, 3e-2, 0.05),
         "hertz_mindlin": (2e-7, 3e-2, 0.03)},
 }
