@@ -24,7 +24,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import stability, study, sweep
+from shearbox import stability, sweep
 from shearbox.report import markdown_table
 from shearbox.sweep import Variant
 
@@ -84,14 +84,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     every = variants()
     if not args.report:
-        if args.specimens_from is not None:
-            shared = args.out / "_specimens"
-            base = sweep.variant_case(BASE, Variant("base"))
-            study.build(base, shared)
-            for line in study.adopt_specimens(base, shared, args.specimens_from):
-                print(line)
         chosen = [v for v in every if not args.only or v.name in args.only]
-        sweep.run_sweep(BASE, chosen, args.out, jobs=args.jobs, write_table=False)
+        sweep.run_sweep(BASE, chosen, args.out, jobs=args.jobs, write_table=False,
+                        specimens_from=args.specimens_from)
     result = table(args.out)
     text = markdown_table(result) + "\n"
     (args.out / "creep_limit.md").write_text(text)

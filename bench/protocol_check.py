@@ -32,7 +32,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import study, sweep
+from shearbox import sweep
 from shearbox.report import markdown_table
 from shearbox.sweep import Variant
 
@@ -176,14 +176,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     every = variants()
     chosen = [v for v in every if not args.only or v.name in args.only]
-    if args.specimens_from is not None and not args.report:
-        shared = args.out / "_specimens"
-        base = sweep.variant_case(BASE, Variant("base"))
-        study.build(base, shared)
-        for line in study.adopt_specimens(base, shared, args.specimens_from):
-            print(line)
     table = sweep.sweep_table(BASE, every, chosen, args.out, jobs=args.jobs,
-                              report_only=args.report)
+                              report_only=args.report, specimens_from=args.specimens_from)
     if not len(table):
         print("nothing run yet")
         return 1

@@ -314,9 +314,12 @@ def collect(base_path: Path, variants: Iterable[Variant], out_dir: Path) -> pd.D
 
 def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Path,
               jobs: int = 1, share_packing: bool = True, log=print,
-              write_table: bool = True) -> pd.DataFrame | None:
+              write_table: bool = True,
+              specimens_from: str | Path | None = None) -> pd.DataFrame | None:
     """Run every variant (resumable) and write OUT/sweep.csv; returns the table
-    (None with write_table=False, for a caller that tabulates a larger set itself)."""
+    (None with write_table=False, for a caller that tabulates a larger set itself).
+    ``specimens_from``: a run folder whose packed specimens the shared packing takes over
+    where they are the base case's (shearbox.study.adopt_specimens)."""
     base_path, out_dir = Path(base_path), Path(out_dir)
     names = [v.name for v in variants]
     if len(set(names)) != len(names):
@@ -330,6 +333,9 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
         key = packing_key(base)
         pack_case = base
         study.build(pack_case, shared)
+        if specimens_from is not None:
+            for line in study.adopt_specimens(pack_case, shared, Path(specimens_from)):
+                log(line)
         for spec in pack_case.specimens():
             study.pack_specimen(pack_case, spec, shared, progress=False)
     for variant in variants:
@@ -344,12 +350,14 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
 
 
 def sweep_table(base_path: str | Path, every: list[Variant], chosen: list[Variant],
-                out_dir: str | Path, jobs: int = 1, report_only: bool = False) -> pd.DataFrame:
+                out_dir: str | Path, jobs: int = 1, report_only: bool = False,
+                specimens_from: str | Path | None = None) -> pd.DataFrame:
     """What a sweep script does: run the chosen variants (unless report_only), then
     tabulate every variant found on disk into OUT/sweep.csv, analysing each once."""
     out_dir = Path(out_dir)
     if not report_only:
-        run_sweep(base_path, chosen, out_dir, jobs=jobs, write_table=False)
+        run_sweep(base_path, chosen, out_dir, jobs=jobs, write_table=False,
+                  specimens_from=specimens_from)
     table = collect(Path(base_path), every, out_dir)
     table.to_csv(out_dir / "sweep.csv", index=False)
     return table
