@@ -65,11 +65,13 @@ docs-quick: setup
 # on this machine; resumable: a finished test is never rerun). The first two cases pack
 # the seed-1 specimens; the others take them over where their packing is the same.
 MARU_CASES := maru2019_fast maru2019_fast_n2000 maru2019_fast_hertz maru2019_fast_hertz_n2000 \
-              maru2019_fast_reduced maru2019_seeds
-MARU_SPECIMENS := --specimens-from runs/maru2019_fast --specimens-from runs/maru2019_fast_n2000
+              maru2019_fast_reduced maru2019_seeds maru2019_seeds_v5 maru2019_seed4 maru2019_seed4_v5
+# the run folders that pack specimens the later cases take over
+MARU_PACKERS := maru2019_fast maru2019_fast_n2000 maru2019_seeds maru2019_seed4
 docs-maru2019: setup
 	for c in $(MARU_CASES); do \
-	  specimens=""; [ -d runs/maru2019_fast_n2000/specimens ] && specimens="$(MARU_SPECIMENS)"; \
+	  specimens=""; for s in $(MARU_PACKERS); do \
+	    [ -d runs/$$s/specimens ] && specimens="$$specimens --specimens-from runs/$$s"; done; \
 	  $(VENV)/bin/shearbox run cases/$$c.toml -o runs/$$c --jobs 1 $$specimens && \
 	  $(VENV)/bin/shearbox analyze runs/$$c && \
 	  $(VENV)/bin/shearbox report runs/$$c && \

@@ -2,15 +2,18 @@
 
 docs/speed_accuracy.md chose a fast protocol on 300 discs, where the seed spread (2-4 deg)
 hides a 0.5 deg error. This script runs one full-size load pair of the paper's study,
-1500 discs (seed 1, the specimen of cases/maru2019_fast.toml), `spring`, 100 and 400 kPa,
-3 mm of shear, under each protocol on the same packed specimen:
+1500 discs (seed 1, the specimen of cases/maru2019_fast.toml), 100 and 400 kPa, 3 mm of
+shear, under each protocol on the same packed specimen (Delta t as a ratio of
+sqrt(m_min/k_n) = 9.12e-7 s):
 
-* ``paper``      the paper-faithful protocol: dt 1e-6 s (ratio 1.10), 1 mm/s;
-* ``reference``  1 mm/s at the largest stable step, dt 7.3e-7 s (ratio 0.8);
-* ``fast``       the recommended fast protocol: dt 7.3e-7 s, 30 mm/s;
-* ``study``      the protocol of docs/results (dt 4e-7 s, ratio 0.44, 15 mm/s);
-* ``study_v30``  the same step at 30 mm/s;
-* ``reference_044`` 1 mm/s at that step, at 100 kPa only (the costliest run: 7.5 M steps).
+* ``paper``          the paper-faithful protocol: dt 1e-6 s (ratio 1.10), 1 mm/s;
+* ``reference_044``  1 mm/s at dt 4e-7 s (ratio 0.44), where the loaded specimen comes to
+  rest: the converged reference (the costliest run: 7.5 M steps a test);
+* ``study``, ``study_v5``, ``study_v30``  dt 4e-7 s at 15 (docs/results), 5 and 30 mm/s;
+* ``spring075_v5``, ``spring075_v15``  the spring law's full-size limit, ratio 0.75;
+* ``fast``, ``reference``  ratio 0.8 (stable on 300 discs, creeps at full size), 30 and 1 mm/s;
+* ``hertz_study``, ``hertz04_v15``  Hertz/Mindlin at 15 mm/s, ratio 0.22 (docs/results)
+  and 0.4 (its full-size limit).
 
     .venv/bin/python bench/protocol_check.py --out runs/protocol_check
 
@@ -18,9 +21,9 @@ Resumable (finished variants cost nothing); ``--only NAME ...`` runs a subset an
 ``--report`` only tabulates. ``--specimens-from DIR`` takes the packed specimen from an
 earlier run folder when its packing deck is the same (saves the 10 min of packing).
 It prints, and writes to OUT/protocol_check.md, phi and tau_f of every protocol with their
-deviations from ``reference`` and from ``paper``, and the cost of each (LAMMPS wall
-seconds and atom-steps of the two tests) with the speed-up; the curves of every protocol go
-to docs/figures/protocol_check.png.
+deviations from ``reference_044`` and from ``paper`` (same law only), and the cost of each
+(LAMMPS wall seconds and atom-steps of the two tests) with the speed-up; the spring law's
+curves go to docs/figures/protocol_check.png.
 """
 
 from __future__ import annotations
@@ -40,14 +43,21 @@ ROOT = Path(__file__).resolve().parent.parent
 BASE = ROOT / "cases" / "maru2019_fast.toml"
 FIGURE = ROOT / "docs" / "figures" / "protocol_check.png"
 LOADS = ["100 kPa", "400 kPa"]
-DT_STABLE = 7.3e-7   # dt / sqrt(m_min/kn) = 0.8 for 2 mm discs of 1 cm (docs/stability.md)
+# dt / sqrt(m_min/kn) for 2 mm discs of 1 cm, kn = 1e8 N/m (unit 9.12e-7 s; docs/stability.md)
+DT_STABLE = 7.3e-7   # ratio 0.8: stable on 300 discs, creeps at full size
+DT_075 = 6.84e-7     # ratio 0.75: the spring law's full-size limit
+DT_HERTZ_04 = 3.65e-7  # ratio 0.4: Hertz/Mindlin's full-size limit at 400 kPa
+# the protocols every other is measured against: the paper's own, and 1 mm/s at a step
+# where the full-size specimen comes to rest under load (the paper's turned out to creep)
+REFERENCES = ("reference_044", "paper")
 
 
 def variants() -> list[Variant]:
     pair = {"study.laws": ["spring"], "study.normal_stresses_pa": LOADS}
+    hertz = {**pair, "study.laws": ["hertz_mindlin"]}
     return [
         Variant("fast", {**pair, "time.dt_s": DT_STABLE, "shear.velocity_m_s": 0.03},
-                "recommended fast protocol: dt ratio 0.8, 30 mm/s"),
+                "the 300-disc sweep's first recommendation: dt ratio 0.8, 30 mm/s"),
         Variant("reference", {**pair, "time.dt_s": DT_STABLE, "shear.velocity_m_s": 0.001},
                 "stable reference: dt ratio 0.8, 1 mm/s"),
         Variant("paper", {**pair, "time.dt_s": 1e-6, "shear.velocity_m_s": 0.001},
@@ -56,10 +66,22 @@ def variants() -> list[Variant]:
         Variant("study_v30", {**pair, "shear.velocity_m_s": 0.03},
                 "dt 4e-7 s (ratio 0.44), 30 mm/s"),
         # the paper's 1 mm/s at a step that lets the full-size specimen come to rest
-        # (ratio 0.44, bench/creep_limit.py); 100 kPa only, for lack of compute
-        Variant("reference_044", {**pair, "study.normal_stresses_pa": LOADS[:1],
-                                  "shear.velocity_m_s": 0.001},
-                "creep-free reference: dt 4e-7 s (ratio 0.44), 1 mm/s, 100 kPa only"),
+        # (ratio 0.44, bench/creep_limit.py): the converged reference (7.5 M steps a test)
+        Variant("reference_044", {**pair, "shear.velocity_m_s": 0.001},
+                "creep-free reference: dt 4e-7 s (ratio 0.44), 1 mm/s"),
+        Variant("study_v5", {**pair, "shear.velocity_m_s": 0.005},
+                "dt 4e-7 s (ratio 0.44), 5 mm/s"),
+        # the largest step at which the full-size spring specimen still comes to rest
+        Variant("spring075_v5", {**pair, "time.dt_s": DT_075, "shear.velocity_m_s": 0.005},
+                "dt ratio 0.75, 5 mm/s"),
+        Variant("spring075_v15", {**pair, "time.dt_s": DT_075},
+                "dt ratio 0.75, 15 mm/s"),
+        # the Hertz/Mindlin reference: the step of docs/results (ratio 0.22) and the
+        # largest at which its loaded specimen came to rest (0.4, bench/creep_limit.py)
+        Variant("hertz_study", {**hertz, "time.dt_s": 2e-7},
+                "hertz_mindlin, the protocol of docs/results: dt 2e-7 s (ratio 0.22), 15 mm/s"),
+        Variant("hertz04_v15", {**hertz, "time.dt_s": DT_HERTZ_04},
+                "hertz_mindlin, dt ratio 0.4, 15 mm/s"),
     ]
 
 
@@ -77,7 +99,7 @@ def compare(table: pd.DataFrame) -> pd.DataFrame:
     taus = [c for c in table.columns if c.startswith("tau_peak_")]
     rows = []
     for name, r in by_name.items():
-        row = {"protocol": name, "dt_s": r["dt_s"], "dt_ratio": r["dt_ratio"],
+        row = {"protocol": name, "law": r["law"], "dt_s": r["dt_s"], "dt_ratio": r["dt_ratio"],
                "velocity_mm_s": 1e3 * r["velocity_m_s"], "wall_s": r["wall_s"],
                "atom_steps": r["atom_steps"], "phi_deg": r["phi_origin_deg"],
                "phi_res_deg": r.get("phi_residual_deg", math.nan),
@@ -87,9 +109,9 @@ def compare(table: pd.DataFrame) -> pd.DataFrame:
                "energy_ratio": r.get("energy_ratio", math.nan)}
         for c in taus:
             row[c.replace("tau_peak_", "tau_f_")] = r[c]
-        for ref in ("reference", "paper"):
-            if ref not in by_name:
-                continue
+        for ref in REFERENCES:
+            if ref not in by_name or by_name[ref]["law"] != r["law"]:
+                continue   # a deviation is measured within one law
             base = by_name[ref]
             row[f"dphi_vs_{ref}_deg"] = r["phi_origin_deg"] - base["phi_origin_deg"]
             row[f"dphi_res_vs_{ref}_deg"] = (r.get("phi_residual_deg", math.nan)
@@ -109,13 +131,13 @@ def _f(x, fmt):
 def markdown(cmp: pd.DataFrame) -> str:
     rows = []
     for _, r in cmp.iterrows():
-        row = {"protocol": r["protocol"], "dt (s)": _f(r["dt_s"], ".2g"),
+        row = {"protocol": r["protocol"], "law": r["law"], "dt (s)": _f(r["dt_s"], ".3g"),
                "dt ratio": _f(r["dt_ratio"], ".2f"), "V (mm/s)": _f(r["velocity_mm_s"], "g"),
                "wall (s)": _f(r["wall_s"], ".0f"), "atom-steps": _f(r["atom_steps"], ".3g"),
                "τ_f 100 kPa (kPa)": _f(r.get("tau_f_100kpa", math.nan), ".1f"),
                "τ_f 400 kPa (kPa)": _f(r.get("tau_f_400kpa", math.nan), ".1f"),
                "φ (°)": _f(r["phi_deg"], ".2f"), "φ_res (°)": _f(r["phi_res_deg"], ".2f")}
-        for ref in ("reference", "paper"):
+        for ref in REFERENCES:
             row[f"Δφ vs {ref} (°)"] = _f(r.get(f"dphi_vs_{ref}_deg", math.nan), "+.2f")
             row[f"speed-up vs {ref} (atom-steps)"] = _f(
                 r.get(f"speedup_atom_steps_vs_{ref}", math.nan), ".1f")
@@ -126,8 +148,17 @@ def markdown(cmp: pd.DataFrame) -> str:
     return markdown_table(pd.DataFrame(rows)) + "\n"
 
 
-def chart(out_dir: Path, names: list[str], path: Path = FIGURE) -> None:
-    """The smoothed tau-displacement curves of every protocol, one panel per load."""
+# the curves drawn, and how: the creep-free spring protocols, the paper's, and ratio 0.8
+CURVES = {
+    "reference_044": ("k", "-", 1.6), "study_v5": ("tab:green", "-", 1.0),
+    "study": ("tab:blue", "-", 1.0), "study_v30": ("tab:purple", "-", 1.0),
+    "spring075_v5": ("tab:olive", "--", 1.0), "spring075_v15": ("tab:cyan", "--", 1.0),
+    "paper": ("tab:red", "-", 1.0), "fast": ("tab:grey", ":", 1.0),
+}
+
+
+def chart(out_dir: Path, path: Path = FIGURE) -> None:
+    """The smoothed tau-displacement curves of the spring protocols, one panel per load."""
     import warnings
 
     import matplotlib
@@ -136,9 +167,8 @@ def chart(out_dir: Path, names: list[str], path: Path = FIGURE) -> None:
 
     from shearbox import analysis
 
-    fig, axes = plt.subplots(1, len(LOADS), figsize=(11, 4.2), dpi=100, sharex=True)
-    colours = dict(zip(names, ("tab:green", "k", "tab:red", "tab:blue", "tab:purple", "tab:orange")))
-    for name in names:
+    fig, axes = plt.subplots(1, len(LOADS), figsize=(11, 4.4), dpi=100, sharex=True)
+    for name, (colour, style, width) in CURVES.items():
         folder = out_dir / name
         if not (folder / "tests").is_dir():
             continue
@@ -150,14 +180,14 @@ def chart(out_dir: Path, names: list[str], path: Path = FIGURE) -> None:
             rows = run.results[run.results["sigma_kpa"].round(6) == kpa]
             for test_id in rows["test_id"]:
                 curve = run.curves[test_id]
-                ax.plot(curve["disp_mm"], curve["tau_smooth_kpa"], color=colours.get(name),
-                        lw=1.0, label=name)
+                ax.plot(curve["disp_mm"], curve["tau_smooth_kpa"], color=colour, ls=style,
+                        lw=width, label=name)
     for ax, load in zip(axes, LOADS):
         ax.set_title(f"1500 discs, spring, {load}", fontsize=9)
         ax.set_xlabel("shear displacement (mm)")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("τ, moving median over 0.25 mm (kPa)")
-    axes[0].legend(fontsize=8)
+    axes[0].legend(fontsize=7, ncol=2)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
@@ -184,7 +214,7 @@ def main(argv=None) -> int:
     cmp = compare(table)
     cmp.to_csv(args.out / "protocol_check.csv", index=False)
     (args.out / "protocol_check.md").write_text(markdown(cmp))
-    chart(args.out, [v.name for v in every])
+    chart(args.out)
     pd.set_option("display.width", 250)
     print(cmp.T.to_string())
     return 0

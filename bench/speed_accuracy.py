@@ -126,8 +126,8 @@ def chart(dev: pd.DataFrame, path: Path = FIGURE) -> None:
         ax.scatter(g.loc[ok, "wall_s"], g.loc[ok, "dphi_deg"].abs(), label=f"{law} (stable)",
                    color=colour, s=40, marker="o")
         ax.scatter(g.loc[~ok, "wall_s"], g.loc[~ok, "dphi_deg"].abs(),
-                   label=f"{law} (a stability check failed or unmeasured)", color=colour, s=55,
-                   marker="x")
+                   label=f"{law} (not stable: a check failed, or dt beyond the full-size map)",
+                   color=colour, s=55, marker="x")
         for _, r in g.iterrows():
             ax.annotate(r["variant"], (r["wall_s"], abs(r["dphi_deg"])), fontsize=6,
                         xytext=(3, 2), textcoords="offset points", color=colour)

@@ -50,10 +50,18 @@ FULL_STUDY = {
     "creep-free, 1 mm/s (dt 4e-7 s; Hertz 2e-7 s)": {
         "spring": (4e-7, 1e-3, 0.026), "distance": (4e-7, 1e-3, 0.05),
         "hertz_mindlin": (2e-7, 1e-3, 0.03)},
-    "fast (dt 4e-7 s; Hertz 2e-7 s; 30 mm/s)": {
+    "5 mm/s (dt 4e-7 s; Hertz 2e-7 s)": {
+        "spring": (4e-7, 5e-3, 0.026), "distance": (4e-7, 5e-3, 0.05),
+        "hertz_mindlin": (2e-7, 5e-3, 0.03)},
+    "15 mm/s, docs/results (dt 4e-7 s; Hertz 2e-7 s)": {
+        "spring": (4e-7, 1.5e-2, 0.026), "distance": (4e-7, 1.5e-2, 0.05),
+        "hertz_mindlin": (2e-7, 1.5e-2, 0.03)},
+    "30 mm/s (dt 4e-7 s; Hertz 2e-7 s)": {
         "spring": (4e-7, 3e-2, 0.026), "distance": (4e-7, 3e-2, 0.05),
         "hertz_mindlin": (2e-7, 3e-2, 0.03)},
 }
+#: the protocols every other is compared with
+BASELINES = ("paper-faithful (dt 1e-6 s, 1 mm/s)", "creep-free, 1 mm/s (dt 4e-7 s; Hertz 2e-7 s)")
 SHEAR_M = 0.003
 
 
@@ -89,11 +97,12 @@ def full_study(rates: dict[str, float]) -> None:
             print(f"| {name} | {law} | {steps:.3g} | {rate / 1e6:.1f} | {hours:.2f} |")
         totals[name] = (total_steps, total_h)
         print(f"| {name} | **all 24 tests** | {total_steps:.3g} | | **{total_h:.2f}** |")
-    names = list(totals)
-    fast = totals[names[-1]]
-    for name in names[:-1]:
-        print(f"\n{names[-1]} against {name}: {totals[name][0] / fast[0]:.1f} x fewer "
-              f"atom-steps, {totals[name][1] / fast[1]:.1f} x fewer hours")
+    print("\n| protocol | " + " | ".join(f"speed-up against {b} (atom-steps; hours)"
+                                          for b in BASELINES) + " |")
+    print("| --- |" + " --- |" * len(BASELINES))
+    for name, (steps, hours) in totals.items():
+        cells = [f"{totals[b][0] / steps:.1f} ×; {totals[b][1] / hours:.1f} ×" for b in BASELINES]
+        print(f"| {name} | " + " | ".join(cells) + " |")
 
 
 def main() -> None:
