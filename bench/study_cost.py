@@ -43,22 +43,20 @@ BOX_ATOMS = {1500: 2117, 2000: 2625}
 #: per protocol and law: (dt s, V m/s, compaction s). The compaction runs to its criterion:
 #: 0.026 s for spring, 0.03 s for hertz_mindlin at their creep-free steps (docs/results);
 #: the full 0.05 s for the distance law (it never settles) and at the paper's unstable step
+def _creep_free(velocity_m_s: float) -> dict:
+    """Every law at its creep-free step (spring and distance 4e-7 s, Hertz 2e-7 s)."""
+    return {"spring": (4e-7, velocity_m_s, 0.026), "distance": (4e-7, velocity_m_s, 0.05),
+            "hertz_mindlin": (2e-7, velocity_m_s, 0.03)}
+
+
 FULL_STUDY = {
     "paper-faithful (dt 1e-6 s, 1 mm/s)": {
         "spring": (1e-6, 1e-3, 0.05), "distance": (1e-6, 1e-3, 0.05),
         "hertz_mindlin": (1e-6, 1e-3, 0.05)},
-    "creep-free, 1 mm/s (dt 4e-7 s; Hertz 2e-7 s)": {
-        "spring": (4e-7, 1e-3, 0.026), "distance": (4e-7, 1e-3, 0.05),
-        "hertz_mindlin": (2e-7, 1e-3, 0.03)},
-    "5 mm/s (dt 4e-7 s; Hertz 2e-7 s)": {
-        "spring": (4e-7, 5e-3, 0.026), "distance": (4e-7, 5e-3, 0.05),
-        "hertz_mindlin": (2e-7, 5e-3, 0.03)},
-    "15 mm/s, docs/results (dt 4e-7 s; Hertz 2e-7 s)": {
-        "spring": (4e-7, 1.5e-2, 0.026), "distance": (4e-7, 1.5e-2, 0.05),
-        "hertz_mindlin": (2e-7, 1.5e-2, 0.03)},
-    "30 mm/s (dt 4e-7 s; Hertz 2e-7 s)": {
-        "spring": (4e-7, 3e-2, 0.026), "distance": (4e-7, 3e-2, 0.05),
-        "hertz_mindlin": (2e-7, 3e-2, 0.03)},
+    "creep-free, 1 mm/s (dt 4e-7 s; Hertz 2e-7 s)": _creep_free(1e-3),
+    "5 mm/s (dt 4e-7 s; Hertz 2e-7 s)": _creep_free(5e-3),
+    "15 mm/s, docs/results (dt 4e-7 s; Hertz 2e-7 s)": _creep_free(1.5e-2),
+    "30 mm/s (dt 4e-7 s; Hertz 2e-7 s)": _creep_free(3e-2),
 }
 #: the protocols every other is compared with
 BASELINES = ("paper-faithful (dt 1e-6 s, 1 mm/s)", "creep-free, 1 mm/s (dt 4e-7 s; Hertz 2e-7 s)")
