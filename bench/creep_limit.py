@@ -16,7 +16,6 @@ Resumable; ``--report`` only tabulates. Prints Markdown (docs/stability.md quote
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -72,16 +71,7 @@ def table(out_dir: Path) -> pd.DataFrame:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", type=Path, default=Path("runs/creep_limit"))
-    ap.add_argument("--jobs", type=int, default=1)
-    ap.add_argument("--only", nargs="*", help="variant names to run (default: all)")
-    ap.add_argument("--report", action="store_true", help="no running: table only")
-    ap.add_argument("--specimens-from", type=Path, default=None,
-                    help="a run folder whose packed specimen n1500-s1 is reused if its "
-                         "packing deck matches")
-    args = ap.parse_args(argv)
+    args = sweep.variant_script_arguments(__doc__, "runs/creep_limit").parse_args(argv)
     every = variants()
     if not args.report:
         chosen = [v for v in every if not args.only or v.name in args.only]

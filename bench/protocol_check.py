@@ -28,7 +28,6 @@ curves go to docs/figures/protocol_check.png.
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from pathlib import Path
@@ -194,16 +193,7 @@ def chart(out_dir: Path, path: Path = FIGURE) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", type=Path, default=Path("runs/protocol_check"))
-    ap.add_argument("--jobs", type=int, default=1)
-    ap.add_argument("--only", nargs="*", help="protocol names to run (default: all)")
-    ap.add_argument("--report", action="store_true", help="no running: table only")
-    ap.add_argument("--specimens-from", type=Path, default=None,
-                    help="a run folder whose packed specimen n1500-s1 is reused if its "
-                         "packing deck matches")
-    args = ap.parse_args(argv)
+    args = sweep.variant_script_arguments(__doc__, "runs/protocol_check").parse_args(argv)
     every = variants()
     chosen = [v for v in every if not args.only or v.name in args.only]
     table = sweep.sweep_table(BASE, every, chosen, args.out, jobs=args.jobs,

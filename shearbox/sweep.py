@@ -23,6 +23,7 @@ independent of the machine's load).
 
 from __future__ import annotations
 
+import argparse
 import copy
 import json
 import math
@@ -361,3 +362,19 @@ def sweep_table(base_path: str | Path, every: list[Variant], chosen: list[Varian
     table = collect(Path(base_path), every, out_dir)
     table.to_csv(out_dir / "sweep.csv", index=False)
     return table
+
+
+def variant_script_arguments(doc: str, default_out: str) -> argparse.ArgumentParser:
+    """The command line every variant script of bench/ shares: where to write, how many
+    jobs, which variants to run, table only, and a run folder to take the packed
+    specimen from."""
+    ap = argparse.ArgumentParser(description=doc,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, default=Path(default_out))
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--only", nargs="*", help="variant names to run (default: all)")
+    ap.add_argument("--report", action="store_true", help="no running: table only")
+    ap.add_argument("--specimens-from", type=Path, default=None,
+                    help="a run folder whose packed specimen is reused if its packing "
+                         "deck matches")
+    return ap
