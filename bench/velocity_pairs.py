@@ -111,17 +111,31 @@ def _f(x, fmt):
     return "–" if not (isinstance(x, (int, float)) and math.isfinite(x)) else format(x, fmt)
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def run_dir_arguments(doc: str) -> argparse.ArgumentParser:
+    """The command line of the scripts that pool run folders across velocities."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
     ap.add_argument("run_dirs", type=Path, nargs="+", help="run folders (analysed here)")
     ap.add_argument("--laws", nargs="*", default=None, help="only these laws")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def pooled(args: argparse.Namespace) -> pd.DataFrame | None:
+    """The tests of ``args.run_dirs`` (only ``args.laws``), or None, said why, when their
+    protocols differ in more than the velocity."""
     results = load(args.run_dirs)
     if args.laws:
         results = results[results["law"].isin(args.laws)]
     why = check_protocols(results)
     if why:
         print(f"refused: {why}")
+        return None
+    return results
+
+
+def main(argv=None) -> int:
+    args = run_dir_arguments(__doc__).parse_args(argv)
+    results = pooled(args)
+    if results is None:
         return 2
     speeds = sorted(results["velocity_mm_s"].unique())
     for slow, fast in zip(speeds, speeds[1:]):

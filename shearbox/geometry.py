@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from shearbox import paths
+
 GRAIN, LOWER, UPPER, PLATE = 1, 2, 3, 4
 N_TYPES = 4
 
@@ -257,9 +259,7 @@ def write_data(path: str | Path, atoms: Atoms, bounds: dict[str, float],
         for i in range(len(atoms)):
             lines.append(f"{i + 1} {float(atoms.vx[i])!r} {float(atoms.vy[i])!r} 0.0 0.0 0.0 "
                          f"{float(atoms.omegaz[i])!r}")
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text("\n".join(lines) + "\n")
-    tmp.replace(path)
+    paths.write_atomically(path, "\n".join(lines) + "\n")
 
 
 def read_atoms(path: str | Path) -> Atoms:

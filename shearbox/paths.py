@@ -1,9 +1,11 @@
-"""Where shearbox finds its own files: the Jinja templates and the engine binary."""
+"""Where shearbox finds its own files (the Jinja templates and the engine binary), and how
+it replaces a file so that no reader ever sees half of one."""
 
 from __future__ import annotations
 
 import os
 import shutil
+import threading
 from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -38,3 +40,12 @@ def engine_path() -> Path:
     raise FileNotFoundError(
         f"{ENGINE_NAME} not found: run `make setup` (or set ${ENGINE_ENV} to the binary)"
     )
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file renamed over it. The temporary
+    name carries the process and thread, because several ``shearbox run`` processes may
+    share one run folder (``--tests``) and write its case.json and study.json at once."""
+    tmp = path.with_name(f"{path.name}.{os.getpid()}-{threading.get_ident()}.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from shearbox import __version__ as VERSION
-from shearbox import deck, geometry, units
+from shearbox import deck, geometry, paths, units
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
 from shearbox.runner import STOP, RunError, RunInterrupted, run_deck, engine_version
 
@@ -50,9 +50,7 @@ class StudyError(ValueError):
 
 # --------------------------------------------------------------------------- json helpers
 def _write_json(path: Path, data: dict) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=False, allow_nan=True) + "\n")
-    tmp.replace(path)
+    paths.write_atomically(path, json.dumps(data, indent=2, sort_keys=False, allow_nan=True) + "\n")
 
 
 def _read_json(path: Path) -> dict:
@@ -218,12 +216,9 @@ def raw_to_series(raw_path: Path, test: dict, sliding_available: bool) -> tuple[
 
 
 def write_series(rows: list[list[float]], path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with tmp.open("w") as fh:
-        fh.write(",".join(SERIES_COLUMNS) + "\n")
-        for r in rows:
-            fh.write(",".join([str(r[0])] + [repr(float(x)) for x in r[1:]]) + "\n")
-    tmp.replace(path)
+    lines = [",".join(SERIES_COLUMNS)]
+    lines += [",".join([str(r[0])] + [repr(float(x)) for x in r[1:]]) for r in rows]
+    paths.write_atomically(path, "\n".join(lines) + "\n")
 
 
 # --------------------------------------------------------------------------- stages

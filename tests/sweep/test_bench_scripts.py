@@ -96,3 +96,73 @@ def test_velocity_pairs_interval_by_hand(velocity_pairs):
     assert (d["low"], d["high"]) == pytest.approx((2.0 - 2.484139, 2.0 + 2.484139), abs=1e-5)
     # t = 2 / (1 / sqrt 3) = 3.4641 on 2 degrees of freedom: p = 0.07418
     assert d["p"] == pytest.approx(0.07418, abs=1e-4)
+
+
+@pytest.fixture(scope="module")
+def velocity_slope():
+    return _bench("velocity_slope")
+
+
+def _phis(values):
+    """(seed, velocity, phi) triples as specimen_phis returns them."""
+    return pd.DataFrame([{"law": "spring", "n_particles": 1500, "seed": s, "velocity_mm_s": v,
+                          "phi_deg": p, "inertial_number": 1e-5 * v} for s, v, p in values])
+
+
+def test_velocity_slope_recovers_an_exact_slope(velocity_slope):
+    # phi = specimen + 0.05 deg per mm/s, nothing else: phi(5) - phi(1) = 0.2 deg exactly
+    values = [(s, v, 17.0 + s + 0.05 * v) for s in (1, 2, 3) for v in (5, 15, 30)]
+    fits = velocity_slope.fit_models(_phis(values), protocol=5.0, target=1.0).set_index("model")
+    linear = fits.loc["linear in V"]
+    assert linear["slope"] == pytest.approx(0.05)
+    assert (linear["dphi"], linear["low"], linear["high"]) == pytest.approx((0.2, 0.2, 0.2), abs=1e-9)
+    assert linear["within"]
+    # sqrt V cannot fit a straight line exactly: residuals, and a lack of fit it detects
+    assert fits.loc["sqrt V", "residual_sd"] > 0.01
+    assert fits.loc["sqrt V", "lack_of_fit_p"] < 0.01
+
+
+def test_velocity_slope_interval_by_hand(velocity_slope):
+    noise = {(1, 5): 0.3, (1, 30): -0.2, (2, 5): -0.4, (2, 30): 0.1, (2, 15): 0.5}
+    values = [(s, v, 18.0 + s - 0.04 * v + e) for (s, v), e in noise.items()]
+    values.append((3, 15, 25.0))       # one velocity only: no say on the slope
+    fits = velocity_slope.fit_models(_phis(values), 5.0, 1.0).set_index("model")
+    linear = fits.loc["linear in V"]
+    # within-specimen least squares by hand
+    frame = _phis(values)
+    frame = frame[frame["seed"] != 3]
+    x = frame["velocity_mm_s"] - frame.groupby("seed")["velocity_mm_s"].transform("mean")
+    y = frame["phi_deg"] - frame.groupby("seed")["phi_deg"].transform("mean")
+    b = float((x * y).sum() / (x * x).sum())
+    df = len(frame) - 2 - 1
+    se = math.sqrt(float(((y - b * x) ** 2).sum()) / df / float((x * x).sum()))
+    assert linear["specimens"] == 2 and linear["df"] == df == 2
+    assert linear["slope"] == pytest.approx(b)
+    assert linear["slope_se"] == pytest.approx(se)
+    half = 4.0 * se * 4.30265273       # lever g(5) - g(1) = 4, t(0.975, 2)
+    assert (linear["low"], linear["high"]) == pytest.approx((4 * b - half, 4 * b + half))
+
+
+def test_velocity_slope_leaves_out_a_specimen_short_of_loads(velocity_slope):
+    rows = [_test(1, s, v, math.tan(math.radians(19 - 0.01 * v)) * s)
+            for v in (5, 30) for s in (100, 400)]
+    rows.append(_test(2, 100, 5, 35.0))
+    phis = velocity_slope.specimen_phis(pd.DataFrame(rows))
+    assert list(phis["seed"]) == [1, 1]
+    assert phis["phi_deg"].to_numpy() == pytest.approx([18.95, 18.7])
+    # with --loads 100 the second specimen joins
+    assert len(velocity_slope.specimen_phis(pd.DataFrame(rows), {100.0})) == 3
+
+
+def test_velocity_slope_quasi_static_threshold(velocity_slope):
+    # an exact slope of 0.05 deg per mm/s: phi leaves 0.5 deg of its V -> 0 limit at 10 mm/s
+    values = [(s, v, 17.0 + s + 0.05 * v) for s in (1, 2) for v in (5, 30)]
+    fits = velocity_slope.fit_models(_phis(values), 5.0, 1.0).set_index("model")
+    assert fits.loc["linear in V", "v_quasi_static"] == pytest.approx(10.0)
+    assert fits.loc["linear in V", "v_within_target"] == pytest.approx(11.0)   # 1 + 10
+    assert math.isnan(fits.loc["ln V", "v_quasi_static"])
+    # phi = specimen + 0.5 sqrt(V): within 0.5 deg of 1 mm/s up to (1 + 1)^2 = 4 mm/s,
+    # of V -> 0 up to 1 mm/s
+    values = [(s, v, 17.0 + s + 0.5 * math.sqrt(v)) for s in (1, 2) for v in (5, 30)]
+    root = velocity_slope.fit_models(_phis(values), 5.0, 1.0).set_index("model").loc["sqrt V"]
+    assert (root["v_within_target"], root["v_quasi_static"]) == pytest.approx((4.0, 1.0))
