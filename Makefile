@@ -66,7 +66,7 @@ docs-quick: setup
 # the seed-1 specimens; the others take them over where their packing is the same.
 MARU_CASES := maru2019_fast maru2019_fast_n2000 maru2019_fast_hertz maru2019_fast_hertz_n2000 \
               maru2019_fast_reduced maru2019_seeds maru2019_seeds_v5 maru2019_seed4 maru2019_seed4_v5 \
-              maru2019_seeds_v30 maru2019_seeds56_v5 maru2019_seeds56_v30
+              maru2019_seeds_v30 maru2019_seeds56_v5 maru2019_seeds56_v30 maru2019_seed1_v2p5
 # the run folders that pack specimens the later cases take over
 MARU_PACKERS := maru2019_fast maru2019_fast_n2000 maru2019_seeds maru2019_seed4 maru2019_seeds56_v5
 docs-maru2019: setup

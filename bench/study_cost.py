@@ -54,6 +54,7 @@ FULL_STUDY = {
         "spring": (1e-6, 1e-3, 0.05), "distance": (1e-6, 1e-3, 0.05),
         "hertz_mindlin": (1e-6, 1e-3, 0.05)},
     "creep-free, 1 mm/s (dt 4e-7 s; Hertz 2e-7 s)": _creep_free(1e-3),
+    "2.5 mm/s (dt 4e-7 s; Hertz 2e-7 s)": _creep_free(2.5e-3),
     "5 mm/s (dt 4e-7 s; Hertz 2e-7 s)": _creep_free(5e-3),
     "15 mm/s, docs/results (dt 4e-7 s; Hertz 2e-7 s)": _creep_free(1.5e-2),
     "30 mm/s (dt 4e-7 s; Hertz 2e-7 s)": _creep_free(3e-2),

@@ -86,7 +86,7 @@ def fit_models(phis: pd.DataFrame, protocol: float, target: float) -> pd.DataFra
     """One row per model of phi(V) for one law and size: slope, predicted
     phi(protocol) - phi(target) with its 95 % interval, residual SD, lack-of-fit p."""
     data = _on_lever(phis)
-    if data["velocity_mm_s"].nunique() < 2 or data["seed"].nunique() < 1:
+    if data.empty:
         return pd.DataFrame()
     levels = data["velocity_mm_s"].nunique()
     free = smf.ols("phi_deg ~ C(specimen) + C(velocity_mm_s)", data=data).fit() if levels > 2 else None
@@ -109,6 +109,7 @@ def fit_models(phis: pd.DataFrame, protocol: float, target: float) -> pd.DataFra
         v_quasi_static = INVERSE[name](step) if name in HAS_LIMIT else math.nan
         rows.append({"model": name, "specimens": data["seed"].nunique(), "phis": len(data),
                      "slope": float(model.params["g"]), "slope_se": float(model.bse["g"]),
+                     "slope_p": float(model.pvalues["g"]),
                      "dphi": lever * float(model.params["g"]), "low": float(low),
                      "high": float(high), "residual_sd": math.sqrt(model.scale),
                      "df": int(model.df_resid), "lack_of_fit_p": lack_of_fit,
@@ -135,6 +136,45 @@ def measured_difference(phis: pd.DataFrame, protocol: float, target: float) -> d
 _f = velocity_pairs._f
 
 
+def slope_figure(phis: pd.DataFrame, path: Path, title: str, marks: dict[str, float]) -> None:
+    """phi against V for every specimen (thin), their mean per velocity, and the linear and
+    sqrt fits drawn from V = 0 through the specimens' mean intercept."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    data = _on_lever(phis)
+    fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=100)
+    for seed, g in data.groupby("seed"):
+        g = g.sort_values("velocity_mm_s")
+        ax.plot(g["velocity_mm_s"], g["phi_deg"], "o-", color="0.7", lw=0.8, ms=3)
+        ax.annotate(f"s{seed}", (g["velocity_mm_s"].iloc[-1], g["phi_deg"].iloc[-1]),
+                    xytext=(3, 0), textcoords="offset points", fontsize=7, color="0.5")
+    means = data.groupby("velocity_mm_s")["phi_deg"].mean()
+    ax.plot(means.index, means.to_numpy(), "ks", ms=6, label="mean over the specimens run")
+    speeds = np.linspace(0.0, data["velocity_mm_s"].max(), 200)
+    for name, style in (("linear in V", "-"), ("sqrt V", "--")):
+        g = MODELS[name]
+        model = smf.ols("phi_deg ~ C(specimen) + g",
+                        data=data.assign(g=g(data["velocity_mm_s"].to_numpy(float)))).fit()
+        offset = float((data["phi_deg"] - model.params["g"] * g(data["velocity_mm_s"].to_numpy(float))).mean())
+        ax.plot(speeds, offset + model.params["g"] * g(speeds), "C0", ls=style,
+                label=f"fit, {name} (b = {model.params['g']:+.3f})")
+    for label, v in marks.items():
+        ax.axvline(v, color="0.4", ls=":", lw=0.8)
+        ax.annotate(label, (v, ax.get_ylim()[0]), xytext=(2, 2), textcoords="offset points",
+                    fontsize=7, color="0.3", rotation=90, va="bottom")
+    ax.set_xlabel("shear velocity V (mm/s)")
+    ax.set_ylabel("φ, eq. (10) through the origin (°)")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     ap = velocity_pairs.run_dir_arguments(__doc__)
     ap.add_argument("--loads", nargs="*", type=float, default=None,
@@ -143,11 +183,14 @@ def main(argv=None) -> int:
                     help="the recommended protocol's velocity, mm/s (default 5)")
     ap.add_argument("--target", type=float, default=1.0,
                     help="the paper-faithful velocity, mm/s (default 1)")
+    ap.add_argument("--figure", type=Path, default=None,
+                    help="write phi against V of the first law and size with a slope here (PNG)")
     args = ap.parse_args(argv)
     results = velocity_pairs.pooled(args)
     if results is None:
         return 2
     phis = specimen_phis(results, set(args.loads) if args.loads else None)
+    drawn = False
     for (law, n), group in phis.groupby(["law", "n_particles"]):
         print(f"## {law}, {n} discs: φ per specimen and velocity\n")
         grid = group.pivot(index="seed", columns="velocity_mm_s", values="phi_deg")
@@ -162,6 +205,12 @@ def main(argv=None) -> int:
             "SD (°)": means["sd"].map(lambda x: _f(x, ".2f")),
             "I at the lowest load": means["I"].map(lambda x: f"{x:.1e}")})))
         fits = fit_models(group, args.protocol, args.target)
+        if args.figure and len(fits) and not drawn:
+            slope_figure(group, args.figure, f"{law}, {n} discs: φ against shear velocity",
+                         {f"target {args.target:g} mm/s": args.target,
+                          f"protocol {args.protocol:g} mm/s": args.protocol})
+            drawn = True
+            print(f"wrote {args.figure}\n")
         i_per_v = float((group["inertial_number"] / group["velocity_mm_s"]).mean())
         if not len(fits):
             print("\nfewer than two velocities on one specimen: no slope\n")
@@ -171,6 +220,7 @@ def main(argv=None) -> int:
         print(markdown_table(pd.DataFrame({
             "model g(V)": fits["model"], "specimens": fits["specimens"], "φ values": fits["phis"],
             "b (° per unit g)": [f"{b:+.4f} ± {s:.4f}" for b, s in zip(fits["slope"], fits["slope_se"])],
+            "p (b = 0)": fits["slope_p"].map(lambda x: _f(x, ".3f")),
             "Δφ (°)": fits["dphi"].map(lambda x: _f(x, "+.2f")),
             "95 % interval (°)": [f"{_f(lo, '+.2f')} to {_f(hi, '+.2f')}" for lo, hi in zip(fits["low"], fits["high"])],
             f"inside ±{TOLERANCE_DEG:g}°": fits["within"].map({True: "yes", False: "no"}),
