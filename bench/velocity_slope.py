@@ -136,9 +136,11 @@ def measured_difference(phis: pd.DataFrame, protocol: float, target: float) -> d
 _f = velocity_pairs._f
 
 
-def slope_figure(phis: pd.DataFrame, path: Path, title: str, marks: dict[str, float]) -> None:
+def slope_figure(phis: pd.DataFrame, fits: pd.DataFrame, path: Path, title: str,
+                 marks: dict[str, float]) -> None:
     """phi against V for every specimen (thin), their mean per velocity, and the linear and
-    sqrt fits drawn from V = 0 through the specimens' mean intercept."""
+    sqrt fits of ``fits`` (fit_models) drawn from V = 0 through the specimens' mean
+    intercept."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -153,13 +155,11 @@ def slope_figure(phis: pd.DataFrame, path: Path, title: str, marks: dict[str, fl
     means = data.groupby("velocity_mm_s")["phi_deg"].mean()
     ax.plot(means.index, means.to_numpy(), "ks", ms=6, label="mean over the specimens run")
     speeds = np.linspace(0.0, data["velocity_mm_s"].max(), 200)
+    slopes = fits.set_index("model")["slope"]
     for name, style in (("linear in V", "-"), ("sqrt V", "--")):
-        g = MODELS[name]
-        model = smf.ols("phi_deg ~ C(specimen) + g",
-                        data=data.assign(g=g(data["velocity_mm_s"].to_numpy(float)))).fit()
-        offset = float((data["phi_deg"] - model.params["g"] * g(data["velocity_mm_s"].to_numpy(float))).mean())
-        ax.plot(speeds, offset + model.params["g"] * g(speeds), "C0", ls=style,
-                label=f"fit, {name} (b = {model.params['g']:+.3f})")
+        g, b = MODELS[name], float(slopes[name])
+        offset = float((data["phi_deg"] - b * g(data["velocity_mm_s"].to_numpy(float))).mean())
+        ax.plot(speeds, offset + b * g(speeds), "C0", ls=style, label=f"fit, {name} (b = {b:+.3f})")
     for label, v in marks.items():
         ax.axvline(v, color="0.4", ls=":", lw=0.8)
         ax.annotate(label, (v, ax.get_ylim()[0]), xytext=(2, 2), textcoords="offset points",
@@ -206,7 +206,7 @@ def main(argv=None) -> int:
             "I at the lowest load": means["I"].map(lambda x: f"{x:.1e}")})))
         fits = fit_models(group, args.protocol, args.target)
         if args.figure and len(fits) and not drawn:
-            slope_figure(group, args.figure, f"{law}, {n} discs: φ against shear velocity",
+            slope_figure(group, fits, args.figure, f"{law}, {n} discs: φ against shear velocity",
                          {f"target {args.target:g} mm/s": args.target,
                           f"protocol {args.protocol:g} mm/s": args.protocol})
             drawn = True

@@ -171,5 +171,6 @@ def test_velocity_slope_quasi_static_threshold(velocity_slope):
 def test_velocity_slope_figure(velocity_slope, tmp_path):
     values = [(s, v, 17.0 + s - 0.05 * v + 0.1 * (-1) ** s) for s in (1, 2, 3) for v in (5, 15, 30)]
     path = tmp_path / "slope.png"
-    velocity_slope.slope_figure(_phis(values), path, "test", {"target 1 mm/s": 1.0})
+    fits = velocity_slope.fit_models(_phis(values), 5.0, 1.0)
+    velocity_slope.slope_figure(_phis(values), fits, path, "test", {"target 1 mm/s": 1.0})
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
