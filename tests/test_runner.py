@@ -253,9 +253,12 @@ def test_ctrl_c_stops_a_running_study_at_once(tmp_path, monkeypatch):
     from shearbox.sweep import to_toml
     case_file.write_text(to_toml(SMALL))
     env = {**os.environ, "SHEARBOX_LMP": str(exe)}
+    # a shell starts background jobs with SIGINT ignored, and a child inherits that (Python
+    # then never turns SIGINT into KeyboardInterrupt): give the run the terminal's default
     proc = subprocess.Popen([sys.executable, "-m", "shearbox.cli", "run", str(case_file),
                              "-o", str(tmp_path / "run"), "--no-progress"], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     status = tmp_path / "run" / "specimens" / "n120-s1" / "status.json"
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline and not (
