@@ -12,9 +12,11 @@ ENGINE := $(BUILD)/lmp_shearbox
 DEMO_DIR ?= runs/quick
 JOBS ?= 2
 
-# Debian packages: LAMMPS and its development files, MPI, the C++ tool chain, and
-# what unpacking the LAMMPS source package needs.
-DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ make dpkg-dev xz-utils
+# Debian packages: LAMMPS and its development files, MPI, the C++ tool chain, what
+# unpacking the LAMMPS source package needs, and SLURM with munge (the test suite starts a
+# single-node cluster of them for `shearbox run --executor slurm`; no daemon is enabled).
+DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ make dpkg-dev xz-utils \
+                   slurmctld slurmd slurm-client munge
 
 .PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 clean
 

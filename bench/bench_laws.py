@@ -3,7 +3,9 @@
 Settles ~1500 discs (2-4 mm, 1 cm thick, quartz: density/disc 26.5 kg/m^2) on a floor of
 fixed wall discs in a box periodic in x, then runs the same steps from the same state with
 each law and prints million atom-steps per second and the ratio to the fastest built-in
-granular style. Usage:
+granular style, and the side-by-side ratios of the spring law (gran/distance's incremental
+spring) to gran/hooke/history and to spring_builtin (pair granular's hooke +
+linear_history). Usage:
 
     python bench/bench_laws.py [--steps 20000] [--np 1 2] [--workdir DIR]
 """
@@ -76,7 +78,8 @@ neigh_modify delay 0 every 1 check yes exclude type 2 2
 
 
 def settle_deck(data_in: str, data_out: str) -> str:
-    spec = ContactSpec("spring", KN, KS, MU, 0.5, 0.5, 2 * D_MAX)
+    # the specimen of the earlier figures: pair granular's spring
+    spec = ContactSpec("spring_builtin", KN, KS, MU, 0.5, 0.5, 2 * D_MAX)
     return COMMON.format(newton="on", data=data_in) + "\n".join(
         pair_commands(spec)
         + ["fix 1 grains nve/sphere disc", "fix 2 all enforce2d",
@@ -105,16 +108,19 @@ def law_lines(name: str) -> list[str]:
                 "pair_coeff * *"]
     law, _, mass = name.partition(":")
     kw = {"mass": mass} if mass else {}
-    if law in ("distance", "spring_literal"):
-        kw["wall_group"] = "wall"
+    if law == "distance" and mass == "neighbor":
+        kw["wall_group"] = "wall"     # walls count as the grain's own mass in eq. (7)
     if law == "hertz_mindlin":
         kw.update(hertz_working_force_n=10.0, hertz_reference_radius_m=1.5e-3)
     return pair_commands(ContactSpec(law, KN, KS, MU, H, H, cut, **kw))
 
 
-LAWS = ["gran/hooke", "gran/hooke/history", "spring", "hertz_mindlin",
-        "distance:neighbor", "distance:reduced", "spring_literal:neighbor"]
-BUILTIN = ["gran/hooke", "gran/hooke/history", "spring", "hertz_mindlin"]
+LAWS = ["gran/hooke", "gran/hooke/history", "spring", "spring_builtin", "hertz_mindlin",
+        "distance:neighbor", "distance:reduced", "spring_literal"]
+BUILTIN = ["gran/hooke", "gran/hooke/history", "spring_builtin", "hertz_mindlin"]
+#: (law, reference) pairs whose ratio is printed side by side
+PAIRS = [("spring", "gran/hooke/history"), ("spring", "spring_builtin"),
+         ("distance:neighbor", "gran/hooke")]
 
 
 def run_deck(engine: Path, folder: Path, name: str, deck: str, nprocs: int) -> str:
@@ -174,6 +180,10 @@ def main(argv=None) -> int:
             fastest = max(results[(b, p)] for b in BUILTIN)
             cells += [f"{results[(law, p)]:.2f}", f"{results[(law, p)] / fastest:.2f}"]
         print(f"| {law} | " + " | ".join(cells) + " |")
+    print("\nside by side (same specimen, same steps, round-robin):")
+    for law, ref in PAIRS:
+        print("  " + "; ".join(f"np {p}: {law} / {ref} = {results[(law, p)] / results[(ref, p)]:.3f}"
+                               for p in args.nprocs))
     return 0
 
 

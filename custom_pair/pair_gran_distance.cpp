@@ -1,6 +1,6 @@
 /* ----------------------------------------------------------------------
    shearbox: pair style gran/distance (see pair_gran_distance.h and
-   custom_pair/README.md for the law, its signs and its options).
+   custom_pair/README.md for the laws, their signs and their options).
 
    Frame of one contact, seen from disc i (the paper's Fig. 1):
      n  unit vector from the centre of i to the centre of j
@@ -14,7 +14,14 @@
    Forces on i: f_n n + f_s s, torque f_s a_i (counter-clockwise > 0).
    Seen from j (n' = -n, s' = -s) vt, vth, vs and f_n are the same numbers,
    so the force on j is -f_n n - f_s' s and its torque f_s' a_j, where
-   f_s' differs from f_s only through the mass of the neighbour (mass neighbor).
+   f_s' differs from f_s only through the mass of the neighbour (tangential
+   distance, mass neighbor).
+
+   The tangential spring (tangential spring) of a contact is kept by a fix
+   NEIGH_HISTORY as one number per contact: its force on i along s. Because
+   s turns with n, the stored force vector f_e s turns rigidly with the
+   contact; seen from j the number is the same (f_e on j along s'), so the
+   history is handed from i to j unchanged (transfer_history()).
 ------------------------------------------------------------------------- */
 
 #include "pair_gran_distance.h"
@@ -24,6 +31,7 @@
 #include "domain.h"
 #include "error.h"
 #include "fix.h"
+#include "fix_neigh_history.h"
 #include "fix_nve_sphere.h"
 #include "force.h"
 #include "group.h"
@@ -38,6 +46,8 @@
 #include <cstring>
 
 using namespace LAMMPS_NS;
+
+const char *const PairGranDistance::HISTORY_FIX_ID = "NEIGH_HISTORY_GRAN_DISTANCE";
 
 namespace {
 
@@ -54,6 +64,8 @@ struct NVESpherePeek : public FixNVESphere {
 // I / a^2 of a disc of mass m: 1/2 m (I = 1/2 m a^2)
 constexpr double DISC_INERTIA = 0.5;
 
+const std::string DUMMY_SUFFIX = "_DUMMY";
+
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -68,14 +80,21 @@ PairGranDistance::PairGranDistance(LAMMPS *lmp) : Pair(lmp)
 
   kn = ks = hn = hs = mu = 0.0;
   tangential_model = TANGENTIAL_DISTANCE;
+  normal_model = NORMAL_LINEAR;
   mass_model = MASS_NEIGHBOR;
   xi = 2.0;
   cohesion = 0.0;
   cutoff_user = 0.0;
-  cn_factor = cs_factor = 0.0;
+  cn_factor = cs_factor = ks_tangent = 0.0;
   wall_bit = 0;
+  history = 0;
   cutoff_global = 0.0;
   count_contacts = count_sliding = 0.0;
+  neighprev = 0;
+
+  // the tangential spring seen from j is the same number as seen from i
+  nondefault_history_transfer = 1;
+  beyond_contact = 0;
 
   // compute pair gran/distance: [1] contacts, [2] contacts at the Coulomb limit
   nextra = 2;
@@ -86,6 +105,17 @@ PairGranDistance::PairGranDistance(LAMMPS *lmp) : Pair(lmp)
   single_extra = 4;
   svector = new double[single_extra];
   for (int m = 0; m < single_extra; m++) svector[m] = 0.0;
+
+  // a placeholder fix, replaced by the fix NEIGH_HISTORY in init_style() if the law has
+  // a tangential spring, so that the history fix keeps this place in the fix list
+  const std::string id = HISTORY_FIX_ID;
+  if (modify->find_fix(id) >= 0 || modify->find_fix(id + DUMMY_SUFFIX) >= 0)
+    error->all(FLERR,
+               "Pair gran/distance: only one instance of the style is supported "
+               "(fix {} exists already)",
+               id);
+  fix_history = modify->add_fix(id + DUMMY_SUFFIX + " all DUMMY");
+  fix_history_is_dummy = 1;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -96,6 +126,9 @@ PairGranDistance::~PairGranDistance()
   delete[] svector;
   pvector = nullptr;
   svector = nullptr;
+  const std::string id =
+      fix_history_is_dummy ? std::string(HISTORY_FIX_ID) + DUMMY_SUFFIX : HISTORY_FIX_ID;
+  if (modify->find_fix(id) >= 0) modify->delete_fix(id);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -139,11 +172,13 @@ void PairGranDistance::settings(int narg, char **arg)
   if (!(mu >= 0.0)) error->all(FLERR, "Pair gran/distance: mu must be >= 0, got {}", arg[4]);
 
   tangential_model = TANGENTIAL_DISTANCE;
+  normal_model = NORMAL_LINEAR;
   mass_model = MASS_NEIGHBOR;
   xi = 2.0;
   cohesion = 0.0;
   cutoff_user = 0.0;
   wall_group.clear();
+  int mass_given = 0, xi_given = 0;
 
   int iarg = 5;
   while (iarg < narg) {
@@ -154,12 +189,22 @@ void PairGranDistance::settings(int narg, char **arg)
     if (key == "tangential") {
       if (val == "distance")
         tangential_model = TANGENTIAL_DISTANCE;
+      else if (val == "spring")
+        tangential_model = TANGENTIAL_SPRING;
       else if (val == "spring_literal")
         tangential_model = TANGENTIAL_SPRING_LITERAL;
       else
         error->all(FLERR,
-                   "Pair gran/distance: tangential must be 'distance' or 'spring_literal', "
-                   "got '{}'",
+                   "Pair gran/distance: tangential must be 'distance', 'spring' or "
+                   "'spring_literal', got '{}'",
+                   val);
+    } else if (key == "normal") {
+      if (val == "linear")
+        normal_model = NORMAL_LINEAR;
+      else if (val == "power15")
+        normal_model = NORMAL_POWER15;
+      else
+        error->all(FLERR, "Pair gran/distance: normal must be 'linear' or 'power15', got '{}'",
                    val);
     } else if (key == "mass") {
       if (val == "neighbor")
@@ -169,9 +214,11 @@ void PairGranDistance::settings(int narg, char **arg)
       else
         error->all(FLERR, "Pair gran/distance: mass must be 'neighbor' or 'reduced', got '{}'",
                    val);
+      mass_given = 1;
     } else if (key == "xi") {
       xi = utils::numeric(FLERR, val.c_str(), false, lmp);
       if (!(xi >= 0.0)) error->all(FLERR, "Pair gran/distance: xi must be >= 0, got {}", val);
+      xi_given = 1;
     } else if (key == "cohesion") {
       cohesion = utils::numeric(FLERR, val.c_str(), false, lmp);
       if (!(cohesion >= 0.0))
@@ -184,15 +231,49 @@ void PairGranDistance::settings(int narg, char **arg)
       wall_group = val;
     } else {
       error->all(FLERR,
-                 "Pair gran/distance: unknown keyword '{}' (expected tangential, mass, xi, "
-                 "cohesion, cutoff or walls)",
+                 "Pair gran/distance: unknown keyword '{}' (expected tangential, normal, mass, "
+                 "xi, cohesion, cutoff or walls)",
                  key);
     }
     iarg += 2;
   }
 
-  cn_factor = 2.0 * hn * sqrt(kn);
-  cs_factor = 2.0 * hs * sqrt(ks);
+  // keywords that would be silently ignored are refused
+  if (tangential_model != TANGENTIAL_DISTANCE) {
+    const char *name = tangential_model == TANGENTIAL_SPRING ? "spring" : "spring_literal";
+    if (mass_given)
+      error->all(FLERR,
+                 "Pair gran/distance: keyword 'mass' has no effect under tangential {} "
+                 "(it chooses the mass of the distance conversion, eq. 7): remove it",
+                 name);
+    if (xi_given)
+      error->all(FLERR,
+                 "Pair gran/distance: keyword 'xi' has no effect under tangential {} "
+                 "(it is the coefficient of the distance conversion, eq. 7): remove it",
+                 name);
+    if (!wall_group.empty())
+      error->all(FLERR,
+                 "Pair gran/distance: keyword 'walls' has no effect under tangential {} "
+                 "(it sets the neighbour mass of the distance conversion, eq. 7; dashpots "
+                 "always use the pair's reduced mass): remove it",
+                 name);
+  } else if (mass_model == MASS_REDUCED && !wall_group.empty()) {
+    error->all(FLERR,
+               "Pair gran/distance: keyword 'walls' has no effect with mass reduced (the "
+               "reduced mass of the pair is used for walls too): remove it");
+  }
+
+  history = (tangential_model == TANGENTIAL_SPRING) ? 1 : 0;
+  if (normal_model == NORMAL_LINEAR) {
+    cn_factor = 2.0 * hn * sqrt(kn);
+    cs_factor = 2.0 * hs * sqrt(ks);
+    ks_tangent = ks;
+  } else {
+    // tangent stiffnesses 1.5 k delta^1/2: dashpot 2 h sqrt(m_eff 1.5 k) delta^1/4
+    cn_factor = 2.0 * hn * sqrt(1.5 * kn);
+    cs_factor = 2.0 * hs * sqrt(1.5 * ks);
+    ks_tangent = 1.5 * ks;
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -237,6 +318,8 @@ void PairGranDistance::init_style()
                "Pair gran/distance requires ghost atoms to store velocity: "
                "add 'comm_modify vel yes'");
   if (update->dt <= 0.0) error->all(FLERR, "Pair gran/distance: time step must be > 0");
+  if (history && atom->tag_enable == 0)
+    error->all(FLERR, "Pair gran/distance: tangential spring requires atom IDs");
 
   // the law assumes disc inertia (I = 1/2 m a^2): refuse a sphere integrator
   for (int m = 0; m < modify->nfix; m++) {
@@ -260,9 +343,26 @@ void PairGranDistance::init_style()
     wall_bit = group->bitmask[igroup];
   }
 
-  // a radius-aware ("size") half list: pairs closer than radsum + skin
+  // a radius-aware ("size") half list: pairs closer than radsum + skin; with a spring,
+  // the list also flags the pairs whose history fix NEIGH_HISTORY must carry over
   int irequest = neighbor->request(this, instance_me);
   neighbor->requests[irequest]->size = 1;
+  if (history) neighbor->requests[irequest]->history = 1;
+
+  // first init with a spring: the fix NEIGH_HISTORY replaces the placeholder. Its ID is
+  // fixed, so a fix of that ID in a restart file gets its springs back here.
+  if (history && fix_history_is_dummy) {
+    const std::string id = HISTORY_FIX_ID;
+    fix_history = modify->replace_fix(id + DUMMY_SUFFIX, id + " all NEIGH_HISTORY 1", 1);
+    fix_history_is_dummy = 0;
+  }
+  if (history) {
+    int ifix = modify->find_fix(HISTORY_FIX_ID);
+    if (ifix < 0)
+      error->all(FLERR, "Pair gran/distance: its fix {} was deleted", HISTORY_FIX_ID);
+    fix_history = modify->fix[ifix];
+    static_cast<FixNeighHistory *>(fix_history)->pair = this;
+  }
 
   // largest contact distance: twice the largest radius now in the system
   double maxrad_local = 0.0;
@@ -296,12 +396,25 @@ double PairGranDistance::init_one(int i, int j)
 }
 
 /* ----------------------------------------------------------------------
-   forces of one contact (i, j) in contact, both sides; see the header
-   comment of this file for the frame
+   the tangential spring of a contact is the same number seen from j
 ------------------------------------------------------------------------- */
 
+void PairGranDistance::transfer_history(double *source, double *target)
+{
+  target[0] = source[0];
+}
+
+/* ----------------------------------------------------------------------
+   forces of one contact (i, j) in contact, both sides; see the header
+   comment of this file for the frame.
+   spring: the contact's tangential spring (tangential spring only);
+   update = 0 leaves it as it is (setup, single())
+------------------------------------------------------------------------- */
+
+template <int TANGENTIAL, int NORMAL>
 inline void PairGranDistance::contact_forces(int i, int j, double nx, double ny, double delta,
-                                             double dt, Contact &c) const
+                                             double dt, double *spring, int update,
+                                             Contact &c) const
 {
   const double *const vi = atom->v[i];
   const double *const vj = atom->v[j];
@@ -319,35 +432,69 @@ inline void PairGranDistance::contact_forces(int i, int j, double nx, double ny,
   const double vth = -(ri * wi + rj * wj);
   const double vs = vt + vth;
 
-  // masses; a wall neighbour takes the other disc's mass (see README)
-  double mi = atom->rmass[i];
-  double mj = atom->rmass[j];
-  if (wall_bit) {
-    const int *mask = atom->mask;
-    const bool wall_i = mask[i] & wall_bit;
-    const bool wall_j = mask[j] & wall_bit;
-    if (wall_j && !wall_i)
-      mj = mi;
-    else if (wall_i && !wall_j)
-      mi = mj;
-  }
+  // dashpots: the real reduced mass of the two discs, walls and plate included
+  const double mi = atom->rmass[i];
+  const double mj = atom->rmass[j];
   const double meff = mi * mj / (mi + mj);
   const double sqrt_meff = sqrt(meff);
 
+  // normal spring and the dashpots' stiffness: linear k delta, or k delta^3/2 with
+  // the tangent stiffness 1.5 k delta^1/2 in the dashpots (power15)
+  double f_elastic, damp_scale, sqrt_delta = 0.0;
+  if (NORMAL == NORMAL_LINEAR) {
+    f_elastic = kn * delta;
+    damp_scale = sqrt_meff;
+  } else {
+    sqrt_delta = sqrt(delta);
+    f_elastic = kn * delta * sqrt_delta;
+    damp_scale = sqrt_meff * sqrt(sqrt_delta);
+  }
+
   // normal: spring + dashpot, c_n = 2 h_n sqrt(m_eff k_n)
-  c.fn = -kn * delta + cn_factor * sqrt_meff * vn;
+  c.fn = -f_elastic + cn_factor * damp_scale * vn;
   const double compressive = c.fn < 0.0 ? -c.fn : 0.0;
   const double cap = cohesion + mu * compressive;
-  const double damp_s = cs_factor * sqrt_meff * vs;
+  const double damp_s = cs_factor * damp_scale * vs;
 
-  if (tangential_model == TANGENTIAL_DISTANCE) {
-    // eq. (7)-(8): (xi/dt) (m vt + I/a^2 vth) + c_s vs, disc I/a^2 = m/2
+  if (TANGENTIAL == TANGENTIAL_SPRING) {
+    // incremental spring f_e += k_t vs dt (k_t = k_s, or 1.5 k_s delta^1/2), plus the
+    // dashpot; at the cap the total takes the trial force's sign and the spring keeps
+    // what the cap leaves after the dashpot
+    double f_e = *spring;
+    if (update) f_e += (NORMAL == NORMAL_LINEAR ? ks_tangent : ks_tangent * sqrt_delta) * vs * dt;
+    double f = f_e + damp_s;
+    int slide = 0;
+    if (fabs(f) > cap) {
+      f = f > 0.0 ? cap : -cap;
+      f_e = f - damp_s;
+      slide = 1;
+    }
+    if (update) *spring = f_e;
+    c.fs_i = c.fs_j = f;
+    c.slide_i = c.slide_j = slide;
+    return;
+  }
+
+  if (TANGENTIAL == TANGENTIAL_DISTANCE) {
+    // eq. (7)-(8): (xi/dt) (M vt + I/a^2 vth) + c_s vs, disc I/a^2 = M/2
     const double factor = xi / dt;
+    const double motion = vt + DISC_INERTIA * vth;
     if (mass_model == MASS_NEIGHBOR) {
-      c.fs_i = factor * mj * (vt + DISC_INERTIA * vth) + damp_s;
-      c.fs_j = factor * mi * (vt + DISC_INERTIA * vth) + damp_s;
+      // the neighbour's mass; a wall or plate neighbour takes the grain's own (README)
+      double m_for_i = mj, m_for_j = mi;
+      if (wall_bit) {
+        const int *mask = atom->mask;
+        const bool wall_i = mask[i] & wall_bit;
+        const bool wall_j = mask[j] & wall_bit;
+        if (wall_j && !wall_i)
+          m_for_i = mi;
+        else if (wall_i && !wall_j)
+          m_for_j = mj;
+      }
+      c.fs_i = factor * m_for_i * motion + damp_s;
+      c.fs_j = factor * m_for_j * motion + damp_s;
     } else {
-      c.fs_i = factor * meff * (vt + DISC_INERTIA * vth) + damp_s;
+      c.fs_i = factor * meff * motion + damp_s;
       c.fs_j = c.fs_i;
     }
   } else {
@@ -376,6 +523,29 @@ void PairGranDistance::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
+  if (normal_model == NORMAL_LINEAR) {
+    if (tangential_model == TANGENTIAL_SPRING)
+      eval<TANGENTIAL_SPRING, NORMAL_LINEAR>();
+    else if (tangential_model == TANGENTIAL_DISTANCE)
+      eval<TANGENTIAL_DISTANCE, NORMAL_LINEAR>();
+    else
+      eval<TANGENTIAL_SPRING_LITERAL, NORMAL_LINEAR>();
+  } else {
+    if (tangential_model == TANGENTIAL_SPRING)
+      eval<TANGENTIAL_SPRING, NORMAL_POWER15>();
+    else if (tangential_model == TANGENTIAL_DISTANCE)
+      eval<TANGENTIAL_DISTANCE, NORMAL_POWER15>();
+    else
+      eval<TANGENTIAL_SPRING_LITERAL, NORMAL_POWER15>();
+  }
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ---------------------------------------------------------------------- */
+
+template <int TANGENTIAL, int NORMAL> void PairGranDistance::eval()
+{
   double **x = atom->x;
   double **f = atom->f;
   double **torque = atom->torque;
@@ -383,11 +553,20 @@ void PairGranDistance::compute(int eflag, int vflag)
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const double dt = update->dt;
+  // the springs advance once per step: not while setup() recomputes the forces
+  const int update_springs = update->setupflag ? 0 : 1;
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
+  int **firsttouch = nullptr;
+  double **firstspring = nullptr;
+  if (TANGENTIAL == TANGENTIAL_SPRING) {
+    auto *fix = static_cast<FixNeighHistory *>(fix_history);
+    firsttouch = fix->firstflag;
+    firstspring = fix->firstvalue;
+  }
 
   double contacts = 0.0, sliding = 0.0;
   Contact c;
@@ -399,6 +578,12 @@ void PairGranDistance::compute(int eflag, int vflag)
     const double ri = radius[i];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
+    int *touch = nullptr;
+    double *springs = nullptr;
+    if (TANGENTIAL == TANGENTIAL_SPRING) {
+      touch = firsttouch[i];
+      springs = firstspring[i];
+    }
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -406,13 +591,26 @@ void PairGranDistance::compute(int eflag, int vflag)
       const double dy = x[j][1] - yi_;
       const double rsq = dx * dx + dy * dy;
       const double radsum = ri + radius[j];
-      if (rsq >= radsum * radsum) continue;
+      if (rsq >= radsum * radsum) {
+        if (TANGENTIAL == TANGENTIAL_SPRING) {
+          // apart: the contact and its spring are gone
+          touch[jj] = 0;
+          springs[jj] = 0.0;
+        }
+        continue;
+      }
 
       const double r = sqrt(rsq);
       const double rinv = 1.0 / r;
       const double nx = dx * rinv;
       const double ny = dy * rinv;
-      contact_forces(i, j, nx, ny, radsum - r, dt, c);
+      double *spring = nullptr;
+      if (TANGENTIAL == TANGENTIAL_SPRING) {
+        touch[jj] = 1;
+        spring = &springs[jj];
+      }
+      contact_forces<TANGENTIAL, NORMAL>(i, j, nx, ny, radsum - r, dt, spring, update_springs,
+                                         c);
 
       // force on i: fn n + fs_i s, s = (-ny, nx)
       const double fx = c.fn * nx - c.fs_i * ny;
@@ -444,13 +642,47 @@ void PairGranDistance::compute(int eflag, int vflag)
   count_sliding = sliding;
   pvector[0] = contacts;
   pvector[1] = sliding;
+}
 
-  if (vflag_fdotr) virial_fdotr_compute();
+/* ----------------------------------------------------------------------
+   the stored spring of pair (i, j) in the pair's neighbour list, or nullptr
+------------------------------------------------------------------------- */
+
+double *PairGranDistance::spring_of(int i, int j)
+{
+  if (!history || fix_history_is_dummy || list == nullptr) return nullptr;
+  auto *fix = static_cast<FixNeighHistory *>(fix_history);
+  if (fix->firstvalue == nullptr) return nullptr;
+  // search the whole list of i, starting after the last hit (the next pair asked for
+  // is usually the next neighbour); also try i in j's list
+  for (int pass = 0; pass < 2; pass++) {
+    const int a = pass == 0 ? i : j;
+    const int b = pass == 0 ? j : i;
+    if (a >= atom->nlocal) continue;
+    const int jnum = list->numneigh[a];
+    const int *jlist = list->firstneigh[a];
+    for (int k = 0; k < jnum; k++) {
+      neighprev++;
+      if (neighprev >= jnum) neighprev = 0;
+      if ((jlist[neighprev] & NEIGHMASK) == b) return &fix->firstvalue[a][neighprev];
+    }
+  }
+  return nullptr;
+}
+
+/* ---------------------------------------------------------------------- */
+
+template <int TANGENTIAL, int NORMAL>
+void PairGranDistance::single_contact(int i, int j, double nx, double ny, double delta,
+                                      double *spring, Contact &c) const
+{
+  contact_forces<TANGENTIAL, NORMAL>(i, j, nx, ny, delta, update->dt, spring, 0, c);
 }
 
 /* ----------------------------------------------------------------------
    one pair: fforce such that fforce * (x_i - x_j) is the normal force on i;
-   svector = fn (paper's sign, on i), fs on i, fs on j, 1 if i's side slides
+   svector = fn (paper's sign, on i), fs on i, fs on j, 1 if i's side slides.
+   A spring is read as the last step left it (it does not advance here).
 ------------------------------------------------------------------------- */
 
 double PairGranDistance::single(int i, int j, int /*itype*/, int /*jtype*/, double rsq,
@@ -466,8 +698,30 @@ double PairGranDistance::single(int i, int j, int /*itype*/, int /*jtype*/, doub
   const double dx = x[j][0] - x[i][0];
   const double dy = x[j][1] - x[i][1];
   const double r = sqrt(rsq);
+  const double nx = dx / r, ny = dy / r, delta = radsum - r;
+  double spring_zero = 0.0;
+  double *spring = nullptr;
+  if (history) {
+    spring = spring_of(i, j);
+    if (spring == nullptr) spring = &spring_zero;
+  }
   Contact c;
-  contact_forces(i, j, dx / r, dy / r, radsum - r, update->dt, c);
+  if (normal_model == NORMAL_LINEAR) {
+    if (tangential_model == TANGENTIAL_SPRING)
+      single_contact<TANGENTIAL_SPRING, NORMAL_LINEAR>(i, j, nx, ny, delta, spring, c);
+    else if (tangential_model == TANGENTIAL_DISTANCE)
+      single_contact<TANGENTIAL_DISTANCE, NORMAL_LINEAR>(i, j, nx, ny, delta, spring, c);
+    else
+      single_contact<TANGENTIAL_SPRING_LITERAL, NORMAL_LINEAR>(i, j, nx, ny, delta, spring, c);
+  } else {
+    if (tangential_model == TANGENTIAL_SPRING)
+      single_contact<TANGENTIAL_SPRING, NORMAL_POWER15>(i, j, nx, ny, delta, spring, c);
+    else if (tangential_model == TANGENTIAL_DISTANCE)
+      single_contact<TANGENTIAL_DISTANCE, NORMAL_POWER15>(i, j, nx, ny, delta, spring, c);
+    else
+      single_contact<TANGENTIAL_SPRING_LITERAL, NORMAL_POWER15>(i, j, nx, ny, delta, spring,
+                                                                c);
+  }
   fforce = -c.fn / r;
   svector[0] = c.fn;
   svector[1] = c.fs_i;

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from shearbox import readers, stability
+from shearbox import microstructure, readers, stability, strength
 
 
 @dataclass(frozen=True)
@@ -21,17 +21,14 @@ class Settings:
 
     peak_window_m: float = 0.25e-3       # moving-median window, in shear displacement
     min_window_samples: int = 5          # the window is widened to hold at least this many
-    residual_fraction: float = 0.2       # residual = mean over the last 20% of the shear
     band_thickness_d50: float = 10.0     # shear band = 10 d50, for the shear rate of I
     completion_tolerance: float = 0.01   # reached shear_distance within 1% (or 2 samples)
-    include_incomplete: bool = False     # let incomplete tests into the phi fits
+    include_incomplete: bool = False     # let incomplete and unfinished tests into the phi fits
     ci_level: float = 0.95               # between-seed confidence interval
 
     def __post_init__(self):
         if not self.peak_window_m > 0:
             raise ValueError(f"peak window must be > 0 m, got {self.peak_window_m}")
-        if not 0 < self.residual_fraction <= 1:
-            raise ValueError(f"residual fraction must be in (0, 1], got {self.residual_fraction}")
         if not self.band_thickness_d50 > 0:
             raise ValueError(f"band thickness must be > 0 d50, got {self.band_thickness_d50}")
         if not 0 < self.ci_level < 1:
@@ -114,7 +111,8 @@ def inertial_number(velocity_m_s: float, d50_m: float, density_kg_m3: float, sig
 
 def completion(meta: dict, status: dict | None, series: readers.Series | None,
                settings: Settings = Settings()) -> tuple[bool, str]:
-    """Whether the shear stage ran to its end, and why not when it did not."""
+    """Whether the shear stage ran to its end (its stop rule or its hard limit) with an
+    intact series, and why not when it did not."""
     reasons = []
     state = readers.stage_state(status, "shear")
     if state != "done":
@@ -126,9 +124,10 @@ def completion(meta: dict, status: dict | None, series: readers.Series | None,
             reasons.append("shear.csv damaged: " + "; ".join(series.problems))
         frame = series.frame
         planned = float(meta["shear_distance_m"])
+        stopped_by_rule = bool(((status or {}).get("shear_stop") or {}).get("met"))
         if len(frame) == 0:
             reasons.append("no shear samples")
-        else:
+        elif not stopped_by_rule:
             disp = frame["disp_m"].to_numpy(float)
             reached = float(np.max(np.abs(disp - disp[0])))
             spacing = float(np.median(np.abs(np.diff(disp)))) if len(disp) > 1 else 0.0
@@ -138,6 +137,94 @@ def completion(meta: dict, status: dict | None, series: readers.Series | None,
     return (not reasons), "; ".join(reasons)
 
 
+def stop_rule_of(meta: dict) -> strength.StopRule:
+    """The test's stop rule (test.json); a folder written before the rule existed gets
+    today's defaults."""
+    if "stop_rule" in meta:
+        return strength.StopRule.from_record(meta)
+    from shearbox.case import ShearTable
+    return strength.StopRule.from_shear_table(ShearTable(), float(meta["d50_m"]))
+
+
+def _window_mean(frame: pd.DataFrame | None, column: str, start_mm: float | None = None) -> float:
+    """Mean of a series column, over the displacement window from start_mm (the whole
+    series without it); NaN when absent."""
+    if frame is None or column not in frame.columns or len(frame) == 0:
+        return math.nan
+    values = frame[column].to_numpy(float)
+    if start_mm is not None:
+        disp = np.abs(frame["disp_m"].to_numpy(float) - float(frame["disp_m"].iloc[0])) * 1e3
+        values = values[disp >= start_mm]
+    values = values[np.isfinite(values)]
+    return float(values.mean()) if len(values) else math.nan
+
+
+def _last_window_of_compaction(frame: pd.DataFrame | None, column: str, share: float = 0.1) -> float:
+    """Mean of a compaction series column over its last ``share`` of samples."""
+    if frame is None or column not in frame.columns or len(frame) == 0:
+        return math.nan
+    values = frame[column].to_numpy(float)
+    values = values[-max(1, int(round(share * len(values)))):]
+    values = values[np.isfinite(values)]
+    return float(values.mean()) if len(values) else math.nan
+
+
+def support_columns(output: readers.TestOutput, start_mm: float | None) -> dict:
+    """Normal stress under the plate and at the bottom (less the specimen's weight) after
+    compaction and over the critical-state window, and the share the side walls carry."""
+    meta = output.meta
+    names = ("sigma_plate", "sigma_bottom")
+    if output.folder is None or "width_m" not in meta or "thickness_m" not in meta:
+        return {f"{name}_{label}_kpa": math.nan for name in names for label in ("compacted", "cv")} \
+            | {f"side_wall_share_{label}": math.nan for label in ("compacted", "cv")}
+    area = float(meta["width_m"]) * float(meta["thickness_m"])
+    atoms = output.atoms("compacted.data")
+    weight = math.nan
+    if atoms is not None:
+        weight = microstructure.grain_weight_n(
+            atoms, float(meta["grain_density_kg_m3"]) * float(meta["thickness_m"]),
+            float(meta.get("gravity_m_s2", 9.81)))
+    out = {}
+    sources = (("compacted", output.compact.frame if output.compact else None, None),
+               ("cv", output.shear.frame if output.shear else None, start_mm))
+    for label, frame, start in sources:
+        if label == "compacted":
+            plate = _last_window_of_compaction(frame, "fy_plate_n")
+            bottom = _last_window_of_compaction(frame, "fy_bottom_n")
+        else:
+            plate = _window_mean(frame, "fy_plate_n", start) if start is not None else math.nan
+            bottom = _window_mean(frame, "fy_bottom_n", start) if start is not None else math.nan
+        sigma_plate = plate / area / 1e3
+        sigma_bottom = (bottom - weight) / area / 1e3
+        out[f"sigma_plate_{label}_kpa"] = sigma_plate
+        out[f"sigma_bottom_{label}_kpa"] = sigma_bottom
+        out[f"side_wall_share_{label}"] = (1 - sigma_bottom / sigma_plate
+                                           if sigma_plate and math.isfinite(sigma_plate) else math.nan)
+    return out
+
+
+def microstructure_columns(output: readers.TestOutput, start_mm: float | None) -> dict:
+    """Area fraction and coordination after compaction and at the end of the shear; the
+    share of sliding contacts after compaction and over the critical-state window (laws
+    with pair output only)."""
+    width = float(output.meta.get("width_m", math.nan))
+    out = {}
+    for label, name in (("compacted", "compacted.data"), ("end", "sheared.data")):
+        try:
+            atoms = output.atoms(name) if output.folder is not None else None
+            described = microstructure.describe(atoms, width)
+        except readers.RunFolderError:
+            described = microstructure.describe(None, width)
+        out[f"area_fraction_{label}"] = described["area_fraction"]
+        out[f"coordination_{label}"] = described["coordination"]
+    out["sliding_fraction_compacted"] = _last_window_of_compaction(
+        output.compact.frame if output.compact else None, "sliding_fraction")
+    out["sliding_fraction_end"] = (_window_mean(output.shear.frame if output.shear else None,
+                                                "sliding_fraction", start_mm)
+                                   if start_mm is not None else math.nan)
+    return out
+
+
 def summarize_test(output: readers.TestOutput, settings: Settings = Settings()) -> dict:
     """One row of results.csv."""
     meta = output.meta
@@ -145,35 +232,47 @@ def summarize_test(output: readers.TestOutput, settings: Settings = Settings()) 
     frame = output.shear.frame if output.shear is not None else None
     curve = shear_curve(frame, settings)
     sigma = float(meta["sigma_pa"])
-    row = {
+    row = {name: math.nan for name in RESULT_COLUMNS}
+    row.update({
         "test_id": meta["test_id"], "specimen_id": meta.get("specimen_id", ""),
         "law": meta["law"], "n_particles": int(meta["n_particles"]), "seed": int(meta["seed"]),
-        "sigma_kpa": sigma / 1e3, "tau_peak_kpa": np.nan, "tau_peak_raw_kpa": np.nan,
-        "disp_at_peak_mm": np.nan, "tau_residual_kpa": np.nan, "tau_peak_over_sigma": np.nan,
-        "dilation_angle_deg": np.nan, "dh_final_mm": np.nan, "sigma_plate_mean_kpa": np.nan,
+        "sigma_kpa": sigma / 1e3, "strength_state": "", "strength_reason": "",
+        "distinct_peak": False,
         "inertial_number": inertial_number(meta["velocity_m_s"], meta["d50_m"],
                                            meta["grain_density_kg_m3"], sigma,
                                            settings.band_thickness_d50),
         "velocity_mm_s": float(meta["velocity_m_s"]) * 1e3,
         "shear_distance_mm": float(meta["shear_distance_m"]) * 1e3,
-        "disp_reached_mm": np.nan, "complete": complete, "incomplete_reason": reason,
-        "n_samples": len(curve),
-    }
+        "complete": complete, "incomplete_reason": reason, "n_samples": len(curve),
+    })
+    start_mm = None
     if len(curve):
-        peak_index = int(np.argmax(curve["tau_smooth_kpa"].to_numpy()))
-        row["tau_peak_kpa"] = float(curve["tau_smooth_kpa"].iloc[peak_index])
+        found = strength.strength(curve, stop_rule_of(meta))
+        row["strength_state"] = found.state if complete else "incomplete"
+        row["strength_reason"] = found.reason if complete else reason
+        row["tau_f_kpa"] = found.tau_f_kpa
+        row["distinct_peak"] = found.distinct_peak
+        row["tau_peak_kpa"] = found.tau_peak_kpa
+        row["disp_at_peak_mm"] = found.disp_at_peak_mm
         row["tau_peak_raw_kpa"] = float(curve["tau_kpa"].max())
-        row["disp_at_peak_mm"] = float(curve["disp_mm"].iloc[peak_index])
-        row["tau_peak_over_sigma"] = row["tau_peak_kpa"] / row["sigma_kpa"]
+        row["tau_f_over_sigma"] = row["tau_f_kpa"] / row["sigma_kpa"]
         row["disp_reached_mm"] = float(curve["disp_mm"].iloc[-1])
         row["dh_final_mm"] = float(curve["dh_smooth_mm"].iloc[-1])
         if np.isfinite(curve["psi_deg"]).any():
             row["dilation_angle_deg"] = float(np.nanmax(curve["psi_deg"]))
-        if complete:
-            start = (1 - settings.residual_fraction) * row["disp_reached_mm"]
-            row["tau_residual_kpa"] = float(curve.loc[curve["disp_mm"] >= start, "tau_kpa"].mean())
-        if "sigma_plate_pa" in frame.columns:
-            row["sigma_plate_mean_kpa"] = float(frame["sigma_plate_pa"].mean()) / 1e3
+        cv = found.critical
+        if cv is not None and complete:   # an unfinished series has no critical state
+            start_mm = cv.start_mm
+            row.update({"tau_cv_kpa": cv.tau_kpa, "tau_cv_se_kpa": cv.tau_se_kpa,
+                        "cv_start_mm": cv.start_mm, "cv_end_mm": cv.end_mm,
+                        "cv_n_effective": cv.n_effective,
+                        "cv_tau_change_kpa": cv.tau_change_kpa,
+                        "cv_height_change_mm": cv.height_change_mm})
+    else:
+        row["strength_state"] = "incomplete"
+        row["strength_reason"] = reason or "no shear samples"
+    row.update(support_columns(output, start_mm))
+    row.update(microstructure_columns(output, start_mm))
     return row
 
 
@@ -252,45 +351,80 @@ def seed_interval(phis, level: float = 0.95) -> tuple[float, float, float, float
 
 
 PHI_COLUMNS = [
-    "law", "n_particles", "n_tests", "n_incomplete_excluded", "sigma_kpa_values",
+    "law", "n_particles", "n_tests", "n_incomplete_excluded", "n_unfinished_excluded",
+    "n_no_steady_strength", "sigma_kpa_values",
     "phi_origin_deg", "phi_origin_se_deg", "phi_free_deg", "phi_free_se_deg",
     "c_free_kpa", "c_free_se_kpa", "n_seeds", "phi_seed_mean_deg", "phi_seed_sd_deg",
-    "phi_seed_ci_low_deg", "phi_seed_ci_high_deg", "ci_level", "note",
+    "phi_seed_ci_low_deg", "phi_seed_ci_high_deg",
+    "phi_cv_deg", "phi_cv_se_deg", "phi_cv_seed_mean_deg", "phi_cv_seed_sd_deg",
+    "phi_cv_seed_ci_low_deg", "phi_cv_seed_ci_high_deg", "ci_level", "note",
 ]
 
 
+def usable_tests(group: pd.DataFrame, settings: Settings = Settings()) -> tuple[pd.DataFrame, dict]:
+    """The tests of a group that enter the phi fits, and how many were kept out and why.
+
+    A test enters when its shear is complete and its stop rule was met (strength state
+    critical_state); tests that reached the hard limit first (unfinished) and incomplete
+    ones enter only with ``include_incomplete``; a test without steady strength never."""
+    state = group["strength_state"].astype(str)
+    no_strength = state == strength.NO_STEADY_STRENGTH
+    unfinished = state == strength.UNFINISHED
+    incomplete = ~group["complete"].astype(bool)
+    keep = np.isfinite(group["tau_f_kpa"].to_numpy(float)) & ~no_strength.to_numpy()
+    if not settings.include_incomplete:
+        keep &= ~(unfinished | incomplete).to_numpy()
+    counts = {"no_steady_strength": int(no_strength.sum()),
+              "unfinished": 0 if settings.include_incomplete else int((unfinished & ~incomplete).sum()),
+              "incomplete": 0 if settings.include_incomplete else int(incomplete.sum())}
+    return group[keep], counts
+
+
 def friction_angles(results: pd.DataFrame, settings: Settings = Settings()) -> pd.DataFrame:
-    """One row per law × particle count: eq. (10) through the origin and with free c, on
-    the smoothed peak strengths against the nominal sigma of test.json."""
+    """One row per law × particle count: eq. (10) through the origin and with free c on
+    tau_f (a distinct peak, or the critical state where there is none), and phi_cv through
+    the origin on the critical-state mean tau_cv, against the nominal sigma of test.json."""
     rows = []
     for (law, n_particles), group in results.groupby(["law", "n_particles"], sort=True):
-        usable = group[np.isfinite(group["tau_peak_kpa"])]
-        incomplete = usable[~usable["complete"].astype(bool)]
-        excluded = 0 if settings.include_incomplete else len(incomplete)
-        used = usable if settings.include_incomplete else usable[usable["complete"].astype(bool)]
+        used, counts = usable_tests(group, settings)
         notes = []
-        if excluded:
-            notes.append(f"{excluded} incomplete test(s) excluded")
-        elif len(incomplete):
-            notes.append(f"{len(incomplete)} incomplete test(s) included on request")
-        if len(group) > len(usable):
-            notes.append(f"{len(group) - len(usable)} test(s) without shear samples")
-        origin = fit_through_origin(used["sigma_kpa"], used["tau_peak_kpa"])
-        free = fit_free_intercept(used["sigma_kpa"], used["tau_peak_kpa"])
-        if used["sigma_kpa"].nunique() < 3:
+        if counts["no_steady_strength"]:
+            notes.append(f"{counts['no_steady_strength']} test(s) without steady strength "
+                         "kept out")
+        if counts["unfinished"]:
+            notes.append(f"{counts['unfinished']} test(s) that reached the hard limit before "
+                         "the stop rule excluded")
+        if counts["incomplete"]:
+            notes.append(f"{counts['incomplete']} incomplete test(s) excluded")
+        if settings.include_incomplete and (group["strength_state"] != strength.CRITICAL_STATE).any():
+            notes.append("unfinished or incomplete tests included on request")
+        if len(used) == 0:
+            notes.append("no test with a steady strength: no phi")
+        origin = fit_through_origin(used["sigma_kpa"], used["tau_f_kpa"])
+        free = fit_free_intercept(used["sigma_kpa"], used["tau_f_kpa"])
+        cv = fit_through_origin(used["sigma_kpa"], used["tau_cv_kpa"])
+        if 0 < used["sigma_kpa"].nunique() < 3:
             notes.append("fewer than 3 loads: free-c standard errors undefined")
-        seed_phis = [fit_through_origin(s["sigma_kpa"], s["tau_peak_kpa"]).phi_deg
-                     for _, s in used.groupby("seed")]
+        seed_phis = [fit_through_origin(t["sigma_kpa"], t["tau_f_kpa"]).phi_deg
+                     for _, t in used.groupby("seed")]
+        seed_cv = [fit_through_origin(t["sigma_kpa"], t["tau_cv_kpa"]).phi_deg
+                   for _, t in used.groupby("seed")]
         mean, sd, low, high = seed_interval(seed_phis, settings.ci_level)
+        cv_mean, cv_sd, cv_low, cv_high = seed_interval(seed_cv, settings.ci_level)
         rows.append({
             "law": law, "n_particles": int(n_particles), "n_tests": len(used),
-            "n_incomplete_excluded": excluded,
+            "n_incomplete_excluded": counts["incomplete"],
+            "n_unfinished_excluded": counts["unfinished"],
+            "n_no_steady_strength": counts["no_steady_strength"],
             "sigma_kpa_values": ";".join(f"{v:g}" for v in sorted(used["sigma_kpa"].unique())),
             "phi_origin_deg": origin.phi_deg, "phi_origin_se_deg": origin.phi_se_deg,
             "phi_free_deg": free.phi_deg, "phi_free_se_deg": free.phi_se_deg,
             "c_free_kpa": free.intercept, "c_free_se_kpa": free.intercept_se,
             "n_seeds": len(seed_phis), "phi_seed_mean_deg": mean, "phi_seed_sd_deg": sd,
             "phi_seed_ci_low_deg": low, "phi_seed_ci_high_deg": high,
+            "phi_cv_deg": cv.phi_deg, "phi_cv_se_deg": cv.phi_se_deg,
+            "phi_cv_seed_mean_deg": cv_mean, "phi_cv_seed_sd_deg": cv_sd,
+            "phi_cv_seed_ci_low_deg": cv_low, "phi_cv_seed_ci_high_deg": cv_high,
             "ci_level": settings.ci_level, "note": "; ".join(notes),
         })
     return pd.DataFrame(rows, columns=PHI_COLUMNS)
@@ -298,10 +432,20 @@ def friction_angles(results: pd.DataFrame, settings: Settings = Settings()) -> p
 
 # --------------------------------------------------------------------------- a whole run
 RESULT_COLUMNS = [
-    "test_id", "specimen_id", "law", "n_particles", "seed", "sigma_kpa", "tau_peak_kpa",
-    "tau_peak_raw_kpa", "disp_at_peak_mm", "tau_residual_kpa", "tau_peak_over_sigma",
-    "dilation_angle_deg", "dh_final_mm", "sigma_plate_mean_kpa", "inertial_number",
-    "velocity_mm_s", "shear_distance_mm", "disp_reached_mm", "complete",
+    "test_id", "specimen_id", "law", "n_particles", "seed", "sigma_kpa",
+    # strength (shearbox.strength, docs/analysis.md)
+    "strength_state", "strength_reason", "tau_f_kpa", "distinct_peak", "tau_f_over_sigma",
+    "tau_peak_kpa", "tau_peak_raw_kpa", "disp_at_peak_mm",
+    "tau_cv_kpa", "tau_cv_se_kpa", "cv_start_mm", "cv_end_mm", "cv_n_effective",
+    "cv_tau_change_kpa", "cv_height_change_mm",
+    "dilation_angle_deg", "dh_final_mm",
+    # normal stress under the plate and at the bottom, and the side walls' share
+    "sigma_plate_compacted_kpa", "sigma_bottom_compacted_kpa", "side_wall_share_compacted",
+    "sigma_plate_cv_kpa", "sigma_bottom_cv_kpa", "side_wall_share_cv",
+    # microstructure (shearbox.microstructure)
+    "area_fraction_compacted", "area_fraction_end", "coordination_compacted",
+    "coordination_end", "sliding_fraction_compacted", "sliding_fraction_end",
+    "inertial_number", "velocity_mm_s", "shear_distance_mm", "disp_reached_mm", "complete",
     "incomplete_reason", "n_samples",
     # stability diagnostics of the shear (shearbox.stability, docs/stability.md)
     *stability.RESULT_FIELDS,

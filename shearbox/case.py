@@ -14,6 +14,7 @@ stability figures is a warning (:class:`TimeStepWarning`), and refused past
 
 from __future__ import annotations
 
+import fnmatch
 import hashlib
 import json
 import math
@@ -23,10 +24,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
+                      model_validator)
 
 from shearbox import units
-from shearbox.laws import LAW_NAMES, MASS_OPTIONS, STABLE_DT_RATIO
+from shearbox.untrusted import control_characters, shown
+from shearbox.laws import (GRAN_DISTANCE_LAWS, LAW_NAMES, MASS_OPTIONS, STABLE_DT_RATIO,
+                           tangent_stiffness)
 
 # --- time step limits -------------------------------------------------------------
 #: dt / sqrt(m_min / kn) above which a warning is given (about 10 steps per contact)
@@ -44,13 +48,17 @@ HARD_DT_RATIO = 2.0
 #: specimen is taller (see geometry.assemble_shear_box).
 PACKED_FRACTION_ESTIMATE = 0.84
 
+#: frames of the visual output when output.visual_every_m is not given (10 s at 25/s)
+VISUAL_FRAMES = 250
+
 
 class CaseError(ValueError):
     """A bad case file: one line with file, field, value and reason."""
 
     def __init__(self, file: str | Path, field: str, value: Any, reason: str):
         self.file, self.field, self.value, self.reason = str(file), field, value, reason
-        super().__init__(f"{file}: {field} = {value!r}: {reason}")
+        # the file name as one printable line (a name may hold a line break)
+        super().__init__(f"{shown(str(file))}: {field} = {value!r}: {reason}")
 
 
 class TimeStepWarning(UserWarning):
@@ -74,7 +82,7 @@ Fraction = Annotated[float, Field(gt=0, lt=1, strict=False, allow_inf_nan=False)
 Ratio = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 PositiveRatio = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 Steps = Annotated[int, Field(gt=0, strict=True)]
-LawName = Literal["spring", "spring_literal", "distance", "hertz_mindlin"]
+LawName = Literal["spring", "spring_builtin", "spring_literal", "distance", "hertz_mindlin"]
 assert set(LawName.__args__) == set(LAW_NAMES)
 
 
@@ -82,8 +90,20 @@ class _Table(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+def _study_name(value: Any) -> Any:
+    """The study name is a folder name (runs/<name>): one path component, printable."""
+    if isinstance(value, str):
+        if found := control_characters(value):
+            raise ValueError(f"holds {', '.join(found)}; the name becomes the folder "
+                             "runs/<name>: use printable characters")
+        if not value.strip() or value in (".", "..") or "/" in value or "\\" in value:
+            raise ValueError("the name becomes the folder runs/<name>: it must be one "
+                             "folder name (not empty, '.' or '..', no '/' or '\\')")
+    return value
+
+
 class StudyTable(_Table):
-    name: str = "study"
+    name: Annotated[str, BeforeValidator(_study_name)] = "study"
     description: str = ""
     sizes: list[Steps] = Field(default=[1500, 2000], min_length=1)
     normal_stresses_pa: list[Stress] = Field(default=[1e5, 2e5, 3e5, 4e5], min_length=1)
@@ -112,15 +132,50 @@ class ParticlesTable(_Table):
 
 
 class ContactTable(_Table):
-    kn_n_per_m: Stiffness = 1.0e8     # Table 1: 1.0e6 N/cm
-    ks_n_per_m: Stiffness = 2.5e7     # Table 1: 2.5e5 N/cm
+    """The contact parameters. ``normal_reading`` says how the paper's stiffnesses are read
+    by the gran/distance laws (spring, distance, spring_literal; shearbox.laws):
+
+    * "linear" (default): f_n = k_n δ; kn_n_per_m, ks_n_per_m in N/m (Table 1's
+      1.0e6 N/cm = 1.0e8 N/m, 2.5e5 N/cm = 2.5e7 N/m; units such as "1e6 N/cm" convert).
+    * "power15": f_n = k_n δ^1.5 and the spring law's tangential stiffness 1.5 k_s δ^0.5;
+      kn_n_per_m, ks_n_per_m are then read in N/m^1.5, as plain numbers (a unit string is
+      refused): Table 1's 1.0e6 N/cm^1.5 = 1.0e6 x 100^1.5 = 1.0e9 N/m^1.5 and 2.5e5
+      N/cm^1.5 = 2.5e8 N/m^1.5, which are the defaults under this reading. Time-step checks
+      use the tangent stiffness 1.5 k_n^(2/3) F^(1/3) at the working force F = sigma_max
+      d50 t.
+
+    hertz_mindlin (its own Hertzian reading, matched to kn, ks in N/m at the working force)
+    and spring_builtin (pair granular's linear hooke) refuse "power15": a case that lists
+    either of them (study.laws or packing.law) with it is refused.
+    """
+
+    kn_n_per_m: Stiffness = 1.0e8     # Table 1: 1.0e6 N/cm (power15: 1.0e9 N/m^1.5)
+    ks_n_per_m: Stiffness = 2.5e7     # Table 1: 2.5e5 N/cm (power15: 2.5e8 N/m^1.5)
     mu: Ratio = 0.51                  # Table 1 (tan 27 deg)
-    mass: Literal["neighbor", "reduced"] = "neighbor"   # distance / spring_literal
-    xi: Ratio = 2.0                   # distance: coefficient of m v / dt (paper: 2)
+    mass: Literal["neighbor", "reduced"] = "neighbor"   # distance only
+    xi: Ratio = 2.0                   # distance only: coefficient of m v / dt (paper: 2)
     cohesion_n: Force = 0.0           # the paper's C (zero throughout)
     # hertz_mindlin: stiffness matched at this contact force; default sigma * d50 * t
     hertz_working_force_n: PositiveForce | None = None
     hertz_reference_radius_m: Length | None = None    # default d50 / 2
+    normal_reading: Literal["linear", "power15"] = "linear"
+
+    @model_validator(mode="before")
+    @classmethod
+    def _power15_stiffness(cls, data: Any) -> Any:
+        """Under power15: the paper's stiffnesses in N/m^1.5 as defaults; no unit strings
+        (the unit table converts N/cm, not N/cm^1.5)."""
+        if not isinstance(data, dict) or data.get("normal_reading") != "power15":
+            return data
+        data = dict(data)
+        for key, paper in (("kn_n_per_m", 1.0e9), ("ks_n_per_m", 2.5e8)):
+            value = data.setdefault(key, paper)
+            if isinstance(value, str):
+                raise ValueError(
+                    f"{key} = {value!r}: under normal_reading 'power15' it is read in "
+                    "N/m^1.5 and must be a plain number (the paper's 1e6 N/cm^1.5 is "
+                    "1e9 N/m^1.5)")
+        return data
 
 
 class PackingTable(_Table):
@@ -149,9 +204,33 @@ class CompactionTable(_Table):
 
 
 class ShearTable(_Table):
+    """The shear stage and its stop rule (docs/analysis.md, "Stop rule").
+
+    The shear runs in segments of ``segment_m``; after each one shearbox reads the series
+    and stops when the rule is met. ``distance_m`` is the hard limit: the box (its flanges)
+    is built for it, so where the rule stops never changes the specimen."""
+
     damping_ratio: Ratio = 0.215
     velocity_m_s: Velocity = 1.0e-3   # Table 1: 1 mm/s
-    distance_m: Length = 0.010        # total shear displacement
+    distance_m: Length = 0.015        # the largest shear displacement (hard limit)
+    # "critical_state": stop once the peak has been passed and a critical-state window
+    # recorded (below); "distance": always shear to distance_m
+    stop: Literal["critical_state", "distance"] = "critical_state"
+    segment_m: Length = 0.0005        # the rule is checked after every segment of this length
+    min_distance_m: Length = 0.005    # never stop before this displacement
+    # the smoothed tau must have stayed below its maximum for this distance ...
+    post_peak_m: Length = 0.003
+    # ... and the critical-state window (the last window_fraction of the shear, at least
+    # window_m long) must show no trend and a precise mean:
+    window_fraction: Fraction = 0.5
+    window_m: Length = 0.003
+    # |least-squares change of tau over the window| <= the larger of tau_trend x its mean
+    # and twice the change's standard error (a trend the noise cannot tell from none)
+    tau_trend: PositiveRatio = 0.05
+    # standard error of the window's mean tau <= tau_se_fraction x the mean
+    tau_se_fraction: PositiveRatio = 0.03
+    # |least-squares change of the plate height over the window| <= height_trend_d50 x d50
+    height_trend_d50: PositiveRatio = 0.1
 
 
 class TimeTable(_Table):
@@ -164,6 +243,12 @@ class OutputTable(_Table):
     snapshots: bool = False           # OVITO-readable dumps (dump custom)
     snapshot_every_steps: Steps = 100000
     keep_final_data: bool = True      # write sheared.data at the end of the shear
+    # pictures and films (docs/visualise.md): the shear of the tests whose id matches one
+    # of these globs writes per-atom frames (with each disc's accumulated rotation) and
+    # per-contact normal forces into tests/<id>/visual/, one file per frame
+    visual_tests: list[Annotated[str, Field(min_length=1)]] = []
+    visual_every_m: Length | None = None   # shear displacement between frames;
+    # default: shear.distance_m / VISUAL_FRAMES (a 10 s film at 25 frames/s)
 
 
 class CaseModel(_Table):
@@ -261,6 +346,10 @@ class Case:
                                         spec, law, sigma))
         return out
 
+    def visual(self, test_id: str) -> bool:
+        """Whether the case asks for the visual frames of this test (output.visual_tests)."""
+        return any(fnmatch.fnmatchcase(test_id, p) for p in self.model.output.visual_tests)
+
     def to_dict(self) -> dict:
         return self.model.model_dump(mode="json")
 
@@ -269,9 +358,25 @@ class Case:
         return hashlib.sha256(text.encode()).hexdigest()
 
 
+def working_force_n(case: Case) -> float:
+    """The largest working contact force of the study, sigma_max d50 t [N]: where the
+    tangent stiffness of the power15 reading is taken for the time-step checks."""
+    m = case.model
+    return max(m.study.normal_stresses_pa) * case.d50_m * m.particles.thickness_m
+
+
+def dt_stiffness(case: Case) -> float:
+    """The normal stiffness the time-step checks use [N/m]: k_n (linear), or under
+    power15 the tangent stiffness 1.5 k_n^(2/3) F^(1/3) at :func:`working_force_n`."""
+    c = case.model.contact
+    force = working_force_n(case) if c.normal_reading == "power15" else None
+    return tangent_stiffness(c.kn_n_per_m, c.normal_reading, force)
+
+
 def dt_figures(dt_s: float, m_min_kg: float, kn: float) -> dict[str, float]:
     """Stability figures of a time step: dt / sqrt(m_min/kn), and the duration of a
-    binary contact of two smallest grains (m_eff = m_min/2), pi sqrt(m_eff/kn), in steps."""
+    binary contact of two smallest grains (m_eff = m_min/2), pi sqrt(m_eff/kn), in steps.
+    kn: the normal stiffness in N/m (under power15 the tangent stiffness, :func:`dt_stiffness`)."""
     ratio = dt_s / math.sqrt(m_min_kg / kn)
     duration = math.pi * math.sqrt(0.5 * m_min_kg / kn)
     return {"dt_ratio": ratio, "contact_steps": duration / dt_s, "contact_duration_s": duration}
@@ -313,6 +418,12 @@ def _check_geometry(case: Case) -> None:
         raise CaseError(src, "box.plate_gap_m", case.plate_gap_m,
                         f"the plate's end gap must be below d_min/2 = {0.5 * p.d_min_m:g} m "
                         "so that no grain escapes past the plate")
+    sh = m.shear
+    for name in (("min_distance_m", "window_m", "post_peak_m")
+                 if sh.stop == "critical_state" else ()):
+        if getattr(sh, name) > sh.distance_m:
+            raise CaseError(src, f"shear.{name}", getattr(sh, name),
+                            f"longer than the hard limit shear.distance_m = {sh.distance_m!r}")
     if m.shear.distance_m > 0.5 * b.width_m:
         raise CaseError(src, "shear.distance_m", m.shear.distance_m,
                         f"more than half the box width ({0.5 * b.width_m:g} m)")
@@ -359,6 +470,20 @@ def _beyond_the_map(ratio: float, laws: list[str]) -> str:
                      if law in STABLE_DT_RATIO and ratio > 1.01 * STABLE_DT_RATIO[law])
 
 
+def _check_normal_reading(case: Case) -> None:
+    """power15 is a reading of the gran/distance laws only (ContactTable)."""
+    m, src = case.model, case.source
+    if m.contact.normal_reading == "linear":
+        return
+    for field, laws in (("study.laws", m.study.laws), ("packing.law", [m.packing.law])):
+        refused = [law for law in laws if law not in GRAN_DISTANCE_LAWS]
+        if refused:
+            raise CaseError(src, "contact.normal_reading", m.contact.normal_reading,
+                            f"{field} has {', '.join(refused)}, which refuse it (hertz_mindlin "
+                            "is its own Hertzian reading of kn, ks; spring_builtin's normal "
+                            f"law is linear); only {', '.join(GRAN_DISTANCE_LAWS)} take it")
+
+
 def _check_time_step(case: Case) -> list[str]:
     m, src = case.model, case.source
     m_min = case.grain_mass(m.particles.d_min_m)
@@ -366,10 +491,18 @@ def _check_time_step(case: Case) -> list[str]:
     h_test = max(m.compaction.damping_ratio, m.shear.damping_ratio)
     checks = [("time.dt_s", m.time.dt_s, h_test, "compaction and shear"),
               ("packing.dt_s", case.packing_dt_s, m.packing.damping_ratio, "packing")]
+    stiffness = dt_stiffness(case)
+    if m.contact.normal_reading == "power15":
+        # the packing check uses the same (largest) working force: stiffer than its own
+        kn_text = (f"kn = tangent stiffness {stiffness:.3g} N/m of the power15 law at the "
+                   f"working force {working_force_n(case):.3g} N")
+    else:
+        kn_text = ""
     for field, dt, h, stages in checks:
-        fig = dt_figures(dt, m_min, m.contact.kn_n_per_m)
-        text = (f"dt/sqrt(m_min/kn) = {fig['dt_ratio']:.3g}, a binary contact of the smallest "
-                f"grains lasts {fig['contact_steps']:.3g} steps")
+        fig = dt_figures(dt, m_min, stiffness)
+        text = (f"dt/sqrt(m_min/kn) = {fig['dt_ratio']:.3g}"
+                + (f" ({kn_text})" if kn_text else "")
+                + f", a binary contact of the smallest grains lasts {fig['contact_steps']:.3g} steps")
         if fig["dt_ratio"] > HARD_DT_RATIO and not m.time.allow_unstable_dt:
             raise CaseError(src, field, dt,
                             f"time step beyond stability ({text}; hard limit {HARD_DT_RATIO}); "
@@ -390,14 +523,32 @@ def _check_time_step(case: Case) -> list[str]:
     return found
 
 
+def _check_visual(case: Case) -> None:
+    """Every output.visual_tests glob matches a test of the study (a typo would silently
+    write nothing)."""
+    ids = [t.test_id for t in case.tests()]
+    for pattern in case.model.output.visual_tests:
+        if not any(fnmatch.fnmatchcase(i, pattern) for i in ids):
+            raise CaseError(case.source, "output.visual_tests", pattern,
+                            f"matches none of the study's {len(ids)} tests (e.g. {ids[0]})")
+
+
 def parse_case(raw: dict, source: str = "<case>") -> Case:
     """Validate a case already read into a dict (see :func:`load_case`)."""
+    if found := control_characters(source):
+        # the source is written into every deck (shearbox.untrusted)
+        raise CaseError("<case file>", "path", source,
+                        f"holds {', '.join(found)}; shearbox writes the case file's path "
+                        "into every deck, where a line break would start a LAMMPS command "
+                        "of its own: rename the file")
     try:
         model = CaseModel.model_validate(raw)
     except ValidationError as error:
         raise _PydanticCaseError(_format_pydantic(error, source, raw)) from None
     case = Case(model=model, source=source)
     _check_geometry(case)
+    _check_visual(case)
+    _check_normal_reading(case)
     found = _check_time_step(case)
     for text in found:
         warnings.warn(text, TimeStepWarning, stacklevel=2)
@@ -425,4 +576,5 @@ def case_from_dict(data: dict, source: str = "<case.json>") -> Case:
 
 
 __all__ = ["Case", "CaseError", "CaseModel", "SpecimenSpec", "TestSpec", "TimeStepWarning",
-           "load_case", "parse_case", "case_from_dict", "dt_figures", "MASS_OPTIONS"]
+           "load_case", "parse_case", "case_from_dict", "dt_figures", "dt_stiffness",
+           "working_force_n", "MASS_OPTIONS"]

@@ -15,27 +15,28 @@ conditions; the numbers they compare with are computed here.
 from __future__ import annotations
 
 import math
+import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import jinja2
 
 from shearbox import __version__ as VERSION
 from shearbox import geometry, stability, units
-from shearbox.case import Case, SpecimenSpec, TestSpec
-from shearbox.laws import ContactSpec, pair_commands
+from shearbox.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec
+from shearbox.laws import GRAN_DISTANCE_LAWS, ContactSpec, pair_commands
 from shearbox.paths import templates_dir
+from shearbox.untrusted import control_characters, shown
 
 RAW_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "fy_plate_n",
                "fy_bottom_n", "plate_y_m", "ke_j", "contacts", "sliding_fraction")
 
 WALL_TYPES = (geometry.LOWER, geometry.UPPER, geometry.PLATE)
-LAWS_WITH_PAIR_OUTPUT = ("distance", "spring_literal")   # gran/distance (custom_pair/)
-# laws whose contacts carry history (tangential springs): compaction hands over to the
-# shear by a restart file, which keeps it (a data file would reset every spring to zero)
-LAWS_WITH_HISTORY = ("spring", "hertz_mindlin")
+LAWS_WITH_PAIR_OUTPUT = ("spring", "distance", "spring_literal")   # gran/distance (custom_pair/)
 
 LAW_NOTES = {
-    "spring": "incremental Cundall-Strack spring with a Coulomb cap, pair granular",
+    "spring": "incremental Cundall-Strack spring with a Coulomb cap, custom style gran/distance",
+    "spring_builtin": "incremental Cundall-Strack spring with a Coulomb cap, pair granular",
     "hertz_mindlin": "Hertz/Mindlin matched to kn, ks at the working force, pair granular",
     "distance": "the paper's distance conversion, custom style gran/distance",
     "spring_literal": "the paper's eq. (1)-(2) read literally, custom style gran/distance",
@@ -64,7 +65,45 @@ def environment() -> jinja2.Environment:
     return env
 
 
+class DeckError(CaseError):
+    """Text that would reach a deck holds a control character (shearbox.untrusted)."""
+
+
+#: where the context's strings that come from outside shearbox came from, for messages
+CONTEXT_ORIGINS = {"source": "the case file's path", "title": "the test or specimen id"}
+
+
+def check_context(template: str, context: dict) -> None:
+    """Refuse (DeckError, one line) any string in the template context, at any depth, that
+    holds a line break or another control character: LAMMPS would read what follows a line
+    break as a command of its own. Lines of a deck travel as lists of strings."""
+
+    def walk(value, where: str, key: str) -> None:
+        if isinstance(value, os.PathLike):
+            value = os.fspath(value)
+        if isinstance(value, str):
+            if found := control_characters(value):
+                source = context.get("source")
+                raise DeckError(shown(source) if isinstance(source, str) else "<deck>",
+                                f"{template}: {where} ({CONTEXT_ORIGINS.get(key, 'a template value')})",
+                                value, f"holds {', '.join(found)}; LAMMPS would read a line "
+                                "break as the start of a command of its own, so no deck is "
+                                "written from it")
+        elif isinstance(value, dict):
+            for k, v in value.items():
+                walk(k, f"{where} key", key)
+                walk(v, f"{where}[{k!r}]", key)
+        elif isinstance(value, (list, tuple, set, frozenset)):
+            for i, v in enumerate(value):
+                walk(v, f"{where}[{i}]", key)
+
+    for key, value in context.items():
+        walk(key, "context key", key)
+        walk(value, key, key)
+
+
 def render(template: str, context: dict) -> str:
+    check_context(template, context)
     return environment().get_template(template).render(**context)
 
 
@@ -88,20 +127,30 @@ def wall_areal_density(case: Case) -> float:
 
 
 def contact_spec(case: Case, law: str, damping: float, working_force_n: float | None) -> ContactSpec:
+    """The law's ContactSpec, with only the options that act under it (ContactSpec refuses
+    the others): mass, xi and the walls group for the distance law (the walls group with
+    mass neighbor only), the Hertz match for hertz_mindlin, the reference mass for the pair
+    granular laws, the normal reading for the gran/distance laws."""
     c = case.model.contact
     hertz_force = c.hertz_working_force_n or working_force_n
     radius = c.hertz_reference_radius_m or case.d50_m / 2
+    distance = law == "distance"
+    granular = law not in GRAN_DISTANCE_LAWS
     return ContactSpec(
         law=law, kn_n_per_m=c.kn_n_per_m, ks_n_per_m=c.ks_n_per_m, mu=c.mu,
         damping_ratio_normal=damping, damping_ratio_tangential=damping,
         max_contact_distance_m=case.model.particles.d_max_m,
-        mass=c.mass, xi=c.xi, cohesion_n=c.cohesion_n,
+        mass=c.mass if distance else None, xi=c.xi if distance else None,
+        cohesion_n=c.cohesion_n,
         hertz_working_force_n=hertz_force if law == "hertz_mindlin" else None,
         hertz_reference_radius_m=radius if law == "hertz_mindlin" else None,
         # only used where h exceeds what damping tsuji can give (pouring, h = 1):
         # matched exactly for two d50 grains
-        reference_mass_kg=0.5 * case.grain_mass(case.d50_m),
-        wall_group="walls" if law in LAWS_WITH_PAIR_OUTPUT else None,
+        reference_mass_kg=0.5 * case.grain_mass(case.d50_m) if granular else None,
+        # walls and plate count as the grain's own mass in eq. (7) only (laws.py)
+        wall_group="walls" if distance and c.mass == "neighbor" else None,
+        # the pair granular laws refuse "power15" (so does the case file)
+        normal_reading=c.normal_reading,
     )
 
 
@@ -175,15 +224,15 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
     load = units.stress_to_force(test.sigma_pa, width, m.particles.thickness_m)
     if test.law in LAWS_WITH_PAIR_OUTPUT:
         # gran/distance counts its contacts and those at the Coulomb limit (custom_pair/README.md)
-        contacts_compute = "compute         pairout all pair gran/distance"
+        contacts_compute = ["compute         pairout all pair gran/distance"]
         contacts_expr = "c_pairout[1]"
         sliding_expr = "c_pairout[2]/(c_pairout[1]+(c_pairout[1]==0))"
         sliding_field = "${sliding}"
     else:
         # contact/atom counts overlapping neighbours; wall-wall pairs are excluded from
         # the neighbour lists, so the sum over all atoms counts every contact twice
-        contacts_compute = ("compute         ncontact all contact/atom\n"
-                            "compute         contacts_sum all reduce sum c_ncontact")
+        contacts_compute = ["compute         ncontact all contact/atom",
+                            "compute         contacts_sum all reduce sum c_ncontact"]
         contacts_expr, sliding_expr, sliding_field = "c_contacts_sum/2", None, "nan"
     ctx.update({
         "wall_groups": [("lower", "2"), ("upper", "3"), ("plate", "4"), ("walls", "2 3 4"),
@@ -204,7 +253,7 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
             "title": f"shearbox compaction of test {test.test_id}",
             "data_in": "assembled.data", "data_out": "compacted.data.part",
             "restart_in": "", "restart_out": "compacted.restart.part",
-            "raw_file": "compact.raw", "series_csv": "compact.csv",
+            "raw_file": "compact.raw", "series_csv": "compact.csv", "print_mode": "file",
             "force_tolerance": c.force_tolerance, "plate_speed": c.plate_speed_m_s,
             "ramp_time": c.ramp_time_s,
             "ke_ratio": c.ke_ratio, "min_time": c.min_time_s,
@@ -213,22 +262,54 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
         })
     else:
         s = m.shear
-        max_steps = math.ceil(s.distance_m / (s.velocity_m_s * m.time.dt_s))
+        plan = shear_plan(case)
         ctx.update({
             "title": f"shearbox shear of test {test.test_id}",
             "data_in": "compacted.data",
-            "restart_in": "compacted.restart" if test.law in LAWS_WITH_HISTORY else "",
+            # the shear in segments, the stop rule checked between them (run_shear)
+            "restart_in": "compacted.restart",
+            "segment_ends": " ".join(str(step) for step in plan.segment_ends()),
+            "check_stop": s.stop == "critical_state",
             "data_out": "sheared.data.part" if m.output.keep_final_data else "",
-            "raw_file": "shear.raw", "series_csv": "shear.csv",
+            "raw_file": "shear.raw", "series_csv": "shear.csv", "print_mode": "append",
             "velocity": s.velocity_m_s, "shear_distance": s.distance_m,
-            "max_steps": max_steps, "thermo_every": _thermo_every(max_steps),
+            "segment_steps": plan.segment_steps, "max_steps": plan.max_steps,
+            "thermo_every": _thermo_every(plan.max_steps),
             # stability diagnostics windows (shearbox.stability, docs/stability.md)
-            "diag_lines": stability.deck_lines(test.law, max_steps),
+            "diag_lines": stability.deck_lines(test.law, plan.max_steps),
         })
         if m.output.snapshots:
             ctx["snapshot_every"] = m.output.snapshot_every_steps
             ctx["snapshot_pattern"] = "snapshots/shear.*.dump"
+        ctx.update(visual_context(case, test, plan))   # templates/visual.lmp.j2
     return ctx
+
+
+VISUAL_DIR = "visual"    # tests/<id>/visual/: atoms.<step>.dump, contacts.<step>.dump
+
+
+def visual_every_steps(case: Case, plan: "ShearPlan") -> int:
+    """Steps between visual frames: the divisor of the segment's steps nearest (in ratio)
+    to output.visual_every_m (default shear.distance_m / VISUAL_FRAMES), so that every
+    segment of the shear, and so the shear where the stop rule ends it, ends on a frame."""
+    m = case.model
+    step_m = m.shear.velocity_m_s * m.time.dt_s
+    wanted = (m.output.visual_every_m or m.shear.distance_m / VISUAL_FRAMES) / step_m
+    n = plan.segment_steps
+    small = [d for d in range(1, math.isqrt(n) + 1) if n % d == 0]
+    divisors = sorted(set(small + [n // d for d in small]))
+    return min(divisors, key=lambda d: (abs(math.log(d / max(wanted, 1.0))), d))
+
+
+def visual_context(case: Case, test: TestSpec, plan: "ShearPlan") -> dict:
+    """templates/visual.lmp.j2: empty (visual_every 0) unless the case asks for this
+    test's frames (output.visual_tests)."""
+    if not case.visual(test.test_id):
+        return {"visual_every": 0}
+    every = visual_every_steps(case, plan)
+    return {"visual_every": every, "visual_window_s": every * case.model.time.dt_s,
+            "visual_atoms": f"{VISUAL_DIR}/atoms.*.dump",
+            "visual_contacts": f"{VISUAL_DIR}/contacts.*.dump"}
 
 
 def compact_context(case: Case, test: TestSpec) -> dict:
@@ -239,6 +320,34 @@ def shear_context(case: Case, test: TestSpec) -> dict:
     return _test_context(case, test, "shear")
 
 
+@dataclass(frozen=True)
+class ShearPlan:
+    """How the shear stage is cut into segments (each one LAMMPS process)."""
+
+    segment_steps: int     # steps of every segment but perhaps the last
+    max_steps: int         # steps to the hard limit shear.distance_m
+
+    @property
+    def n_segments(self) -> int:
+        return math.ceil(self.max_steps / self.segment_steps)
+
+    def segment_ends(self, after: int = 0) -> list[int]:
+        """The steps at which the segments end, beyond step ``after`` (the last one at
+        the hard limit)."""
+        ends = list(range(self.segment_steps, self.max_steps, self.segment_steps))
+        return [e for e in ends + [self.max_steps] if e > after]
+
+
+def shear_plan(case: Case) -> ShearPlan:
+    m = case.model
+    step_m = m.shear.velocity_m_s * m.time.dt_s
+    max_steps = math.ceil(m.shear.distance_m / step_m - 1e-9)
+    # a whole number of records a segment, so that no segment starts between two records
+    every = m.output.record_every_steps
+    segment = max(every, round(m.shear.segment_m / step_m / every) * every)
+    return ShearPlan(segment_steps=min(segment, max_steps), max_steps=max_steps)
+
+
 def stage_steps(case: Case, stage: str) -> int:
     """The most steps a stage runs (the progress bar's total)."""
     m = case.model
@@ -246,7 +355,7 @@ def stage_steps(case: Case, stage: str) -> int:
         return math.ceil(m.packing.max_time_s / case.packing_dt_s)
     if stage == "compact":
         return math.ceil(m.compaction.max_time_s / m.time.dt_s)
-    return math.ceil(m.shear.distance_m / (m.shear.velocity_m_s * m.time.dt_s))
+    return shear_plan(case).max_steps
 
 
 # --------------------------------------------------------------------------- files
@@ -266,6 +375,8 @@ def write_test_decks(case: Case, test: TestSpec, folder: Path,
         (folder / "in.shear").write_text(render("shear.lmp.j2", shear_context(case, test)))
     if case.model.output.snapshots:
         (folder / "snapshots").mkdir(exist_ok=True)
+    if case.visual(test.test_id):
+        (folder / VISUAL_DIR).mkdir(exist_ok=True)
 
 
 def initial_specimen(case: Case, specimen: SpecimenSpec) -> tuple[geometry.Atoms, dict]:

@@ -7,28 +7,51 @@ needs the velocity and spin of ghost atoms), ``pair_style`` and ``pair_coeff``.
 Laws
 ----
 ``spring``
-    The classic incremental spring (Cundall & Strack 1979): LAMMPS's built-in
-    ``pair_style granular`` with ``hooke`` normal and ``linear_history`` tangential
-    models. Normal: k_n δ plus a dashpot; tangential: the spring force accumulated over
-    the contact's life, capped at μ|F_n|.
+    The incremental spring (Cundall & Strack 1979) of the custom style ``gran/distance``
+    (``tangential spring``, custom_pair/README.md): the tangential force accumulated from
+    k_s Δδ_s over the contact's life (a contact history kept through restarts), turned with
+    the contact, capped at C + μ max(0, -f_n) with the trial force's sign, plus the
+    dashpot c_s δ̇_s. It counts its contacts and those at the cap (``compute pair
+    gran/distance``). Also the packing law by default.
+``spring_builtin``
+    The same law as LAMMPS builds it in: ``pair_style granular`` with ``hooke`` normal and
+    ``linear_history`` tangential models, kept for cross-checks (it caps on μ|F_n| of the
+    total normal force, and its torque lever is r - δ/2; custom_pair/README.md lists
+    every difference).
 ``hertz_mindlin``
     A non-linear reference: ``pair_style granular`` with ``hertz/material`` normal and
     ``mindlin`` tangential models, whose stiffness equals k_n, k_s at one working contact
-    (derivation below).
+    (derivation below). It is its own Hertzian reading of the stiffness: it refuses
+    ``normal_reading = "power15"``.
 ``distance``
-    The paper's distance conversion, eq. (7)-(9): the custom style ``gran/distance``
-    (custom_pair/, needs the ``lmp_shearbox`` engine).
+    The paper's distance conversion, eq. (7)-(9): ``gran/distance`` (``tangential
+    distance``).
 ``spring_literal``
     The paper's eq. (1)-(2) read literally (no contact memory): ``gran/distance`` with
     ``tangential spring_literal``.
 
+Every ``gran/distance`` law (spring, distance, spring_literal) needs the ``lmp_shearbox``
+engine (custom_pair/).
+
+Normal reading (``normal_reading``)
+-----------------------------------
+``"linear"`` (default): f_n = k_n δ, k_n and k_s in N/m. ``"power15"`` (``gran/distance``
+``normal power15``): the paper's stiffness read as a 3/2-power law, f_n = k_n δ^(3/2) while
+overlapped, k_n and k_s in N/m^1.5 (the paper's 1e6 N/cm^1.5 = 1e6 x 100^1.5 = 1e9
+N/m^1.5; 2.5e5 N/cm^1.5 = 2.5e8 N/m^1.5); every dashpot uses the tangent stiffness,
+c = 2 h sqrt(m_eff 1.5 k δ^(1/2)), and the spring law's tangential stiffness is
+1.5 k_s δ^(1/2) (incremental). Only the ``gran/distance`` laws take it; ``spring_builtin``
+and ``hertz_mindlin`` refuse it (ValueError). :func:`tangent_stiffness` gives the stiffness
+that time-step checks use: k_n (linear), or 1.5 k_n^(2/3) F^(1/3) at the working force F.
+
 Damping ratio -> dashpot
 ------------------------
 The paper's damping ratio h gives the dashpot c = 2 h sqrt(m_eff k), with
-m_eff = m_i m_j / (m_i + m_j).
+m_eff = m_i m_j / (m_i + m_j) of the two discs in contact, walls and plate included (below).
 
 * ``gran/distance`` computes exactly this for every pair (normal with k_n, tangential with
-  k_s); any h >= 0 is accepted.
+  k_s; under power15 with the tangent stiffnesses); any h >= 0 is accepted, so the
+  spring law pours at h = 1 exactly, where pair granular needs ``reference_mass_kg``.
 * ``pair_style granular`` has no damping-ratio input. Its ``damping tsuji`` model gives
   η_n = α sqrt(m_eff k_n) with α = P(e) a fixed polynomial (degree 6) of the number given
   in place of the restitution coefficient e. P falls monotonically from 1.2728 at e = 0
@@ -64,14 +87,18 @@ matters for the time step. ν = 0.25 (quartz-like; it enters only through E, bec
 is given explicitly: the Mindlin value 8G* would force k_s/k_n = 2(1-ν)/(2-ν), i.e.
 ν = 0.86 for the paper's 0.25).
 
-Wall atoms
-----------
-``pair granular`` uses m_eff of the pair; shearbox's decks make wall atoms very heavy
-(via density), so m_eff is then the grain's mass. ``gran/distance`` in ``mass neighbor``
-uses the neighbour's own m_j, I_j in eq. (7): for a heavy wall atom that would be the
-wall's mass. Give ``wall_group`` (a LAMMPS group holding the wall atoms) and
-gran/distance treats a wall neighbour as having the grain's own mass and inertia, and
-m_eff = the grain's mass in the dashpots (as pair granular does for frozen atoms).
+Wall and plate contacts
+-----------------------
+One rule in every law, so that the laws differ only in their tangential force: the normal
+and tangential dashpots use the real reduced mass m_eff = m_i m_j / (m_i + m_j) of the two
+discs in contact, walls and plate included (box-wall discs weigh 100 largest grains, so
+m_eff ≈ m_i; the plate's discs about 1/3 of a d50 grain, so m_eff ≈ 0.25 m_i). That is
+what ``pair granular`` does. Only the distance term of eq. (7) under ``mass neighbor``
+needs the neighbour's own mass and inertia, which a wall or plate disc does not have in
+any meaningful sense: with ``wall_group`` (a LAMMPS group holding the wall and plate
+atoms) a wall neighbour counts there as having the grain's own mass and inertia
+(M_j = m_i, I_j = I_i). ``wall_group`` is accepted only for ``distance`` with ``mass
+neighbor``, the one place it acts (custom_pair/README.md, "Walls").
 """
 
 from __future__ import annotations
@@ -79,8 +106,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-LAW_NAMES = ("spring", "spring_literal", "distance", "hertz_mindlin")
+LAW_NAMES = ("spring", "spring_builtin", "spring_literal", "distance", "hertz_mindlin")
 MASS_OPTIONS = ("neighbor", "reduced")
+NORMAL_READINGS = ("linear", "power15")
+#: the laws that run on gran/distance (custom_pair/): they take every normal reading
+GRAN_DISTANCE_LAWS = ("spring", "spring_literal", "distance")
 
 #: The largest dt / sqrt(m_min/kn) at which each law passed every check at every size
 #: tried (docs/stability.md). The map (bench/stability_map.py: 300 discs at 200 kPa, 0.3 mm
@@ -89,10 +119,32 @@ MASS_OPTIONS = ("neighbor", "reduced")
 #: 0.5. At full size (bench/creep_limit.py: 1500 discs compacted under 400 kPa) the spring
 #: law's specimen creeps under the plate at 0.8 and comes to rest at 0.75; hertz_mindlin
 #: comes to rest at 0.4 and lost atoms at 0.44 (100 kPa, the plate's first impact).
-#: Cases beyond these are warned about, and so are runs (shearbox.stability).
+#: The spring figures were measured on pair granular (now ``spring_builtin``); ``spring``
+#: (gran/distance) has the same normal law and the same tangential spring up to the
+#: differences in custom_pair/README.md and keeps that limit until it is re-measured.
+#: Under normal_reading "power15" the ratio uses the tangent stiffness at the working
+#: force (:func:`tangent_stiffness`). Cases beyond these are warned about, and so are
+#: runs (shearbox.stability).
 STABLE_DT_RATIO: dict[str, float] = {
-    "spring": 0.75, "distance": 0.8, "spring_literal": 1.1, "hertz_mindlin": 0.4,
+    "spring": 0.75, "spring_builtin": 0.75, "distance": 0.8, "spring_literal": 1.1,
+    "hertz_mindlin": 0.4,
 }
+
+
+def tangent_stiffness(kn: float, normal_reading: str, force_n: float | None = None) -> float:
+    """The normal stiffness dF/dδ that time-step checks use [N/m].
+
+    linear: k_n. power15 (F = k_n δ^1.5, k_n in N/m^1.5): 1.5 k_n δ^0.5 at the overlap
+    δ = (F/k_n)^(2/3) that carries ``force_n``, i.e. 1.5 k_n^(2/3) F^(1/3)."""
+    if normal_reading == "linear":
+        return kn
+    if normal_reading != "power15":
+        raise ValueError(f"normal_reading must be one of {NORMAL_READINGS}, got {normal_reading!r}")
+    if force_n is None or not force_n > 0:
+        raise ValueError("normal_reading 'power15' needs the working force (> 0) for its "
+                         f"tangent stiffness, got {force_n!r}")
+    return 1.5 * kn ** (2.0 / 3.0) * force_n ** (1.0 / 3.0)
+
 
 #: Poisson's ratio used to express the hertz_mindlin stiffness as a Young's modulus.
 HERTZ_POISSON = 0.25
@@ -136,21 +188,29 @@ class ContactSpec:
     """One contact law and its parameters, all SI.
 
     law: one of LAW_NAMES.
-    kn_n_per_m, ks_n_per_m: normal and tangential spring constants [N/m].
+    kn_n_per_m, ks_n_per_m: normal and tangential spring constants [N/m; N/m^1.5 under
+        normal_reading "power15"].
     mu: Coulomb coefficient [-].
     damping_ratio_normal, damping_ratio_tangential: h_n, h_s; dashpot c = 2 h sqrt(m_eff k).
     max_contact_distance_m: the largest radius sum in the system [m] (neighbour cutoff).
-    mass: distance / spring_literal: "neighbor" (the paper's m_j, I_j) | "reduced".
-    xi: distance: the coefficient in front of m/dt (the paper: 2).
+    mass: distance only: "neighbor" (the paper's m_j, I_j; the default) | "reduced".
+    xi: distance only: the coefficient in front of m/dt (default: the paper's 2).
     cohesion_n: the paper's C [N].
     hertz_working_force_n: hertz_mindlin: the contact force at which its stiffness
         matches kn, ks [N].
     hertz_reference_radius_m: hertz_mindlin: radius of the two equal discs of that
         reference contact [m] (effective radius R = r/2).
-    reference_mass_kg: only for pair granular laws with h_n > 0.6364: the m_eff at
-        which the damping ratio is met exactly (damping mass_velocity) [kg].
-    wall_group: distance / spring_literal: LAMMPS group of wall atoms, treated as having
-        the grain's own mass (see the module docstring). None: use their own masses.
+    reference_mass_kg: pair granular laws (spring_builtin, hertz_mindlin) only, used where
+        h_n > 0.6364: the m_eff at which the damping ratio is met exactly (damping
+        mass_velocity) [kg].
+    wall_group: distance with mass neighbor only: LAMMPS group of the wall and plate
+        atoms, which count as having the grain's own mass in eq. (7) (module docstring,
+        "Wall and plate contacts"). None: their own masses.
+    normal_reading: "linear" (f_n = k_n δ) | "power15" (f_n = k_n δ^1.5; gran/distance
+        laws only).
+
+    An option that has no effect under the law (mass, xi, wall_group) is refused
+    (ValueError) rather than ignored.
     """
 
     law: str
@@ -160,19 +220,51 @@ class ContactSpec:
     damping_ratio_normal: float
     damping_ratio_tangential: float
     max_contact_distance_m: float
-    mass: str = "neighbor"
-    xi: float = 2.0
+    mass: str | None = None
+    xi: float | None = None
     cohesion_n: float = 0.0
     hertz_working_force_n: float | None = None
     hertz_reference_radius_m: float | None = None
     reference_mass_kg: float | None = None
     wall_group: str | None = None
+    normal_reading: str = "linear"
 
     def __post_init__(self) -> None:
         if self.law not in LAW_NAMES:
             raise ValueError(f"unknown contact law {self.law!r}; expected one of {LAW_NAMES}")
-        if self.mass not in MASS_OPTIONS:
+        if self.mass is not None and self.mass not in MASS_OPTIONS:
             raise ValueError(f"mass must be one of {MASS_OPTIONS}, got {self.mass!r}")
+        if self.normal_reading not in NORMAL_READINGS:
+            raise ValueError(f"normal_reading must be one of {NORMAL_READINGS}, "
+                             f"got {self.normal_reading!r}")
+        if self.normal_reading != "linear" and self.law not in GRAN_DISTANCE_LAWS:
+            raise ValueError(
+                f"law {self.law!r} refuses normal_reading {self.normal_reading!r}: "
+                + ("hertz_mindlin is its own Hertzian reading of kn, ks (matched at the "
+                   "working force)" if self.law == "hertz_mindlin" else
+                   "pair granular's hooke normal model is linear")
+                + f"; only {GRAN_DISTANCE_LAWS} take it")
+        # options that would have no effect are refused, not ignored
+        if self.law != "distance":
+            for name in ("mass", "xi", "wall_group"):
+                if getattr(self, name) is not None:
+                    raise ValueError(
+                        f"{name} = {getattr(self, name)!r} has no effect under law "
+                        f"{self.law!r} (it enters only the distance conversion's eq. 7); "
+                        "leave it None")
+        if self.law in GRAN_DISTANCE_LAWS and self.reference_mass_kg is not None:
+            raise ValueError(
+                f"reference_mass_kg = {self.reference_mass_kg!r} has no effect under law "
+                f"{self.law!r} (gran/distance damps every pair with its own m_eff); leave it None")
+        if self.law != "hertz_mindlin":
+            for name in ("hertz_working_force_n", "hertz_reference_radius_m"):
+                if getattr(self, name) is not None:
+                    raise ValueError(f"{name} = {getattr(self, name)!r} has no effect under "
+                                     f"law {self.law!r} (hertz_mindlin only); leave it None")
+        if self.law == "distance" and self.mass == "reduced" and self.wall_group is not None:
+            raise ValueError(
+                f"wall_group = {self.wall_group!r} has no effect with mass 'reduced' (the "
+                "pair's reduced mass is used for walls too); leave it None")
         positive = {
             "kn_n_per_m": self.kn_n_per_m,
             "ks_n_per_m": self.ks_n_per_m,
@@ -182,7 +274,7 @@ class ContactSpec:
             "mu": self.mu,
             "damping_ratio_normal": self.damping_ratio_normal,
             "damping_ratio_tangential": self.damping_ratio_tangential,
-            "xi": self.xi,
+            "xi": 0.0 if self.xi is None else self.xi,
             "cohesion_n": self.cohesion_n,
         }
         for name, value in positive.items():
@@ -277,9 +369,9 @@ def pair_commands(spec: ContactSpec) -> list[str]:
     """The LAMMPS lines (pair_style, pair_coeff, and any comm_modify the law needs)."""
     lines = ["comm_modify vel yes"]
     cut = _g(spec.max_contact_distance_m)
-    if spec.law == "spring":
+    if spec.law == "spring_builtin":
         if spec.cohesion_n != 0.0:
-            raise ValueError("law 'spring' has no cohesion; cohesion_n must be 0")
+            raise ValueError("law 'spring_builtin' has no cohesion; cohesion_n must be 0")
         model, coeff, xgammat = granular_damping(spec, spec.ks_n_per_m / spec.kn_n_per_m)
         lines += [
             f"pair_style granular {cut}",
@@ -299,14 +391,16 @@ def pair_commands(spec: ContactSpec) -> list[str]:
             f"damping {model}",
         ]
     else:
-        tangential = "distance" if spec.law == "distance" else "spring_literal"
+        # gran/distance: only the keywords that act under the law (the style refuses others)
         style = (
             f"pair_style gran/distance {_g(spec.kn_n_per_m)} {_g(spec.ks_n_per_m)} "
             f"{_g(spec.damping_ratio_normal)} {_g(spec.damping_ratio_tangential)} "
-            f"{_g(spec.mu)} tangential {tangential} mass {spec.mass} xi {_g(spec.xi)} "
-            f"cohesion {_g(spec.cohesion_n)} cutoff {cut}"
+            f"{_g(spec.mu)} tangential {spec.law} normal {spec.normal_reading}"
         )
-        if spec.wall_group is not None:
-            style += f" walls {spec.wall_group}"
+        if spec.law == "distance":
+            style += f" mass {spec.mass or 'neighbor'} xi {_g(2.0 if spec.xi is None else spec.xi)}"
+            if spec.wall_group is not None:
+                style += f" walls {spec.wall_group}"
+        style += f" cohesion {_g(spec.cohesion_n)} cutoff {cut}"
         lines += [style, "pair_coeff * *"]
     return lines

@@ -35,7 +35,8 @@ _PHI_DEG = {1500: (16.7, 16.2), 2000: (23.3, 23.7)}
 TABLE_OF = {1500: "Table 3", 2000: "Table 4"}
 
 # shearbox law name -> the paper's method
-PAPER_METHOD = {"spring": "spring", "spring_literal": "spring", "distance": "distance"}
+PAPER_METHOD = {"spring": "spring", "spring_builtin": "spring", "spring_literal": "spring",
+                "distance": "distance"}
 
 
 def tau_peak_table() -> pd.DataFrame:

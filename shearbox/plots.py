@@ -20,7 +20,7 @@ CURVE_SIZE = (8.0, 5.0)         # inches: tau-displacement, Mohr-Coulomb
 DILATANCY_PANEL = (4.0, 4.0)    # inches per load panel
 SNAPSHOT_PANEL = (5.5, 4.5)     # inches per snapshot panel
 WALL_GREY = "0.6"
-LAW_ORDER = ("spring", "spring_literal", "distance", "hertz_mindlin")
+LAW_ORDER = ("spring", "spring_builtin", "spring_literal", "distance", "hertz_mindlin")
 
 
 def pixel_size(figure: Figure) -> tuple[int, int]:
@@ -60,16 +60,24 @@ def tau_displacement_figure(curves: pd.DataFrame, peaks: pd.DataFrame, title: st
         ax.plot(curve["disp_mm"], curve["tau_smooth_kpa"], color=colour, lw=1.6, label=label,
                 ls="-" if complete else "--")
     for _, peak in peaks.iterrows():
-        if np.isfinite(peak["tau_peak_kpa"]):
-            ax.plot(peak["disp_at_peak_mm"], peak["tau_peak_kpa"], "o" if peak["complete"] else "x",
-                    color=colours.get(peak["law"], "k"), ms=7, mfc="none" if peak["complete"] else None)
+        colour = colours.get(peak["law"], "k")
+        if bool(peak.get("distinct_peak", False)) and np.isfinite(peak["tau_peak_kpa"]):
+            ax.plot(peak["disp_at_peak_mm"], peak["tau_peak_kpa"], "o", color=colour, ms=7,
+                    mfc="none")
+        start, end = peak.get("cv_start_mm", np.nan), peak.get("cv_end_mm", np.nan)
+        if np.isfinite(peak.get("tau_cv_kpa", np.nan)) and np.isfinite(start):
+            ax.plot([start, end], [peak["tau_cv_kpa"]] * 2, color=colour, lw=3, alpha=0.6,
+                    solid_capstyle="butt")
+        elif not peak["complete"] and np.isfinite(peak["tau_peak_kpa"]):
+            ax.plot(peak["disp_at_peak_mm"], peak["tau_peak_kpa"], "x", color=colour, ms=7)
     ax.set_xlabel("horizontal displacement (mm)")
     ax.set_ylabel("shear stress τ (kPa)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.set_xlim(left=0)
     if labelled:
-        ax.legend(title="thin: raw; thick: moving median; o: peak; dashed, x: incomplete",
+        ax.legend(title="thin: raw; thick: moving median; o: distinct peak; bar: critical "
+                        "state τ_cv over its window; dashed, x: incomplete",
                   fontsize=8, title_fontsize=8)
     figure.tight_layout()
     return figure
@@ -77,8 +85,9 @@ def tau_displacement_figure(curves: pd.DataFrame, peaks: pd.DataFrame, title: st
 
 def mohr_coulomb_figure(results: pd.DataFrame, phi: pd.DataFrame, title: str,
                         paper: pd.DataFrame | None = None) -> Figure:
-    """Peak strength against normal stress with eq. (10) fitted (Figs. 13-14): solid line
-    through the origin, dashed with free c; hollow markers: incomplete tests (not fitted).
+    """Strength tau_f against normal stress with eq. (10) fitted (Figs. 13-14): solid line
+    through the origin, dashed with free c; hollow markers: tests that did not reach their
+    critical state (not fitted); tests without steady strength are not drawn.
     ``paper``: optional paper_method, sigma_kpa, tau_peak_kpa drawn as black marks."""
     figure, ax = _new_figure(CURVE_SIZE)
     colours = law_colours(results["law"].unique() if len(results) else [])
@@ -86,12 +95,13 @@ def mohr_coulomb_figure(results: pd.DataFrame, phi: pd.DataFrame, title: str,
     line_sigma = np.linspace(0, 1.1 * sigma_max, 50)
     for law, group in results.groupby("law", sort=True):
         colour = colours[law]
-        done = group[group["complete"].astype(bool)]
-        partial = group[~group["complete"].astype(bool)]
-        ax.plot(done["sigma_kpa"], done["tau_peak_kpa"], "o", color=colour, label=f"{law}")
+        state = group["strength_state"].astype(str)
+        done = group[state == "critical_state"]
+        partial = group[(state != "critical_state") & np.isfinite(group["tau_f_kpa"])]
+        ax.plot(done["sigma_kpa"], done["tau_f_kpa"], "o", color=colour, label=f"{law}")
         if len(partial):
-            ax.plot(partial["sigma_kpa"], partial["tau_peak_kpa"], "o", mfc="none", color=colour,
-                    label=f"{law} (incomplete)")
+            ax.plot(partial["sigma_kpa"], partial["tau_f_kpa"], "o", mfc="none", color=colour,
+                    label=f"{law} (unfinished or incomplete, not fitted)")
         fit = phi[phi["law"] == law]
         if len(fit):
             row = fit.iloc[0]
@@ -112,7 +122,7 @@ def mohr_coulomb_figure(results: pd.DataFrame, phi: pd.DataFrame, title: str,
     ax.set_xlim(0, 1.1 * sigma_max)
     ax.set_ylim(bottom=0)
     ax.set_xlabel("normal stress σ (kPa)")
-    ax.set_ylabel("peak shear strength τ_f (kPa)")
+    ax.set_ylabel("shear strength τ_f (kPa)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
     if len(results):
@@ -200,5 +210,118 @@ def specimen_figure(panels: list[tuple[str, pd.DataFrame, str | None, str]], tit
     for ax in axes[len(panels):]:
         ax.set_axis_off()
     figure.suptitle(title)
+    figure.tight_layout()
+    return figure
+
+
+# --------------------------------------------------------------------------- force network
+FORCE_PANEL = (6.0, 4.2)        # inches per force-network panel
+FORCE_MAX_WIDTH_PT = 4.0        # line width of the largest normal force, in points
+ROTATION_SIZE = (10.0, 4.6)     # inches: rotation map and its profile
+
+
+def force_widths(forces, scale_n: float, max_width_pt: float = FORCE_MAX_WIDTH_PT) -> np.ndarray:
+    """Line widths (points) proportional to the normal forces: ``scale_n`` gets
+    ``max_width_pt``; tensile (negative) forces get 0."""
+    forces = np.clip(np.asarray(forces, float), 0.0, None)
+    if not scale_n > 0:
+        return np.zeros_like(forces)
+    return max_width_pt * forces / scale_n
+
+
+def draw_force_network(ax, atoms: pd.DataFrame, contacts: pd.DataFrame, scale_n: float,
+                       max_width_pt: float = FORCE_MAX_WIDTH_PT):
+    """The discs to scale in pale outline, and every compressive contact as a segment
+    between the two centres, its width proportional to the normal force (``scale_n`` N
+    draws ``max_width_pt`` points). ``contacts``: fn_n, x_i, y_i, x_j, y_j (m). Returns
+    the LineCollection."""
+    from matplotlib.collections import LineCollection
+
+    draw_discs(ax, atoms, None)
+    for collection in ax.collections:          # discs as a faint backdrop
+        collection.set_alpha(0.25)
+        collection.set_linewidth(0.05)
+    loaded = contacts[contacts["fn_n"] > 0]
+    segments = np.stack([loaded[["x_i", "y_i"]].to_numpy() * 1e3,
+                         loaded[["x_j", "y_j"]].to_numpy() * 1e3], axis=1) \
+        if len(loaded) else np.zeros((0, 2, 2))
+    lines = LineCollection(segments, linewidths=force_widths(loaded["fn_n"], scale_n, max_width_pt),
+                           colors="k", capstyle="round", zorder=3)
+    ax.add_collection(lines)
+    return lines
+
+
+def force_network_figure(panels: list[tuple[str, pd.DataFrame, pd.DataFrame]], title: str,
+                         split_y_m: float | None = None) -> Figure:
+    """Force chains (Cundall's picture), one panel per frame, one width scale for all:
+    the largest normal force over the panels draws FORCE_MAX_WIDTH_PT points. Each panel:
+    (title, atoms, contacts with positions)."""
+    n = max(1, len(panels))
+    height = panel_height(panels[0][1] if panels else pd.DataFrame(), FORCE_PANEL[0], 1.4)
+    figure = Figure(figsize=(FORCE_PANEL[0] * n, height), dpi=DPI)
+    axes = figure.subplots(1, n, squeeze=False)[0]
+    forces = [c["fn_n"].to_numpy() for _, _, c in panels if len(c)]
+    scale = float(max((f.max() for f in forces), default=0.0))
+    for ax, (panel_title, atoms, contacts) in zip(axes, panels):
+        draw_force_network(ax, atoms, contacts, scale)
+        if split_y_m is not None:
+            ax.axhline(split_y_m * 1e3, color="tab:red", lw=0.6, ls="--")
+        loaded = contacts[contacts["fn_n"] > 0]
+        mean = float(loaded["fn_n"].mean()) if len(loaded) else float("nan")
+        ax.set_title(f"{panel_title}\n{len(loaded)} loaded contacts, mean {mean:.2g} N",
+                     fontsize=9)
+    for ax in axes[len(panels):]:
+        ax.set_axis_off()
+    figure.suptitle(f"{title}\nline width ∝ normal force ({FORCE_MAX_WIDTH_PT:g} pt = "
+                    f"{scale:.3g} N, the largest); dashed: the split plane", fontsize=10)
+    figure.tight_layout()
+    return figure
+
+
+def panel_height(atoms: pd.DataFrame, width_in: float, extra_in: float) -> float:
+    """Inches of a panel ``width_in`` wide that shows the specimen to scale without
+    white bands, plus ``extra_in`` for titles and labels (2.5-9 inches)."""
+    if not len(atoms):
+        return width_in * 0.7
+    w = float(atoms["x_m"].max() - atoms["x_m"].min())
+    h = float(atoms["y_m"].max() - atoms["y_m"].min())
+    return min(9.0, max(2.5, 0.85 * width_in * h / max(w, 1e-12) + extra_in))
+
+
+def rotation_limit_deg(rotations_deg) -> float:
+    """Colour limit of a rotation map: the 98th percentile of |rotation| (a few rattlers
+    spin far more than the band and would wash it out), at least 1 degree."""
+    values = np.abs(np.asarray(rotations_deg, float))
+    values = values[np.isfinite(values)]
+    return max(1.0, float(np.percentile(values, 98))) if len(values) else 1.0
+
+
+def rotation_map_figure(atoms: pd.DataFrame, profile: pd.DataFrame, title: str,
+                        split_y_m: float | None = None) -> Figure:
+    """Each disc coloured by its rotation accumulated since the start of the shear
+    (``rot_deg``, + counterclockwise), and beside it the median |rotation| in horizontal
+    slices (``profile``: y_mm, median_abs_rot_deg): the band is where both peak."""
+    figure = Figure(figsize=(ROTATION_SIZE[0], panel_height(atoms, 0.62 * ROTATION_SIZE[0], 1.0)),
+                    dpi=DPI)
+    grid = figure.add_gridspec(1, 2, width_ratios=(4, 1))
+    ax = figure.add_subplot(grid[0, 0])
+    side = figure.add_subplot(grid[0, 1], sharey=ax)
+    grains = atoms[atoms["type"] == 1]
+    limit = rotation_limit_deg(grains["rot_deg"]) if len(grains) else 1.0
+    from matplotlib.colors import Normalize
+    collection = draw_discs(ax, atoms, "rot_deg", cmap="RdBu_r", norm=Normalize(-limit, limit))
+    if collection is not None:
+        figure.colorbar(collection, ax=ax, shrink=0.8, extend="both",
+                        label="accumulated rotation (°, + counterclockwise)")
+    side.plot(profile["median_abs_rot_deg"], profile["y_mm"], "-o", color="k", ms=3)
+    side.set_xlabel("median |rotation| (°)")
+    side.grid(alpha=0.3)
+    side.tick_params(labelleft=False)
+    side.set_xlim(left=0)
+    if split_y_m is not None:
+        for a in (ax, side):
+            a.axhline(split_y_m * 1e3, color="tab:green", lw=0.8, ls="--")
+    ax.set_title(title, fontsize=10)
+    side.set_title("per slice of one d50", fontsize=9)
     figure.tight_layout()
     return figure

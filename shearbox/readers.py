@@ -270,6 +270,12 @@ class TestOutput:
     meta: dict
     status: dict | None
     shear: Series | None          # None when shear.csv does not exist (yet)
+    compact: Series | None = None  # compact.csv, when present
+
+    def atoms(self, name: str) -> pd.DataFrame | None:
+        """The atoms of a data file of the test (compacted.data, sheared.data), or None."""
+        path = self.folder / name
+        return read_data_file(path).atoms if path.exists() else None
 
 
 def find_test_folders(run_dir: str | Path) -> list[Path]:
@@ -293,7 +299,9 @@ def read_test_output(folder: str | Path) -> TestOutput:
     status = read_status(folder / "status.json")
     shear_path = folder / "shear.csv"
     shear = read_series(shear_path) if shear_path.exists() else None
-    return TestOutput(folder=folder, meta=meta, status=status, shear=shear)
+    compact_path = folder / "compact.csv"
+    compact = read_series(compact_path, required=()) if compact_path.exists() else None
+    return TestOutput(folder=folder, meta=meta, status=status, shear=shear, compact=compact)
 
 
 def read_run_folder(run_dir: str | Path, strict: bool = False) -> tuple[list[TestOutput], list[str]]:

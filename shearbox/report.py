@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, paper, plots, readers
+from shearbox import analysis, paper, plots, readers, visual
 
 SETTINGS_FILE = "analysis.json"
 
@@ -113,12 +113,15 @@ def strength_table(results: pd.DataFrame) -> pd.DataFrame:
         row = {"particles": int(n), "σ (kPa)": f"{sigma:g}"}
         for law in laws:
             sub = group[group["law"] == law]
-            done = sub[sub["complete"].astype(bool)]["tau_peak_kpa"].dropna()
+            used, _ = analysis.usable_tests(sub)
+            done = used["tau_f_kpa"].dropna()
             if len(done):
                 sd = float(done.std(ddof=1)) if len(done) > 1 else math.nan
                 cell = _pm(float(done.mean()), sd) + (f" (n={len(done)})" if len(done) > 1 else "")
+            elif len(sub) and (sub["strength_state"] == "no_steady_strength").all():
+                cell = "no steady strength"
             elif len(sub) and sub["tau_peak_kpa"].notna().any():
-                cell = f"({sub['tau_peak_kpa'].max():.1f}, incomplete)"
+                cell = f"({sub['tau_peak_kpa'].max():.1f}, {', '.join(sorted(set(sub['strength_state'])))})"
             else:
                 cell = "–"
             row[f"τ_f {law}"] = cell
@@ -131,17 +134,21 @@ def strength_table(results: pd.DataFrame) -> pd.DataFrame:
 def phi_report_table(phi: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for _, r in phi.iterrows():
-        seed_ci = "–"
-        if math.isfinite(r["phi_seed_ci_low_deg"]):
-            seed_ci = f"{r['phi_seed_ci_low_deg']:.1f} – {r['phi_seed_ci_high_deg']:.1f}"
+        def interval(low, high):
+            return f"{r[low]:.1f} – {r[high]:.1f}" if math.isfinite(r[low]) else "–"
+        level = int(round(100 * r["ci_level"]))
         rows.append({
             "law": r["law"], "particles": int(r["n_particles"]), "tests": int(r["n_tests"]),
-            "excluded (incomplete)": int(r["n_incomplete_excluded"]),
-            "φ, c=0 (°)": _pm(r["phi_origin_deg"], r["phi_origin_se_deg"], 2),
-            "φ, free c (°)": _pm(r["phi_free_deg"], r["phi_free_se_deg"], 2),
+            "kept out": (f"{int(r['n_no_steady_strength'])} no steady strength, "
+                         f"{int(r['n_unfinished_excluded'])} unfinished, "
+                         f"{int(r['n_incomplete_excluded'])} incomplete"),
+            "φ_f, c=0 (°)": _pm(r["phi_origin_deg"], r["phi_origin_se_deg"], 2),
+            "φ_f, free c (°)": _pm(r["phi_free_deg"], r["phi_free_se_deg"], 2),
             "c (kPa)": _pm(r["c_free_kpa"], r["c_free_se_kpa"]),
             "seeds": int(r["n_seeds"]),
-            f"φ seed CI {int(round(100 * r['ci_level']))}% (°)": seed_ci,
+            f"φ_f seed CI {level}% (°)": interval("phi_seed_ci_low_deg", "phi_seed_ci_high_deg"),
+            "φ_cv, c=0 (°)": _pm(r["phi_cv_deg"], r["phi_cv_se_deg"], 2),
+            f"φ_cv seed CI {level}% (°)": interval("phi_cv_seed_ci_low_deg", "phi_cv_seed_ci_high_deg"),
             "paper φ (°)": _fmt(paper.paper_phi(r["law"], r["n_particles"])),
         })
     return pd.DataFrame(rows)
@@ -153,10 +160,19 @@ def test_table(results: pd.DataFrame) -> pd.DataFrame:
         rows.append({
             "test": r["test_id"], "law": r["law"], "particles": int(r["n_particles"]),
             "seed": int(r["seed"]), "σ (kPa)": f"{r['sigma_kpa']:g}",
-            "τ_f (kPa)": _fmt(r["tau_peak_kpa"]), "raw max (kPa)": _fmt(r["tau_peak_raw_kpa"]),
-            "at (mm)": _fmt(r["disp_at_peak_mm"], 2), "τ_res (kPa)": _fmt(r["tau_residual_kpa"]),
+            "state": str(r["strength_state"]).replace("_", " "),
+            "τ_f (kPa)": _fmt(r["tau_f_kpa"]) + (" (peak)" if bool(r["distinct_peak"]) else ""),
+            "max smoothed τ (kPa)": _fmt(r["tau_peak_kpa"]),
+            "at (mm)": _fmt(r["disp_at_peak_mm"], 2),
+            "τ_cv (kPa)": _pm(r["tau_cv_kpa"], r["tau_cv_se_kpa"]),
+            "window (mm)": (f"{r['cv_start_mm']:.1f}–{r['cv_end_mm']:.1f}"
+                            if math.isfinite(r["cv_start_mm"]) else "–"),
+            "side walls (%)": _fmt(100 * float(r["side_wall_share_cv"]), 0),
+            "φ_A comp./end": f"{_fmt(r['area_fraction_compacted'], 3)} / {_fmt(r['area_fraction_end'], 3)}",
+            "Z comp./end": f"{_fmt(r['coordination_compacted'], 2)} / {_fmt(r['coordination_end'], 2)}",
+            "sliding (%) comp./end": (f"{_fmt(100 * float(r['sliding_fraction_compacted']), 1)} / "
+                                      f"{_fmt(100 * float(r['sliding_fraction_end']), 1)}"),
             "ψ_max (°)": _fmt(r["dilation_angle_deg"]), "I": f"{r['inertial_number']:.2e}",
-            "complete": _fmt(bool(r["complete"])),
             "reached (mm)": _fmt(r["disp_reached_mm"], 2),
             "Δt/√(m/k)": _fmt(r.get("dt_ratio", math.nan), 2),
             "chatter (%)": _fmt(100 * float(r.get("chatter_share", math.nan)), 1),
@@ -238,7 +254,7 @@ def make_figures(run_dir: Path, result: analysis.RunAnalysis, snapshots: str = "
     out_dir = Path(out_dir or run_dir)
     results = result.results
     figures: dict[str, list[tuple[str, Path]]] = {"tau": [], "mohr": [], "dilatancy": [],
-                                                  "snapshots": []}
+                                                  "snapshots": [], "visual": []}
     for (n, sigma), tests in results.groupby(["n_particles", "sigma_kpa"], sort=True):
         curves = _long_curves(result, tests)
         title = f"{int(n)} particles, σ = {sigma:g} kPa"
@@ -270,7 +286,42 @@ def make_figures(run_dir: Path, result: analysis.RunAnalysis, snapshots: str = "
             figure = plots.specimen_figure(panels, title)
             path = _save(figure, out_dir / f"snapshot_{_slug(row['test_id'])}.png")
             figures["snapshots"].append((title, path))
+    figures["visual"] = visual_figures(run_dir, result, out_dir)
     return figures
+
+
+def visual_figures(run_dir: Path, result: analysis.RunAnalysis,
+                   out_dir: Path) -> list[tuple[str, Path]]:
+    """For every test with visual frames (docs/visualise.md): the force network at the
+    frame nearest the peak (or the start of the plateau) and at the end of the shear, and
+    the map of accumulated rotation at the end."""
+    found = []
+    for _, row in result.results.iterrows():
+        test_dir = Path(run_dir) / "tests" / str(row["test_id"])
+        curve = result.curves.get(row["test_id"])
+        if curve is None or not len(curve) or not visual.usable_steps(test_dir):
+            continue
+        frames = visual.report_frames(test_dir, curve, result.settings.residual_fraction)
+        first = visual.load_frame(test_dir, visual.usable_steps(test_dir)[0], contacts=False)
+        if not frames or first is None:
+            continue
+        try:
+            split = json.loads((test_dir / "test.json").read_text()).get("split_height_m")
+        except (OSError, json.JSONDecodeError):
+            split = None
+        title = (f"{row['test_id']}: {row['law']}, {int(row['n_particles'])} particles, "
+                 f"σ = {row['sigma_kpa']:g} kPa")
+        panels = [(label, frame.atoms, visual.with_positions(frame)) for label, frame in frames]
+        figure = plots.force_network_figure(panels, f"force network, {title}", split)
+        found.append((f"force network, {title}",
+                      _save(figure, out_dir / f"forces_{_slug(row['test_id'])}.png")))
+        label, end = frames[-1]
+        atoms = visual.displacement_since(end, first)
+        figure = plots.rotation_map_figure(atoms, visual.rotation_profile(atoms),
+                                           f"accumulated rotation at the {label}: {title}", split)
+        found.append((f"rotation, {title}",
+                      _save(figure, out_dir / f"rotation_{_slug(row['test_id'])}.png")))
+    return found
 
 
 # --------------------------------------------------------------------------- the report
@@ -293,31 +344,41 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     lines += [command, "```", ""]
     s = settings
     lines += [
-        "Rules (docs/analysis.md): τ_f = maximum of the τ–displacement curve after a moving "
-        f"median over {s.peak_window_m * 1e3:g} mm of displacement (widened to at least "
-        f"{s.min_window_samples} samples); the raw maximum is listed too. Residual τ = mean "
-        f"over the last {100 * s.residual_fraction:g}% of the shear (complete tests only). "
-        "Dilatancy: plate rise Δh since the start of shear; ψ_max = max atan(dΔh/dx), the "
-        "slope by least squares over the same window on the smoothed Δh. Inertial number "
+        "Rules (docs/analysis.md). Each shear runs until its stop rule is met (the peak "
+        "passed, then a critical-state window — the last half of the shear — without trend "
+        "in τ or plate height and with a precise mean) or its hard limit. τ_cv = mean τ over "
+        "that window, ± its standard error from the integrated autocorrelation time. τ_f = "
+        "the distinct peak where one stands above τ_cv by more than twice the plateau's noise "
+        f"(the largest τ after a moving median over {s.peak_window_m * 1e3:g} mm, before the "
+        "window), otherwise τ_cv. A test whose τ does not settle to a positive plateau, or "
+        "whose plate keeps sinking, has **no steady strength** and enters no φ. Dilatancy: "
+        "plate rise Δh since the start of shear; ψ_max = max atan(dΔh/dx). Inertial number "
         f"I = γ̇ d50 √(ρ/σ) with γ̇ = V / ({s.band_thickness_d50:g} d50). φ from eq. (10) on "
-        "the nominal σ; incomplete tests are "
+        "the nominal σ; tests that reached the hard limit before the stop rule (unfinished) "
+        "and incomplete tests are "
         + ("included on request." if s.include_incomplete else "excluded from the fits."),
         "",
     ]
     incomplete = results[~results["complete"].astype(bool)]
+    flagged = results[results["complete"].astype(bool)
+                      & results["strength_state"].isin(["no_steady_strength", "unfinished"])]
     unstable = results[~results["stable"].astype(bool)] if "stable" in results else results[:0]
-    if len(incomplete) or len(unstable) or result.skipped or notes:
+    if len(incomplete) or len(flagged) or len(unstable) or result.skipped or notes:
         lines += ["## Warnings", ""]
         for _, r in incomplete.iterrows():
             lines.append(f"- incomplete test `{r['test_id']}`: {r['incomplete_reason']}")
+        for _, r in flagged.iterrows():
+            what = ("**no steady strength**" if r["strength_state"] == "no_steady_strength"
+                    else "unfinished (hard limit before the stop rule)")
+            lines.append(f"- `{r['test_id']}`: {what}: {r['strength_reason']}")
         for _, r in unstable.iterrows():
             lines.append(f"- **unstable region** `{r['test_id']}`: {r['warnings'] or 'shear not done'} "
                          "(checks and limits: docs/stability.md)")
         lines += [f"- {message}" for message in result.skipped]
         lines += [f"- {message}" for message in notes if message not in result.skipped]
         lines.append("")
-    lines += ["## Peak shear strength τ_f (kPa)", "",
-              "Mean ± standard deviation over complete seeds. The paper's values "
+    lines += ["## Shear strength τ_f (kPa)", "",
+              "Mean ± standard deviation over the seeds whose test reached its critical state. The paper's values "
               f"({paper.SOURCE}) stand beside ours where its particle count and load are the "
               "same; its spring conversion is set against both `spring` and "
               "`spring_literal`.", "", markdown_table(strength_table(results)), ""]
@@ -325,7 +386,8 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     lines += ["## Angle of shear resistance φ", "",
               "Eq. (10), τ_f = c + σ tan φ, fitted through the origin (c = 0, as the paper's "
               "printed values imply) and with free c; ± is the standard error (delta method on "
-              "the slope). The seed CI is a t-interval of the per-seed φ (c = 0).", "",
+              "the slope). φ_cv is the same fit (c = 0) on the critical-state τ_cv. The seed "
+              "CIs are t-intervals of the per-seed φ (c = 0).", "",
               markdown_table(phi_report_table(result.phi)), ""]
     lines += ["## τ–displacement curves (cf. the paper's Figs. 5–12)", ""]
     lines += [f"![{caption}]({path.name})" for caption, path in figures["tau"]] + [""]
@@ -350,6 +412,19 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
                   "displacement since compaction after shear (the shear band is where the "
                   "colour changes), matched by atom id.", ""]
         lines += [f"![{caption}]({path.name})\n" for caption, path in figures["snapshots"]]
+    if figures["visual"]:
+        lines += ["## Force chains and rotations", "",
+                  "For the tests whose case asked for visual frames (output.visual_tests; "
+                  "docs/visualise.md). Force network: every contact as a segment between the "
+                  "two centres, its width proportional to the normal force (one scale for "
+                  "both panels), at the frame nearest the peak of the smoothed τ (or, without "
+                  f"a peak {100 * visual.PEAK_MARGIN:g}% above the residual, where τ first "
+                  f"comes within {100 * visual.PLATEAU_TOLERANCE:g}% of it) and at the end of "
+                  "the shear. Rotation: each disc's rotation accumulated since the start of "
+                  "the shear, and its median over slices one mean diameter high: the shear "
+                  "band is where the discs turn. Film: `shearbox movie "
+                  f"{run_dir} --test ID`.", ""]
+        lines += [f"![{caption}]({path.name})\n" for caption, path in figures["visual"]]
     path = run_dir / "report.md"
     path.write_text("\n".join(lines).rstrip() + "\n")
     return path

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import shlex
 import signal
 import subprocess
 import sys
@@ -84,11 +85,18 @@ def diagnose(log_text: str, returncode: int | None) -> str | None:
     return None
 
 
-def command(deck: str, log: str, np: int = 1, engine: Path | None = None) -> list[str]:
+def command(deck: str, log: str, np: int = 1, engine: Path | None = None,
+            variables: dict | None = None) -> list[str]:
     exe = str(engine or engine_path())
     base = [exe, "-in", deck, "-log", log, "-nocite"]
+    for name, value in (variables or {}).items():
+        values = [str(v) for v in value] if isinstance(value, (list, tuple)) else [str(value)]
+        base += ["-var", name, *values]
     if np <= 1:
         return base
+    launcher = os.environ.get("SHEARBOX_MPIEXEC")   # e.g. "srun --mpi=pmix -n {np}" (SLURM jobs)
+    if launcher:
+        return shlex.split(launcher.format(np=np)) + base
     mpi = ["mpirun"]
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         mpi.append("--allow-run-as-root")
@@ -110,13 +118,14 @@ def _progress_bar(total: int | None, label: str, position: int, enabled: bool | 
 
 def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | None = None,
              label: str = "", position: int = 0, progress: bool | None = None,
-             engine: Path | None = None) -> RunResult:
-    """Run ``folder/deck`` with the engine (cwd = folder), writing ``folder/log``.
+             engine: Path | None = None, variables: dict | None = None) -> RunResult:
+    """Run ``folder/deck`` with the engine (cwd = folder), writing ``folder/log``;
+    ``variables`` are given to LAMMPS as ``-var NAME VALUE...`` (a list: several values).
 
     Raises RunError with a diagnosis and the log tail on failure; FileNotFoundError when
     no engine is found."""
     folder = Path(folder)
-    cmd = command(deck, log, np, engine)
+    cmd = command(deck, log, np, engine, variables)
     if not Path(cmd[0]).exists() and "/" in cmd[0]:
         raise FileNotFoundError(f"LAMMPS engine not found: {cmd[0]}")
     bar = _progress_bar(total_steps, label, position, progress)

@@ -4,9 +4,9 @@ reduction of a test folder to ``diagnostics.json`` (the checks are shearbox.diag
 During the shear stage LAMMPS writes ``diag.local`` (``dump local``): at ``WINDOWS``
 evenly spaced points of the shear, ``WINDOW_STEPS`` consecutive steps of every
 neighbour pair: the two atom ids, the centre distance and the tangential force on i
-(``compute pair/local``). For ``gran/distance`` (distance, spring_literal) that force is
-its p2, the signed f_s on i in the paper's frame; for ``pair granular`` (spring,
-hertz_mindlin) it is the vector (p1, p2) with x_i - x_j = (p10, p11), turned into the
+(``compute pair/local``). For ``gran/distance`` (spring, distance, spring_literal) that
+force is its p2, the signed f_s on i in the paper's frame; for ``pair granular``
+(spring_builtin, hertz_mindlin) it is the vector (p1, p2) with x_i - x_j = (p10, p11), turned into the
 signed scalar by :func:`shearbox.diagnostics.signed_tangential_force`. The file stays
 small (16 frames of ~1000-5000 pairs).
 
@@ -44,7 +44,7 @@ DIAG_FILE = "diag.local"
 DIAGNOSTICS_JSON = "diagnostics.json"
 WINDOWS = 4          # diagnostics windows per shear stage
 WINDOW_STEPS = 4     # consecutive steps per window (chatter needs >= 3)
-GRAN_DISTANCE_LAWS = ("distance", "spring_literal")
+GRAN_DISTANCE_LAWS = laws.GRAN_DISTANCE_LAWS   # spring, spring_literal, distance
 
 #: the columns shearbox analyze carries into results.csv
 RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio",
@@ -54,7 +54,7 @@ RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio
 #: laws whose contacts hold a tangential load at rest (a spring with memory): under a
 #: constant plate load their specimen must stop; steady creep is then a numerical symptom.
 #: distance and spring_literal have no static friction and creep by construction.
-LAWS_WITH_STATIC_FRICTION = ("spring", "hertz_mindlin")
+LAWS_WITH_STATIC_FRICTION = ("spring", "spring_builtin", "hertz_mindlin")
 #: plate speed at the end of compaction above which such a specimen is said to creep: the
 #: compaction criterion's default plate speed (compaction.plate_speed_m_s)
 CREEP_LIMIT_M_S = 1e-4
@@ -93,7 +93,8 @@ def deck_lines(law: str, max_steps: int, windows: int = WINDOWS,
         f'variable        diag_next equal "v_diag_in*(step+1)+(1-v_diag_in)*'
         f'((floor(step/{period})+1)*{period}+(floor(step/{period})>={windows})*{2 * max_steps + 1})"',
         f"dump            diag all local {period} {filename} index c_diag_ids[1] c_diag_ids[2] {cols}",
-        "dump_modify     diag every v_diag_next format float %.10g",
+        # the shear's segments are processes of their own: each appends its windows
+        "dump_modify     diag every v_diag_next format float %.10g append yes",
     ]
 
 
@@ -169,11 +170,16 @@ def _radii(folder: Path) -> dict[int, float] | None:
 
 
 def dt_ratio(meta: dict) -> float:
-    """dt / sqrt(m_min / kn) of a test (test.json keys)."""
+    """dt / sqrt(m_min / kn) of a test (test.json keys); under normal_reading "power15"
+    kn is the tangent stiffness at the test's working force sigma d50 t (laws.tangent_stiffness)."""
     try:
         m_min = (float(meta["grain_density_kg_m3"]) * float(meta["thickness_m"]) * math.pi
                  * float(meta["d_min_m"]) ** 2 / 4)
-        return float(meta["dt_s"]) / math.sqrt(m_min / float(meta["kn_n_per_m"]))
+        reading = (meta.get("contact") or {}).get("normal_reading", "linear")
+        force = (float(meta["sigma_pa"]) * float(meta["d50_m"]) * float(meta["thickness_m"])
+                 if reading == "power15" else None)
+        kn = laws.tangent_stiffness(float(meta["kn_n_per_m"]), reading, force)
+        return float(meta["dt_s"]) / math.sqrt(m_min / kn)
     except (KeyError, TypeError, ValueError, ZeroDivisionError):
         return math.nan
 

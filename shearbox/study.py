@@ -30,9 +30,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from shearbox import __version__ as VERSION
-from shearbox import deck, geometry, paths, units
+from shearbox import analysis, deck, geometry, paths, strength, units
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
 from shearbox.runner import STOP, RunError, RunInterrupted, run_deck, engine_version
 
@@ -107,6 +108,9 @@ def test_record(case: Case, test: TestSpec, split_height: float | None = None) -
         "contact": {k: v for k, v in spec.__dict__.items()},
         "load_n": units.stress_to_force(test.sigma_pa, m.box.width_m, m.particles.thickness_m),
         "record_every_steps": m.output.record_every_steps,
+        "gravity_m_s2": m.packing.gravity_m_s2,
+        "shear_stop": m.shear.stop,
+        "stop_rule": strength.StopRule.from_shear_table(m.shear, case.d50_m).to_dict(),
     }
 
 
@@ -196,6 +200,7 @@ def raw_to_series(raw_path: Path, test: dict, sliding_available: bool) -> tuple[
     if not raw_path.exists():
         return rows, 0
     area = test["width_m"] * test["thickness_m"]
+    seen: set[int] = set()
     for line in raw_path.read_text(errors="replace").splitlines():
         if not line.strip() or line.startswith("#"):
             continue
@@ -208,6 +213,9 @@ def raw_to_series(raw_path: Path, test: dict, sliding_available: bool) -> tuple[
         except ValueError:
             dropped += 1
             continue
+        if int(v["step"]) in seen:
+            continue    # a segment's first record repeats the last of the one before
+        seen.add(int(v["step"]))
         sliding = v["sliding_fraction"] if sliding_available else math.nan
         rows.append([int(v["step"]), v["time_s"], v["disp_m"], v["fx_box_n"], v["fx_upper_n"],
                      v["fx_box_n"] / area, v["fy_plate_n"], v["fy_plate_n"] / area,
@@ -351,75 +359,171 @@ def assemble(case: Case, test: TestSpec, out_dir: Path) -> geometry.BoxLayout:
     return layout
 
 
-def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
-             progress: bool | None = None, position: int = 0) -> Outcome:
+def _specimen_ready(test: TestSpec, out_dir: Path, folder: Path, status: dict) -> str | None:
+    spec_status = read_status(out_dir / "specimens" / test.specimen.specimen_id, SPECIMEN_STAGES)
+    if spec_status["stages"]["pack"] == "done":
+        return None
+    text = f"specimen {test.specimen.specimen_id} is not packed: {spec_status.get('error')}"
+    status["error"] = text
+    write_status(folder, status)
+    return text
+
+
+def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
+                   progress: bool | None = None, position: int = 0) -> Outcome:
+    """The compaction stage of one test (assemble the box, load the plate until at rest);
+    done already: nothing to do. A new compaction voids any earlier shear."""
     folder = out_dir / "tests" / test.test_id
     status = read_status(folder, TEST_STAGES)
+    if stage_done(folder, status, "compact"):
+        return Outcome(test.test_id, True, "already compacted", status["wall_s"])
+    if (text := _specimen_ready(test, out_dir, folder, status)) is not None:
+        return Outcome(test.test_id, False, text)
     record = _read_json(folder / "test.json")
     sliding = test.law in deck.LAWS_WITH_PAIR_OUTPUT
-    spec_status = read_status(out_dir / "specimens" / test.specimen.specimen_id, SPECIMEN_STAGES)
-    if spec_status["stages"]["pack"] != "done":
-        text = f"specimen {test.specimen.specimen_id} is not packed: {spec_status.get('error')}"
-        status["error"] = text
-        write_status(folder, status)
-        return Outcome(test.test_id, False, text)
     notes = []
-    # ---- compaction
-    if not stage_done(folder, status, "compact"):
-        status["stages"]["shear"] = "pending"   # a new compaction voids any earlier shear
-        try:
-            layout = assemble(case, test, out_dir)
-            status["warnings"] = list(layout.notes)
-            result = _run_stage(case, folder, status, "compact", test.test_id, np_ranks,
-                                progress, position)
-        except (KeyboardInterrupt, RunInterrupted):
-            _fail(folder, status, "compact", "interrupted")
-            return Outcome(test.test_id, False, "interrupted")
-        except (RunError, FileNotFoundError, StudyError, ValueError) as error:
-            rows, _ = raw_to_series(folder / "compact.raw", record, sliding)
-            write_series(rows, folder / "compact.csv")
-            return Outcome(test.test_id, False, _fail(folder, status, "compact", error))
-        rows, dropped = raw_to_series(folder / "compact.raw", record, sliding)
+    status["stages"]["shear"] = "pending"
+    status.pop("shear_segments", None)
+    try:
+        layout = assemble(case, test, out_dir)
+        status["warnings"] = list(layout.notes)
+        result = _run_stage(case, folder, status, "compact", test.test_id, np_ranks,
+                            progress, position)
+    except (KeyboardInterrupt, RunInterrupted):
+        _fail(folder, status, "compact", "interrupted")
+        return Outcome(test.test_id, False, "interrupted")
+    except (RunError, FileNotFoundError, StudyError, ValueError) as error:
+        rows, _ = raw_to_series(folder / "compact.raw", record, sliding)
         write_series(rows, folder / "compact.csv")
-        if result.halted_at is None:
-            c = case.model.compaction
-            text = (f"compaction criterion not met within compaction.max_time_s = {c.max_time_s} s "
-                    f"(plate force within {c.force_tolerance} of sigma W t, plate speed < "
-                    f"{c.plate_speed_m_s} m/s, KE ratio < {c.ke_ratio}); sheared anyway")
-            status["warnings"].append(text)
-            notes.append(text)
-        (folder / "compacted.data.part").replace(folder / "compacted.data")
-        (folder / "compacted.restart.part").replace(folder / "compacted.restart")
-        status["stages"]["compact"] = "done"
-        write_status(folder, status)
-    # ---- shear
-    if not stage_done(folder, status, "shear"):
-        for stale in ("shear.raw", "sheared.data.part"):
-            (folder / stale).unlink(missing_ok=True)
+        return Outcome(test.test_id, False, _fail(folder, status, "compact", error))
+    rows, dropped = raw_to_series(folder / "compact.raw", record, sliding)
+    write_series(rows, folder / "compact.csv")
+    if result.halted_at is None:
+        c = case.model.compaction
+        text = (f"compaction criterion not met within compaction.max_time_s = {c.max_time_s} s "
+                f"(plate force within {c.force_tolerance} of sigma W t, plate speed < "
+                f"{c.plate_speed_m_s} m/s, KE ratio < {c.ke_ratio}); sheared anyway")
+        status["warnings"].append(text)
+        notes.append(text)
+    (folder / "compacted.data.part").replace(folder / "compacted.data")
+    (folder / "compacted.restart.part").replace(folder / "compacted.restart")
+    status["stages"]["compact"] = "done"
+    write_status(folder, status)
+    return Outcome(test.test_id, True, "; ".join(notes) or "compacted", status["wall_s"])
+
+
+def _truncate_raw(raw: Path, last_step: int) -> None:
+    """Drop the rows a killed run wrote after its last restart (at ``last_step``)."""
+    if not raw.exists():
+        return
+    kept = []
+    for line in raw.read_text(errors="replace").splitlines():
+        words = line.split()
+        if line.startswith("#") or not words:
+            kept.append(line)
+            continue
         try:
-            result = _run_stage(case, folder, status, "shear", test.test_id, np_ranks,
-                                progress, position)
-        except (KeyboardInterrupt, RunInterrupted):
-            rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
-            write_series(rows, folder / "shear.csv")
-            _fail(folder, status, "shear", f"interrupted (shear.csv holds the {len(rows)} rows "
-                  "recorded so far; rerun to shear again from the compacted state)")
-            return Outcome(test.test_id, False, "interrupted")
-        except (RunError, FileNotFoundError) as error:
-            rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
-            write_series(rows, folder / "shear.csv")
-            text = _fail(folder, status, "shear", f"{error}\n(shear.csv holds the {len(rows)} "
-                         "rows recorded before the failure)")
-            _diagnose(folder)
-            return Outcome(test.test_id, False, text)
-        rows, dropped = raw_to_series(folder / "shear.raw", record, sliding)
+            if int(float(words[0])) > last_step:
+                continue
+        except ValueError:
+            continue
+        kept.append(line)
+    paths.write_atomically(raw, "\n".join(kept) + "\n")
+
+
+#: what a shear leaves in its folder while it runs (removed when it starts afresh)
+_SHEAR_FILES = ("shear.raw", "shear.csv", "sheared.data.part", "diag.local", "stop.lmp",
+                "stop_check.json")
+
+
+def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
+              progress: bool | None = None, position: int = 0) -> Outcome:
+    """The shear stage of one compacted test: one LAMMPS run in segments
+    (templates/shear.lmp.j2), the stop rule checked between them by shearbox.stop_check.
+    An interrupted or failed shear resumes from the restart of its last segment."""
+    from shearbox import stop_check
+
+    folder = out_dir / "tests" / test.test_id
+    status = read_status(folder, TEST_STAGES)
+    if stage_done(folder, status, "shear"):
+        return Outcome(test.test_id, True, "already sheared", status["wall_s"])
+    if not stage_done(folder, status, "compact"):
+        return Outcome(test.test_id, False, f"test {test.test_id} is not compacted")
+    record = _read_json(folder / "test.json")
+    sliding = test.law in deck.LAWS_WITH_PAIR_OUTPUT
+    plan = deck.shear_plan(case)
+    variables: dict = {"python": sys.executable}
+    restarts = stop_check.restart_files(folder)
+    if restarts and (folder / "shear.raw").exists():
+        step, restart = restarts[-1]
+        _truncate_raw(folder / "shear.raw", step)
+        variables.update({"resume": "1", "restart_in": restart.name,
+                          "segment_end": plan.segment_ends(after=step)})
+        status["warnings"].append(f"shear resumed from {restart.name} (step {step})")
+    else:
+        for stale in _SHEAR_FILES:
+            (folder / stale).unlink(missing_ok=True)
+        for _, path in restarts:
+            path.unlink()
+        status["wall_s"]["shear"] = 0.0
+    stop_check.write_stop(folder, False)
+    status["stages"]["shear"] = "running"
+    status["error"] = None
+    write_status(folder, status)
+    earlier = float(status["wall_s"].get("shear", 0.0))
+    try:
+        result = run_deck(folder, "in.shear", "log.shear", np=np_ranks,
+                          total_steps=plan.max_steps, label=f"shear {test.test_id}",
+                          position=position, progress=progress, variables=variables)
+    except (KeyboardInterrupt, RunInterrupted):
+        rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
         write_series(rows, folder / "shear.csv")
-        if (folder / "sheared.data.part").exists():
-            (folder / "sheared.data.part").replace(folder / "sheared.data")
-        status["stages"]["shear"] = "done"
-        write_status(folder, status)
-        notes += _diagnose(folder)
+        _fail(folder, status, "shear", f"interrupted (shear.csv holds the {len(rows)} rows "
+              "recorded so far; rerun to resume from the last segment)")
+        return Outcome(test.test_id, False, "interrupted")
+    except (RunError, FileNotFoundError) as error:
+        rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
+        write_series(rows, folder / "shear.csv")
+        text = _fail(folder, status, "shear", f"{error}\n(shear.csv holds the {len(rows)} "
+                     "rows recorded before the failure)")
+        _diagnose(folder)
+        return Outcome(test.test_id, False, text)
+    status["wall_s"]["shear"] = round(earlier + result.wall_s, 2)
+    status["steps"]["shear"] = result.last_step
+    rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
+    write_series(rows, folder / "shear.csv")
+    check_file = folder / stop_check.CHECK_FILE
+    found = _read_json(check_file) if check_file.exists() else {
+        "met": False, "reason": "the stop rule was never checked"}
+    status["shear_stop"] = {"rule": record.get("shear_stop", "distance"),
+                            "met": bool(found.get("met")), "reason": found.get("reason", "")}
+    notes = []
+    if record.get("shear_stop") == "critical_state" and not found.get("met"):
+        text = ("hard limit shear.distance_m reached before the stop rule was met: "
+                + str(found.get("reason", "")))
+        status["warnings"].append(text)
+        notes.append(text)
+    if (folder / "sheared.data.part").exists():
+        (folder / "sheared.data.part").replace(folder / "sheared.data")
+    for _, path in stop_check.restart_files(folder):
+        path.unlink()
+    status["stages"]["shear"] = "done"
+    write_status(folder, status)
+    notes += _diagnose(folder)
     return Outcome(test.test_id, True, "; ".join(notes) or "done", status["wall_s"])
+
+
+def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
+             progress: bool | None = None, position: int = 0) -> Outcome:
+    """Both stages of one test: compaction (unless done), then the shear."""
+    compacted = run_compaction(case, test, out_dir, np_ranks, progress, position)
+    if not compacted.ok:
+        return compacted
+    sheared = run_shear(case, test, out_dir, np_ranks, progress, position)
+    notes = [o.message for o in (compacted, sheared)
+             if o.message and o.message not in ("compacted", "already compacted", "done")]
+    return Outcome(test.test_id, sheared.ok, "; ".join(notes) or "done",
+                   read_status(out_dir / "tests" / test.test_id, TEST_STAGES)["wall_s"])
 
 
 def _diagnose(folder: Path) -> list[str]:

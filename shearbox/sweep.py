@@ -39,7 +39,7 @@ import numpy as np
 import pandas as pd
 
 from shearbox import analysis, readers
-from shearbox.case import Case, TimeStepWarning, parse_case
+from shearbox.case import Case, TimeStepWarning, dt_stiffness, parse_case
 
 #: tables whose content decides the packed specimen (see :func:`packing_key`)
 PACKING_TABLES = ("box", "particles", "packing", "contact")
@@ -234,7 +234,7 @@ def settings_of(case: Case) -> dict:
     m = case.model
     m_min = case.grain_mass(m.particles.d_min_m)
     return {
-        "dt_s": m.time.dt_s, "dt_ratio": m.time.dt_s / math.sqrt(m_min / m.contact.kn_n_per_m),
+        "dt_s": m.time.dt_s, "dt_ratio": m.time.dt_s / math.sqrt(m_min / dt_stiffness(case)),
         "velocity_m_s": m.shear.velocity_m_s, "shear_distance_m": m.shear.distance_m,
         "kn_n_per_m": m.contact.kn_n_per_m, "ks_n_per_m": m.contact.ks_n_per_m,
         "xi": m.contact.xi, "mass": m.contact.mass,
@@ -269,11 +269,11 @@ def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.Da
             row[f"tau_peak_{sigma:g}kpa"] = (float(finished["tau_peak_kpa"].mean())
                                              if len(finished) else math.nan)
             row[f"I_{sigma:g}kpa"] = float(group["inertial_number"].mean())
-        if "tau_residual_kpa" in res.columns:
+        if "tau_cv_kpa" in res.columns:
             # a steadier figure than the peak of a small specimen's noisy curve: eq. (10)
-            # through the origin on the residual strength (mean over the last 20 %)
-            ok = res[done & np.isfinite(pd.to_numeric(res["tau_residual_kpa"], errors="coerce"))]
-            fit = analysis.fit_through_origin(ok["sigma_kpa"], ok["tau_residual_kpa"])
+            # through the origin on the mean tau of the last window (shearbox.strength)
+            ok = res[done & np.isfinite(pd.to_numeric(res["tau_cv_kpa"], errors="coerce"))]
+            fit = analysis.fit_through_origin(ok["sigma_kpa"], ok["tau_cv_kpa"])
             row["phi_residual_deg"] = fit.phi_deg
         row["inertial_number_max"] = float(res["inertial_number"].max())
         for column, how in (("chatter_share", "max"), ("max_overlap_share", "max"),

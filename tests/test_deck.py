@@ -15,10 +15,11 @@ from shearbox.paths import templates_dir
 
 SMALL = {
     "study": {"sizes": [150], "normal_stresses_pa": [1e5, 2e5],
-              "laws": ["spring", "distance", "hertz_mindlin", "spring_literal"]},
+              "laws": ["spring", "distance", "hertz_mindlin", "spring_literal",
+                       "spring_builtin"]},
     "box": {"width_m": 0.04, "height_m": 0.05},
     "time": {"dt_s": 4e-7}, "packing": {"dt_s": 2e-7},
-    "shear": {"velocity_m_s": 0.01, "distance_m": 0.001},
+    "shear": {"velocity_m_s": 0.01, "distance_m": 0.001, "stop": "distance"},
 }
 
 
@@ -100,29 +101,40 @@ def test_shear_deck(case):
     _, shear, test = decks_of(case, "spring", 2e5)
     assert "{{" not in shear and "{%" not in shear
     assert "fix             shear_move lower move linear 0.01 0.0 0.0 units box" in shear
-    assert f"run             {math.ceil(0.001 / (0.01 * 4e-7))}" in shear
-    assert "read_restart    compacted.restart" in shear and "reset_timestep  0" in shear
+    # one run in segments up to the hard limit, from the compacted state (a restart)
+    # segments of shear.segment_m = 0.5 mm, the last ending at the hard limit (1 mm)
+    steps = math.ceil(0.001 / (0.01 * 4e-7))
+    assert f"variable        segment_end index {steps // 2} {steps}\n" in shear
+    assert "run             ${segment_end} upto" in shear
+    assert "run             ${segment_end} upto pre no post no" in shear
+    assert "variable        restart_in index compacted.restart" in shear
+    assert "read_restart    ${restart_in}" in shear and "reset_timestep 0" in shear
     assert "aveforce NULL" in shear
-    assert "file shear.raw" in shear and "title \"# step time_s disp_m" in shear
-    assert "compute         ncontact all contact/atom" in shear
-    assert " nan\"" in shear   # pair granular gives no sliding count
+    assert "append shear.raw" in shear and "title \"# step time_s disp_m" in shear
+    # the spring law runs on gran/distance: its contact and sliding counts
+    assert "compute         pairout all pair gran/distance" in shear and "${sliding}" in shear
+    _, builtin, _ = decks_of(case, "spring_builtin", 2e5)
+    assert "compute         ncontact all contact/atom" in builtin
+    assert " nan\"" in builtin   # pair granular gives no sliding count
     # no snapshots unless asked (the stability diagnostics' dump local is always there)
     assert "dump            snapshots" not in shear
 
 
 def test_custom_law_decks_use_the_engine_outputs(case):
-    for law in ("distance", "spring_literal"):
+    for law in ("spring", "distance", "spring_literal"):
         compact, shear, _ = decks_of(case, law)
-        assert "pair_style gran/distance" in compact and " walls walls" in compact
+        assert "pair_style gran/distance" in compact
+        # walls count as the grain's mass in eq. (7) only: the distance law's keyword
+        assert (" walls walls" in compact) == (law == "distance")
         assert "compute         pairout all pair gran/distance" in shear
-        assert "${sliding}" in shear and "read_data       compacted.data" in shear
+        assert "${sliding}" in shear and "read_restart    ${restart_in}" in shear
         assert f"tangential {law}" in compact
 
 
 def test_hertz_mindlin_deck(case):
     compact, shear, _ = decks_of(case, "hertz_mindlin")
     assert "hertz/material" in compact and "tangential mindlin" in compact
-    assert "read_restart    compacted.restart" in shear
+    assert "variable        restart_in index compacted.restart" in shear
 
 
 def test_snapshots_only_when_asked():

@@ -27,7 +27,7 @@ CASE = {
     "box": {"width_m": 0.04, "height_m": 0.05},
     "packing": {"dt_s": 2e-7, "fill_fraction": 0.45, "min_time_s": 0.02, "max_time_s": 0.6},
     "compaction": {"ramp_time_s": 0.004, "min_time_s": 0.008, "max_time_s": 0.05},
-    "shear": {"velocity_m_s": 0.01, "distance_m": 0.0005},
+    "shear": {"velocity_m_s": 0.01, "distance_m": 0.0005, "stop": "distance"},
     "time": {"dt_s": 4e-7},
     "output": {"record_every_steps": 250, "snapshots": True, "snapshot_every_steps": 62500},
 }

@@ -109,7 +109,7 @@ def test_raw_to_series_drops_a_cut_line_and_computes_stresses(tmp_path):
 
 SMALL = {"study": {"sizes": [120], "normal_stresses_pa": [1e5], "laws": ["spring"]},
          "box": {"width_m": 0.04, "height_m": 0.05}, "time": {"dt_s": 4e-7},
-         "packing": {"dt_s": 2e-7}, "shear": {"velocity_m_s": 0.01, "distance_m": 0.0005}}
+         "packing": {"dt_s": 2e-7}, "shear": {"velocity_m_s": 0.01, "distance_m": 0.0005, "stop": "distance"}}
 
 
 def small_case(source="small.toml", **changes):

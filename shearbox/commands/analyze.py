@@ -17,21 +17,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--peak-window-mm", type=float, default=defaults.peak_window_m * 1e3,
                         help="moving-median window in shear displacement for the peak and "
                              "the dilatancy (default %(default)g mm)")
-    parser.add_argument("--residual-fraction", type=float, default=defaults.residual_fraction,
-                        help="residual strength: mean over this last fraction of the shear "
-                             "(default %(default)g)")
     parser.add_argument("--band-thickness-d50", type=float, default=defaults.band_thickness_d50,
                         help="shear-band thickness in d50 for the inertial number's shear "
                              "rate (default %(default)g)")
     parser.add_argument("--include-incomplete", action="store_true",
-                        help="fit phi on incomplete tests too (they are excluded by default)")
+                        help="fit phi on incomplete tests and on those that reached the hard "
+                             "limit before the stop rule too (excluded by default; tests "
+                             "without steady strength never enter)")
     parser.add_argument("--strict", action="store_true",
                         help="stop at a missing or corrupt test.json instead of skipping it")
 
 
 def settings_from(args: argparse.Namespace) -> analysis.Settings:
     return analysis.Settings(peak_window_m=args.peak_window_mm * 1e-3,
-                             residual_fraction=args.residual_fraction,
                              band_thickness_d50=args.band_thickness_d50,
                              include_incomplete=args.include_incomplete)
 
@@ -41,8 +39,6 @@ def command_line(args: argparse.Namespace) -> str:
     defaults = analysis.Settings()
     if abs(args.peak_window_mm - defaults.peak_window_m * 1e3) > 1e-12:
         parts += ["--peak-window-mm", f"{args.peak_window_mm:g}"]
-    if args.residual_fraction != defaults.residual_fraction:
-        parts += ["--residual-fraction", f"{args.residual_fraction:g}"]
     if args.band_thickness_d50 != defaults.band_thickness_d50:
         parts += ["--band-thickness-d50", f"{args.band_thickness_d50:g}"]
     if args.include_incomplete:
@@ -61,11 +57,14 @@ def main(args: argparse.Namespace) -> int:
         print(f"shearbox analyze: warning: {warning.message}", file=sys.stderr)
     paths = report.write_tables(args.run_dir, result, command_line(args))
     results = result.results
-    n_incomplete = int((~results["complete"].astype(bool)).sum())
-    print(f"{len(results)} test(s), {n_incomplete} incomplete; wrote "
-          + ", ".join(str(p) for p in paths))
+    states = results["strength_state"].value_counts().to_dict()
+    print(f"{len(results)} test(s) ({', '.join(f'{v} {k}' for k, v in sorted(states.items()))}); "
+          "wrote " + ", ".join(str(p) for p in paths))
     for _, row in result.phi.iterrows():
+        excluded = (int(row["n_incomplete_excluded"]) + int(row["n_unfinished_excluded"])
+                    + int(row["n_no_steady_strength"]))
         print(f"  {row['law']:>15} {int(row['n_particles']):>6} particles: "
-              f"phi(c=0) = {row['phi_origin_deg']:.2f} ± {row['phi_origin_se_deg']:.2f} deg "
-              f"({int(row['n_tests'])} tests, {int(row['n_incomplete_excluded'])} excluded)")
+              f"phi_f(c=0) = {row['phi_origin_deg']:.2f} ± {row['phi_origin_se_deg']:.2f} deg, "
+              f"phi_cv = {row['phi_cv_deg']:.2f} ± {row['phi_cv_se_deg']:.2f} deg "
+              f"({int(row['n_tests'])} tests, {excluded} kept out)")
     return 0

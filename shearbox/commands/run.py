@@ -1,6 +1,7 @@
 """shearbox run CASE.toml|DIR [-o DIR]: build if needed, then run every stage of every
 test with lmp_shearbox. Finished stages are skipped; a failed test does not stop the
-others (exit status 1 if any failed)."""
+others (exit status 1 if any failed). With --executor slurm: submit one batch job per
+stage that is not done (shearbox.executors.slurm) and return."""
 
 from __future__ import annotations
 
@@ -12,8 +13,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("source", type=Path, help="case file (TOML) or an existing run folder")
     parser.add_argument("-o", "--output", type=Path, default=None,
                         help="run folder (default runs/<study name>; not with a run folder)")
-    parser.add_argument("--jobs", type=int, default=1, help="tests run at the same time")
-    parser.add_argument("--np", type=int, default=1, help="MPI ranks per LAMMPS run")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="tests run at the same time (local; default: cores // --np)")
+    parser.add_argument("--np", type=int, default=1,
+                        help="MPI ranks per LAMMPS run (slurm: tasks of each job)")
+    parser.add_argument("--pack-np", type=int, default=None, metavar="N",
+                        help="MPI ranks of the packing runs (default: local, the spare job "
+                             "slots; slurm, --np)")
+    parser.add_argument("--executor", choices=("local", "slurm"), default="local",
+                        help="local: run here, --jobs at a time; slurm: submit one sbatch job "
+                             "per stage and return (see `shearbox status`, `shearbox cancel`)")
+    slurm = parser.add_argument_group(
+        "slurm", "site settings: a TOML file (docs/slurm.example.toml; default "
+                 "$SHEARBOX_SLURM_SETTINGS, else ~/.config/shearbox/slurm.toml), then these")
+    slurm.add_argument("--slurm-settings", type=Path, default=None, metavar="FILE")
+    slurm.add_argument("--partition", default=None)
+    slurm.add_argument("--account", default=None)
+    slurm.add_argument("--time", default=None, help="time limit of each job (sbatch --time)")
+    slurm.add_argument("--slurm-setup", action="append", default=[], metavar="LINE",
+                       help="a shell line each job runs first, e.g. 'module load openmpi' (repeatable)")
+    slurm.add_argument("--sbatch-arg", action="append", default=[], metavar="ARG",
+                       help="a further sbatch option, e.g. --sbatch-arg=--qos=long (repeatable)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.add_argument("--tests", nargs="+", metavar="GLOB", default=None,
                         help="run only the tests whose id matches (e.g. 'n2000-*'), and the "
@@ -29,12 +49,25 @@ def main(args: argparse.Namespace) -> int:
     import warnings
 
     from shearbox.case import TimeStepWarning
-    from shearbox.study import adopt_specimens, resolve, run_study
+    from shearbox.executors.local import default_jobs, run_study
+    from shearbox.study import adopt_specimens, resolve
 
     from shearbox.paths import engine_path
 
-    if args.jobs < 1 or args.np < 1:
-        raise ValueError(f"--jobs and --np must be >= 1 (got {args.jobs}, {args.np})")
+    if args.jobs is None:
+        args.jobs = default_jobs(args.np)
+    if args.jobs < 1 or args.np < 1 or (args.pack_np is not None and args.pack_np < 1):
+        raise ValueError(f"--jobs, --np and --pack-np must be >= 1 (got {args.jobs}, {args.np}, "
+                         f"{args.pack_np})")
+    settings = None
+    if args.executor == "slurm":
+        from shearbox.executors import slurm
+        try:
+            settings = slurm.load_settings(args.slurm_settings, partition=args.partition,
+                                           account=args.account, time=args.time,
+                                           setup=args.slurm_setup, sbatch_args=args.sbatch_arg)
+        except slurm.SlurmError as error:
+            raise ValueError(str(error)) from None
     engine = engine_path()   # FileNotFoundError (one line) before anything is built
     if not engine.exists():
         raise FileNotFoundError(f"LAMMPS engine not found: {engine} (run `make setup` or set $SHEARBOX_LMP)")
@@ -46,6 +79,8 @@ def main(args: argparse.Namespace) -> int:
     for source in args.specimens_from:
         for line in adopt_specimens(case, out, source):
             print(line)
+    if settings is not None:
+        return _submit(case, out, settings, args)
     import signal
 
     def on_term(signum, frame):   # SIGTERM (e.g. `timeout`): stop like Ctrl-C
@@ -56,7 +91,7 @@ def main(args: argparse.Namespace) -> int:
     try:
         outcomes = run_study(case, out, jobs=args.jobs, np_ranks=args.np,
                              progress=False if args.no_progress else None,
-                             patterns=args.tests)
+                             patterns=args.tests, pack_np=args.pack_np)
     except KeyboardInterrupt:
         print(f"interrupted after {time.monotonic() - start:.0f} s: finished stages are kept in "
               f"{out}; run `shearbox run {out}` to continue")
@@ -67,3 +102,25 @@ def main(args: argparse.Namespace) -> int:
     for o in failed:
         print(f"failed: {o.name}: {o.message}")
     return 1 if failed else 0
+
+
+def _submit(case, out, settings, args) -> int:
+    """--executor slurm: submit what is neither done nor queued, print the job ids."""
+    from shearbox.executors import slurm
+
+    try:
+        submitted = slurm.submit_study(case, out, settings, np_ranks=args.np,
+                                       patterns=args.tests, pack_np=args.pack_np)
+    except slurm.SlurmError as error:
+        raise ValueError(str(error)) from None
+    new = [s for s in submitted if s.new]
+    kept = [s for s in submitted if not s.new]
+    if kept:
+        print(f"{len(kept)} stage(s) already queued or running: "
+              + " ".join(sorted({s.job_id for s in kept}, key=lambda j: (len(j), j))))
+    if not submitted:
+        print(f"nothing to submit: every stage of {out} is done")
+    elif new:
+        print(f"submitted {len(new)} job(s) for {out}: {' '.join(s.job_id for s in new)}")
+    print(f"follow with `shearbox status {out} --watch`; cancel with `shearbox cancel {out}`")
+    return 0

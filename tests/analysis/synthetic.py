@@ -100,6 +100,11 @@ def write_test(run_dir: Path, *, test_id, law, n_particles, seed, sigma_pa, phi_
         "d_max_m": 0.004, "d50_m": 0.003, "grain_density_kg_m3": 2650.0, "mu": 0.51,
         "kn_n_per_m": 1e8, "ks_n_per_m": 2.5e7, "damping_ratio": 0.215,
         "contact": {"law": law},
+        # the stop rule scaled to these 5 mm curves (peak at 1.5 mm, softening over 0.5 mm)
+        "shear_stop": "critical_state",
+        "stop_rule": {"min_distance_m": 4e-3, "post_peak_m": 2e-3, "window_fraction": 0.5,
+                      "window_m": 2e-3, "tau_trend": 0.05, "tau_se_fraction": 0.03,
+                      "height_trend_d50": 0.1, "d50_m": 0.003},
     }
     (folder / "test.json").write_text(json.dumps(meta, indent=1))
     end = stop_at_m if stop_at_m is not None else shear_distance_m

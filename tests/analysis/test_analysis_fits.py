@@ -109,7 +109,10 @@ def results_frame(phi_deg=20.0, c_kpa=0.0, seeds=(1, 2, 3), incomplete=()):
             tau = c_kpa + sigma * math.tan(math.radians(phi_deg)) + rng.normal(0, 1)
             complete = (seed, sigma) not in incomplete
             rows.append({"law": "spring", "n_particles": 1500, "seed": seed, "sigma_kpa": sigma,
-                         "tau_peak_kpa": tau if complete else 0.3 * tau, "complete": complete})
+                         "tau_f_kpa": tau if complete else 0.3 * tau,
+                         "tau_cv_kpa": 0.8 * tau if complete else 0.3 * tau,
+                         "strength_state": "critical_state" if complete else "incomplete",
+                         "complete": complete})
     return pd.DataFrame(rows)
 
 
@@ -135,3 +138,38 @@ def test_free_fit_finds_the_cohesion():
     assert phi["phi_free_deg"] == pytest.approx(18.0, abs=0.5)
     assert phi["phi_origin_deg"] > phi["phi_free_deg"]      # c forced to 0 tilts the line
     assert phi["c_free_se_kpa"] > 0
+
+
+def test_phi_cv_comes_from_the_critical_state_and_no_steady_strength_is_kept_out():
+    results = results_frame()
+    # a fourth seed whose tests have no steady strength: never in a fit, even on request
+    for sigma in SIGMA:
+        results.loc[len(results)] = {"law": "spring", "n_particles": 1500, "seed": 4,
+                                     "sigma_kpa": sigma, "tau_f_kpa": math.nan,
+                                     "tau_cv_kpa": -5.0, "strength_state": "no_steady_strength",
+                                     "complete": True}
+    for settings in (analysis.Settings(), analysis.Settings(include_incomplete=True)):
+        row = analysis.friction_angles(results, settings).iloc[0]
+        assert row["n_tests"] == 12 and row["n_no_steady_strength"] == 4 and row["n_seeds"] == 3
+        assert "4 test(s) without steady strength kept out" in row["note"]
+        # tau_cv = 0.8 tau_f in results_frame: phi_cv = atan(0.8 tan 20 deg) = 16.24 deg
+        assert row["phi_cv_deg"] == pytest.approx(math.degrees(math.atan(0.8 * math.tan(math.radians(20)))), abs=0.3)
+        assert row["phi_cv_seed_ci_low_deg"] < row["phi_cv_deg"] < row["phi_cv_seed_ci_high_deg"]
+
+
+def test_a_law_without_any_steady_strength_gets_no_phi():
+    results = results_frame(seeds=(1,))
+    results["strength_state"] = "no_steady_strength"
+    results["tau_f_kpa"] = math.nan
+    row = analysis.friction_angles(results).iloc[0]
+    assert row["n_tests"] == 0 and math.isnan(row["phi_origin_deg"]) and math.isnan(row["phi_cv_deg"])
+    assert "no test with a steady strength: no phi" in row["note"]
+
+
+def test_unfinished_tests_are_excluded_unless_asked():
+    results = results_frame(seeds=(1,))
+    results.loc[0, "strength_state"] = "unfinished"
+    row = analysis.friction_angles(results).iloc[0]
+    assert row["n_tests"] == 3 and row["n_unfinished_excluded"] == 1
+    asked = analysis.friction_angles(results, analysis.Settings(include_incomplete=True)).iloc[0]
+    assert asked["n_tests"] == 4 and asked["n_unfinished_excluded"] == 0

@@ -93,7 +93,8 @@ def test_killed_test_gives_a_flagged_partial_curve(tmp_path):
     assert "damaged" in row["incomplete_reason"]
     assert row["n_samples"] == 250
     assert row["tau_peak_kpa"] == pytest.approx(100 * math.tan(math.radians(20)), rel=0.03)
-    assert math.isnan(row["tau_residual_kpa"])       # the end was never reached
+    assert math.isnan(row["tau_cv_kpa"])       # the end was never reached
+    assert row["strength_state"] == "incomplete"
 
 
 def test_status_done_but_short_curve_is_still_incomplete(tmp_path):

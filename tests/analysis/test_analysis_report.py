@@ -71,11 +71,13 @@ def test_analyze_and_report_end_to_end(tmp_path, synthetic_run, capsys):
                cut_last_line=True)
     assert main(["analyze", str(run)]) == 0
     out = capsys.readouterr().out
-    assert "17 test(s), 1 incomplete" in out
+    assert "17 test(s) (16 critical_state, 1 incomplete)" in out
 
     results = pd.read_csv(run / "results.csv")
-    for column in ("test_id", "law", "n_particles", "seed", "sigma_kpa", "tau_peak_kpa",
-                   "tau_peak_raw_kpa", "disp_at_peak_mm", "tau_residual_kpa",
+    for column in ("test_id", "law", "n_particles", "seed", "sigma_kpa", "tau_f_kpa",
+                   "tau_peak_kpa", "tau_peak_raw_kpa", "disp_at_peak_mm", "tau_cv_kpa",
+                   "tau_cv_se_kpa", "strength_state", "distinct_peak", "sigma_bottom_cv_kpa",
+                   "area_fraction_compacted", "coordination_end", "sliding_fraction_end",
                    "dilation_angle_deg", "inertial_number", "complete", "n_samples"):
         assert column in results.columns
     assert len(results) == 17
@@ -84,6 +86,10 @@ def test_analyze_and_report_end_to_end(tmp_path, synthetic_run, capsys):
     done = results[results["complete"]]
     expected = done["sigma_kpa"] * np.tan(np.radians(done["law"].map(TRUE_PHI)))
     assert done["tau_peak_kpa"].to_numpy() == pytest.approx(expected.to_numpy(), rel=0.03)
+    # a peak 20 % above the residual is distinct: tau_f is the peak; tau_cv the residual
+    assert done["distinct_peak"].all() and (done["strength_state"] == "critical_state").all()
+    assert done["tau_f_kpa"].to_numpy() == pytest.approx(expected.to_numpy(), rel=0.03)
+    assert done["tau_cv_kpa"].to_numpy() == pytest.approx(0.8 * expected.to_numpy(), rel=0.04)
     assert done["dilation_angle_deg"].to_numpy() == pytest.approx(8.0, abs=0.3)
 
     phi = pd.read_csv(run / "phi.csv").set_index("law")
@@ -135,4 +141,4 @@ def test_report_reuses_the_analysis_settings(synthetic_run):
     results = pd.read_csv(run / "results.csv")
     assert results["inertial_number"].iloc[0] == pytest.approx(
         analysis.inertial_number(1e-3, 3e-3, 2650.0, 1e5, 5), rel=1e-6)   # 8 digits in CSV
-    assert not math.isnan(results["tau_residual_kpa"].iloc[0])
+    assert not math.isnan(results["tau_cv_kpa"].iloc[0])

@@ -72,15 +72,34 @@ def summary_of(d, tau, plate, shear_distance_m=5e-3):
     return analysis.summarize_test(output)
 
 
-def test_residual_is_the_mean_over_the_last_fifth():
+RULE = {"min_distance_m": 4e-3, "post_peak_m": 2e-3, "window_fraction": 0.5, "window_m": 2e-3,
+        "tau_trend": 0.05, "tau_se_fraction": 0.03, "height_trend_d50": 0.1, "d50_m": 3e-3}
+
+
+def test_critical_state_is_the_mean_over_the_last_half_and_the_peak_is_distinct():
+    from shearbox import strength
+
     d, tau, plate = noisy_curve(3)
-    row = summary_of(d, tau, plate)
-    # the exact mean of the noiseless curve over the last 20% (4 to 5 mm)
-    fine = np.linspace(4e-3, 5e-3, 100001)
+    rule = strength.StopRule(**RULE)
+    found = strength.strength(analysis.shear_curve(frame(d, tau, plate)), rule)
+    # the exact mean of the noiseless curve over the window: the last half, 2.5 to 5 mm
+    fine = np.linspace(2.5e-3, 5e-3, 100001)
     expected = tau_shape(fine, TAU_PEAK, TAU_RESIDUAL).mean() / 1e3
-    assert row["complete"]
-    assert row["tau_residual_kpa"] == pytest.approx(expected, rel=0.01)
-    assert row["tau_residual_kpa"] == pytest.approx(TAU_RESIDUAL / 1e3, rel=0.02)
+    assert found.state == "critical_state"
+    assert found.critical.start_mm == pytest.approx(2.5, abs=0.02)
+    assert found.critical.tau_kpa == pytest.approx(expected, rel=0.01)
+    # a peak 20 % above the plateau stands far above its noise: tau_f is the peak
+    assert found.distinct_peak and found.tau_f_kpa == pytest.approx(TAU_PEAK / 1e3, rel=0.03)
+
+
+def test_without_a_distinct_peak_the_strength_is_the_plateau():
+    from shearbox import strength
+
+    d, tau, plate = noisy_curve(4, noise=0.03)
+    flat = tau_shape(d, TAU_RESIDUAL, TAU_RESIDUAL) + np.random.default_rng(4).normal(0, 0.03 * TAU_RESIDUAL, len(d))
+    found = strength.strength(analysis.shear_curve(frame(d, flat, plate)), strength.StopRule(**RULE))
+    assert not found.distinct_peak
+    assert found.tau_f_kpa == found.critical.tau_kpa == pytest.approx(TAU_RESIDUAL / 1e3, rel=0.01)
 
 
 @pytest.mark.parametrize("psi", [3.0, 8.0, 15.0])
@@ -116,5 +135,3 @@ def test_negative_velocity_curve_is_read_as_positive_displacement():
 def test_settings_refuse_nonsense():
     with pytest.raises(ValueError, match="peak window"):
         analysis.Settings(peak_window_m=0)
-    with pytest.raises(ValueError, match="residual fraction"):
-        analysis.Settings(residual_fraction=1.5)

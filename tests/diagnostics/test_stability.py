@@ -119,8 +119,8 @@ def test_diagnose_frames_chatter_and_overlap():
 def test_pair_table_granular_ignores_pairs_out_of_contact():
     # pair 1-2 in contact along x: i at the right of j (x_i - x_j = +d): n = -x, s = -y;
     # a tangential force on i of (0, -0.3) is +0.3 along s. Pair 1-3 out of contact: zeros.
-    frame = _frame([[1, 2, 2e-3, 0.0, -0.3, 2e-3, 0.0], [1, 3, 4e-3, 0, 0, 0, 0]], law="spring")
-    table = stability.pair_table(frame, "spring")
+    frame = _frame([[1, 2, 2e-3, 0.0, -0.3, 2e-3, 0.0], [1, 3, 4e-3, 0, 0, 0, 0]], law="spring_builtin")
+    table = stability.pair_table(frame, "spring_builtin")
     assert table["fs"].tolist() == pytest.approx([0.3, 0.0])
 
 
@@ -182,7 +182,7 @@ def test_every_shear_deck_carries_the_diagnostics_window():
     raw = {"study": {"sizes": [150], "normal_stresses_pa": [1e5],
                      "laws": ["spring", "distance", "hertz_mindlin", "spring_literal"]},
            "box": {"width_m": 0.04, "height_m": 0.05}, "time": {"dt_s": 4e-7},
-           "packing": {"dt_s": 2e-7}, "shear": {"velocity_m_s": 0.01, "distance_m": 0.001}}
+           "packing": {"dt_s": 2e-7}, "shear": {"velocity_m_s": 0.01, "distance_m": 0.001, "stop": "distance"}}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)
         case = parse_case(raw, "small.toml")

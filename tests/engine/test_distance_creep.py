@@ -24,11 +24,12 @@ F_N = 1000 N and pushed along +x by F = 0.4 mu F_N with ``fix addforce``, and st
 overlap F_N / k_n, at rest. Frame of the paper seen from A: n = (0, -1), s = (1, 0), so
 vt = -v_A and the force on A along x is f_s.
 
-Which mass enters (custom_pair/README.md):
-* ``walls``: B is a wall, so it takes A's mass: M = m_A (neighbor); the code's m_eff is
-  then m_A m_A / (m_A + m_A) = m_A / 2 (as tests/engine/test_sliding.py also asserts).
-* ``mass neighbor``, no walls: M = m_B; m_eff = m_A m_B / (m_A + m_B).
-* ``mass reduced``: M = m_eff (of the masses above).
+Which mass enters (custom_pair/README.md): the dashpots always use the real
+m_eff = m_A m_B / (m_A + m_B), B's hand-set mass included.
+* ``walls`` (mass neighbor): B is a wall, so in eq. (7) it counts as having A's mass:
+  M = m_A (as tests/engine/test_sliding.py also asserts).
+* ``mass neighbor``, no walls: M = m_B.
+* ``mass reduced``: M = m_eff (walls are refused with it: they would change nothing).
 
 The per-step map of A's half-step velocity u (what velocity Verlet feeds the pair style)
 is u' = u + (dt/m_A)(F - G u): it converges when G dt / m_A < 2, i.e. xi M / m_A <
@@ -81,10 +82,14 @@ class Case:
 
 
 def law_masses(case: Case) -> tuple[float, float]:
-    """(M, m_eff): the mass in eq. (7) and in the dashpots, from the README's rules."""
-    mb = M_A if case.walls else case.mass_b  # a wall neighbour takes the grain's mass
-    meff = M_A * mb / (M_A + mb)
-    big_m = mb if case.mass == "neighbor" else meff
+    """(M, m_eff): the mass in eq. (7) and in the dashpots, from the README's rules:
+    the dashpots use the real pair's m_eff; under mass neighbor a wall neighbour counts
+    as having the grain's own mass in eq. (7)."""
+    meff = M_A * case.mass_b / (M_A + case.mass_b)
+    if case.mass == "neighbor":
+        big_m = M_A if case.walls else case.mass_b
+    else:
+        big_m = meff
     return big_m, meff
 
 
@@ -115,9 +120,11 @@ def cycle_speed(case: Case) -> float:
 def run_case(engine, folder, case: Case) -> dict[str, np.ndarray]:
     """Run one case; every step's x, vx, vy and spin of A and the pair's f_s on A."""
     delta0 = FN / KN
+    distance = case.law == "distance"
     spec = ContactSpec(
-        case.law, KN, KS, MU, H, H, 2 * RB + 0.01, mass=case.mass, xi=case.xi,
-        wall_group="wall" if (case.walls and case.law == "distance") else None,
+        case.law, KN, KS, MU, H, H, 2 * RB + 0.01,
+        mass=case.mass if distance else None, xi=case.xi if distance else None,
+        wall_group="wall" if (case.walls and distance and case.mass == "neighbor") else None,
     )
     deck = header(lo=-3.0, hi=3.0, ntypes=2) + "\n".join(
         [
@@ -170,7 +177,9 @@ CREEP_CASES = [
     Case("neighbor, m_B = 1.5 m_A", xi=0.5, dt=1e-7, walls=False, mass_b=1.5 * M_A),
     Case("reduced, m_B = 1.5 m_A", xi=1.0, dt=1e-7, mass="reduced", walls=False,
          mass_b=1.5 * M_A),
-    Case("walls, reduced", xi=1.0, dt=1e-7, mass="reduced"),
+    Case("reduced, heavy B (100 m_A)", xi=1.0, dt=1e-7, mass="reduced", walls=False,
+         mass_b=100 * M_A),
+    Case("walls, neighbor, heavy B (100 m_A)", xi=0.5, dt=1e-7, mass_b=100 * M_A),
 ]
 
 TOL = 1e-3  # the geometric error (tilt of the normal) is below 2e-4
@@ -264,12 +273,16 @@ def test_paper_xi_two_step_cycle(engine, tmp_path, case):
 
 # ---------------------------------------------------------------- spring law: it stops
 
-SPRING_CASES = [Case("spring", xi=0.0, dt=1e-7, steps=4000, law="spring"),
-                Case("spring", xi=0.0, dt=2e-7, steps=2000, law="spring")]
+SPRING_CASES = [Case("spring", xi=0.0, dt=1e-7, steps=4000, law=law)
+                for law in ("spring", "spring_builtin")] + \
+               [Case("spring", xi=0.0, dt=2e-7, steps=2000, law=law)
+                for law in ("spring", "spring_builtin")]
 
 
-@pytest.mark.parametrize("case", SPRING_CASES, ids=lambda c: f"dt{c.dt:g}")
+@pytest.mark.parametrize("case", SPRING_CASES, ids=lambda c: f"{c.law}-dt{c.dt:g}")
 def test_spring_law_stops_at_f_over_ks(engine, tmp_path, case):
+    """A disc pushed sideways below the cap: the incremental spring (gran/distance's and
+    pair granular's) stops it at F / k_s, where the memoryless laws creep (above)."""
     out = run_case(engine, tmp_path, case)
     n = case.steps
     bound = F_PUSH / KS

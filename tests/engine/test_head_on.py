@@ -1,6 +1,7 @@
 """Two equal discs head-on: restitution and contact duration against formulas.
 
-Linear spring-dashpot (spring, distance, spring_literal: the normal law is the same):
+Linear spring-dashpot (spring, spring_builtin, distance, spring_literal: the normal law is
+the same):
     e = exp(-pi h / sqrt(1 - h^2)),   t_c = pi / sqrt((k_n / m_eff) (1 - h^2)).
 Hertz (hertz_mindlin): F = K sqrt(R) delta^1.5. Undamped, t_c = 2 (delta_max / v0) *
 (2/5) B(2/5, 1/2) with delta_max = (5 m_eff v0^2 / (4 K sqrt(R)))^(2/5), e = 1. Damped with
@@ -76,10 +77,10 @@ def spec(law, h, **kw):
 
 LINEAR_CASES = [
     ("spring", {}),
+    ("spring_builtin", {}),
     ("distance", {"mass": "neighbor"}),
     ("distance", {"mass": "reduced"}),
-    ("spring_literal", {"mass": "neighbor"}),
-    ("spring_literal", {"mass": "reduced"}),
+    ("spring_literal", {}),
 ]
 
 
@@ -100,7 +101,7 @@ def test_spring_reference_mass_beyond_tsuji(engine, tmp_path):
     """h = 0.8 is beyond damping tsuji; with reference_mass_kg = m_eff it is exact."""
     h = 0.8
     m_eff = disc_mass(RADIUS) / 2
-    lines = pair_commands(spec("spring", h, reference_mass_kg=m_eff))
+    lines = pair_commands(spec("spring_builtin", h, reference_mass_kg=m_eff))
     assert "mass_velocity" in lines[-1]
     # strong damping: the dashpot's explicit step error in e is ~ (c/m) dt, so a finer step
     e, t = head_on(engine, tmp_path, lines, dt=1e-9, steps=9000)

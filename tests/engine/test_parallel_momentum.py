@@ -46,7 +46,8 @@ def data_file(path, xy, radius, vel, omega):
     path.write_text("\n".join(lines) + "\n")
 
 
-def run_packing(engine, folder, pair_lines, unequal, nprocs=1, newton="on", steps=0):
+def run_packing(engine, folder, pair_lines, unequal, nprocs=1, newton="on", steps=0,
+                rebuild=False):
     folder.mkdir(parents=True, exist_ok=True)
     data_file(folder / "packing.data", *packing(unequal))
     deck = "\n".join([
@@ -54,6 +55,9 @@ def run_packing(engine, folder, pair_lines, unequal, nprocs=1, newton="on", step
         f"newton {newton}", "read_data packing.data",
         "set atom * density/disc 26.5",  # read_data's density is per volume
         *pair_lines,
+        # rebuild the lists every step: the springs pass through the history fix's
+        # hand-over (pre_exchange / post_neighbor) every step
+        *(["neighbor 0.0002 bin", "neigh_modify every 1 delay 0 check no"] if rebuild else []),
         "fix 1 all nve/sphere disc", "fix 2 all enforce2d",
         "timestep 2e-7",
         "compute p all pair gran/distance" if "gran/distance" in pair_lines[1] else "",
@@ -67,25 +71,30 @@ def run_packing(engine, folder, pair_lines, unequal, nprocs=1, newton="on", step
     return read_dump(folder / "forces.dump")
 
 
-def spec(law, mass):
+def spec(law, mass=None):
     return ContactSpec(law, KN, KS, MU, 0.215, 0.215, 0.01, mass=mass)
 
 
-LAWS = [("distance", "neighbor"), ("distance", "reduced"),
-        ("spring_literal", "neighbor"), ("spring_literal", "reduced")]
+LAWS = [("distance", "neighbor"), ("distance", "reduced"), ("spring_literal", None),
+        ("spring", None)]
 
 
 @pytest.mark.skipif(shutil.which("mpirun") is None, reason="mpirun not installed")
-@pytest.mark.parametrize("steps", [0, 20])
+@pytest.mark.parametrize("steps", [0, 20, 300])
 @pytest.mark.parametrize("law,mass", LAWS)
 def test_serial_parallel_newton_same_forces(engine, tmp_path, law, mass, steps):
+    """300 steps rebuild the neighbour lists every step (for the spring: its history
+    handed over every step, between ranks too)."""
+    if steps == 300 and law != "spring":
+        pytest.skip("the long run is for the history of the spring law")
     lines = pair_commands(spec(law, mass))
     runs = {}
     for nprocs in (1, 2):
         for newton in ("on", "off"):
             runs[(nprocs, newton)] = run_packing(engine, tmp_path / f"np{nprocs}_{newton}",
                                                  lines, unequal=True, nprocs=nprocs,
-                                                 newton=newton, steps=steps)
+                                                 newton=newton, steps=steps,
+                                                 rebuild=steps == 300)
     ref = runs[(1, "on")]
     scale = np.max(np.abs(np.concatenate([ref["fx"], ref["fy"]])))
     assert scale > 0
@@ -99,13 +108,15 @@ def momentum(out):
     return np.array([np.sum(out["mass"] * out["vx"]), np.sum(out["mass"] * out["vy"])])
 
 
-def test_momentum_conserved_with_mass_reduced(engine, tmp_path):
-    lines = pair_commands(spec("distance", "reduced"))
+@pytest.mark.parametrize("law,mass", [("distance", "reduced"), ("spring", None)])
+def test_momentum_conserved_with_mass_reduced(engine, tmp_path, law, mass):
+    """Symmetric laws (distance with mass reduced, the spring) conserve momentum."""
+    lines = pair_commands(spec(law, mass))
     start = run_packing(engine, tmp_path / "start", lines, unequal=True, steps=0)
     end = run_packing(engine, tmp_path / "end", lines, unequal=True, steps=500)
     scale = np.sum(start["mass"] * np.hypot(start["vx"], start["vy"]))
     drift = np.max(np.abs(momentum(end) - momentum(start))) / scale
-    print(f"mass reduced: relative momentum drift after 500 steps = {drift:.3e}")
+    print(f"{law} {mass}: relative momentum drift after 500 steps = {drift:.3e}")
     assert drift < 1e-12
 
 

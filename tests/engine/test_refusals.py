@@ -44,6 +44,18 @@ CASES = {
     "coeff_args": (deck(coeff="pair_coeff * * 1e8"), "pair_coeff takes only"),
     "small_cutoff": (deck(style=GOOD_STYLE + " cutoff 0.001"), "smaller than the largest radius sum"),
     "unknown_walls": (deck(style=GOOD_STYLE + " walls nosuchgroup"), "walls group 'nosuchgroup'"),
+    "bad_normal": (deck(style=GOOD_STYLE + " normal hertz"), "normal must be 'linear' or 'power15', got 'hertz'"),
+    # keywords that would be silently ignored under the chosen tangential option
+    "spring_mass": (deck(style=GOOD_STYLE + " tangential spring mass reduced"),
+                    "keyword 'mass' has no effect under tangential spring"),
+    "spring_xi": (deck(style=GOOD_STYLE + " tangential spring xi 1"),
+                  "keyword 'xi' has no effect under tangential spring"),
+    "spring_walls": (deck(style=GOOD_STYLE + " tangential spring walls all"),
+                     "keyword 'walls' has no effect under tangential spring"),
+    "literal_xi": (deck(style=GOOD_STYLE + " tangential spring_literal xi 1"),
+                   "keyword 'xi' has no effect under tangential spring_literal"),
+    "reduced_walls": (deck(style=GOOD_STYLE + " mass reduced walls all"),
+                      "keyword 'walls' has no effect with mass reduced"),
 }
 
 
@@ -56,3 +68,18 @@ def test_refused(engine, tmp_path, case):
 
 def test_good_deck_runs(engine, tmp_path):
     run_lammps(engine, tmp_path, deck())
+
+
+@pytest.mark.parametrize("extra", ["tangential spring", "tangential spring normal power15",
+                                   "normal power15 mass neighbor xi 1 walls all"])
+def test_good_options_run(engine, tmp_path, extra):
+    run_lammps(engine, tmp_path, deck(style=GOOD_STYLE + " " + extra))
+
+
+def test_help_lists_gran_distance(engine):
+    import subprocess
+    out = subprocess.run([str(engine), "-h"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0
+    section = out.stdout.split("* Pair styles:")[1].split("* Bond styles:")[0]
+    names = section.split()
+    assert "gran/distance" in names and "gran/hooke/history" in names and "granular" in names

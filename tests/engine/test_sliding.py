@@ -68,11 +68,12 @@ def spec(law, **kw):
 CASES = [
     ("distance", {"mass": "neighbor"}),
     ("distance", {"mass": "reduced"}),
-    ("spring_literal", {"mass": "neighbor"}),
-    ("spring_literal", {"mass": "reduced"}),
+    ("spring_literal", {}),
     ("spring", {}),
+    ("spring_builtin", {}),
     ("hertz_mindlin", {"hertz_working_force_n": 1000.0, "hertz_reference_radius_m": RA}),
 ]
+GRAN_DISTANCE = ("distance", "spring_literal", "spring")
 
 
 def normal_force(law, lines):
@@ -101,7 +102,7 @@ def test_coulomb_limit_signs_and_torques(engine, tmp_path, law, kw, motion):
     fn = normal_force(law, lines)
     fs = -direction * MU * fn  # on A along s = +x
     # levers: the paper's a_i for gran/distance; pair granular's documented a_i - delta/2
-    la, lb = (RA, RB) if law in ("distance", "spring_literal") else (RA - DELTA0 / 2, RB - DELTA0 / 2)
+    la, lb = (RA, RB) if law in GRAN_DISTANCE else (RA - DELTA0 / 2, RB - DELTA0 / 2)
     tol = dict(rel=1e-9, abs=1e-9 * fn)
     assert out["fya"] == pytest.approx(fn, **tol)  # A pushed up
     assert out["fyb"] == pytest.approx(-fn, **tol)
@@ -111,24 +112,27 @@ def test_coulomb_limit_signs_and_torques(engine, tmp_path, law, kw, motion):
     assert out["tqb"] == pytest.approx(fs * lb, rel=1e-9, abs=1e-9 * fn * RB)
 
 
-@pytest.mark.parametrize("mass", ["neighbor", "reduced"])
-@pytest.mark.parametrize("walls", [False, True])
+@pytest.mark.parametrize("mass,walls", [("neighbor", False), ("neighbor", True),
+                                        ("reduced", False)])
 def test_distance_law_below_the_limit(engine, tmp_path, mass, walls):
-    """Eq. (7)-(8) below the cap: f_s = (xi/dt)(m vt + I/a^2 vth) + c_s (vt + vth),
-    vt = (v_B - v_A).s, vth = -(a_A w_A + a_B w_B), disc I/a^2 = m/2."""
+    """Eq. (7)-(8) below the cap: f_s = (xi/dt)(M vt + I/a^2 vth) + c_s (vt + vth),
+    vt = (v_B - v_A).s, vth = -(a_A w_A + a_B w_B), disc I/a^2 = M/2. The dashpot uses the
+    real m_eff of A and B; with walls (mass neighbor) B counts as having A's mass in eq. (7)
+    only (custom_pair/README.md, "Walls")."""
     va, wa, wb = (1.0e-6, 0.0), 0.3e-3, -0.1e-3
     extra_kw = {"wall_group": "wall"} if walls else {}
     lines = pair_commands(spec("distance", mass=mass, **extra_kw))
     out = slide(engine, tmp_path, lines, va=va, wa=wa, wb=wb, steps=3)
     ma, mb = disc_mass(RA), disc_mass(RB)
-    if walls:  # B is a wall: it takes A's mass
-        mb = ma
-    meff = ma * mb / (ma + mb)
+    meff = ma * mb / (ma + mb)             # dashpots: the real pair
     vt = 0.0 - va[0]
     vth = -(RA * wa + RB * wb)
     cs = 2 * H * math.sqrt(meff * KS)
-    m_for_a = mb if mass == "neighbor" else meff
-    m_for_b = ma if mass == "neighbor" else meff
+    if mass == "neighbor":
+        m_for_a = ma if walls else mb      # a wall neighbour takes the grain's own mass
+        m_for_b = ma
+    else:
+        m_for_a = m_for_b = meff
     fs_a = 2.0 / DT * m_for_a * (vt + 0.5 * vth) + cs * (vt + vth)
     fs_b = 2.0 / DT * m_for_b * (vt + 0.5 * vth) + cs * (vt + vth)
     assert abs(fs_a) < MU * KN * DELTA0 and abs(fs_b) < MU * KN * DELTA0, "should be below the cap"

@@ -1,0 +1,130 @@
+"""Benchmark (not a test): the cost of running a study through SLURM instead of locally.
+
+Runs the same study twice, side by side in one invocation, at the same concurrency:
+the local executor (``shearbox run CASE --jobs J --np N``) and the SLURM executor
+(``shearbox run CASE --executor slurm --np N``, one job per stage, chained with
+afterok) on a single-node cluster with J x N CPUs started here from Debian's slurmctld,
+slurmd and munge (shearbox.executors.testcluster; or a running SLURM with --use-cluster).
+Both pack the specimen on the same ranks (--pack-np, default J x N as the local executor
+does with one specimen), and every run is timed from the command's start until the last
+stage is done. Prints each wall time, the LAMMPS time inside it (status.json wall_s),
+the ratio SLURM / local (goal: within 1.15) and whether the shear series are
+byte-identical. Usage (as root, with the SLURM packages of `make setup`):
+
+    PATH=.venv/bin:$PATH .venv/bin/python bench/slurm_overhead.py [--case cases/quick.toml]
+        [--jobs 2] [--np 1] [--pack-np N] [--first local|slurm] [--workdir DIR] [--use-cluster]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from shearbox import study
+from shearbox.executors import overview, testcluster
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def shearbox(*args: str) -> list[str]:
+    return [sys.executable, "-m", "shearbox.cli", *args]
+
+
+def lammps_seconds(out: Path) -> float:
+    total = 0.0
+    for status in list(out.glob("specimens/*/status.json")) + list(out.glob("tests/*/status.json")):
+        total += sum(json.loads(status.read_text()).get("wall_s", {}).values())
+    return total
+
+
+def run_local(case: Path, out: Path, jobs: int, np_ranks: int, pack_np: int) -> float:
+    start = time.monotonic()
+    subprocess.run(shearbox("run", str(case), "-o", str(out), "--jobs", str(jobs), "--np",
+                            str(np_ranks), "--pack-np", str(pack_np), "--no-progress"),
+                   check=True, stdout=subprocess.DEVNULL)
+    return time.monotonic() - start
+
+
+def run_slurm(case: Path, out: Path, np_ranks: int, pack_np: int, poll_s: float = 0.25) -> float:
+    start = time.monotonic()
+    subprocess.run(shearbox("run", str(case), "-o", str(out), "--executor", "slurm", "--np",
+                            str(np_ranks), "--pack-np", str(pack_np)),
+                   check=True, stdout=subprocess.DEVNULL)
+    while True:
+        rows = overview.stage_rows(out)
+        if overview.finished(rows):
+            break
+        time.sleep(poll_s)
+    wall = time.monotonic() - start
+    failed = [r for r in rows if r.state != "done"]
+    if failed:
+        raise SystemExit(f"SLURM run failed:\n{overview.format_table(rows)}")
+    return wall
+
+
+def same_series(a: Path, b: Path) -> str:
+    names = sorted(p.relative_to(a) for p in a.glob("tests/*/shear.csv"))
+    equal = sum((a / n).read_bytes() == (b / n).read_bytes() for n in names)
+    return f"{equal} of {len(names)}"
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--case", type=Path, default=REPO / "cases" / "quick.toml")
+    p.add_argument("--jobs", type=int, default=2, help="local --jobs; the cluster has jobs x np CPUs")
+    p.add_argument("--np", type=int, default=1)
+    p.add_argument("--pack-np", type=int, default=None)
+    p.add_argument("--first", choices=("local", "slurm"), default="local")
+    p.add_argument("--workdir", type=Path, default=None)
+    p.add_argument("--use-cluster", action="store_true",
+                   help="submit to the SLURM that $SLURM_CONF / the system names instead of "
+                        "starting one")
+    a = p.parse_args()
+    pack_np = a.pack_np or a.jobs * a.np
+    work = a.workdir or Path(tempfile.mkdtemp(prefix="shearbox-slurm-bench-"))
+    for name in ("local", "slurm"):
+        if (work / name).exists():
+            shutil.rmtree(work / name)
+    cluster = None
+    if not a.use_cluster:
+        reason = testcluster.missing()
+        if reason:
+            raise SystemExit(reason)
+        cluster = testcluster.LocalCluster(work / "cluster", cpus=a.jobs * a.np).start()
+    walls = {}
+    try:
+        order = ("local", "slurm") if a.first == "local" else ("slurm", "local")
+        for name in order:
+            out = work / name
+            walls[name] = (run_local(a.case, out, a.jobs, a.np, pack_np) if name == "local"
+                           else run_slurm(a.case, out, a.np, pack_np))
+            print(f"{name}: {walls[name]:.1f} s", flush=True)
+    finally:
+        if cluster is not None:
+            cluster.stop()
+    case = study.load_run_folder(work / "local")
+    n_tests, n_spec = len(case.tests()), len(case.specimens())
+    print(f"\n{a.case.name}: {n_spec} specimen(s), {n_tests} test(s); concurrency {a.jobs} x "
+          f"{a.np} rank(s) (packing on {pack_np}); {os.cpu_count()} cores; "
+          f"load average before: {os.getloadavg()[0]:.1f}")
+    print(f"{'executor':<10}{'wall s':>10}{'LAMMPS s':>11}{'jobs':>6}")
+    for name in ("local", "slurm"):
+        jobs = n_spec + 2 * n_tests if name == "slurm" else "-"
+        print(f"{name:<10}{walls[name]:>10.1f}{lammps_seconds(work / name):>11.1f}{jobs:>6}")
+    ratio = walls["slurm"] / walls["local"]
+    print(f"SLURM / local wall time: {ratio:.3f} (goal <= 1.15: {'met' if ratio <= 1.15 else 'NOT met'})")
+    print(f"shear.csv byte-identical: {same_series(work / 'local', work / 'slurm')}"
+          + ("" if a.jobs * a.np == 1 and pack_np == 1 else " (parallel packing may differ)"))
+    print(f"run folders: {work}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

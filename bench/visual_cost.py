@@ -1,0 +1,117 @@
+"""What the visual output (docs/visualise.md) costs: the shear deck of one compacted test
+run for the same steps with the visual frames off and on, side by side (alternating, on
+the same machine), and the wall-time ratio printed.
+
+    .venv/bin/python bench/visual_cost.py RUN_DIR TEST_ID [--steps 60000] [--repeats 2]
+        [--every-m M] [--keep DIR]
+
+RUN_DIR/tests/TEST_ID must be compacted (compacted.restart). The decks are the run's
+case with output.visual_tests = [TEST_ID] (on) or [] (off); the frame interval is the
+case's (default shear.distance_m / 250) unless --every-m is given. --keep DIR keeps the
+last "on" run as a run folder with one sheared test (frames, shear.csv, test.json), e.g.
+to time `shearbox movie` on it. Nothing in RUN_DIR is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from shearbox import deck, study
+from shearbox.case import parse_case
+from shearbox.runner import run_deck
+
+COPIED = ("test.json", "layout.json", "compacted.restart", "compacted.data", "compact.csv")
+
+
+def case_with(run_dir: Path, test_id: str, visual: bool, every_m: float | None):
+    raw = json.loads((run_dir / "case.json").read_text())
+    raw["output"]["visual_tests"] = [test_id] if visual else []
+    if every_m is not None:
+        raw["output"]["visual_every_m"] = every_m
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return parse_case(raw, str(run_dir / "case.json"))
+
+
+def prepare(run_dir: Path, test_id: str, folder: Path, visual: bool, every_m: float | None,
+            steps: int) -> tuple[Path, int]:
+    case = case_with(run_dir, test_id, visual, every_m)
+    test = next(t for t in case.tests() if t.test_id == test_id)
+    source = run_dir / "tests" / test_id
+    folder.mkdir(parents=True, exist_ok=True)
+    for name in COPIED:
+        if (source / name).exists():
+            shutil.copy2(source / name, folder / name)
+    deck.write_test_decks(case, test, folder, skip=("compact",))
+    every = deck.shear_context(case, test)["visual_every"]
+    return folder, every
+
+
+def run(folder: Path, steps: int) -> float:
+    for stale in ("shear.raw", "diag.local", "stop.lmp", *folder.glob("shear.restart.*")):
+        (folder / stale).unlink(missing_ok=True)
+    for stale in (folder / deck.VISUAL_DIR).glob("*.dump"):
+        stale.unlink()
+    # one segment ending at `steps` (the deck then checks the stop rule once and ends)
+    result = run_deck(folder, "in.shear", "log.shear", progress=False,
+                      variables={"segment_end": str(steps)})
+    return result.wall_s
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run_dir", type=Path)
+    parser.add_argument("test_id")
+    parser.add_argument("--steps", type=int, default=60000)
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--every-m", type=float, default=None,
+                        help="frame interval in shear displacement (m)")
+    parser.add_argument("--keep", type=Path, default=None,
+                        help="keep the last 'on' run as a run folder here")
+    args = parser.parse_args(argv)
+    if not (args.run_dir / "tests" / args.test_id / "compacted.restart").exists():
+        print(f"{args.run_dir}/tests/{args.test_id} is not compacted", file=sys.stderr)
+        return 2
+    with tempfile.TemporaryDirectory(prefix="visual_cost_") as tmp:
+        tmp = Path(tmp)
+        on, every = prepare(args.run_dir, args.test_id, tmp / "on" / "tests" / args.test_id,
+                            True, args.every_m, args.steps)
+        off, _ = prepare(args.run_dir, args.test_id, tmp / "off" / "tests" / args.test_id,
+                         False, args.every_m, args.steps)
+        meta = json.loads((on / "test.json").read_text())
+        print(f"{args.test_id}: {meta['n_particles']} grains, {args.steps} steps of shear, "
+              f"frames every {every} steps ({args.steps // every + 1} frames)")
+        times = {"off": [], "on": []}
+        for k in range(args.repeats):
+            for name, folder in (("off", off), ("on", on)):
+                times[name].append(run(folder, args.steps))
+                print(f"  repeat {k + 1}: visual {name:3s} {times[name][-1]:7.2f} s", flush=True)
+        frames = sorted((on / deck.VISUAL_DIR).glob("*.dump"))
+        size = sum(p.stat().st_size for p in frames)
+        best_off, best_on = min(times["off"]), min(times["on"])
+        print(f"best of {args.repeats}: off {best_off:.2f} s, on {best_on:.2f} s, "
+              f"ratio on/off = {best_on / best_off:.3f}; "
+              f"{len(frames)} files, {size / 1e6:.1f} MB ({size / max(1, len(frames)) / 2e3:.0f} kB a frame)")
+        if args.keep:
+            keep = Path(args.keep)
+            (keep / "tests").mkdir(parents=True, exist_ok=True)
+            target = keep / "tests" / args.test_id
+            if target.exists():
+                shutil.rmtree(target)
+            rows, _ = study.raw_to_series(on / "shear.raw", meta,
+                                          meta["law"] in deck.LAWS_WITH_PAIR_OUTPUT)
+            study.write_series(rows, on / "shear.csv")
+            shutil.copytree(on, target)
+            print(f"kept the 'on' run in {target}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,281 @@
+"""Strength of one shear test from its curve: the stop rule, the critical state with its
+standard error, a distinct peak or none, and the test's strength state.
+
+Pure functions on the curve of :func:`shearbox.analysis.shear_curve` (columns disp_mm,
+tau_kpa, tau_smooth_kpa, dh_mm, dh_smooth_mm); they read and write no files. The rules
+and their reasons are in docs/analysis.md ("Stop rule", "Critical state", "Distinct
+peak", "No steady strength").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import pandas as pd
+
+#: a distinct peak stands above the critical-state mean by more than this many standard
+#: deviations of the smoothed tau inside the critical-state window (the plateau's noise)
+PEAK_NOISE_FACTOR = 2.0
+#: a plate that falls (a tau that falls) by more than this many times the stop rule's
+#: tolerance over the critical-state window "keeps sinking" ("keeps falling"): a
+#: contracting specimen that is merely unfinished changes less; a law without static
+#: friction creeps under the plate at a speed, not a strain
+SINKING_FACTOR = 3.0
+
+
+@dataclass(frozen=True)
+class StopRule:
+    """The stop rule's parameters (SI lengths; docs/analysis.md, "Stop rule").
+
+    Met when (1) the shear has reached ``min_distance_m``; (2) the smoothed tau has stayed
+    below its running maximum for ``post_peak_m`` (the peak, if any, has been passed);
+    (3) over the critical-state window -- the last ``window_fraction`` of the shear, at
+    least ``window_m`` -- the least-squares change of tau is within the larger of
+    ``tau_trend`` x its mean and twice its standard error, the standard error of the mean
+    tau is within ``tau_se_fraction`` of it, and the change of the plate height is within
+    ``height_trend_d50`` d50."""
+
+    min_distance_m: float
+    post_peak_m: float
+    window_fraction: float
+    window_m: float
+    tau_trend: float
+    tau_se_fraction: float
+    height_trend_d50: float
+    d50_m: float
+
+    @staticmethod
+    def from_shear_table(shear, d50_m: float) -> "StopRule":
+        return StopRule(min_distance_m=shear.min_distance_m, post_peak_m=shear.post_peak_m,
+                        window_fraction=shear.window_fraction, window_m=shear.window_m,
+                        tau_trend=shear.tau_trend, tau_se_fraction=shear.tau_se_fraction,
+                        height_trend_d50=shear.height_trend_d50, d50_m=d50_m)
+
+    @staticmethod
+    def from_record(record: dict) -> "StopRule":
+        """From test.json's ``stop_rule`` (written by shearbox.study.test_record)."""
+        return StopRule(**record["stop_rule"])
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def window_mm(self, reached_mm: float) -> float:
+        """The critical-state window's length at a shear of ``reached_mm``."""
+        return max(self.window_fraction * reached_mm, self.window_m * 1e3)
+
+
+def least_squares_change(x: np.ndarray, y: np.ndarray) -> float:
+    """The change of the least-squares line y = a + b x across the span of x: b (x_max - x_min)."""
+    return trend(x, y)[0]
+
+
+def trend(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """(change, standard error of the change) of the least-squares line y = a + b x across
+    the span of x. The error is b's ordinary one times sqrt(tau) of the residuals (their
+    integrated autocorrelation time), so that correlated noise is not read as a trend."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if len(x) < 4:
+        return math.nan, math.nan
+    dx = x - x.mean()
+    sxx = float(dx @ dx)
+    if sxx == 0:
+        return math.nan, math.nan
+    slope = float(dx @ (y - y.mean())) / sxx
+    residual = y - y.mean() - slope * dx
+    s2 = float(residual @ residual) / (len(x) - 2)
+    tau = min(integrated_time(residual), float(len(x)))
+    span = float(x.max() - x.min())
+    return slope * span, math.sqrt(s2 / sxx * tau) * span
+
+
+def integrated_time(samples: np.ndarray) -> float:
+    """Integrated autocorrelation time, in samples, of a series (emcee's estimator with
+    Sokal's automatic window, c = 5); at least 1."""
+    from emcee.autocorr import integrated_time as _tau
+
+    x = np.asarray(samples, float)
+    if len(x) < 4 or float(np.std(x)) == 0.0:
+        return 1.0
+    tau = float(np.atleast_1d(_tau(x, c=5, tol=0, quiet=True))[0])
+    return max(1.0, tau) if math.isfinite(tau) else float(len(x))
+
+
+def mean_with_error(samples: np.ndarray) -> tuple[float, float, float]:
+    """(mean, standard error, effective sample size) of an autocorrelated series:
+    SE = s sqrt(tau / n), n_eff = n / tau, tau the integrated autocorrelation time."""
+    x = np.asarray(samples, float)
+    x = x[np.isfinite(x)]
+    n = len(x)
+    if n == 0:
+        return math.nan, math.nan, 0.0
+    if n < 2:
+        return float(x[0]), math.nan, 1.0
+    tau = min(integrated_time(x), float(n))
+    sd = float(np.std(x, ddof=1))
+    return float(x.mean()), sd * math.sqrt(tau / n), n / tau
+
+
+@dataclass
+class CriticalState:
+    """The critical-state window of a shear: tau's mean and error, its trends."""
+
+    start_mm: float
+    end_mm: float
+    tau_kpa: float
+    tau_se_kpa: float
+    n_effective: float
+    tau_change_kpa: float         # least-squares change of tau over the window
+    tau_change_se_kpa: float      # and its standard error
+    height_change_mm: float       # least-squares change of the plate height over the window
+    tau_smooth_sd_kpa: float      # the plateau's noise: SD of the smoothed tau in the window
+
+
+def critical_state(curve: pd.DataFrame, rule: StopRule) -> CriticalState | None:
+    """The critical-state window of a curve (:meth:`StopRule.window_mm`); None when the
+    curve is shorter than the window."""
+    if len(curve) < 4:
+        return None
+    d = curve["disp_mm"].to_numpy(float)
+    end = float(d[-1])
+    start = end - rule.window_mm(end)
+    if start < float(d[0]):
+        return None
+    w = curve[d >= start]
+    mean, se, n_eff = mean_with_error(w["tau_kpa"].to_numpy(float))
+    change, change_se = trend(w["disp_mm"], w["tau_kpa"])
+    return CriticalState(
+        start_mm=start, end_mm=end, tau_kpa=mean, tau_se_kpa=se, n_effective=n_eff,
+        tau_change_kpa=change, tau_change_se_kpa=change_se,
+        height_change_mm=least_squares_change(w["disp_mm"], w["dh_mm"]),
+        tau_smooth_sd_kpa=float(np.std(w["tau_smooth_kpa"].to_numpy(float), ddof=1)),
+    )
+
+
+@dataclass
+class StopCheck:
+    """Whether the stop rule is met on a curve, and what is still missing."""
+
+    met: bool
+    missing: list[str] = field(default_factory=list)
+    peak_mm: float = math.nan         # where the smoothed tau reached its maximum
+    state: CriticalState | None = None
+
+    def reason(self) -> str:
+        return "stop rule met" if self.met else "; ".join(self.missing)
+
+
+def check_stop(curve: pd.DataFrame, rule: StopRule) -> StopCheck:
+    """The stop rule (see :class:`StopRule`) on the curve of the shear so far."""
+    if len(curve) < 3:
+        return StopCheck(False, ["too few samples"])
+    d = curve["disp_mm"].to_numpy(float)
+    reached = float(d[-1])
+    smooth = curve["tau_smooth_kpa"].to_numpy(float)
+    peak_index = int(np.nanargmax(smooth))
+    peak_mm = float(d[peak_index])
+    missing = []
+    if reached < rule.min_distance_m * 1e3:
+        missing.append(f"shear {reached:.3g} mm below min_distance {rule.min_distance_m * 1e3:.3g} mm")
+    if reached - peak_mm < rule.post_peak_m * 1e3:
+        missing.append(f"smoothed tau peaked at {peak_mm:.3g} mm, only {reached - peak_mm:.3g} mm "
+                       f"before the end (needs {rule.post_peak_m * 1e3:.3g} mm)")
+    state = critical_state(curve, rule)
+    if state is None:
+        missing.append("no complete critical-state window yet")
+    else:
+        tau_limit = max(rule.tau_trend * abs(state.tau_kpa), 2 * state.tau_change_se_kpa)
+        if not abs(state.tau_change_kpa) <= tau_limit:
+            missing.append(f"tau changes by {state.tau_change_kpa:+.3g} kPa over the window "
+                           f"(limit {tau_limit:.3g} kPa)")
+        se_limit = rule.tau_se_fraction * abs(state.tau_kpa)
+        if not state.tau_se_kpa <= se_limit:
+            missing.append(f"the window's mean tau {state.tau_kpa:.3g} ± {state.tau_se_kpa:.2g} kPa "
+                           f"is not yet precise to {rule.tau_se_fraction:.0%}")
+        h_limit = rule.height_trend_d50 * rule.d50_m * 1e3
+        if not abs(state.height_change_mm) <= h_limit:
+            missing.append(f"plate height changes by {state.height_change_mm:+.3g} mm over "
+                           f"the window (limit {h_limit:.3g} mm)")
+    return StopCheck(not missing, missing, peak_mm, state)
+
+
+# --------------------------------------------------------------------------- strength
+#: strength states of a test (results.csv column ``strength_state``)
+CRITICAL_STATE = "critical_state"       # the stop rule was met
+UNFINISHED = "unfinished"               # the hard limit came first: flagged
+NO_STEADY_STRENGTH = "no_steady_strength"
+
+
+@dataclass
+class Strength:
+    """A test's strength: tau_f, whether it is a distinct peak, and the critical state."""
+
+    state: str
+    reason: str
+    tau_f_kpa: float = math.nan
+    distinct_peak: bool = False
+    tau_peak_kpa: float = math.nan
+    disp_at_peak_mm: float = math.nan
+    critical: CriticalState | None = None
+
+
+def no_steady_strength(check: StopCheck, rule: StopRule) -> str | None:
+    """Why a finished shear has no steady strength, or None.
+
+    - tau does not settle to a positive plateau: the critical-state mean is not above
+      twice its standard error;
+    - the plate keeps sinking: over the last window it fell by more than SINKING_FACTOR
+      times the stop rule's height tolerance;
+    - tau keeps falling: over the last window it fell by more than SINKING_FACTOR times
+      the stop rule's tolerance.
+    """
+    state = check.state
+    if state is None:
+        return "the shear is shorter than one critical-state window"
+    reasons = []
+    if not state.tau_kpa > 2 * (state.tau_se_kpa if math.isfinite(state.tau_se_kpa) else 0.0):
+        reasons.append(f"tau does not settle to a positive plateau (mean {state.tau_kpa:.3g} "
+                       f"± {state.tau_se_kpa:.2g} kPa over {state.start_mm:.3g}-{state.end_mm:.3g} mm)")
+    if state.height_change_mm < -SINKING_FACTOR * rule.height_trend_d50 * rule.d50_m * 1e3:
+        reasons.append(f"the plate keeps sinking ({state.height_change_mm:+.3g} mm over "
+                       f"{state.start_mm:.3g}-{state.end_mm:.3g} mm of shear)")
+    tau_limit = max(rule.tau_trend * abs(state.tau_kpa), 2 * state.tau_change_se_kpa)
+    if state.tau_change_kpa < -SINKING_FACTOR * tau_limit and state.tau_kpa > 0:
+        reasons.append(f"tau keeps falling ({state.tau_change_kpa:+.3g} kPa over "
+                       f"{state.start_mm:.3g}-{state.end_mm:.3g} mm)")
+    return "; ".join(reasons) or None
+
+
+def strength(curve: pd.DataFrame, rule: StopRule) -> Strength:
+    """The strength of a finished shear (see docs/analysis.md).
+
+    tau_f is the distinct peak where there is one: the largest smoothed tau, reached
+    before the critical-state window, standing above the critical-state mean by more
+    than PEAK_NOISE_FACTOR times the plateau's noise; otherwise tau_f is the
+    critical-state mean. A test without steady strength has no tau_f."""
+    check = check_stop(curve, rule)
+    if len(curve) < 3:
+        return Strength(UNFINISHED, "too few samples")
+    smooth = curve["tau_smooth_kpa"].to_numpy(float)
+    peak_index = int(np.nanargmax(smooth))
+    peak = float(smooth[peak_index])
+    peak_mm = float(curve["disp_mm"].iloc[peak_index])
+    result = Strength(UNFINISHED, check.reason(), tau_peak_kpa=peak, disp_at_peak_mm=peak_mm,
+                      critical=check.state)
+    why_not = no_steady_strength(check, rule)
+    if why_not is not None:
+        result.state, result.reason = NO_STEADY_STRENGTH, why_not
+        return result
+    state = check.state
+    assert state is not None
+    noise = state.tau_smooth_sd_kpa if math.isfinite(state.tau_smooth_sd_kpa) else 0.0
+    result.distinct_peak = bool(peak_mm < state.start_mm
+                                and peak - state.tau_kpa > PEAK_NOISE_FACTOR * noise)
+    result.tau_f_kpa = peak if result.distinct_peak else state.tau_kpa
+    if check.met:
+        result.state, result.reason = CRITICAL_STATE, "stop rule met"
+    else:
+        result.state = UNFINISHED
+        result.reason = "hard limit reached before the stop rule was met: " + check.reason()
+    return result

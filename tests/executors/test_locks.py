@@ -1,0 +1,121 @@
+"""A run folder shared by several processes or threads: every stage runs once."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import threading
+import time
+
+from shearbox import study
+from shearbox.executors import locks, overview, stages
+
+
+def test_lock_excludes_threads_of_one_process(tmp_path):
+    inside, most = [0], [0]
+    guard = threading.Lock()
+
+    def work():
+        with locks.stage_lock(tmp_path, "pack"):
+            with guard:
+                inside[0] += 1
+                most[0] = max(most[0], inside[0])
+            time.sleep(0.05)
+            with guard:
+                inside[0] -= 1
+
+    threads = [threading.Thread(target=work) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert most[0] == 1
+    assert locks.is_held(tmp_path) is None
+
+
+def test_two_processes_pack_a_specimen_once(built, fake_engine):
+    case, out = built
+    spec = case.specimens()[0]
+    cmd = [sys.executable, "-m", "shearbox.cli", "stage", str(out), "--specimen", spec.specimen_id]
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+             for _ in range(2)]
+    texts = [p.communicate(timeout=120)[0] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], texts
+    assert len(fake_engine.read_text().splitlines()) == 1, fake_engine.read_text()
+    assert sum("already packed" in t for t in texts) == 1, texts
+    status = study.read_status(out / "specimens" / spec.specimen_id, study.SPECIMEN_STAGES)
+    assert status["stages"]["pack"] == "done"
+
+
+def test_threads_sharing_a_folder_pack_once(built, fake_engine):
+    case, out = built
+    spec = case.specimens()[0]
+    results = []
+    threads = [threading.Thread(target=lambda: results.append(stages.pack(case, spec, out)))
+               for _ in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert all(o.ok for o in results)
+    assert len(fake_engine.read_text().splitlines()) == 1
+
+
+def test_status_sees_a_running_stage_and_an_interrupted_one(built, fake_engine, monkeypatch):
+    case, out = built
+    spec = case.specimens()[0]
+    monkeypatch.setenv("FAKE_ENGINE_SECONDS", "4")
+    proc = subprocess.Popen([sys.executable, "-m", "shearbox.cli", "stage", str(out),
+                             "--specimen", spec.specimen_id],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            rows = {(r.ident, r.stage): r for r in overview.stage_rows(out)}
+            if rows[(spec.specimen_id, "pack")].job:   # running, and its holder recorded
+                break
+            time.sleep(0.1)
+        row = rows[(spec.specimen_id, "pack")]
+        assert row.state == "running" and row.job == f"pid {proc.pid}@{os.uname().nodename}", row
+        assert rows[(case.tests()[0].test_id, "compact")].state == "pending"
+    finally:
+        proc.wait(timeout=60)
+    rows = {(r.ident, r.stage): r for r in overview.stage_rows(out)}
+    assert rows[(spec.specimen_id, "pack")].state == "done"
+    # a stage marked running that nobody holds was interrupted (a killed process)
+    test = case.tests()[0]
+    folder = out / "tests" / test.test_id
+    status = study.read_status(folder, study.TEST_STAGES)
+    status["stages"]["compact"] = "running"
+    study.write_status(folder, status)
+    row = next(r for r in overview.stage_rows(out) if r.ident == test.test_id and r.stage == "compact")
+    assert row.state == "failed" and "interrupted" in row.diagnosis
+
+
+def test_status_command_prints_the_table(built, fake_engine, capsys):
+    from shearbox import cli
+
+    case, out = built
+    monkey_fail = {"FAKE_ENGINE_FAIL": "1"}
+    os.environ.update(monkey_fail)
+    try:
+        assert cli.main(["stage", str(out), "--specimen", case.specimens()[0].specimen_id]) == 1
+    finally:
+        os.environ.pop("FAKE_ENGINE_FAIL")
+    capsys.readouterr()
+    assert cli.main(["status", str(out)]) == 1     # a failed stage: exit status 1
+    text = capsys.readouterr().out
+    line = next(l for l in text.splitlines() if " pack " in l)
+    assert "failed" in line and "fake failure" in line, text
+    assert "3 pending" not in text and "4 pending" in text, text
+
+
+def test_watch_returns_once_nothing_is_queued_or_running(built, capsys):
+    from shearbox import cli
+
+    case, out = built
+    assert cli.main(["status", str(out), "--watch", "0.1"]) == 0
+    assert "5 stages: 5 pending" in capsys.readouterr().out
+    assert cli.main(["cancel", str(out)]) == 0
+    assert "nothing was submitted" in capsys.readouterr().out

@@ -1,0 +1,85 @@
+"""The force network: segments between the centres, widths proportional to the forces."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.collections import LineCollection
+
+from shearbox import plots, visual
+
+from .frames import grid_atoms, make_run
+
+
+def _frame(forces):
+    atoms = grid_atoms()
+    contacts = pd.DataFrame({"id_i": [1, 2, 3, 7, 8], "id_j": [2, 3, 4, 8, 9],
+                             "fn_n": forces})
+    return visual.Frame(step=0, disp_m=0.0, atoms=atoms, contacts=contacts)
+
+
+def _lines(figure):
+    return [c for ax in figure.axes for c in ax.collections if isinstance(c, LineCollection)]
+
+
+def test_segments_join_the_centres_and_widths_follow_the_forces():
+    forces = [1.0, 2.0, 4.0, 0.5, 8.0]
+    frame = _frame(forces)
+    contacts = visual.with_positions(frame)
+    where = frame.atoms.set_index("id")
+    assert np.allclose(contacts["x_i"], where.loc[contacts["id_i"], "x_m"])
+    assert np.allclose(contacts["y_j"], where.loc[contacts["id_j"], "y_m"])
+    figure = plots.force_network_figure([("hand-made", frame.atoms, contacts)], "t")
+    (lines,) = _lines(figure)
+    widths = np.asarray(lines.get_linewidths())
+    assert len(widths) == len(forces)
+    # proportional: the largest force gets FORCE_MAX_WIDTH_PT, every other its share
+    assert np.allclose(widths, plots.FORCE_MAX_WIDTH_PT * np.array(forces) / max(forces))
+    segments = lines.get_segments()
+    assert np.allclose(segments[4][0], [contacts["x_i"][4] * 1e3, contacts["y_i"][4] * 1e3])
+    assert np.allclose(segments[4][1], [contacts["x_j"][4] * 1e3, contacts["y_j"][4] * 1e3])
+
+
+def test_tension_and_zero_forces_are_not_drawn_and_panels_share_one_scale():
+    first = _frame([1.0, -2.0, 0.0, 3.0, 2.0])
+    second = _frame([6.0, 1.0, 1.0, 1.0, 1.0])
+    figure = plots.force_network_figure(
+        [("a", first.atoms, visual.with_positions(first)),
+         ("b", second.atoms, visual.with_positions(second))], "t")
+    a, b = _lines(figure)
+    assert np.allclose(a.get_linewidths(), plots.FORCE_MAX_WIDTH_PT * np.array([1, 3, 2]) / 6)
+    assert np.allclose(b.get_linewidths(), plots.FORCE_MAX_WIDTH_PT * np.array([6, 1, 1, 1, 1]) / 6)
+
+
+def test_force_widths_scale():
+    assert np.allclose(plots.force_widths([0, 5, 10, -1], 10.0, 4.0), [0, 2, 4, 0])
+    assert np.allclose(plots.force_widths([1, 2], 0.0), [0, 0])
+
+
+def test_report_frames_pick_the_plateau_start_and_the_end(tmp_path):
+    run = make_run(tmp_path)
+    test = run / "tests" / "n36-s1-spring-100kpa"
+    from shearbox import analysis
+    curve = analysis.shear_curve(pd.read_csv(test / "shear.csv"))
+    frames = visual.report_frames(test, curve)
+    labels = [label for label, _ in frames]
+    assert labels[0].startswith("start of the plateau") and labels[-1].startswith("end of the shear")
+    assert frames[-1][1].step == 12000
+    assert list(frames[-1][1].contacts["fn_n"]) == [1.0, 2.0, 15.0]
+
+
+@pytest.mark.parametrize("peaked", [True, False])
+def test_key_displacement_peak_or_plateau(peaked):
+    d = np.linspace(0, 5, 501)
+    tau = 50 * (1 - np.exp(-d / 0.3))
+    if peaked:
+        tau = tau + 20 * np.exp(-((d - 1.0) / 0.3) ** 2)
+    curve = pd.DataFrame({"disp_mm": d, "tau_smooth_kpa": tau})
+    where, label = visual.key_displacement(curve)
+    if peaked:
+        assert label == "peak" and abs(where - 1.0) < 0.1
+    else:
+        assert label.startswith("start of the plateau")
+        # tau reaches 95 % of the residual 50 kPa at 0.3 ln 20 = 0.90 mm
+        assert abs(where - 0.3 * np.log(20)) < 0.02
