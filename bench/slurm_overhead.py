@@ -13,6 +13,12 @@ byte-identical. Usage (as root, with the SLURM packages of `make setup`):
 
     PATH=.venv/bin:$PATH .venv/bin/python bench/slurm_overhead.py [--case cases/quick.toml]
         [--jobs 2] [--np 1] [--pack-np N] [--first local|slurm] [--workdir DIR] [--use-cluster]
+        [--mode sequential|simultaneous] [--distance-m X] [--specimens-from DIR]
+
+--mode simultaneous runs both at once (each with its own slots), for a machine shared
+with other work whose load drifts between two sequential runs; --distance-m shortens
+the shear (a variant case: stop "distance" at X m); --specimens-from lets both take a
+packed specimen instead of packing (then no packing job is timed).
 """
 
 from __future__ import annotations
@@ -24,7 +30,9 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+import tomllib
 from pathlib import Path
 
 from shearbox import study
@@ -44,18 +52,49 @@ def lammps_seconds(out: Path) -> float:
     return total
 
 
-def run_local(case: Path, out: Path, jobs: int, np_ranks: int, pack_np: int) -> float:
+def toml_text(raw: dict) -> str:
+    """A case dict (flat tables of numbers, strings, lists) as TOML."""
+    def value(v):
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        return repr(v)
+    return "\n".join(f"[{t}]\n" + "".join(f"{k} = {value(v)}\n" for k, v in body.items())
+                     for t, body in raw.items())
+
+
+def variant(case: Path, work: Path, distance_m: float | None) -> Path:
+    if distance_m is None:
+        return case
+    raw = tomllib.loads(case.read_text())
+    raw["shear"].update(stop="distance", distance_m=distance_m)
+    out = work / f"{case.stem}_short.toml"
+    out.write_text(toml_text(raw))
+    return out
+
+
+def adopt(source: Path | None) -> list[str]:
+    return ["--specimens-from", str(source)] if source else []
+
+
+def run_local(case: Path, out: Path, jobs: int, np_ranks: int, pack_np: int,
+              source: Path | None = None) -> float:
     start = time.monotonic()
     subprocess.run(shearbox("run", str(case), "-o", str(out), "--jobs", str(jobs), "--np",
-                            str(np_ranks), "--pack-np", str(pack_np), "--no-progress"),
+                            str(np_ranks), "--pack-np", str(pack_np), "--no-progress",
+                            *adopt(source)),
                    check=True, stdout=subprocess.DEVNULL)
     return time.monotonic() - start
 
 
-def run_slurm(case: Path, out: Path, np_ranks: int, pack_np: int, poll_s: float = 0.25) -> float:
+def run_slurm(case: Path, out: Path, np_ranks: int, pack_np: int, source: Path | None = None,
+              poll_s: float = 0.25) -> float:
     start = time.monotonic()
     subprocess.run(shearbox("run", str(case), "-o", str(out), "--executor", "slurm", "--np",
-                            str(np_ranks), "--pack-np", str(pack_np)),
+                            str(np_ranks), "--pack-np", str(pack_np), *adopt(source)),
                    check=True, stdout=subprocess.DEVNULL)
     while True:
         rows = overview.stage_rows(out)
@@ -83,6 +122,9 @@ def main() -> int:
     p.add_argument("--pack-np", type=int, default=None)
     p.add_argument("--first", choices=("local", "slurm"), default="local")
     p.add_argument("--workdir", type=Path, default=None)
+    p.add_argument("--mode", choices=("sequential", "simultaneous"), default="sequential")
+    p.add_argument("--distance-m", type=float, default=None)
+    p.add_argument("--specimens-from", type=Path, default=None, metavar="DIR")
     p.add_argument("--use-cluster", action="store_true",
                    help="submit to the SLURM that $SLURM_CONF / the system names instead of "
                         "starting one")
@@ -99,24 +141,40 @@ def main() -> int:
             raise SystemExit(reason)
         cluster = testcluster.LocalCluster(work / "cluster", cpus=a.jobs * a.np).start()
     walls = {}
+    case_file = variant(a.case.resolve(), work, a.distance_m)
+    load_before = os.getloadavg()[0]
+
+    def one(name: str) -> None:
+        out = work / name
+        walls[name] = (run_local(case_file, out, a.jobs, a.np, pack_np, a.specimens_from)
+                       if name == "local" else run_slurm(case_file, out, a.np, pack_np, a.specimens_from))
+        print(f"{name}: {walls[name]:.1f} s", flush=True)
+
     try:
         order = ("local", "slurm") if a.first == "local" else ("slurm", "local")
-        for name in order:
-            out = work / name
-            walls[name] = (run_local(a.case, out, a.jobs, a.np, pack_np) if name == "local"
-                           else run_slurm(a.case, out, a.np, pack_np))
-            print(f"{name}: {walls[name]:.1f} s", flush=True)
+        if a.mode == "sequential":
+            for name in order:
+                one(name)
+        else:
+            threads = [threading.Thread(target=one, args=(name,)) for name in order]
+            for t in threads:
+                t.start()
+            for t in threads:
+                t.join()
+            if len(walls) != 2:
+                raise SystemExit("a run failed (see above)")
     finally:
         if cluster is not None:
             cluster.stop()
     case = study.load_run_folder(work / "local")
     n_tests, n_spec = len(case.tests()), len(case.specimens())
-    print(f"\n{a.case.name}: {n_spec} specimen(s), {n_tests} test(s); concurrency {a.jobs} x "
-          f"{a.np} rank(s) (packing on {pack_np}); {os.cpu_count()} cores; "
-          f"load average before: {os.getloadavg()[0]:.1f}")
+    print(f"\n{case_file.name}: {n_spec} specimen(s), {n_tests} test(s); concurrency {a.jobs} x "
+          f"{a.np} rank(s) (packing on {pack_np}{', adopted' if a.specimens_from else ''}); "
+          f"{a.mode}; {os.cpu_count()} cores; load average {load_before:.1f} before, "
+          f"{os.getloadavg()[0]:.1f} after")
     print(f"{'executor':<10}{'wall s':>10}{'LAMMPS s':>11}{'jobs':>6}")
     for name in ("local", "slurm"):
-        jobs = n_spec + 2 * n_tests if name == "slurm" else "-"
+        jobs = (0 if a.specimens_from else n_spec) + 2 * n_tests if name == "slurm" else "-"
         print(f"{name:<10}{walls[name]:>10.1f}{lammps_seconds(work / name):>11.1f}{jobs:>6}")
     ratio = walls["slurm"] / walls["local"]
     print(f"SLURM / local wall time: {ratio:.3f} (goal <= 1.15: {'met' if ratio <= 1.15 else 'NOT met'})")

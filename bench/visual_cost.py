@@ -65,6 +65,17 @@ def run(folder: Path, steps: int) -> float:
     return result.wall_s
 
 
+def breakdown(folder: Path) -> str:
+    """LAMMPS's own timing breakdown of the last run (seconds per section)."""
+    parts = []
+    for line in (folder / "log.shear").read_text(errors="replace").splitlines():
+        words = line.split("|")
+        if len(words) >= 6 and words[0].strip() in ("Pair", "Neigh", "Comm", "Output",
+                                                      "Modify", "Other"):
+            parts.append(f"{words[0].strip()} {float(words[2]):.2f}")
+    return ", ".join(parts)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run_dir", type=Path)
@@ -92,7 +103,8 @@ def main(argv=None) -> int:
         for k in range(args.repeats):
             for name, folder in (("off", off), ("on", on)):
                 times[name].append(run(folder, args.steps))
-                print(f"  repeat {k + 1}: visual {name:3s} {times[name][-1]:7.2f} s", flush=True)
+                print(f"  repeat {k + 1}: visual {name:3s} {times[name][-1]:7.2f} s "
+                      f"(LAMMPS, s: {breakdown(folder)})", flush=True)
         frames = sorted((on / deck.VISUAL_DIR).glob("*.dump"))
         size = sum(p.stat().st_size for p in frames)
         best_off, best_on = min(times["off"]), min(times["on"])

@@ -31,8 +31,8 @@ from matplotlib.figure import Figure  # noqa: E402
 from shearbox import plots, visual  # noqa: E402
 
 COLOURINGS = {
-    "displacement": ("horizontal displacement since the start of the shear (mm)", "coolwarm"),
-    "rotation": ("accumulated rotation (°, + counterclockwise)", "RdBu_r"),
+    "displacement": ("horizontal displacement (mm)", "coolwarm"),
+    "rotation": ("rotation since the start (°, + ccw)", "RdBu_r"),
 }
 FIGURE_WIDTH_IN = 12.0
 DPI = 100
@@ -97,7 +97,7 @@ class _Canvas:
                                       _even(height_in * DPI) / DPI), dpi=DPI)
         self.canvas = FigureCanvasAgg(self.figure)
         grid = self.figure.add_gridspec(1, 2, width_ratios=(1.7, 1), left=0.06, right=0.98,
-                                        bottom=0.14, top=0.86, wspace=0.25)
+                                        bottom=0.14, top=0.82, wspace=0.25)
         ax = self.figure.add_subplot(grid[0, 0])
         curve_ax = self.figure.add_subplot(grid[0, 1])
         self.grains = grains
@@ -145,9 +145,9 @@ class _Canvas:
         curve_ax.grid(alpha=0.3)
         (self.line,) = curve_ax.plot([], [], color="tab:blue", lw=1.0, animated=True)
         (self.marker,) = curve_ax.plot([], [], "o", color="tab:red", ms=5, animated=True)
-        self.text = self.figure.text(0.5, 0.93, "", ha="center", va="center", fontsize=10,
+        self.text = self.figure.text(0.5, 0.89, "", ha="center", va="center", fontsize=10,
                                      animated=True)
-        self.figure.suptitle(title, fontsize=11, y=0.985)
+        self.figure.suptitle(title, fontsize=11, y=0.975)
         self.ax, self.curve_ax = ax, curve_ax
         self.canvas.draw()
         self.background = self.canvas.copy_from_bbox(self.figure.bbox)

@@ -29,8 +29,9 @@ SINKING_FACTOR = 3.0
 class StopRule:
     """The stop rule's parameters (SI lengths; docs/analysis.md, "Stop rule").
 
-    Met when (1) the shear has reached ``min_distance_m``; (2) the smoothed tau has stayed
-    below its running maximum for ``post_peak_m`` (the peak, if any, has been passed);
+    Met when (1) the shear has reached ``min_distance_m``; (2) over the last
+    ``post_peak_m`` the smoothed tau set no new maximum more than ``tau_trend`` above the
+    largest one before (the peak, if any, has been passed);
     (3) over the critical-state window -- the last ``window_fraction`` of the shear, at
     least ``window_m`` -- the least-squares change of tau is within the larger of
     ``tau_trend`` x its mean and twice its standard error, the standard error of the mean
@@ -130,6 +131,7 @@ class CriticalState:
     tau_change_se_kpa: float      # and its standard error
     height_change_mm: float       # least-squares change of the plate height over the window
     tau_smooth_sd_kpa: float      # the plateau's noise: SD of the smoothed tau in the window
+    tau_smooth_max_kpa: float     # the largest smoothed tau in the window
 
 
 def critical_state(curve: pd.DataFrame, rule: StopRule) -> CriticalState | None:
@@ -150,6 +152,7 @@ def critical_state(curve: pd.DataFrame, rule: StopRule) -> CriticalState | None:
         tau_change_kpa=change, tau_change_se_kpa=change_se,
         height_change_mm=least_squares_change(w["disp_mm"], w["dh_mm"]),
         tau_smooth_sd_kpa=float(np.std(w["tau_smooth_kpa"].to_numpy(float), ddof=1)),
+        tau_smooth_max_kpa=float(np.max(w["tau_smooth_kpa"].to_numpy(float))),
     )
 
 
@@ -178,9 +181,19 @@ def check_stop(curve: pd.DataFrame, rule: StopRule) -> StopCheck:
     missing = []
     if reached < rule.min_distance_m * 1e3:
         missing.append(f"shear {reached:.3g} mm below min_distance {rule.min_distance_m * 1e3:.3g} mm")
-    if reached - peak_mm < rule.post_peak_m * 1e3:
-        missing.append(f"smoothed tau peaked at {peak_mm:.3g} mm, only {reached - peak_mm:.3g} mm "
-                       f"before the end (needs {rule.post_peak_m * 1e3:.3g} mm)")
+    # the peak is passed when the last post_peak_m set no new maximum of the smoothed tau
+    # more than tau_trend above the one before (noise on a plateau renews the maximum by
+    # a little, for ever; a rising curve by more)
+    recent = d > reached - rule.post_peak_m * 1e3
+    before = smooth[~recent]
+    if len(before) == 0 or d[0] > reached - rule.post_peak_m * 1e3:
+        missing.append(f"shear {reached:.3g} mm shorter than post_peak {rule.post_peak_m * 1e3:.3g} mm")
+    else:
+        old_max, new_max = float(np.nanmax(before)), float(np.nanmax(smooth[recent]))
+        if new_max > old_max + rule.tau_trend * abs(old_max):
+            missing.append(f"the smoothed tau rose to a new maximum {new_max:.3g} kPa at "
+                           f"{peak_mm:.3g} mm within the last {rule.post_peak_m * 1e3:.3g} mm "
+                           f"(more than {rule.tau_trend:.0%} above the {old_max:.3g} kPa before)")
     state = critical_state(curve, rule)
     if state is None:
         missing.append("no complete critical-state window yet")
@@ -251,9 +264,9 @@ def strength(curve: pd.DataFrame, rule: StopRule) -> Strength:
     """The strength of a finished shear (see docs/analysis.md).
 
     tau_f is the distinct peak where there is one: the largest smoothed tau, reached
-    before the critical-state window, standing above the critical-state mean by more
-    than PEAK_NOISE_FACTOR times the plateau's noise; otherwise tau_f is the
-    critical-state mean. A test without steady strength has no tau_f."""
+    before the critical-state window, above every smoothed tau inside it and above the
+    critical-state mean by more than PEAK_NOISE_FACTOR times the plateau's noise (the
+    SD of the smoothed tau in the window); otherwise tau_f is the critical-state mean. A test without steady strength has no tau_f."""
     check = check_stop(curve, rule)
     if len(curve) < 3:
         return Strength(UNFINISHED, "too few samples")
@@ -271,6 +284,7 @@ def strength(curve: pd.DataFrame, rule: StopRule) -> Strength:
     assert state is not None
     noise = state.tau_smooth_sd_kpa if math.isfinite(state.tau_smooth_sd_kpa) else 0.0
     result.distinct_peak = bool(peak_mm < state.start_mm
+                                and peak > state.tau_smooth_max_kpa
                                 and peak - state.tau_kpa > PEAK_NOISE_FACTOR * noise)
     result.tau_f_kpa = peak if result.distinct_peak else state.tau_kpa
     if check.met:
