@@ -36,7 +36,7 @@ import tomllib
 from pathlib import Path
 
 from shearbox import study
-from shearbox.executors import overview, testcluster
+from shearbox.executors import jobs, overview, slurm, testcluster
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -45,11 +45,10 @@ def shearbox(*args: str) -> list[str]:
     return [sys.executable, "-m", "shearbox.cli", *args]
 
 
-def lammps_seconds(out: Path) -> float:
-    total = 0.0
-    for status in list(out.glob("specimens/*/status.json")) + list(out.glob("tests/*/status.json")):
-        total += sum(json.loads(status.read_text()).get("wall_s", {}).values())
-    return total
+def lammps_seconds(out: Path, kind: str) -> float:
+    """The LAMMPS seconds status.json records for the folder's specimens or tests."""
+    return sum(sum(json.loads(p.read_text()).get("wall_s", {}).values())
+               for p in out.glob(f"{kind}/*/status.json"))
 
 
 def toml_text(raw: dict) -> str:
@@ -96,9 +95,10 @@ def run_slurm(case: Path, out: Path, np_ranks: int, pack_np: int, source: Path |
     subprocess.run(shearbox("run", str(case), "-o", str(out), "--executor", "slurm", "--np",
                             str(np_ranks), "--pack-np", str(pack_np), *adopt(source)),
                    check=True, stdout=subprocess.DEVNULL)
-    while True:
+    ids = [e["job_id"] for e in jobs.read_jobs(out)["jobs"].values()]
+    while True:   # until every job has ended (a stage is "done" before its job exits)
         rows = overview.stage_rows(out)
-        if overview.finished(rows):
+        if overview.finished(rows) and not any(i.active for i in slurm.query(ids).values()):
             break
         time.sleep(poll_s)
     wall = time.monotonic() - start
@@ -172,12 +172,23 @@ def main() -> int:
           f"{a.np} rank(s) (packing on {pack_np}{', adopted' if a.specimens_from else ''}); "
           f"{a.mode}; {os.cpu_count()} cores; load average {load_before:.1f} before, "
           f"{os.getloadavg()[0]:.1f} after")
-    print(f"{'executor':<10}{'wall s':>10}{'LAMMPS s':>11}{'jobs':>6}")
+    print(f"{'executor':<10}{'wall s':>10}{'LAMMPS s: packing':>19}{'tests':>8}{'jobs':>6}")
     for name in ("local", "slurm"):
-        jobs = (0 if a.specimens_from else n_spec) + 2 * n_tests if name == "slurm" else "-"
-        print(f"{name:<10}{walls[name]:>10.1f}{lammps_seconds(work / name):>11.1f}{jobs:>6}")
+        n_jobs = (0 if a.specimens_from else n_spec) + 2 * n_tests if name == "slurm" else "-"
+        pack = "adopted" if a.specimens_from else f"{lammps_seconds(work / name, 'specimens'):.1f}"
+        print(f"{name:<10}{walls[name]:>10.1f}{pack:>19}"
+              f"{lammps_seconds(work / name, 'tests'):>8.1f}{n_jobs:>6}")
     ratio = walls["slurm"] / walls["local"]
     print(f"SLURM / local wall time: {ratio:.3f} (goal <= 1.15: {'met' if ratio <= 1.15 else 'NOT met'})")
+    # on a machine shared with other work the engine's own speed drifts between the runs;
+    # wall time per slot-second of LAMMPS removes that drift and keeps what the executor adds
+    slots = a.jobs * a.np
+    lammps = {n: lammps_seconds(work / n, "tests")     # slot-seconds: a packing holds pack_np
+              + (0 if a.specimens_from else lammps_seconds(work / n, "specimens") * pack_np)
+              for n in walls}
+    per = {n: walls[n] / (lammps[n] / slots) for n in walls}
+    print(f"wall / (LAMMPS s / {slots} slots): local {per['local']:.3f}, slurm {per['slurm']:.3f}; "
+          f"ratio {per['slurm'] / per['local']:.3f} (engine-speed drift removed)")
     print(f"shear.csv byte-identical: {same_series(work / 'local', work / 'slurm')}"
           + ("" if a.jobs * a.np == 1 and pack_np == 1 else " (parallel packing may differ)"))
     print(f"run folders: {work}")

@@ -254,7 +254,7 @@ def make_figures(run_dir: Path, result: analysis.RunAnalysis, snapshots: str = "
     out_dir = Path(out_dir or run_dir)
     results = result.results
     figures: dict[str, list[tuple[str, Path]]] = {"tau": [], "mohr": [], "dilatancy": [],
-                                                  "snapshots": [], "visual": []}
+                                                  "snapshots": []}
     for (n, sigma), tests in results.groupby(["n_particles", "sigma_kpa"], sort=True):
         curves = _long_curves(result, tests)
         title = f"{int(n)} particles, σ = {sigma:g} kPa"
@@ -286,7 +286,9 @@ def make_figures(run_dir: Path, result: analysis.RunAnalysis, snapshots: str = "
             figure = plots.specimen_figure(panels, title)
             path = _save(figure, out_dir / f"snapshot_{_slug(row['test_id'])}.png")
             figures["snapshots"].append((title, path))
-    figures["visual"] = visual_figures(run_dir, result, out_dir)
+    visual_found = visual_figures(run_dir, result, out_dir)
+    if visual_found:    # (a key only when there are such figures: their sizes vary)
+        figures["visual"] = visual_found
     return figures
 
 
@@ -301,7 +303,8 @@ def visual_figures(run_dir: Path, result: analysis.RunAnalysis,
         curve = result.curves.get(row["test_id"])
         if curve is None or not len(curve) or not visual.usable_steps(test_dir):
             continue
-        frames = visual.report_frames(test_dir, curve, result.settings.residual_fraction)
+        frames = visual.report_frames(test_dir, curve, bool(row["distinct_peak"]),
+                                      float(row["disp_at_peak_mm"]), float(row["tau_cv_kpa"]))
         first = visual.load_frame(test_dir, visual.usable_steps(test_dir)[0], contacts=False)
         if not frames or first is None:
             continue
@@ -318,7 +321,7 @@ def visual_figures(run_dir: Path, result: analysis.RunAnalysis,
         label, end = frames[-1]
         atoms = visual.displacement_since(end, first)
         figure = plots.rotation_map_figure(atoms, visual.rotation_profile(atoms),
-                                           f"accumulated rotation at the {label}: {title}", split)
+                                           f"{title}\nrotation since the start, at the {label}", split)
         found.append((f"rotation, {title}",
                       _save(figure, out_dir / f"rotation_{_slug(row['test_id'])}.png")))
     return found
@@ -412,14 +415,14 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
                   "displacement since compaction after shear (the shear band is where the "
                   "colour changes), matched by atom id.", ""]
         lines += [f"![{caption}]({path.name})\n" for caption, path in figures["snapshots"]]
-    if figures["visual"]:
+    if figures.get("visual"):
         lines += ["## Force chains and rotations", "",
                   "For the tests whose case asked for visual frames (output.visual_tests; "
                   "docs/visualise.md). Force network: every contact as a segment between the "
                   "two centres, its width proportional to the normal force (one scale for "
-                  "both panels), at the frame nearest the peak of the smoothed τ (or, without "
-                  f"a peak {100 * visual.PEAK_MARGIN:g}% above the residual, where τ first "
-                  f"comes within {100 * visual.PLATEAU_TOLERANCE:g}% of it) and at the end of "
+                  "both panels), at the frame nearest the distinct peak (or, without one, "
+                  f"where the smoothed τ first comes within {100 * visual.PLATEAU_TOLERANCE:g}% "
+                  "of τ_cv) and at the end of "
                   "the shear. Rotation: each disc's rotation accumulated since the start of "
                   "the shear, and its median over slices one mean diameter high: the shear "
                   "band is where the discs turn. Film: `shearbox movie "

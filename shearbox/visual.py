@@ -33,11 +33,8 @@ VISUAL_DIR = "visual"
 ATOMS_RE = re.compile(r"^atoms\.(\d+)\.dump$")
 ROTATION_COLUMN = "f_visual_rot"
 
-#: a peak is distinct when the smoothed tau there exceeds the residual (mean of the
-#: smoothed tau over the last residual_fraction of the shear) by this share ...
-PEAK_MARGIN = 0.05
-#: ... otherwise the key frame is the start of the plateau: the first displacement where
-#: the smoothed tau reaches (1 - PLATEAU_TOLERANCE) x the residual
+#: without a distinct peak (shearbox.strength) the key frame is the start of the plateau:
+#: the first displacement where the smoothed tau reaches (1 - PLATEAU_TOLERANCE) tau_cv
 PLATEAU_TOLERANCE = 0.05
 
 
@@ -189,22 +186,22 @@ def with_positions(frame: Frame) -> pd.DataFrame:
     return c.assign(x_i=a[:, 0], y_i=a[:, 1], x_j=b[:, 0], y_j=b[:, 1]).reset_index(drop=True)
 
 
-def key_displacement(curve: pd.DataFrame, residual_fraction: float = 0.2) -> tuple[float, str]:
-    """(displacement in mm, label) of the frame the report draws before the end: the peak
-    of the smoothed tau where it is distinct (PEAK_MARGIN above the residual, and before the
-    residual window), else the start of the plateau (PLATEAU_TOLERANCE below it).
-    ``curve``: analysis.shear_curve (disp_mm, tau_smooth_kpa)."""
+def key_displacement(curve: pd.DataFrame, distinct_peak: bool, disp_at_peak_mm: float,
+                     tau_cv_kpa: float) -> tuple[float, str]:
+    """(displacement in mm, label) of the frame the report draws before the end: the
+    distinct peak where the test has one (shearbox.strength decides, results.csv records),
+    else the start of the plateau, where the smoothed tau first comes within
+    PLATEAU_TOLERANCE of tau_cv. ``curve``: analysis.shear_curve (disp_mm, tau_smooth_kpa)."""
     d = curve["disp_mm"].to_numpy(float)
     tau = curve["tau_smooth_kpa"].to_numpy(float)
     if len(d) == 0:
         return math.nan, "no shear samples"
-    i_peak = int(np.nanargmax(tau))
-    start = (1 - residual_fraction) * d[-1]
-    residual = float(np.nanmean(tau[d >= start]))
-    if tau[i_peak] > (1 + PEAK_MARGIN) * residual and d[i_peak] < start:
-        return float(d[i_peak]), "peak"
-    reached = np.nonzero(tau >= (1 - PLATEAU_TOLERANCE) * residual)[0]
-    i = int(reached[0]) if len(reached) else i_peak
+    if distinct_peak and math.isfinite(disp_at_peak_mm):
+        return float(disp_at_peak_mm), "peak"
+    if not math.isfinite(tau_cv_kpa):
+        return math.nan, "no critical state"
+    reached = np.nonzero(tau >= (1 - PLATEAU_TOLERANCE) * tau_cv_kpa)[0]
+    i = int(reached[0]) if len(reached) else int(np.nanargmax(tau))
     return float(d[i]), "start of the plateau (no distinct peak)"
 
 
@@ -213,15 +210,16 @@ def nearest_step(steps: list[int], disp_mm: float, step_m: float) -> int:
     return int(steps[int(np.argmin(np.abs(disp - disp_mm)))])
 
 
-def report_frames(test_dir: Path, curve: pd.DataFrame,
-                  residual_fraction: float = 0.2) -> list[tuple[str, Frame]]:
+def report_frames(test_dir: Path, curve: pd.DataFrame, distinct_peak: bool = False,
+                  disp_at_peak_mm: float = math.nan,
+                  tau_cv_kpa: float = math.nan) -> list[tuple[str, Frame]]:
     """[(label, frame)]: the frame nearest the key displacement (key_displacement) and the
     last frame of the shear, with their contacts; [] without frames."""
     steps = usable_steps(test_dir)
     if not steps:
         return []
     step_m = step_length_m(test_dir)
-    target, label = key_displacement(curve, residual_fraction)
+    target, label = key_displacement(curve, distinct_peak, disp_at_peak_mm, tau_cv_kpa)
     chosen = []
     if math.isfinite(target):
         chosen.append((label, nearest_step(steps, target, step_m)))

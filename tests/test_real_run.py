@@ -19,13 +19,18 @@ from shearbox.case import TimeStepWarning, parse_case
 
 pytestmark = pytest.mark.lammps
 
-BUILT_IN = ["spring", "hertz_mindlin"]
-CUSTOM = ["distance", "spring_literal"]
+BUILT_IN = ["spring_builtin", "hertz_mindlin"]
+CUSTOM = ["spring", "distance", "spring_literal"]
 SIGMA = 1e5
 CASE = {
     "study": {"name": "tiny", "sizes": [120], "normal_stresses_pa": [SIGMA], "seeds": [3]},
     "box": {"width_m": 0.04, "height_m": 0.05},
-    "packing": {"dt_s": 2e-7, "fill_fraction": 0.45, "min_time_s": 0.02, "max_time_s": 0.6},
+    # the specimen these thresholds were set on: 120 discs are one realisation, which the
+    # packing law decides (packed with gran/distance's spring, this seed's distance and
+    # spring_literal tests rise by < 0.1 sigma in the first 0.2 mm; the laws themselves are
+    # tested in tests/engine)
+    "packing": {"law": "spring_builtin", "dt_s": 2e-7, "fill_fraction": 0.45,
+                "min_time_s": 0.02, "max_time_s": 0.6},
     "compaction": {"ramp_time_s": 0.004, "min_time_s": 0.008, "max_time_s": 0.05},
     "shear": {"velocity_m_s": 0.01, "distance_m": 0.0005, "stop": "distance"},
     "time": {"dt_s": 4e-7},

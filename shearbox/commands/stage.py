@@ -63,3 +63,18 @@ def main(args: argparse.Namespace) -> int:
     if not outcome.ok and outcome.message.startswith("interrupted"):
         return 130
     return 0 if outcome.ok else 1
+
+
+if __name__ == "__main__":
+    # what a SLURM job runs (`python -m shearbox.commands.stage ...`): this command's parser
+    # alone, without importing every other command (plots, reports) as shearbox.cli does
+    import sys
+
+    _parser = argparse.ArgumentParser(prog="shearbox stage", description=__doc__.splitlines()[0])
+    add_arguments(_parser)
+    _args = _parser.parse_args()
+    try:
+        sys.exit(main(_args))
+    except (ValueError, FileNotFoundError) as _error:
+        print(f"shearbox stage: error: {_error}", file=sys.stderr)
+        sys.exit(2)

@@ -1,6 +1,7 @@
 """shearbox status DIR [--watch [S]]: every specimen's and test's stages (pending / queued /
 running / done / failed), job id, elapsed time and the failure's diagnosis, whichever
-executor ran them (local or SLURM)."""
+executor ran them (local or SLURM). Exit status 1 when a stage failed. Where SLURM
+cannot be asked (no squeue here), the states come from the folder alone."""
 
 from __future__ import annotations
 

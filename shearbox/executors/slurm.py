@@ -172,9 +172,13 @@ def cancel_jobs(job_ids: list[str]) -> None:
 
 
 # --------------------------------------------------------------------------- submission
-def shearbox_command(settings: Settings) -> list[str]:
-    """How a job calls shearbox: the settings' command, else this Python."""
-    return list(settings.shearbox) if settings.shearbox else [sys.executable, "-m", "shearbox.cli"]
+def stage_command(settings: Settings) -> list[str]:
+    """How a job starts ``shearbox stage``: the settings' shearbox command, else this
+    Python on the stage command's module (which, unlike ``shearbox.cli``, does not import
+    every other command: a second or more of each job's start)."""
+    if settings.shearbox:
+        return list(settings.shearbox) + ["stage"]
+    return [sys.executable, "-m", "shearbox.commands.stage"]
 
 
 def job_script(settings: Settings, stage_args: list[str], np_ranks: int, title: str) -> str:
@@ -184,7 +188,7 @@ def job_script(settings: Settings, stage_args: list[str], np_ranks: int, title: 
     launcher = LAUNCHERS[settings.launcher]
     if launcher is not None:
         lines.append(f"export {MPIEXEC_ENV}={shlex.quote(launcher)}")
-    lines.append("exec " + shlex.join(shearbox_command(settings) + stage_args
+    lines.append("exec " + shlex.join(stage_command(settings) + stage_args
                                       + ["--np", str(np_ranks)]))
     return "\n".join(lines) + "\n"
 
@@ -260,7 +264,7 @@ def submit_study(case: Case, out_dir: Path, settings: Settings, np_ranks: int = 
         done = study.stage_done(folder, study.read_status(folder, study.SPECIMEN_STAGES), "pack")
         pack_jobs[spec.specimen_id] = stage_job(
             jobfile.stage_key("specimens", spec.specimen_id, "pack"), folder, "pack", done,
-            spec.specimen_id, ["stage", str(out_dir), "--specimen", spec.specimen_id],
+            spec.specimen_id, [str(out_dir), "--specimen", spec.specimen_id],
             pack_np, [])
     for test in tests:
         folder = test_folder(out_dir, test.test_id)
@@ -270,7 +274,7 @@ def submit_study(case: Case, out_dir: Path, settings: Settings, np_ranks: int = 
             previous = stage_job(
                 jobfile.stage_key("tests", test.test_id, stage), folder, stage,
                 study.stage_done(folder, status, stage), test.test_id,
-                ["stage", str(out_dir), "--test", test.test_id, "--stage", stage],
+                [str(out_dir), "--test", test.test_id, "--stage", stage],
                 np_ranks, [previous] if previous else [])
     return result
 

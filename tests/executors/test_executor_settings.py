@@ -30,11 +30,15 @@ def test_settings_file_then_options(tmp_path, monkeypatch):
                  "--partition=compute", "--account=p2", "--time=12:00:00", "--mem-per-cpu=2G"):
         assert part in cmd, cmd
     assert cmd[-1] == str(tmp_path / "job.sh")
-    script = slurm.job_script(s, ["stage", "/r", "--test", "t1", "--stage", "shear"], 4, "t")
+    script = slurm.job_script(s, ["/r", "--test", "t1", "--stage", "shear"], 4, "t")
     lines = script.splitlines()
     assert lines[0] == "#!/bin/bash" and "module load openmpi/4.1" in lines
     assert "export SHEARBOX_MPIEXEC='srun --mpi=pmix -n {np}'" in lines
     assert lines[-1].startswith("exec ") and lines[-1].endswith("--stage shear --np 4")
+    assert "-m shearbox.commands.stage /r --test t1" in lines[-1]
+    s2 = slurm.load_settings(None, shearbox=["/opt/venv/bin/shearbox"])
+    assert slurm.job_script(s2, ["/r", "--specimen", "n1"], 1, "t").splitlines()[-1] == \
+        "exec /opt/venv/bin/shearbox stage /r --specimen n1 --np 1"
 
 
 def test_settings_refuse_unknown_keys_and_launchers(tmp_path):

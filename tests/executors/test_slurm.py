@@ -88,6 +88,7 @@ def test_failed_stage_cancels_its_dependents_resubmit_and_cancel(
 
 
 @pytest.mark.lammps
+@pytest.mark.slow
 def test_quick_case_through_slurm_is_the_local_run(tmp_path, slurm_cluster, no_site_settings, capsys):
     """The quick case (cut down) through SLURM, end to end, against the local executor
     on the same machine: serial runs of the same specimen give the same bytes."""

@@ -94,7 +94,7 @@ def _results():
         "law": ["spring", "spring", "distance", "distance"],
         "sigma_kpa": [100.0, 200.0, 100.0, 200.0],
         "tau_peak_kpa": [50.0, 90.0, 45.0, 80.0],
-        "tau_residual_kpa": [40.0, 80.0, 30.0, 60.0],
+        "tau_cv_kpa": [40.0, 80.0, 30.0, 60.0],
         "inertial_number": [1.6e-4, 1.1e-4, 1.6e-4, 1.1e-4],
         "complete": [True, True, True, False],
         "incomplete_reason": ["", "", "", "reached 1 of 2 mm"],
@@ -120,7 +120,7 @@ def test_variant_rows_one_row_per_law_with_costs_and_flags():
     assert s["wall_s"] == pytest.approx(33.0) and s["shear_wall_s"] == pytest.approx(30.0)
     assert s["atom_steps"] == 300 and d["atom_steps"] == 700
     assert s["phi_origin_deg"] == 25.0 and d["phi_origin_deg"] == 22.0
-    # residual: tau = 0.4 sigma exactly for spring -> atan(0.4)
+    # critical state: tau_cv = 0.4 sigma exactly for spring -> atan(0.4)
     assert s["phi_residual_deg"] == pytest.approx(math.degrees(math.atan(0.4)))
     assert s["tau_peak_100kpa"] == 50.0 and s["tau_peak_200kpa"] == 90.0
     # the distance law's 200 kPa test stopped short: no peak figure for that load

@@ -62,7 +62,8 @@ def test_report_frames_pick_the_plateau_start_and_the_end(tmp_path):
     test = run / "tests" / "n36-s1-spring-100kpa"
     from shearbox import analysis
     curve = analysis.shear_curve(pd.read_csv(test / "shear.csv"))
-    frames = visual.report_frames(test, curve)
+    plateau = float(curve["tau_smooth_kpa"].iloc[-20:].mean())
+    frames = visual.report_frames(test, curve, False, float("nan"), plateau)
     labels = [label for label, _ in frames]
     assert labels[0].startswith("start of the plateau") and labels[-1].startswith("end of the shear")
     assert frames[-1][1].step == 12000
@@ -76,10 +77,30 @@ def test_key_displacement_peak_or_plateau(peaked):
     if peaked:
         tau = tau + 20 * np.exp(-((d - 1.0) / 0.3) ** 2)
     curve = pd.DataFrame({"disp_mm": d, "tau_smooth_kpa": tau})
-    where, label = visual.key_displacement(curve)
+    # where the peak is distinct is shearbox.strength's call (results.csv): given here
+    where, label = visual.key_displacement(curve, peaked, 1.0 if peaked else float("nan"), 50.0)
     if peaked:
         assert label == "peak" and abs(where - 1.0) < 0.1
     else:
         assert label.startswith("start of the plateau")
-        # tau reaches 95 % of the residual 50 kPa at 0.3 ln 20 = 0.90 mm
+        # tau reaches 95 % of the plateau tau_cv = 50 kPa at 0.3 ln 20 = 0.90 mm
         assert abs(where - 0.3 * np.log(20)) < 0.02
+
+
+def test_report_draws_forces_and_rotation_for_tests_with_frames(tmp_path):
+    from shearbox import analysis, report
+    run = make_run(tmp_path)
+    test_id = "n36-s1-spring-100kpa"
+    curve = analysis.shear_curve(pd.read_csv(run / "tests" / test_id / "shear.csv"))
+    strength = {"distinct_peak": False, "disp_at_peak_mm": float("nan"),
+                "tau_cv_kpa": float(curve["tau_smooth_kpa"].iloc[-20:].mean())}
+    results = pd.DataFrame([{"test_id": test_id, "law": "spring", "n_particles": 36,
+                             "sigma_kpa": 100.0, **strength},
+                            {"test_id": "n36-s1-spring-200kpa", "law": "spring",
+                             "n_particles": 36, "sigma_kpa": 200.0, **strength}])
+    result = analysis.RunAnalysis(results=results, phi=pd.DataFrame(),
+                                  curves={test_id: curve})
+    found = report.visual_figures(run, result, tmp_path)
+    names = sorted(path.name for _, path in found)
+    assert names == [f"forces_{test_id}.png", f"rotation_{test_id}.png"]
+    assert all(path.stat().st_size > 0 for _, path in found)
