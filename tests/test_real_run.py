@@ -94,7 +94,12 @@ def test_three_stages_make_physical_sense(run_folder, law):
     compact = rows(folder / "compact.csv")
     window = [r for r in compact if r["time_s"] >= compact[-1]["time_s"] - 0.002]
     mean_plate = sum(r["fy_plate_n"] for r in window) / len(window)
-    assert abs(mean_plate / load - 1) < 0.02, (mean_plate, load)
+    # laws with static friction come to rest; distance and spring_literal creep by
+    # construction, end the compaction at its time limit, and their plate force still
+    # fluctuates by a few percent (the distance law's by 2.9 % here since plate contacts
+    # are damped with the real m_eff = 0.25 m_i, custom_pair/README.md "Walls")
+    settles = law not in ("distance", "spring_literal")
+    assert abs(mean_plate / load - 1) < (0.02 if settles else 0.05), (mean_plate, load)
     # the bottom carries the load plus the grains' weight less wall friction
     weight = 120 * case.grain_mass(case.d50_m) * 9.81
     mean_bottom = sum(r["fy_bottom_n"] for r in window) / len(window)

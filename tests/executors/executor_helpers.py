@@ -22,4 +22,5 @@ def tiny_case_dict(stresses=("100 kPa", "200 kPa")) -> dict:
     raw["study"].update(name="quick_tiny", sizes=[120])
     raw["box"].update(width_m=0.04, height_m=0.05)
     raw["shear"].update(distance_m=0.0004, segment_m=0.0002)
+    raw["output"].pop("visual_tests", None)   # the quick case's name its 300-disc tests
     return raw
