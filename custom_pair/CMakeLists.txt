@@ -1,8 +1,9 @@
 # lmp_shearbox: Debian's liblammps plus shearbox's pair style gran/distance.
 #   cmake -S custom_pair -B build/custom_pair -DLAMMPS_SOURCE_DIR=<source folder>
 # LAMMPS_SOURCE_DIR is Debian's source package of the same LAMMPS version (printed by
-# custom_pair/fetch_lammps_source.sh): liblammps-dev lacks fmt/, neigh_request.h and
-# fix_nve_sphere.h, which are taken from its src/ folder, after the installed headers.
+# custom_pair/fetch_lammps_source.sh): liblammps-dev lacks fmt/, neigh_request.h,
+# fix_neigh_history.h and fix_nve_sphere.h, which are taken from its src/ folder, after the
+# installed headers (headers only: the classes are the library's).
 cmake_minimum_required(VERSION 3.16)
 project(shearbox_engine LANGUAGES CXX)
 

@@ -34,7 +34,10 @@ def test_every_figure_saves_a_non_empty_png_of_its_size(tmp_path, synthetic_run)
         "dilatancy": (plots.DILATANCY_PANEL[0] * 4, plots.DILATANCY_PANEL[1]),
         "snapshots": (plots.SNAPSHOT_PANEL[0] * 3, plots.SNAPSHOT_PANEL[1]),
     }
+    assert figures["visual"] == []      # the synthetic run has no visual frames
     for kind, items in figures.items():
+        if not items:
+            continue
         width, height = inches[kind]
         for _, path in items:
             check_png(path, (round(height * plots.DPI), round(width * plots.DPI)))
