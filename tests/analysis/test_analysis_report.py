@@ -34,7 +34,7 @@ def test_every_figure_saves_a_non_empty_png_of_its_size(tmp_path, synthetic_run)
         "dilatancy": (plots.DILATANCY_PANEL[0] * 4, plots.DILATANCY_PANEL[1]),
         "snapshots": (plots.SNAPSHOT_PANEL[0] * 3, plots.SNAPSHOT_PANEL[1]),
     }
-    assert figures["visual"] == []      # the synthetic run has no visual frames
+    assert "visual" not in figures      # the synthetic run has no visual frames
     for kind, items in figures.items():
         if not items:
             continue
