@@ -87,6 +87,7 @@ PairGranDistance::PairGranDistance(LAMMPS *lmp) : Pair(lmp)
   cutoff_user = 0.0;
   cn_factor = cs_factor = ks_tangent = 0.0;
   wall_bit = 0;
+  smooth_bit = 0;
   history = 0;
   cutoff_global = 0.0;
   count_contacts = count_sliding = 0.0;
@@ -178,6 +179,7 @@ void PairGranDistance::settings(int narg, char **arg)
   cohesion = 0.0;
   cutoff_user = 0.0;
   wall_group.clear();
+  smooth_group.clear();
   int mass_given = 0, xi_given = 0;
 
   int iarg = 5;
@@ -229,10 +231,12 @@ void PairGranDistance::settings(int narg, char **arg)
         error->all(FLERR, "Pair gran/distance: cutoff must be > 0, got {}", val);
     } else if (key == "walls") {
       wall_group = val;
+    } else if (key == "smooth") {
+      smooth_group = val;
     } else {
       error->all(FLERR,
                  "Pair gran/distance: unknown keyword '{}' (expected tangential, normal, mass, "
-                 "xi, cohesion, cutoff or walls)",
+                 "xi, cohesion, cutoff, walls or smooth)",
                  key);
     }
     iarg += 2;
@@ -341,6 +345,13 @@ void PairGranDistance::init_style()
     if (igroup < 0)
       error->all(FLERR, "Pair gran/distance: walls group '{}' does not exist", wall_group);
     wall_bit = group->bitmask[igroup];
+  }
+  smooth_bit = 0;
+  if (!smooth_group.empty()) {
+    int igroup = group->find(smooth_group);
+    if (igroup < 0)
+      error->all(FLERR, "Pair gran/distance: smooth group '{}' does not exist", smooth_group);
+    smooth_bit = group->bitmask[igroup];
   }
 
   // a radius-aware ("size") half list: pairs closer than radsum + skin; with a spring,
@@ -452,6 +463,15 @@ inline void PairGranDistance::contact_forces(int i, int j, double nx, double ny,
 
   // normal: spring + dashpot, c_n = 2 h_n sqrt(m_eff k_n)
   c.fn = -f_elastic + cn_factor * damp_scale * vn;
+
+  // a frictionless (smooth) atom: no tangential force, no spring, never at the cap
+  if (smooth_bit && ((atom->mask[i] | atom->mask[j]) & smooth_bit)) {
+    if (TANGENTIAL == TANGENTIAL_SPRING && update) *spring = 0.0;
+    c.fs_i = c.fs_j = 0.0;
+    c.slide_i = c.slide_j = 0;
+    return;
+  }
+
   const double compressive = c.fn < 0.0 ? -c.fn : 0.0;
   const double cap = cohesion + mu * compressive;
   const double damp_s = cs_factor * damp_scale * vs;

@@ -56,11 +56,13 @@ class PairGranDistance : public Pair {
   double cohesion;        // C (force)
   double cutoff_user;     // largest contact distance, 0 = from current radii
   std::string wall_group; // atoms treated as walls in eq. (7) (see README), empty = none
+  std::string smooth_group;    // frictionless atoms: no tangential force at their contacts
 
   // derived
   double cn_factor, cs_factor;    // dashpot = factor * sqrt(m_eff) (* delta^1/4 under power15)
   double ks_tangent;              // spring stiffness factor: ks, or 1.5 ks under power15
   int wall_bit;
+  int smooth_bit;
   int history;                    // 1 if contacts keep a tangential spring
   double cutoff_global;           // used by init_one
   double count_contacts, count_sliding;    // this step, this rank

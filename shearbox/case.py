@@ -119,6 +119,10 @@ class BoxTable(_Table):
     plate_gap_m: Length | None = None            # plate end gap; default d_min / 4
     flange_margin_m: Length | None = None        # flange = shear distance + this; default d_max
     wall_mass_factor: PositiveRatio = 100.0      # box wall disc mass / largest grain mass
+    # "smooth": the box's vertical side walls are frictionless in compaction and shear
+    # (their contacts carry no tangential force; bottom, flanges and plate stay rough);
+    # gran/distance laws only (spring, distance, spring_literal)
+    side_walls: Literal["rough", "smooth"] = "rough"
     plate_mass_kg: Annotated[float, _quantity("mass"), Field(gt=0)] | None = None
     # total plate mass; default: one layer of grains across the width, (W/d50) m(d50)
 
@@ -251,7 +255,16 @@ class OutputTable(_Table):
     # default: shear.distance_m / VISUAL_FRAMES (a 10 s film at 25 frames/s)
 
 
+class EngineTable(_Table):
+    """The DEM engine (issue 13; shearbox/liggghts.py): "lammps" (lmp_shearbox, every law)
+    or "liggghts" (Debian's liggghts: spring as its hooke/stiffness + tangential history,
+    and hertz_mindlin as its hertz + tangential history)."""
+
+    name: Literal["lammps", "liggghts"] = "lammps"
+
+
 class CaseModel(_Table):
+    engine: EngineTable = EngineTable()
     study: StudyTable = StudyTable()
     box: BoxTable = BoxTable()
     particles: ParticlesTable = ParticlesTable()
@@ -351,7 +364,12 @@ class Case:
         return any(fnmatch.fnmatchcase(test_id, p) for p in self.model.output.visual_tests)
 
     def to_dict(self) -> dict:
-        return self.model.model_dump(mode="json")
+        data = self.model.model_dump(mode="json")
+        if data["engine"] == EngineTable().model_dump(mode="json"):
+            # the default engine is left out, so that the resolved case (case.json) and
+            # its digest of every LAMMPS study stay what they were before [engine] existed
+            del data["engine"]
+        return data
 
     def digest(self) -> str:
         text = json.dumps(self.to_dict(), sort_keys=True)
@@ -484,6 +502,54 @@ def _check_normal_reading(case: Case) -> None:
                             f"law is linear); only {', '.join(GRAN_DISTANCE_LAWS)} take it")
 
 
+def _check_side_walls(case: Case) -> None:
+    """Smooth side walls need a gran/distance law (pair granular has no per-group friction)."""
+    m = case.model
+    if m.box.side_walls == "rough":
+        return
+    refused = [law for law in m.study.laws if law not in GRAN_DISTANCE_LAWS]
+    if refused:
+        raise CaseError(case.source, "box.side_walls", m.box.side_walls,
+                        f"study.laws has {', '.join(refused)} (pair granular), which cannot make "
+                        f"the side walls frictionless; only {', '.join(GRAN_DISTANCE_LAWS)} can")
+
+
+def _check_engine(case: Case) -> None:
+    """LIGGGHTS runs only the laws it has built in (shearbox.liggghts): anything else is
+    refused here, in one line naming the law and the engine."""
+    m, src = case.model, case.source
+    if m.engine.name == "lammps":
+        return
+    from shearbox import liggghts
+    for field, laws in (("study.laws", m.study.laws), ("packing.law", [m.packing.law])):
+        for law in laws:
+            if (why := liggghts.refusal(law)) is not None:
+                raise CaseError(src, field, law, why)
+    refused = {
+        "contact.normal_reading": (m.contact.normal_reading, m.contact.normal_reading != "linear",
+                                   "the power15 reading exists only in the custom style "
+                                   "gran/distance, not on engine 'liggghts'"),
+        "contact.cohesion_n": (m.contact.cohesion_n, m.contact.cohesion_n != 0.0,
+                               "cohesion exists only in the custom style gran/distance, "
+                               "not on engine 'liggghts'"),
+        "output.visual_tests": (m.output.visual_tests, bool(m.output.visual_tests),
+                                "the visual frames need LAMMPS's compute pair/local; not "
+                                "available on engine 'liggghts'"),
+    }
+    for field, (value, bad, reason) in refused.items():
+        if bad:
+            raise CaseError(src, field, value, reason)
+    # LIGGGHTS's Hertz damping is a restitution coefficient, which must be above 0
+    for field, uses_hertz, h in (
+            ("packing.damping_ratio", m.packing.law == "hertz_mindlin", m.packing.damping_ratio),
+            ("shear.damping_ratio", "hertz_mindlin" in m.study.laws, m.shear.damping_ratio)):
+        if uses_hertz:
+            try:
+                liggghts.restitution(h)
+            except ValueError as error:
+                raise CaseError(src, field, h, str(error)) from None
+
+
 def _check_time_step(case: Case) -> list[str]:
     m, src = case.model, case.source
     m_min = case.grain_mass(m.particles.d_min_m)
@@ -549,6 +615,8 @@ def parse_case(raw: dict, source: str = "<case>") -> Case:
     _check_geometry(case)
     _check_visual(case)
     _check_normal_reading(case)
+    _check_engine(case)
+    _check_side_walls(case)
     found = _check_time_step(case)
     for text in found:
         warnings.warn(text, TimeStepWarning, stacklevel=2)

@@ -14,6 +14,7 @@ conditions; the numbers they compare with are computed here.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass
@@ -154,10 +155,28 @@ def contact_spec(case: Case, law: str, damping: float, working_force_n: float | 
     )
 
 
+#: the LAMMPS group of the box's vertical side walls, when they are smooth (box.side_walls)
+SIDE_WALL_GROUP = "sides"
+
+
 def test_contact_spec(case: Case, test: TestSpec) -> ContactSpec:
-    """Compaction and shear: the test's law, h otherwise, hertz matched at sigma d50 t."""
+    """Compaction and shear: the test's law, h otherwise, hertz matched at sigma d50 t;
+    smooth side walls where the case asks for them."""
     force = test.sigma_pa * case.d50_m * case.model.particles.thickness_m
-    return contact_spec(case, test.law, case.model.shear.damping_ratio, force)
+    spec = contact_spec(case, test.law, case.model.shear.damping_ratio, force)
+    if case.model.box.side_walls == "smooth":
+        spec = dataclasses.replace(spec, smooth_group=SIDE_WALL_GROUP)
+    return spec
+
+
+def side_wall_slabs(case: Case) -> list[tuple[str, str]]:
+    """(region name, bounds) of the two slabs that hold the side walls' columns of discs
+    (centres at x = -d_w/2 and W + d_w/2, above the bottom row; the flanges start 1.5 d_w
+    out): the compaction deck groups the atoms inside them, before anything moves."""
+    d_w = case.wall_disc_diameter_m
+    width = case.model.box.width_m
+    return [(name, f"{num(x - d_w / 4)} {num(x + d_w / 4)} 0.0 INF INF INF")
+            for name, x in (("side_left", -d_w / 2), ("side_right", width + d_w / 2))]
 
 
 def packing_contact_spec(case: Case, n: int) -> ContactSpec:
@@ -187,6 +206,7 @@ def _common(case: Case, spec: ContactSpec, dt: float, n: int, gravity: float) ->
         "skin": 0.1 * m.particles.d_max_m, "exclude_pairs": exclude, "dt": dt,
         "gravity": gravity, "ke_scale": ke_scale(case, n, m.packing.gravity_m_s2),
         "snapshot_every": 0, "snapshot_pattern": "",
+        "side_slabs": [], "side_group": SIDE_WALL_GROUP,
     }
 
 
@@ -251,6 +271,9 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
         max_steps = math.ceil(c.max_time_s / m.time.dt_s)
         ctx.update({
             "title": f"shearbox compaction of test {test.test_id}",
+            # smooth side walls: grouped here, before anything moves; the restart keeps the
+            # group for the shear
+            "side_slabs": side_wall_slabs(case) if m.box.side_walls == "smooth" else [],
             "data_in": "assembled.data", "data_out": "compacted.data.part",
             "restart_in": "", "restart_out": "compacted.restart.part",
             "raw_file": "compact.raw", "series_csv": "compact.csv", "print_mode": "file",
@@ -359,9 +382,22 @@ def stage_steps(case: Case, stage: str) -> int:
 
 
 # --------------------------------------------------------------------------- files
+def _engine_render(case: Case, template: str, context: dict, spec, stage: str) -> str:
+    """LAMMPS (the default engine): the template as it is. LIGGGHTS ([engine] name =
+    "liggghts"): templates/liggghts/<template> with the context made LIGGGHTS's
+    (shearbox.liggghts.adapt_context; ``spec`` gives the stage's ContactSpec)."""
+    if case.model.engine.name == "lammps":
+        return render(template, context)
+    from shearbox import liggghts
+    return render(f"{liggghts.TEMPLATE_DIR}/{template}",
+                  liggghts.adapt_context(case, context, spec(), stage))
+
+
 def write_pack_deck(case: Case, specimen: SpecimenSpec, folder: Path) -> None:
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / "in.pack").write_text(render("pack.lmp.j2", pack_context(case, specimen)))
+    (folder / "in.pack").write_text(_engine_render(
+        case, "pack.lmp.j2", pack_context(case, specimen),
+        lambda: packing_contact_spec(case, specimen.n_particles), "pack"))
 
 
 def write_test_decks(case: Case, test: TestSpec, folder: Path,
@@ -370,9 +406,13 @@ def write_test_decks(case: Case, test: TestSpec, folder: Path,
     which is the record of what was run."""
     folder.mkdir(parents=True, exist_ok=True)
     if "compact" not in skip:
-        (folder / "in.compact").write_text(render("compact.lmp.j2", compact_context(case, test)))
+        (folder / "in.compact").write_text(_engine_render(
+            case, "compact.lmp.j2", compact_context(case, test),
+            lambda: test_contact_spec(case, test), "compact"))
     if "shear" not in skip:
-        (folder / "in.shear").write_text(render("shear.lmp.j2", shear_context(case, test)))
+        (folder / "in.shear").write_text(_engine_render(
+            case, "shear.lmp.j2", shear_context(case, test),
+            lambda: test_contact_spec(case, test), "shear"))
     if case.model.output.snapshots:
         (folder / "snapshots").mkdir(exist_ok=True)
     if case.visual(test.test_id):

@@ -208,6 +208,8 @@ class ContactSpec:
         "Wall and plate contacts"). None: their own masses.
     normal_reading: "linear" (f_n = k_n δ) | "power15" (f_n = k_n δ^1.5; gran/distance
         laws only).
+    smooth_group: gran/distance laws only: LAMMPS group of frictionless atoms (the box's
+        smooth side walls): their contacts carry no tangential force. None: none.
 
     An option that has no effect under the law (mass, xi, wall_group) is refused
     (ValueError) rather than ignored.
@@ -228,6 +230,7 @@ class ContactSpec:
     reference_mass_kg: float | None = None
     wall_group: str | None = None
     normal_reading: str = "linear"
+    smooth_group: str | None = None
 
     def __post_init__(self) -> None:
         if self.law not in LAW_NAMES:
@@ -303,6 +306,15 @@ class ContactSpec:
             or any(ch.isspace() for ch in self.wall_group)
         ):
             raise ValueError(f"wall_group must be a LAMMPS group name, got {self.wall_group!r}")
+        if self.smooth_group is not None:
+            if self.law not in GRAN_DISTANCE_LAWS:
+                raise ValueError(
+                    f"law {self.law!r} (pair granular) cannot make some walls frictionless: "
+                    f"smooth_group = {self.smooth_group!r} needs a gran/distance law "
+                    f"({', '.join(GRAN_DISTANCE_LAWS)})")
+            if (not isinstance(self.smooth_group, str) or not self.smooth_group.strip()
+                    or any(ch.isspace() for ch in self.smooth_group)):
+                raise ValueError(f"smooth_group must be a LAMMPS group name, got {self.smooth_group!r}")
 
 
 def _check_number(name: str, value: object) -> None:
@@ -401,6 +413,8 @@ def pair_commands(spec: ContactSpec) -> list[str]:
             style += f" mass {spec.mass or 'neighbor'} xi {_g(2.0 if spec.xi is None else spec.xi)}"
             if spec.wall_group is not None:
                 style += f" walls {spec.wall_group}"
+        if spec.smooth_group is not None:
+            style += f" smooth {spec.smooth_group}"
         style += f" cohesion {_g(spec.cohesion_n)} cutoff {cut}"
         lines += [style, "pair_coeff * *"]
     return lines

@@ -26,6 +26,11 @@ _THERMO = re.compile(r"^\s*(\d+)(\s+[-+]?(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+
                      re.IGNORECASE)
 _NONFINITE = re.compile(r"(?<![A-Za-z_])([-+]?nan|[-+]?inf)(?![A-Za-z_])", re.IGNORECASE)
 _HALT = re.compile(r"Fix halt condition for fix-id (\S+) met on step (\d+)")
+#: LIGGGHTS has no fix halt: its decks print this where a criterion stopped the stage
+#: (templates/liggghts/criterion.lmp.j2)
+_HALT_PRINTED = re.compile(r"^shearbox: criterion (\S+) met on step (\d+)", re.MULTILINE)
+#: what the log of a finished LAMMPS run holds (LIGGGHTS's decks print their own marker)
+END_MARKER = "Total wall time"
 
 
 #: set to stop every running deck (Ctrl-C, SIGTERM): each run terminates its LAMMPS
@@ -62,7 +67,7 @@ def log_tail(path: Path, lines: int = LOG_TAIL_LINES) -> str:
     return "\n".join(text[-lines:])
 
 
-def diagnose(log_text: str, returncode: int | None) -> str | None:
+def diagnose(log_text: str, returncode: int | None, end_marker: str = END_MARKER) -> str | None:
     """Why a run failed, in plain words; None if the log shows a clean finish."""
     for line in log_text.splitlines():
         if "ERROR" in line and "Lost atoms" in line:
@@ -80,8 +85,8 @@ def diagnose(log_text: str, returncode: int | None) -> str | None:
     if returncode not in (0, None):
         return (f"LAMMPS exited with code {returncode} and no ERROR line "
                 "(killed, out of memory, or an MPI failure)")
-    if "Total wall time" not in log_text:
-        return "LAMMPS stopped before the end of its input (no 'Total wall time' in the log)"
+    if end_marker not in log_text:
+        return f"LAMMPS stopped before the end of its input (no {end_marker!r} in the log)"
     return None
 
 
@@ -118,9 +123,12 @@ def _progress_bar(total: int | None, label: str, position: int, enabled: bool | 
 
 def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | None = None,
              label: str = "", position: int = 0, progress: bool | None = None,
-             engine: Path | None = None, variables: dict | None = None) -> RunResult:
+             engine: Path | None = None, variables: dict | None = None,
+             end_marker: str = END_MARKER) -> RunResult:
     """Run ``folder/deck`` with the engine (cwd = folder), writing ``folder/log``;
-    ``variables`` are given to LAMMPS as ``-var NAME VALUE...`` (a list: several values).
+    ``variables`` are given to LAMMPS as ``-var NAME VALUE...`` (a list: several values);
+    ``engine``/``end_marker``: another engine (LIGGGHTS, shearbox.liggghts) and the line its
+    finished log holds.
 
     Raises RunError with a diagnosis and the log tail on failure; FileNotFoundError when
     no engine is found."""
@@ -181,10 +189,10 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
     wall = time.monotonic() - start
     log_path = folder / log
     text = log_path.read_text(errors="replace") if log_path.exists() else ""
-    reason = diagnose(text, returncode)
+    reason = diagnose(text, returncode, end_marker)
     if reason is not None:
         raise RunError(reason, log_tail(log_path), log_path)
-    halted = _HALT.search(text)
+    halted = _HALT.search(text) or _HALT_PRINTED.search(text)
     return RunResult(wall_s=wall, last_step=last_step,
                      halted_at=int(halted.group(2)) if halted else None, log_path=log_path)
 
@@ -198,7 +206,8 @@ def engine_version(engine: Path | None = None) -> str | None:
     except (OSError, subprocess.SubprocessError, FileNotFoundError):
         return None
     for line in out.splitlines():
-        if "Large-scale Atomic/Molecular Massively Parallel Simulator" in line:
+        if ("Large-scale Atomic/Molecular Massively Parallel Simulator" in line
+                or line.startswith("LIGGGHTS (Version")):
             return line.strip()
     return out.splitlines()[1].strip() if len(out.splitlines()) > 1 else None
 

@@ -128,7 +128,9 @@ def manifest(case: Case, record: dict | None, engine_line: str | None) -> dict:
         "shearbox_version": VERSION,
         "python": sys.version.split()[0], "platform": platform.platform(),
         "numpy": np.__version__, "jinja2": jinja2.__version__, "pydantic": pydantic.__version__,
-        "engine": os.environ.get("SHEARBOX_LMP") or "lmp_shearbox", "engine_version": engine_line,
+        "engine": (os.environ.get("SHEARBOX_LMP") or "lmp_shearbox"
+                   if case.model.engine.name == "lammps" else case.model.engine.name),
+        "engine_version": engine_line,
         "case_file": str(source),
         "case_file_sha256": hashlib.sha256(source.read_bytes()).hexdigest() if source.is_file() else None,
         "case_sha256": case.digest(),
@@ -150,7 +152,10 @@ def build(case: Case, out_dir: Path) -> Path:
             raise StudyError(f"{out_dir} holds another study (case hash differs): "
                              "use a new output folder")
     out_dir.mkdir(parents=True, exist_ok=True)
-    engine_line = engine_version()
+    try:
+        engine_line = engine_version(engine_arguments(case).get("engine"))
+    except FileNotFoundError:   # LIGGGHTS absent: the decks can still be built
+        engine_line = None
     _write_json(out_dir / "case.json", case.to_dict())
     _write_json(study_file, {
         "name": case.model.study.name, "case_file": case.source, "case_sha256": case.digest(),
@@ -246,6 +251,15 @@ def _fail(folder: Path, status: dict, stage: str, error: Exception | str) -> str
     return text
 
 
+def engine_arguments(case: Case) -> dict:
+    """run_deck's engine and end marker for the case's engine (nothing for LAMMPS, whose
+    defaults they are; shearbox.liggghts for LIGGGHTS)."""
+    if case.model.engine.name == "lammps":
+        return {}
+    from shearbox import liggghts
+    return {"engine": liggghts.executable(), "end_marker": liggghts.END_MARKER}
+
+
 def _run_stage(case: Case, folder: Path, status: dict, stage: str, name: str, np_ranks: int,
                progress: bool | None, position: int):
     """Mark a stage running, run its deck (in.<stage> -> log.<stage>) and record its wall
@@ -256,7 +270,7 @@ def _run_stage(case: Case, folder: Path, status: dict, stage: str, name: str, np
     write_status(folder, status)
     result = run_deck(folder, f"in.{stage}", f"log.{stage}", np=np_ranks,
                       total_steps=deck.stage_steps(case, stage), label=f"{stage} {name}",
-                      position=position, progress=progress)
+                      position=position, progress=progress, **engine_arguments(case))
     status["wall_s"][stage] = round(result.wall_s, 2)
     status["steps"][stage] = result.last_step
     return result
@@ -474,7 +488,8 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     try:
         result = run_deck(folder, "in.shear", "log.shear", np=np_ranks,
                           total_steps=plan.max_steps, label=f"shear {test.test_id}",
-                          position=position, progress=progress, variables=variables)
+                          position=position, progress=progress, variables=variables,
+                          **engine_arguments(case))
     except (KeyboardInterrupt, RunInterrupted):
         rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
         write_series(rows, folder / "shear.csv")

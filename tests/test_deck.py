@@ -3,6 +3,7 @@ unrendered, and templates that do no arithmetic."""
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import warnings
@@ -10,7 +11,7 @@ import warnings
 import pytest
 
 from shearbox import deck
-from shearbox.case import TimeStepWarning, parse_case
+from shearbox.case import CaseError, TimeStepWarning, parse_case
 from shearbox.paths import templates_dir
 
 SMALL = {
@@ -166,3 +167,29 @@ def test_missing_context_value_is_an_error(case):
     del ctx["dt"]
     with pytest.raises(jinja2.UndefinedError):
         deck.render("pack.lmp.j2", ctx)
+
+
+def test_smooth_side_walls_group_their_columns_and_reach_the_pair_style():
+    raw = json.loads(json.dumps(SMALL))
+    raw["study"]["laws"] = ["spring", "distance"]
+    raw["box"] = dict(raw.get("box", {}), side_walls="smooth")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        smooth = parse_case(raw, "smooth.toml")
+    test = next(t for t in smooth.tests() if t.law == "spring")
+    compact = deck.render("compact.lmp.j2", deck.compact_context(smooth, test))
+    shear = deck.render("shear.lmp.j2", deck.shear_context(smooth, test))
+    d_w = smooth.wall_disc_diameter_m
+    width = smooth.model.box.width_m
+    # two thin slabs around the columns' centres (x = -d_w/2, W + d_w/2), above the bottom row
+    assert (f"region          side_left block {-0.75 * d_w!r} {-0.25 * d_w!r} 0.0 INF INF INF units box"
+            in compact)
+    assert f"region          side_right block {width + 0.25 * d_w!r} {width + 0.75 * d_w!r}" in compact
+    assert "group           sides region side_left" in compact
+    assert " smooth sides " in compact and " smooth sides " in shear
+    assert "region          side_left" not in shear          # the restart carries the group
+    rough = deck.render("compact.lmp.j2", deck.compact_context(parse_case(json.loads(json.dumps(SMALL)), "r.toml"), test))
+    assert "smooth" not in rough.split("pair_style", 1)[1].splitlines()[0] and "side_left" not in rough
+    raw["study"]["laws"] = ["hertz_mindlin"]
+    with pytest.raises(CaseError, match="box.side_walls = 'smooth'.*cannot make the side walls frictionless"):
+        parse_case(raw, "smooth.toml")

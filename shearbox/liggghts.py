@@ -1,0 +1,192 @@
+"""LIGGGHTS (Debian's ``liggghts``, LIGGGHTS-PUBLIC 3.8) as a second engine for the laws
+it has built in (issue 13; measured facts in NOTES-liggghts.md of the shared notes).
+
+A case picks it with ``[engine] name = "liggghts"``. Everything engine-specific lives here:
+
+* the executable (``liggghts`` on PATH, or ``$SHEARBOX_LIGGGHTS``);
+* the laws it runs, and the one-line refusal of the others (:func:`refusal`);
+* its contact lines (``pair_style gran`` + ``fix property/global`` tables, numbers computed
+  here) and the template folder ``templates/liggghts/`` (LIGGGHTS syntax, no arithmetic);
+* the log markers the runner needs: LIGGGHTS prints no "Total wall time" and has no
+  ``fix halt``, so its decks print :data:`END_MARKER` as their last command and
+  ``shearbox: criterion <id> met on step <N>`` where a stage criterion stopped the run
+  (runner._HALT_PRINTED).
+
+Laws on LIGGGHTS
+----------------
+``spring``
+    LIGGGHTS's linear spring-dashpot with tangential history and Coulomb cap:
+    ``model hooke/stiffness tangential history`` with k_n, k_t = k_s, and per-unit-mass
+    dashpots γ = 2 h sqrt(k / m_ref) for every type pair, m_ref the reduced mass of a d50
+    grain with a grain (m50/2), a box-wall disc or a plate disc. A contact of two d50
+    grains has the damping ratio h exactly; other pairs h sqrt(m_eff / m_ref) (LAMMPS's
+    custom ``spring``, gran/distance, gives every pair h exactly). LIGGGHTS drops the
+    tangential dashpot while sliding and rescales only the elastic part at the cap.
+``hertz_mindlin``
+    ``model hertz tangential history`` with the E and ν of the LAMMPS law
+    (shearbox.laws.hertz_material; ``hard_particles yes``) and the restitution
+    coefficient the LAMMPS law gives ``damping tsuji`` (the e with α(e) = 2h), so the
+    normal law and the restitution are the same. It differs from LAMMPS in the tangential
+    stiffness: LIGGGHTS takes Mindlin's 8 G* a from E and ν (k_t/k_n about 0.86 at
+    ν = 0.25), LAMMPS the explicit k_t matched to k_s (0.25 of k_n at the working force).
+    Its damping needs e > 0: h above 0.6364 (tsuji's reach) is refused.
+
+Refused (custom style gran/distance only, or LAMMPS's own pair granular): ``distance``,
+``spring_literal``, ``spring_builtin``, the normal reading "power15", cohesion, and the
+visual frames (they need LAMMPS's ``compute pair/local ... cutoff radius``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+from pathlib import Path
+
+from shearbox import geometry, units
+from shearbox.laws import ContactSpec, hertz_material, tsuji_alpha, tsuji_input_for_alpha
+
+NAME = "liggghts"
+EXECUTABLE = "liggghts"
+ENGINE_ENV = "SHEARBOX_LIGGGHTS"
+TEMPLATE_DIR = "liggghts"          # templates/liggghts/*.lmp.j2
+END_MARKER = "shearbox: end of input"
+#: the laws LIGGGHTS runs, and what each is there
+LAWS = {
+    "spring": "LIGGGHTS model hooke/stiffness tangential history (linear spring-dashpot, "
+              "tangential history, Coulomb cap)",
+    "hertz_mindlin": "LIGGGHTS model hertz tangential history (the same E, nu and "
+                     "restitution as on LAMMPS)",
+}
+N_TYPES = 4
+#: I of a disc (1/2 m r^2) over the I LIGGGHTS's compute erotate/sphere uses (2/5 m r^2)
+EROTATE_FACTOR = 0.5 / 0.4
+
+
+def laws_text() -> str:
+    return "; ".join(f"{law} ({what})" for law, what in LAWS.items())
+
+
+def refusal(law: str) -> str | None:
+    """Why the law cannot run on LIGGGHTS (one line), or None when it can."""
+    if law in LAWS:
+        return None
+    return (f"law {law!r} is not available on engine 'liggghts' (it exists only in "
+            f"{'LAMMPS pair granular' if law == 'spring_builtin' else 'the custom style gran/distance'}); "
+            f"LIGGGHTS runs {laws_text()}")
+
+
+def executable() -> Path:
+    """$SHEARBOX_LIGGGHTS, else ``liggghts`` on PATH."""
+    override = os.environ.get(ENGINE_ENV)
+    if override:
+        return Path(override)
+    found = shutil.which(EXECUTABLE)
+    if found:
+        return Path(found)
+    raise FileNotFoundError(f"{EXECUTABLE} not found: run `make setup` (Debian package "
+                            f"liggghts) or set ${ENGINE_ENV} to the binary")
+
+
+def _g(x: float) -> str:
+    return repr(float(x))
+
+
+def _pair_table(values: dict[tuple[int, int], float]) -> str:
+    """A peratomtypepair table, row by row, of the symmetric values given by (i, j)."""
+    return " ".join(_g(values[(min(i, j), max(i, j))])
+                    for i in range(1, N_TYPES + 1) for j in range(1, N_TYPES + 1))
+
+
+def reference_masses(grain_kg: float, type_masses: dict[int, float]) -> dict[tuple[int, int], float]:
+    """m_ref of every type pair: the reduced mass of a d50 grain (``grain_kg``) and a disc
+    of the other type; wall-wall pairs (excluded from the neighbour lists) get the
+    grain-wall value."""
+    def reduced(a: float, b: float) -> float:
+        return a * b / (a + b)
+
+    out = {}
+    for i in range(1, N_TYPES + 1):
+        for j in range(i, N_TYPES + 1):
+            other = type_masses[j] if i == geometry.GRAIN else type_masses[i]
+            out[(i, j)] = reduced(grain_kg, grain_kg if (i, j) == (1, 1) else other)
+    return out
+
+
+def restitution(h: float) -> float:
+    """The restitution LAMMPS's hertz_mindlin gives ``damping tsuji`` for damping ratio h."""
+    if not 0 < 2 * h <= tsuji_alpha(0.0):
+        raise ValueError(f"hertz_mindlin on LIGGGHTS needs 0 < damping ratio <= "
+                         f"{tsuji_alpha(0.0) / 2:.4f} (a restitution coefficient above 0), "
+                         f"got {h!r}")
+    return tsuji_input_for_alpha(2 * h)
+
+
+def contact_lines(spec: ContactSpec, grain_kg: float, type_masses: dict[int, float]) -> list[str]:
+    """The LIGGGHTS lines of the law: communicate, property/global tables, pair_style."""
+    if (why := refusal(spec.law)) is not None:
+        raise ValueError(why)
+    if spec.normal_reading != "linear" or spec.cohesion_n != 0.0:
+        raise ValueError("LIGGGHTS runs the linear normal reading without cohesion only")
+    lines = ["communicate     single vel yes"]
+    pairs = reference_masses(grain_kg, type_masses)
+    mu = {k: spec.mu for k in pairs}
+    if spec.law == "spring":
+        hn, hs = spec.damping_ratio_normal, spec.damping_ratio_tangential
+        kn, ks = spec.kn_n_per_m, spec.ks_n_per_m
+        tables = [
+            ("kn", {k: kn for k in pairs}), ("kt", {k: ks for k in pairs}),
+            ("gamman", {k: 2 * hn * math.sqrt(kn / m) for k, m in pairs.items()}),
+            ("gammat", {k: 2 * hs * math.sqrt(ks / m) for k, m in pairs.items()}),
+            ("coefficientFriction", mu),
+        ]
+        lines += [f"fix             {name} all property/global {name} peratomtypepair "
+                  f"{N_TYPES} {_pair_table(values)}" for name, values in tables]
+        lines.append("pair_style      gran model hooke/stiffness tangential history")
+    else:
+        hm = hertz_material(spec)
+        e = restitution(spec.damping_ratio_normal)
+        lines.insert(0, "hard_particles  yes")
+        lines += [
+            f"fix             youngsModulus all property/global youngsModulus peratomtype "
+            + " ".join([_g(hm["E"])] * N_TYPES),
+            f"fix             poissonsRatio all property/global poissonsRatio peratomtype "
+            + " ".join([_g(hm["nu"])] * N_TYPES),
+            f"fix             coefficientRestitution all property/global coefficientRestitution "
+            f"peratomtypepair {N_TYPES} {_pair_table({k: e for k in pairs})}",
+            f"fix             coefficientFriction all property/global coefficientFriction "
+            f"peratomtypepair {N_TYPES} {_pair_table(mu)}",
+            "pair_style      gran model hertz tangential history",
+        ]
+    lines.append("pair_coeff      * *")
+    return lines
+
+
+def adapt_context(case, ctx: dict, spec: ContactSpec, stage: str) -> dict:
+    """The LAMMPS context of a stage (shearbox.deck) made LIGGGHTS's: its contact lines,
+    contacts counted by contact/atom (no sliding count), the rotational energy of discs,
+    no stability windows or visual frames, and the criteria loops' counts."""
+    from shearbox import deck
+
+    d_w = case.wall_disc_diameter_m
+    wall = deck.wall_areal_density(case) * units.disc_area(d_w)
+    masses = {1: case.grain_mass(case.d50_m), 2: wall, 3: wall, 4: wall}
+    if "plate_areal_density" in ctx:
+        masses[4] = ctx["plate_areal_density"] * units.disc_area(d_w)
+    ctx = dict(ctx)
+    ctx.update({
+        "pair_lines": contact_lines(spec, case.grain_mass(case.d50_m), masses),
+        "erotate_factor": EROTATE_FACTOR, "end_marker": END_MARKER,
+    })
+    if stage in ("pack", "compact"):
+        # no fix halt: runs of check_every steps, the criterion checked after each
+        ctx["n_checks"] = math.ceil(ctx["max_steps"] / ctx["check_every"])
+    if stage in ("compact", "shear"):
+        ctx.update({
+            "contacts_compute": ["compute         ncontact all contact/atom",
+                                 "compute         contacts_sum all reduce sum c_ncontact"],
+            "contacts_expr": "c_contacts_sum/2", "sliding_expr": None, "sliding_field": "nan",
+        })
+    if stage == "shear":
+        ctx.update({"diag_lines": [], "visual_every": 0})
+    return ctx
