@@ -15,9 +15,10 @@ JOBS ?= 2
 # Debian packages: LAMMPS and its development files, MPI, the C++ tool chain, what
 # unpacking the LAMMPS source package needs, and SLURM with munge (the test suite starts a
 # single-node cluster of them for `shearbox run --executor slurm`; no daemon is enabled);
-# ffmpeg encodes the MP4 films of `shearbox movie` (docs/visualise.md).
+# ffmpeg encodes the MP4 films of `shearbox movie` (docs/visualise.md); liggghts is the
+# second engine ([engine] name = "liggghts", shearbox/liggghts.py).
 DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ make dpkg-dev xz-utils \
-                   slurmctld slurmd slurm-client munge ffmpeg
+                   slurmctld slurmd slurm-client munge ffmpeg liggghts
 
 .PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 clean
 
