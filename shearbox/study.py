@@ -24,18 +24,16 @@ import os
 import platform
 import sys
 import threading
-from concurrent.futures import ThreadPoolExecutor
 from concurrent.futures import TimeoutError as FutureTimeout
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from shearbox import __version__ as VERSION
-from shearbox import analysis, deck, geometry, paths, strength, units
+from shearbox import deck, geometry, paths, strength, units
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
-from shearbox.runner import STOP, RunError, RunInterrupted, run_deck, engine_version
+from shearbox.runner import RunError, RunInterrupted, run_deck, engine_version
 
 SERIES_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "tau_pa", "fy_plate_n",
                   "sigma_plate_pa", "fy_bottom_n", "plate_y_m", "ke_j", "contacts",
@@ -583,41 +581,11 @@ def run_study(case: Case, out_dir: Path, jobs: int = 1, np_ranks: int = 1,
     """Pack every specimen, then run every test; ``jobs`` at a time. ``patterns`` (globs
     on the test id) restrict both to some tests, e.g. to share a study between processes
     that each take other tests. Returns one Outcome per specimen and test; never raises
-    for a failed test."""
-    out_dir = Path(out_dir)
-    outcomes: list[Outcome] = []
-    specimens, tests = select_tests(case, patterns)
-    pending = [s for s in specimens
-               if not stage_done(out_dir / "specimens" / s.specimen_id,
-                                 read_status(out_dir / "specimens" / s.specimen_id, SPECIMEN_STAGES),
-                                 "pack")]
-    # fewer specimens to pack than job slots: give each packing run the spare cores
-    pack_ranks = np_ranks * max(1, jobs // max(1, len(pending))) if pending else np_ranks
-    STOP.clear()
-    pool = ThreadPoolExecutor(max_workers=max(1, jobs))
-    try:
-        futures = [pool.submit(pack_specimen, case, s, out_dir, pack_ranks, progress, i % max(1, jobs))
-                   for i, s in enumerate(specimens)]
-        for f in futures:
-            o = _result(f)
-            outcomes.append(o)
-            log(f"{'ok  ' if o.ok else 'FAIL'} specimen {o.name}: {o.message.splitlines()[0] if o.message else ''}")
-        if STOP.is_set():
-            raise KeyboardInterrupt
-        futures = [pool.submit(run_test, case, t, out_dir, np_ranks, progress, i % max(1, jobs))
-                   for i, t in enumerate(tests)]
-        for f in futures:
-            o = _result(f)
-            outcomes.append(o)
-            first = o.message.splitlines()[0] if o.message else ""
-            log(f"{'ok  ' if o.ok else 'FAIL'} test {o.name}: {first}")
-    except KeyboardInterrupt:
-        # stop every running LAMMPS, let each stage record what it had, then re-raise
-        STOP.set()
-        pool.shutdown(wait=True, cancel_futures=True)
-        raise
-    pool.shutdown(wait=True)
-    return outcomes
+    for a failed test. This is the local executor (shearbox.executors.local): every stage
+    runs under its folder's lock."""
+    from shearbox.executors import local
+
+    return local.run_study(case, out_dir, jobs, np_ranks, progress, log, patterns)
 
 
 def resolve(source: Path, out_dir: Path | None) -> tuple[Case, Path]:
