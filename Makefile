@@ -18,7 +18,9 @@ JOBS ?= 2
 # ffmpeg encodes the MP4 films of `shearbox movie` (docs/visualise.md); liggghts is the
 # second engine ([engine] name = "liggghts", shearbox/liggghts.py).
 DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ make dpkg-dev xz-utils \
-                   slurmctld slurmd slurm-client munge ffmpeg liggghts
+                   slurmctld slurmd slurm-client munge ffmpeg
+# installed without their recommendations (liggghts recommends ParaView: ~170 packages)
+DEBIAN_PACKAGES_BARE := liggghts
 
 .PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 clean
 
@@ -28,9 +30,17 @@ system-deps:
 	@missing=""; for p in $(DEBIAN_PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
+	bare=""; for p in $(DEBIAN_PACKAGES_BARE); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || bare="$$bare $$p"; \
+	done; \
+	if [ -n "$$missing$$bare" ]; then apt-get update -qq; fi; \
 	if [ -n "$$missing" ]; then \
 	  echo "installing Debian packages:$$missing"; \
-	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	fi; \
+	if [ -n "$$bare" ]; then \
+	  echo "installing Debian packages without recommendations:$$bare"; \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$bare; \
 	fi
 
 engine: system-deps

@@ -532,6 +532,10 @@ def _check_engine(case: Case) -> None:
         "contact.cohesion_n": (m.contact.cohesion_n, m.contact.cohesion_n != 0.0,
                                "cohesion exists only in the custom style gran/distance, "
                                "not on engine 'liggghts'"),
+        "box.side_walls": (getattr(m.box, "side_walls", "rough"),
+                           getattr(m.box, "side_walls", "rough") != "rough",
+                           "frictionless side walls exist only in the custom style "
+                           "gran/distance, not on engine 'liggghts'"),
         "output.visual_tests": (m.output.visual_tests, bool(m.output.visual_tests),
                                 "the visual frames need LAMMPS's compute pair/local; not "
                                 "available on engine 'liggghts'"),

@@ -44,6 +44,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "packing deck is this case's (repeatable)")
 
 
+def _engine_name(source) -> str:
+    """The engine a case file or run folder names ("lammps" unless its [engine] table says
+    otherwise; an unreadable source is left to resolve() to report)."""
+    import json
+    import tomllib
+
+    source = Path(source)
+    try:
+        if source.is_dir():
+            data = json.loads((source / "case.json").read_text())
+        else:
+            data = tomllib.loads(source.read_text())
+        return str(data.get("engine", {}).get("name", "lammps"))
+    except (OSError, ValueError, AttributeError):
+        return "lammps"
+
+
 def main(args: argparse.Namespace) -> int:
     import time
     import warnings
@@ -68,7 +85,11 @@ def main(args: argparse.Namespace) -> int:
                                            setup=args.slurm_setup, sbatch_args=args.sbatch_arg)
         except slurm.SlurmError as error:
             raise ValueError(str(error)) from None
-    engine = engine_path()   # FileNotFoundError (one line) before anything is built
+    if _engine_name(args.source) == "liggghts":   # [engine] name = "liggghts"
+        from shearbox import liggghts
+        engine = liggghts.executable()
+    else:
+        engine = engine_path()   # FileNotFoundError (one line) before anything is built
     if not engine.exists():
         raise FileNotFoundError(f"LAMMPS engine not found: {engine} (run `make setup` or set $SHEARBOX_LMP)")
     with warnings.catch_warnings():

@@ -53,6 +53,13 @@ def test_power15_refused_on_liggghts():
         case_of(engine={"name": "liggghts"}, contact={"normal_reading": "power15"})
 
 
+@pytest.mark.parametrize("tables", [{"contact": {"cohesion_n": 1.0}},
+                                    {"output": {"visual_tests": ["*"]}}])
+def test_gran_distance_options_refused_on_liggghts(tables):
+    with pytest.raises(CaseError, match="liggghts"):
+        case_of(engine={"name": "liggghts"}, **tables)
+
+
 def test_liggghts_decks(tmp_path):
     case = case_of(engine={"name": "liggghts"},
                    study={**SMALL["study"], "laws": ["spring", "hertz_mindlin"]})
@@ -83,3 +90,15 @@ def test_restitution_matches_the_lammps_tsuji_input():
     assert liggghts.restitution(0.215) == pytest.approx(laws.tsuji_input_for_alpha(0.43))
     with pytest.raises(ValueError, match="restitution"):
         liggghts.restitution(1.0)
+
+
+def test_runner_reads_liggghts_markers():
+    from shearbox import runner
+
+    done = f"run 1000\n{liggghts.END_MARKER}\n"
+    assert runner.diagnose(done, 0, liggghts.END_MARKER) is None
+    assert "stopped before the end" in runner.diagnose("run 1000\n", 0, liggghts.END_MARKER)
+    assert runner.diagnose(done, 0) is not None          # LAMMPS's marker is another
+    halted = "print 'shearbox: criterion settled met on step $(step)'\n" \
+             "shearbox: criterion settled met on step 673000\n"
+    assert runner._HALT_PRINTED.search(halted).group(2) == "673000"
