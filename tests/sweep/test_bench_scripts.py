@@ -174,3 +174,23 @@ def test_velocity_slope_figure(velocity_slope, tmp_path):
     fits = velocity_slope.fit_models(_phis(values), 5.0, 1.0)
     velocity_slope.slope_figure(_phis(values), fits, path, "test", {"target 1 mm/s": 1.0})
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_spring_pairs_pair_by_specimen_and_load_and_give_a_t_interval():
+    pairs = _bench("spring_pairs")
+    rows = []
+    for specimen, shift in (("n300-s1", 1.0), ("n300-s2", 3.0), ("n300-s3", 2.0)):
+        for sigma in (100.0, 200.0):
+            for law, extra in (("spring", shift), ("spring_builtin", 0.0)):
+                rows.append({"specimen_id": specimen, "sigma_kpa": sigma, "law": law,
+                             "tau_peak_kpa": 0.5 * sigma + extra, "complete": True})
+    rows.append({"specimen_id": "n300-s4", "sigma_kpa": 100.0, "law": "spring",   # no partner
+                 "tau_peak_kpa": 99.0, "complete": True})
+    wide = pairs.paired(pd.DataFrame(rows), "tau_peak_kpa")
+    assert len(wide) == 6
+    diff = (wide["spring"] - wide["spring_builtin"]).to_numpy()
+    assert sorted(diff) == [1.0, 1.0, 2.0, 2.0, 3.0, 3.0]
+    # mean 2, sd sqrt(0.8), t(0.975, 5) = 2.5706: half-width 2.5706 sqrt(0.8 / 6)
+    half = 2.5706 * math.sqrt(0.8 / 6)
+    text = pairs.interval(diff)
+    assert text.startswith("+2.00") and f"{2 - half:+.2f} to {2 + half:+.2f}" in text
