@@ -350,10 +350,6 @@ class ShearPlan:
     segment_steps: int     # steps of every segment but perhaps the last
     max_steps: int         # steps to the hard limit shear.distance_m
 
-    @property
-    def n_segments(self) -> int:
-        return math.ceil(self.max_steps / self.segment_steps)
-
     def segment_ends(self, after: int = 0) -> list[int]:
         """The steps at which the segments end, beyond step ``after`` (the last one at
         the hard limit)."""

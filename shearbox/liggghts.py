@@ -39,11 +39,9 @@ visual frames (they need LAMMPS's ``compute pair/local ... cutoff radius``).
 from __future__ import annotations
 
 import math
-import os
-import shutil
 from pathlib import Path
 
-from shearbox import geometry, units
+from shearbox import geometry, paths, units
 from shearbox.laws import ContactSpec, hertz_material, tsuji_alpha, tsuji_input_for_alpha
 
 NAME = "liggghts"
@@ -78,12 +76,9 @@ def refusal(law: str) -> str | None:
 
 def executable() -> Path:
     """$SHEARBOX_LIGGGHTS, else ``liggghts`` on PATH."""
-    override = os.environ.get(ENGINE_ENV)
-    if override:
-        return Path(override)
-    found = shutil.which(EXECUTABLE)
-    if found:
-        return Path(found)
+    found = paths.find_executable(ENGINE_ENV, EXECUTABLE)
+    if found is not None:
+        return found
     raise FileNotFoundError(f"{EXECUTABLE} not found: run `make setup` (Debian package "
                             f"liggghts) or set ${ENGINE_ENV} to the binary")
 
@@ -148,9 +143,9 @@ def contact_lines(spec: ContactSpec, grain_kg: float, type_masses: dict[int, flo
         e = restitution(spec.damping_ratio_normal)
         lines.insert(0, "hard_particles  yes")
         lines += [
-            f"fix             youngsModulus all property/global youngsModulus peratomtype "
+            "fix             youngsModulus all property/global youngsModulus peratomtype "
             + " ".join([_g(hm["E"])] * N_TYPES),
-            f"fix             poissonsRatio all property/global poissonsRatio peratomtype "
+            "fix             poissonsRatio all property/global poissonsRatio peratomtype "
             + " ".join([_g(hm["nu"])] * N_TYPES),
             f"fix             coefficientRestitution all property/global coefficientRestitution "
             f"peratomtypepair {N_TYPES} {_pair_table({k: e for k in pairs})}",

@@ -25,15 +25,21 @@ ENGINE_ENV = "SHEARBOX_LMP"
 ENGINE_NAME = "lmp_shearbox"
 
 
+def find_executable(env_var: str, name: str) -> Path | None:
+    """$env_var if set, else ``name`` on PATH, else None."""
+    override = os.environ.get(env_var)
+    if override:
+        return Path(override)
+    found = shutil.which(name)
+    return Path(found) if found else None
+
+
 def engine_path() -> Path:
     """The LAMMPS executable with shearbox's pair styles: $SHEARBOX_LMP, else
     lmp_shearbox on PATH, else the repository's build folder."""
-    override = os.environ.get(ENGINE_ENV)
-    if override:
-        return Path(override)
-    found = shutil.which(ENGINE_NAME)
-    if found:
-        return Path(found)
+    found = find_executable(ENGINE_ENV, ENGINE_NAME)
+    if found is not None:
+        return found
     built = REPO_DIR / "build" / "custom_pair" / ENGINE_NAME
     if built.exists():
         return built

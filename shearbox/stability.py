@@ -93,7 +93,7 @@ def deck_lines(law: str, max_steps: int, windows: int = WINDOWS,
         f'variable        diag_next equal "v_diag_in*(step+1)+(1-v_diag_in)*'
         f'((floor(step/{period})+1)*{period}+(floor(step/{period})>={windows})*{2 * max_steps + 1})"',
         f"dump            diag all local {period} {filename} index c_diag_ids[1] c_diag_ids[2] {cols}",
-        # the shear's segments are processes of their own: each appends its windows
+        # a resumed shear (a new process, shearbox.study.run_shear) appends its windows
         "dump_modify     diag every v_diag_next format float %.10g append yes",
     ]
 

@@ -69,7 +69,14 @@ class StopRule:
 
 def least_squares_change(x: np.ndarray, y: np.ndarray) -> float:
     """The change of the least-squares line y = a + b x across the span of x: b (x_max - x_min)."""
-    return trend(x, y)[0]
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if len(x) < 4:
+        return math.nan
+    dx = x - x.mean()
+    sxx = float(dx @ dx)
+    if sxx == 0:
+        return math.nan
+    return float(dx @ (y - y.mean())) / sxx * float(x.max() - x.min())
 
 
 def trend(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
@@ -77,18 +84,16 @@ def trend(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
     the span of x. The error is b's ordinary one times sqrt(tau) of the residuals (their
     integrated autocorrelation time), so that correlated noise is not read as a trend."""
     x, y = np.asarray(x, float), np.asarray(y, float)
-    if len(x) < 4:
+    change = least_squares_change(x, y)
+    if not math.isfinite(change):
         return math.nan, math.nan
     dx = x - x.mean()
     sxx = float(dx @ dx)
-    if sxx == 0:
-        return math.nan, math.nan
-    slope = float(dx @ (y - y.mean())) / sxx
-    residual = y - y.mean() - slope * dx
+    span = float(x.max() - x.min())
+    residual = y - y.mean() - change / span * dx
     s2 = float(residual @ residual) / (len(x) - 2)
     tau = min(integrated_time(residual), float(len(x)))
-    span = float(x.max() - x.min())
-    return slope * span, math.sqrt(s2 / sxx * tau) * span
+    return change, math.sqrt(s2 / sxx * tau) * span
 
 
 def integrated_time(samples: np.ndarray) -> float:
