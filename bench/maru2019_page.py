@@ -1,0 +1,225 @@
+"""The figures and tables of docs/results/maru2019.md, from the run folders of the study
+redone to the critical state (issue 11 §4).
+
+    python bench/maru2019_page.py runs/maru2019_cs runs/maru2019_cs_hertz \
+        -o docs/results/maru2019_figures
+
+Each folder is analysed afresh (shearbox.analysis, the rules of docs/analysis.md); the
+tests of all folders are pooled by law. Writes
+
+* ``tau_displacement.png``: τ (moving median) against shear displacement, one panel per
+  load, every sheared test (law = colour, specimen = line style), its critical-state window
+  as a bar at τ_cv, and the paper's τ_f (Table 3) for the same method as a dotted line;
+* ``envelopes.png``: τ_cv against σ per law, flagged tests (hard limit before the stop rule)
+  as open markers, the fit through the origin of the finished tests, and Table 3's τ_f;
+* ``phi_per_specimen.png``: φ_cv per specimen (fit through the origin of that specimen's
+  finished tests, ± its SE where it has 3 loads or more) and the mean with its t interval;
+* ``tests.csv`` (one row per test) and ``specimens.csv`` (one row per law and specimen),
+
+and prints the markdown tables the page quotes. Nothing here is a new rule: which tests
+enter φ is analysis.usable_tests; φ per specimen is analysis.fit_through_origin.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import warnings
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from shearbox import analysis, paper, plots, strength  # noqa: E402
+
+LINE_STYLES = ["-", "--", ":", "-."]
+
+
+def load(folders: list[Path]) -> tuple[pd.DataFrame, dict[tuple[str, str], pd.DataFrame]]:
+    """Pooled results and curves of every sheared test (tests not yet sheared dropped)."""
+    frames, curves = [], {}
+    for folder in folders:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            result = analysis.analyze_run(folder)
+        results = result.results.copy()
+        results["run"] = folder.name
+        frames.append(results)
+        curves.update({(folder.name, test_id): curve for test_id, curve in result.curves.items()})
+    results = pd.concat(frames, ignore_index=True)
+    # a law run under two protocols (two folders) is two series: label them by folder
+    runs_of_law = results.groupby("law")["run"].nunique()
+    results["series"] = [law if runs_of_law[law] == 1 else f"{law} [{run}]"
+                         for law, run in zip(results["law"], results["run"])]
+    sheared = results["n_samples"].fillna(0).astype(int) > 0
+    return results[sheared].reset_index(drop=True), curves
+
+
+def specimen_phis(results: pd.DataFrame, include_unfinished: bool) -> pd.DataFrame:
+    """φ_cv and φ_f through the origin per law and specimen, on the tests that enter φ."""
+    settings = analysis.Settings(include_incomplete=include_unfinished)
+    rows = []
+    for (law, seed), group in results.groupby(["series", "seed"]):
+        used, _ = analysis.usable_tests(group, settings)
+        # tests still running are never included, flagged or not
+        used = used[used["strength_state"].isin([strength.CRITICAL_STATE, strength.UNFINISHED])]
+        cv = analysis.fit_through_origin(used["sigma_kpa"], used["tau_cv_kpa"])
+        peak = analysis.fit_through_origin(used["sigma_kpa"], used["tau_f_kpa"])
+        rows.append({"series": law, "seed": int(seed), "n_loads": len(used),
+                     "loads_kpa": ";".join(f"{v:g}" for v in sorted(used["sigma_kpa"])),
+                     "phi_cv_deg": cv.phi_deg,
+                     "phi_cv_se_deg": cv.phi_se_deg if len(used) >= 3 else math.nan,
+                     "phi_f_deg": peak.phi_deg,
+                     "phi_f_se_deg": peak.phi_se_deg if len(used) >= 3 else math.nan,
+                     "n_sheared": len(group),
+                     "n_no_steady_strength": int((group["strength_state"]
+                                                  == strength.NO_STEADY_STRENGTH).sum()),
+                     "n_unfinished": int((group["strength_state"] == strength.UNFINISHED).sum()),
+                     "unfinished_included": include_unfinished})
+    return pd.DataFrame(rows)
+
+
+def tau_figure(results, curves, colours):
+    loads = sorted(results["sigma_kpa"].unique())
+    cols = 2 if len(loads) > 1 else 1
+    rows = math.ceil(len(loads) / cols)
+    figure, axes = plt.subplots(rows, cols, figsize=(11, 3.6 * rows), squeeze=False)
+    seeds = sorted(results["seed"].unique())
+    for ax, sigma in zip(axes.flat, loads):
+        for _, test in results[results["sigma_kpa"] == sigma].iterrows():
+            curve = curves[(test["run"], test["test_id"])]
+            style = LINE_STYLES[seeds.index(test["seed"]) % len(LINE_STYLES)]
+            flag = "" if test["strength_state"] == strength.CRITICAL_STATE else f" ({test['strength_state']})"
+            ax.plot(curve["disp_mm"], curve["tau_smooth_kpa"], style, lw=0.9,
+                    color=colours[test["series"]], label=f"{test['series']} s{test['seed']}{flag}")
+            if math.isfinite(test["tau_cv_kpa"]):
+                ax.plot([test["cv_start_mm"], test["cv_end_mm"]], [test["tau_cv_kpa"]] * 2,
+                        color=colours[test["series"]], lw=4, alpha=0.45, solid_capstyle="butt")
+        for method, ls in (("spring", (0, (1, 1))), ("distance", (0, (3, 1, 1, 1)))):
+            value = paper.paper_tau_peak(method, 1500, sigma)
+            if value is not None:
+                ax.axhline(value, color="k", ls=ls, lw=0.8, label=f"paper {method} τ_f (Table 3)")
+        ax.axhline(0, color="0.7", lw=0.5)
+        ax.set_title(f"σ = {sigma:g} kPa")
+        ax.set_xlabel("shear displacement [mm]")
+        ax.set_ylabel("τ [kPa]")
+        ax.legend(fontsize=6, loc="lower right", ncol=2)
+    for ax in list(axes.flat)[len(loads):]:
+        ax.set_visible(False)
+    figure.suptitle("τ (moving median 0.25 mm) to the stop rule or the 15 mm limit; "
+                    "bars: critical-state window at τ_cv", fontsize=9)
+    figure.tight_layout()
+    return figure
+
+
+def envelope_figure(results, phis, colours):
+    figure, ax = plt.subplots(figsize=(6.5, 4.8))
+    sigma_max = results["sigma_kpa"].max()
+    for law, group in results.groupby("series"):
+        finished = group["strength_state"] == strength.CRITICAL_STATE
+        flagged = group["strength_state"] == strength.UNFINISHED
+        for mask, face in ((finished, colours[law]), (flagged, "none")):
+            part = group[mask]
+            ax.errorbar(part["sigma_kpa"], part["tau_cv_kpa"], yerr=part["tau_cv_se_kpa"],
+                        fmt="o", mfc=face, mec=colours[law], ecolor=colours[law], ms=5, capsize=2)
+        used = group[finished]
+        if len(used):
+            fit = analysis.fit_through_origin(used["sigma_kpa"], used["tau_cv_kpa"])
+            s = np.linspace(0, sigma_max * 1.05, 10)
+            ax.plot(s, fit.slope * s, color=colours[law], lw=1,
+                    label=f"{law}: φ_cv = {fit.phi_deg:.1f}° ({len(used)} finished tests)")
+    table = paper.tau_peak_table()
+    for method, marker in (("spring", "s"), ("distance", "^")):
+        rows = table[(table["paper_method"] == method) & (table["n_particles"] == 1500)]
+        ax.plot(rows["sigma_kpa"], rows["tau_peak_kpa"], marker, color="k", mfc="none",
+                label=f"paper τ_f, {method} (Table 3)")
+    ax.set_xlim(0, sigma_max * 1.05)
+    ax.axhline(0, color="0.7", lw=0.5)
+    ax.set_xlabel("σ (nominal) [kPa]")
+    ax.set_ylabel("τ_cv [kPa]")
+    ax.set_title("Critical-state envelopes (open: hard limit before the stop rule)", fontsize=9)
+    ax.legend(fontsize=7)
+    figure.tight_layout()
+    return figure
+
+
+def phi_figure(phis, colours, level=0.95):
+    figure, ax = plt.subplots(figsize=(6.5, 4.2))
+    laws = sorted(phis["series"].unique())
+    for i, law in enumerate(laws):
+        part = phis[(phis["series"] == law) & np.isfinite(phis["phi_cv_deg"])]
+        x = i + np.linspace(-0.15, 0.15, max(len(part), 1))[:len(part)]
+        ax.errorbar(x, part["phi_cv_deg"], yerr=part["phi_cv_se_deg"], fmt="o",
+                    color=colours[law], capsize=2)
+        for xi, (_, row) in zip(x, part.iterrows()):
+            ax.annotate(f"s{row['seed']} ({row['n_loads']})", (xi, row["phi_cv_deg"]),
+                        fontsize=6, xytext=(3, 3), textcoords="offset points")
+        mean, sd, low, high = analysis.seed_interval(part["phi_cv_deg"], level)
+        if math.isfinite(low):
+            ax.errorbar([i + 0.3], [mean], yerr=[[mean - low], [high - mean]], fmt="D",
+                        color="k", capsize=3)
+    for value, name in ((paper.paper_phi("spring", 1500), "paper spring (Table 3)"),
+                        (paper.paper_phi("distance", 1500), "paper distance (Table 3)")):
+        ax.axhline(value, color="k", ls=":", lw=0.8)
+        ax.annotate(name, (len(laws) - 0.5, value), fontsize=6, va="bottom", ha="right")
+    ax.axhline(27.0, color="0.5", ls="--", lw=0.8)
+    ax.annotate("interparticle 27°", (len(laws) - 0.5, 27.0), fontsize=6, va="bottom", ha="right")
+    ax.set_xticks(range(len(laws)), laws)
+    ax.set_xlim(-0.5, len(laws) - 0.5)
+    ax.set_ylabel("φ_cv per specimen [deg]")
+    ax.set_title("φ_cv per specimen (label: seed, loads used); diamond: mean ± t interval",
+                 fontsize=8)
+    figure.tight_layout()
+    return figure
+
+
+def markdown(frame: pd.DataFrame, digits: int = 1) -> str:
+    def cell(value):
+        if isinstance(value, float):
+            return "–" if not math.isfinite(value) else f"{value:.{digits}f}"
+        return str(value)
+    lines = ["| " + " | ".join(frame.columns) + " |", "|" + "---|" * len(frame.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("folders", nargs="+", type=Path)
+    parser.add_argument("-o", "--output", type=Path, required=True)
+    args = parser.parse_args(argv)
+    results, curves = load(args.folders)
+    args.output.mkdir(parents=True, exist_ok=True)
+    colours = plots.law_colours(sorted(results["series"].unique()))
+    finished = specimen_phis(results, include_unfinished=False)
+    with_flagged = specimen_phis(results, include_unfinished=True)
+    for name, figure in (("tau_displacement.png", tau_figure(results, curves, colours)),
+                         ("envelopes.png", envelope_figure(results, finished, colours)),
+                         ("phi_per_specimen.png", phi_figure(finished, colours))):
+        figure.savefig(args.output / name, dpi=130)
+        plt.close(figure)
+    columns = ["test_id", "series", "seed", "sigma_kpa", "strength_state", "disp_reached_mm",
+               "tau_f_kpa", "distinct_peak", "tau_cv_kpa", "tau_cv_se_kpa", "cv_start_mm",
+               "cv_end_mm", "side_wall_share_cv", "coordination_end", "sliding_fraction_end"]
+    tests = results[columns].sort_values(["series", "seed", "sigma_kpa"])
+    tests.to_csv(args.output / "tests.csv", index=False)
+    specimens = pd.concat([finished, with_flagged], ignore_index=True)
+    specimens.to_csv(args.output / "specimens.csv", index=False)
+    print(f"## tests ({len(tests)} sheared)\n")
+    print(markdown(tests.drop(columns=["test_id"])))
+    print("\n## φ per specimen (finished tests only)\n")
+    print(markdown(finished.drop(columns=["unfinished_included"])))
+    print("\n## φ per specimen (flagged tests included)\n")
+    print(markdown(with_flagged.drop(columns=["unfinished_included"])))
+    print(f"\nwrote {args.output}/tau_displacement.png, envelopes.png, phi_per_specimen.png, "
+          "tests.csv, specimens.csv")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
