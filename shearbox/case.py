@@ -627,7 +627,9 @@ def parse_case(raw: dict, source: str = "<case>") -> Case:
     return Case(model=model, source=source, warnings=tuple(found))
 
 
-def load_case(path: str | Path) -> Case:
+def load_case(path: str | Path, engine: str | None = None) -> Case:
+    """Read and validate a case file; ``engine`` (the command line's --engine) replaces its
+    ``[engine] name``."""
     path = Path(path)
     try:
         text = path.read_text()
@@ -637,6 +639,11 @@ def load_case(path: str | Path) -> Case:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise CaseError(path, "<toml>", None, f"not valid TOML: {error}") from None
+    if engine is not None:
+        table = raw.setdefault("engine", {})
+        if not isinstance(table, dict):
+            raise CaseError(path, "engine", table, "must be a table ([engine])")
+        table["name"] = engine
     return parse_case(raw, str(path))
 
 

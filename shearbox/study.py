@@ -588,14 +588,34 @@ def run_study(case: Case, out_dir: Path, jobs: int = 1, np_ranks: int = 1,
     return local.run_study(case, out_dir, jobs, np_ranks, progress, log, patterns)
 
 
-def resolve(source: Path, out_dir: Path | None) -> tuple[Case, Path]:
-    """A case file (built into out_dir, default runs/<study name>) or a run folder."""
+def resolve(source: Path, out_dir: Path | None, engine: str | None = None) -> tuple[Case, Path]:
+    """A case file (built into out_dir, default runs/<study name>) or a run folder.
+
+    ``engine`` (--engine) runs a case file on another engine than its ``[engine]`` table
+    names; its default folder is then runs/<study name>-<engine>, beside the other
+    engine's. A run folder keeps the engine it was built for."""
     source = Path(source)
     if source.is_dir():
         if out_dir is not None and Path(out_dir).resolve() != source.resolve():
             raise StudyError(f"-o {out_dir} given with a run folder {source}: run the folder itself")
-        return load_run_folder(source), source
-    case = load_case(source)
-    target = Path(out_dir) if out_dir is not None else Path("runs") / case.model.study.name
+        case = load_run_folder(source)
+        if engine is not None and engine != case.model.engine.name:
+            raise StudyError(f"--engine {engine} given with the run folder {source}, built for "
+                             f"{case.model.engine.name}: run the case file with --engine "
+                             "into a new folder")
+        return case, source
+    case = load_case(source, engine=engine)
+    default_name = case.model.study.name
+    if engine is not None and engine != _engine_in_file(source):
+        default_name = f"{default_name}-{engine}"
+    target = Path(out_dir) if out_dir is not None else Path("runs") / default_name
     build(case, target)
     return case, target
+
+
+def _engine_in_file(path: Path) -> str:
+    """The engine a case file names itself (lammps unless its [engine] table says otherwise)."""
+    import tomllib
+
+    table = tomllib.loads(Path(path).read_text()).get("engine", {})
+    return str(table.get("name", "lammps")) if isinstance(table, dict) else "lammps"

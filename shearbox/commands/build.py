@@ -11,20 +11,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("case", type=Path, help="case file (TOML)")
     parser.add_argument("-o", "--output", type=Path, default=None,
                         help="run folder to write (default runs/<study name>)")
+    parser.add_argument("--engine", choices=("lammps", "liggghts"), default=None,
+                        help="build for this engine instead of the one the case's [engine] "
+                             "table names (default folder runs/<study name>-<engine>)")
 
 
 def main(args: argparse.Namespace) -> int:
     import warnings
 
-    from shearbox.case import TimeStepWarning, load_case
-    from shearbox.study import build
+    from shearbox.case import TimeStepWarning
+    from shearbox.study import resolve
 
+    if args.case.is_dir():
+        raise ValueError(f"{args.case} is a folder: `shearbox build` takes a case file")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)
-        case = load_case(args.case)
+        case, out = resolve(args.case, args.output, engine=args.engine)
     for text in case.warnings:
         print(f"warning: {text}")
-    out = args.output or Path("runs") / case.model.study.name
-    build(case, out)
     print(f"built {len(case.specimens())} specimen(s) and {len(case.tests())} test(s) in {out}")
     return 0

@@ -34,6 +34,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        help="a shell line each job runs first, e.g. 'module load openmpi' (repeatable)")
     slurm.add_argument("--sbatch-arg", action="append", default=[], metavar="ARG",
                        help="a further sbatch option, e.g. --sbatch-arg=--qos=long (repeatable)")
+    parser.add_argument("--engine", choices=("lammps", "liggghts"), default=None,
+                        help="run a case file on this engine instead of the one its [engine] "
+                             "table names (default folder runs/<study name>-<engine>)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.add_argument("--tests", nargs="+", metavar="GLOB", default=None,
                         help="run only the tests whose id matches (e.g. 'n2000-*'), and the "
@@ -85,7 +88,7 @@ def main(args: argparse.Namespace) -> int:
                                            setup=args.slurm_setup, sbatch_args=args.sbatch_arg)
         except slurm.SlurmError as error:
             raise ValueError(str(error)) from None
-    if _engine_name(args.source) == "liggghts":   # [engine] name = "liggghts"
+    if (args.engine or _engine_name(args.source)) == "liggghts":   # [engine] or --engine
         from shearbox import liggghts
         engine = liggghts.executable()
     else:
@@ -94,7 +97,7 @@ def main(args: argparse.Namespace) -> int:
         raise FileNotFoundError(f"LAMMPS engine not found: {engine} (run `make setup` or set $SHEARBOX_LMP)")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)
-        case, out = resolve(args.source, args.output)
+        case, out = resolve(args.source, args.output, engine=args.engine)
     for text in case.warnings:
         print(f"warning: {text}")
     for source in args.specimens_from:

@@ -1,0 +1,118 @@
+"""What the shear stage's outputs cost: a real shear deck against the same loaded specimen
+run for the same steps with only the pair style, the integrator and the moving box.
+
+    python bench/shear_overhead.py runs/quick/tests/n300-s1-spring-100kpa --steps 20000 --repeats 5
+
+Takes a test folder that has been compacted (compacted.restart, in.shear) and writes, in a
+scratch folder, three decks cut from its in.shear, each one ``run STEPS`` from the
+compacted state:
+
+* ``stage``: the deck as shearbox wrote it (every fix, compute, dump and record), without
+  the segment loop (its stop checks come every 0.5 mm, outside a short timing);
+* ``loaded``: the physics only — pair style, integrator, moving box, gravity, the plate's
+  load and guide — with no compute, record, dump or thermo output;
+* ``baseline``: the pair style, the integrator and the moving box alone (issue 12 §2).
+
+The three run interleaved ``--repeats`` times (the machine may be busy: interleaving
+spreads its load over all three); the fastest and the median of LAMMPS's loop times and
+their ratios baseline/stage and loaded/stage are printed (on a busy machine the fastest
+repeat is the better estimate of the work itself). A ratio of 1 means the outputs cost
+nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from shearbox import paths  # noqa: E402
+
+PHYSICS_FIXES = ("integrate", "shear_move", "flat", "gravity", "plate_nve", "hold", "load",
+                 "plate")
+BASELINE_FIXES = ("integrate", "shear_move", "flat")
+OUTPUT_COMMANDS = ("compute", "dump", "dump_modify", "thermo", "thermo_style",
+                   "thermo_modify", "restart")
+
+
+def deck_lines(in_shear: Path) -> list[str]:
+    """The deck up to its segment loop, without comments and blank lines."""
+    lines = []
+    for line in in_shear.read_text().splitlines():
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        if line.startswith("variable") and line.split()[1] == "segment_end":
+            break
+        lines.append(line)
+    return lines
+
+
+def physics_only(lines: list[str], fixes: tuple[str, ...]) -> list[str]:
+    kept = []
+    for line in lines:
+        words = line.split()
+        if words[0] in OUTPUT_COMMANDS:
+            continue
+        if words[0] == "variable" and words[1] not in ("restart_in", "resume"):
+            continue
+        if words[0] in ("fix", "unfix") and words[1] not in fixes:
+            continue
+        kept.append(line)
+    return kept
+
+
+def loop_time(log: Path) -> float:
+    match = re.search(r"Loop time of ([0-9.eE+-]+) on", log.read_text())
+    if not match:
+        raise RuntimeError(f"{log}: no loop time (did the run fail?)")
+    return float(match.group(1))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("test_folder", type=Path)
+    parser.add_argument("--steps", type=int, default=20000)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args(argv)
+    source = args.test_folder
+    for name in ("compacted.restart", "in.shear"):
+        if not (source / name).exists():
+            parser.error(f"{source / name} not found: compact the test first")
+    lines = deck_lines(source / "in.shear")
+    decks = {"stage": lines, "loaded": physics_only(lines, PHYSICS_FIXES),
+             "baseline": physics_only(lines, BASELINE_FIXES)}
+    engine = str(paths.engine_path())
+    times: dict[str, list[float]] = {name: [] for name in decks}
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        shutil.copy(source / "compacted.restart", work)
+        for sub in ("visual",):
+            (work / sub).mkdir()
+        for name, body in decks.items():
+            (work / f"in.{name}").write_text("\n".join(body + [f"run {args.steps}"]) + "\n")
+        for _ in range(args.repeats):
+            for name in decks:
+                subprocess.run([engine, "-in", f"in.{name}", "-log", f"log.{name}",
+                                "-screen", "none"], cwd=work, check=True)
+                times[name].append(loop_time(work / f"log.{name}"))
+    print(f"{source}: {args.steps} steps, {args.repeats} interleaved repeats, engine {engine}")
+    for name, values in times.items():
+        spread = ", ".join(f"{v:.3f}" for v in values)
+        print(f"  {name:9s} loop time fastest {min(values):.3f} s, median "
+              f"{statistics.median(values):.3f} s   ({spread})")
+    for label, pick in (("fastest", min), ("median", statistics.median)):
+        stage = pick(times["stage"])
+        print(f"  {label:7s}: baseline / stage = {pick(times['baseline']) / stage:.3f} "
+              f"(goal >= 0.85), loaded / stage = {pick(times['loaded']) / stage:.3f} "
+              "(what the outputs alone cost)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
