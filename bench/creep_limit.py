@@ -23,14 +23,15 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import stability, sweep
+from shearbox import cost, stability, sweep
 from shearbox.report import markdown_table
 from shearbox.sweep import Variant
 
 ROOT = Path(__file__).resolve().parent.parent
 BASE = ROOT / "cases" / "maru2019_fast.toml"
-#: sqrt(m_min / kn) of the case: 2 mm discs, 1 cm thick, 2650 kg/m3, kn 1e8 N/m
-UNIT_S = math.sqrt(2650.0 * 0.01 * math.pi * 0.001 ** 2 / 1e8)
+#: sqrt(m_min / kn) of the case: 2 mm discs, 1 cm thick, 2650 kg/m3, kn 1e8 N/m (9.12e-7 s),
+#: computed where every dt ratio is (shearbox.cost)
+UNIT_S = cost.case_contact_time_unit_s(sweep.variant_case(BASE, Variant("base")))
 RATIOS = {"spring": [0.44, 0.5, 0.6, 0.7, 0.75, 0.8], "hertz_mindlin": [0.22, 0.3, 0.4]}
 
 

@@ -24,14 +24,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import sweep
+from shearbox import cost, sweep
 from shearbox.sweep import Variant
 
 ROOT = Path(__file__).resolve().parent.parent
 BASE = ROOT / "cases" / "quick.toml"
 RATIOS = (0.2, 0.5, 0.8, 1.1, 1.4, 1.8)
-# sqrt(m_min / kn) of quick.toml's grains (d_min 2 mm, 1 cm thick, 2650 kg/m3, kn 1e8 N/m)
-T0 = math.sqrt(2650.0 * 0.01 * math.pi * 0.001**2 / 1e8)
+# sqrt(m_min / kn) of quick.toml's grains (d_min 2 mm, 1 cm thick, 2650 kg/m3, kn 1e8 N/m:
+# 9.12e-7 s), computed where every dt ratio is (shearbox.cost)
+T0 = cost.case_contact_time_unit_s(sweep.variant_case(BASE, Variant("base")))
 COMMON = {"study.normal_stresses_pa": [2e5], "shear.distance_m": 3e-4,
           "shear.velocity_m_s": 0.01, "compaction.max_time_s": 0.03,
           "output.record_every_steps": 200}

@@ -10,9 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
-from shearbox import microstructure, readers, stability, strength
+from shearbox import microstructure, readers, stability, statistics, strength
 
 
 @dataclass(frozen=True)
@@ -277,77 +276,18 @@ def summarize_test(output: readers.TestOutput, settings: Settings = Settings()) 
 
 
 # --------------------------------------------------------------------------- eq. (10) fits
-@dataclass(frozen=True)
-class Fit:
-    """tau = c + slope sigma, with standard errors (NaN where no degrees of freedom)."""
-
-    slope: float
-    slope_se: float
-    intercept: float
-    intercept_se: float
-    n: int
-
-    @property
-    def phi_deg(self) -> float:
-        return math.degrees(math.atan(self.slope)) if math.isfinite(self.slope) else math.nan
-
-    @property
-    def phi_se_deg(self) -> float:
-        """SE of phi = atan(slope) by the delta method: d(phi)/d(slope) = 1 / (1 + slope²)."""
-        return math.degrees(self.slope_se / (1 + self.slope ** 2))
-
-
-NO_FIT = Fit(math.nan, math.nan, math.nan, math.nan, 0)
-
-
-def fit_through_origin(sigma, tau) -> Fit:
-    """Least squares tau = slope sigma (c = 0): slope = Σστ / Σσ², SE² = s² / Σσ² with
-    s² = Σ residual² / (n - 1)."""
-    sigma, tau = np.asarray(sigma, float), np.asarray(tau, float)
-    n = len(sigma)
-    sxx = float(sigma @ sigma)
-    if n == 0 or sxx == 0:
-        return NO_FIT
-    slope = float(sigma @ tau) / sxx
-    se = math.nan
-    if n > 1:
-        residual = tau - slope * sigma
-        se = math.sqrt(float(residual @ residual) / (n - 1) / sxx)
-    return Fit(slope, se, 0.0, 0.0, n)
-
-
-def fit_free_intercept(sigma, tau) -> Fit:
-    """Ordinary least squares tau = c + slope sigma, SEs with s² = Σ residual² / (n - 2)."""
-    sigma, tau = np.asarray(sigma, float), np.asarray(tau, float)
-    n = len(sigma)
-    if n < 2:
-        return NO_FIT
-    dx = sigma - sigma.mean()
-    sxx = float(dx @ dx)
-    if sxx == 0:
-        return NO_FIT
-    slope = float(dx @ (tau - tau.mean())) / sxx
-    intercept = float(tau.mean() - slope * sigma.mean())
-    slope_se = intercept_se = math.nan
-    if n > 2:
-        residual = tau - intercept - slope * sigma
-        s2 = float(residual @ residual) / (n - 2)
-        slope_se = math.sqrt(s2 / sxx)
-        intercept_se = math.sqrt(s2 * (1 / n + sigma.mean() ** 2 / sxx))
-    return Fit(slope, slope_se, intercept, intercept_se, n)
+# The fits and intervals live in shearbox.statistics (one rule each); these names stay
+# here for the callers that import them from analysis.
+Fit, NO_FIT = statistics.Fit, statistics.NO_FIT
+fit_through_origin = statistics.fit_through_origin
+fit_free_intercept = statistics.fit_free_intercept
 
 
 def seed_interval(phis, level: float = 0.95) -> tuple[float, float, float, float]:
-    """Mean, standard deviation and t-interval of per-seed friction angles."""
-    phis = np.asarray([p for p in phis if math.isfinite(p)], float)
-    if len(phis) == 0:
-        return (math.nan,) * 4
-    mean = float(phis.mean())
-    if len(phis) < 2:
-        return mean, math.nan, math.nan, math.nan
-    sd = float(phis.std(ddof=1))
-    half = float(stats.t.ppf(0.5 + level / 2, len(phis) - 1)) * sd / math.sqrt(len(phis))
-    return mean, sd, mean - half, mean + half
+    """Mean, standard deviation and t-interval of per-seed friction angles
+    (:func:`shearbox.statistics.mean_interval`)."""
+    found = statistics.mean_interval(phis, level)
+    return found.mean, found.sd, found.low, found.high
 
 
 PHI_COLUMNS = [
@@ -361,8 +301,15 @@ PHI_COLUMNS = [
 ]
 
 
+def admitted(settings: Settings) -> str:
+    """The tests phi.csv admits (statistics.usable): those whose stop rule found the
+    critical state, or with ``include_incomplete`` any with a steady strength."""
+    return "any" if settings.include_incomplete else "critical_state"
+
+
 def usable_tests(group: pd.DataFrame, settings: Settings = Settings()) -> tuple[pd.DataFrame, dict]:
-    """The tests of a group that enter the phi fits, and how many were kept out and why.
+    """The tests of a group that enter the phi fits (statistics.usable), and how many
+    were kept out and why.
 
     A test enters when its shear is complete and its stop rule was met (strength state
     critical_state); tests that reached the hard limit first (unfinished) and incomplete
@@ -371,13 +318,11 @@ def usable_tests(group: pd.DataFrame, settings: Settings = Settings()) -> tuple[
     no_strength = state == strength.NO_STEADY_STRENGTH
     unfinished = state == strength.UNFINISHED
     incomplete = ~group["complete"].astype(bool)
-    keep = np.isfinite(group["tau_f_kpa"].to_numpy(float)) & ~no_strength.to_numpy()
-    if not settings.include_incomplete:
-        keep &= ~(unfinished | incomplete).to_numpy()
+    keep = statistics.usable(group, admitted(settings), "tau_f_kpa")
     counts = {"no_steady_strength": int(no_strength.sum()),
               "unfinished": 0 if settings.include_incomplete else int((unfinished & ~incomplete).sum()),
               "incomplete": 0 if settings.include_incomplete else int(incomplete.sum())}
-    return group[keep], counts
+    return group[keep.to_numpy()], counts
 
 
 def friction_angles(results: pd.DataFrame, settings: Settings = Settings()) -> pd.DataFrame:
@@ -405,12 +350,17 @@ def friction_angles(results: pd.DataFrame, settings: Settings = Settings()) -> p
         cv = fit_through_origin(used["sigma_kpa"], used["tau_cv_kpa"])
         if 0 < used["sigma_kpa"].nunique() < 3:
             notes.append("fewer than 3 loads: free-c standard errors undefined")
-        seed_phis = [fit_through_origin(t["sigma_kpa"], t["tau_f_kpa"]).phi_deg
-                     for _, t in used.groupby("seed")]
-        seed_cv = [fit_through_origin(t["sigma_kpa"], t["tau_cv_kpa"]).phi_deg
-                   for _, t in used.groupby("seed")]
-        mean, sd, low, high = seed_interval(seed_phis, settings.ci_level)
-        cv_mean, cv_sd, cv_low, cv_high = seed_interval(seed_cv, settings.ci_level)
+        # between seeds: the one per-specimen rule (statistics.specimen_phis): a specimen
+        # counts only with a usable test at every load of its law and size
+        seed_f, short_f = statistics.specimen_phis(group, value="tau_f_kpa",
+                                                   admit=admitted(settings))
+        seed_cv, short_cv = statistics.specimen_phis(group, value="tau_cv_kpa",
+                                                     admit=admitted(settings))
+        mean, sd, low, high = seed_interval(seed_f["phi_deg"], settings.ci_level)
+        cv_mean, cv_sd, cv_low, cv_high = seed_interval(seed_cv["phi_deg"], settings.ci_level)
+        if short_f:
+            notes.append(f"{len(short_f)} specimen(s) without a usable test at every load "
+                         "kept out of the seed interval")
         rows.append({
             "law": law, "n_particles": int(n_particles), "n_tests": len(used),
             "n_incomplete_excluded": counts["incomplete"],
@@ -420,7 +370,7 @@ def friction_angles(results: pd.DataFrame, settings: Settings = Settings()) -> p
             "phi_origin_deg": origin.phi_deg, "phi_origin_se_deg": origin.phi_se_deg,
             "phi_free_deg": free.phi_deg, "phi_free_se_deg": free.phi_se_deg,
             "c_free_kpa": free.intercept, "c_free_se_kpa": free.intercept_se,
-            "n_seeds": len(seed_phis), "phi_seed_mean_deg": mean, "phi_seed_sd_deg": sd,
+            "n_seeds": len(seed_f), "phi_seed_mean_deg": mean, "phi_seed_sd_deg": sd,
             "phi_seed_ci_low_deg": low, "phi_seed_ci_high_deg": high,
             "phi_cv_deg": cv.phi_deg, "phi_cv_se_deg": cv.phi_se_deg,
             "phi_cv_seed_mean_deg": cv_mean, "phi_cv_seed_sd_deg": cv_sd,

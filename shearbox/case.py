@@ -27,7 +27,7 @@ from typing import Annotated, Any, Literal
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
                       model_validator)
 
-from shearbox import units
+from shearbox import cost, units
 from shearbox.untrusted import control_characters, shown
 from shearbox.laws import (GRAN_DISTANCE_LAWS, LAW_NAMES, MASS_OPTIONS, STABLE_DT_RATIO,
                            tangent_stiffness)
@@ -395,7 +395,7 @@ def dt_figures(dt_s: float, m_min_kg: float, kn: float) -> dict[str, float]:
     """Stability figures of a time step: dt / sqrt(m_min/kn), and the duration of a
     binary contact of two smallest grains (m_eff = m_min/2), pi sqrt(m_eff/kn), in steps.
     kn: the normal stiffness in N/m (under power15 the tangent stiffness, :func:`dt_stiffness`)."""
-    ratio = dt_s / math.sqrt(m_min_kg / kn)
+    ratio = cost.dt_ratio(dt_s, m_min_kg, kn)
     duration = math.pi * math.sqrt(0.5 * m_min_kg / kn)
     return {"dt_ratio": ratio, "contact_steps": duration / dt_s, "contact_duration_s": duration}
 

@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import diagnostics, laws
+from shearbox import cost, diagnostics, laws
 
 DIAG_FILE = "diag.local"
 DIAGNOSTICS_JSON = "diagnostics.json"
@@ -170,18 +170,9 @@ def _radii(folder: Path) -> dict[int, float] | None:
 
 
 def dt_ratio(meta: dict) -> float:
-    """dt / sqrt(m_min / kn) of a test (test.json keys); under normal_reading "power15"
-    kn is the tangent stiffness at the test's working force sigma d50 t (laws.tangent_stiffness)."""
-    try:
-        m_min = (float(meta["grain_density_kg_m3"]) * float(meta["thickness_m"]) * math.pi
-                 * float(meta["d_min_m"]) ** 2 / 4)
-        reading = (meta.get("contact") or {}).get("normal_reading", "linear")
-        force = (float(meta["sigma_pa"]) * float(meta["d50_m"]) * float(meta["thickness_m"])
-                 if reading == "power15" else None)
-        kn = laws.tangent_stiffness(float(meta["kn_n_per_m"]), reading, force)
-        return float(meta["dt_s"]) / math.sqrt(m_min / kn)
-    except (KeyError, TypeError, ValueError, ZeroDivisionError):
-        return math.nan
+    """dt / sqrt(m_min / kn) of a test (test.json keys): :func:`shearbox.cost.record_dt_ratio`,
+    the one place it is computed."""
+    return cost.record_dt_ratio(meta)
 
 
 def specimen_mass(meta: dict) -> float:

@@ -38,8 +38,8 @@ from typing import Any, Iterable
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, readers
-from shearbox.case import Case, TimeStepWarning, dt_stiffness, parse_case
+from shearbox import analysis, cost, readers
+from shearbox.case import Case, TimeStepWarning, parse_case
 
 #: tables whose content decides the packed specimen (see :func:`packing_key`)
 PACKING_TABLES = ("box", "particles", "packing", "contact")
@@ -232,9 +232,8 @@ def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path |
 def settings_of(case: Case) -> dict:
     """The settings a sweep varies, as columns (SI)."""
     m = case.model
-    m_min = case.grain_mass(m.particles.d_min_m)
     return {
-        "dt_s": m.time.dt_s, "dt_ratio": m.time.dt_s / math.sqrt(m_min / dt_stiffness(case)),
+        "dt_s": m.time.dt_s, "dt_ratio": cost.case_dt_ratio(case),
         "velocity_m_s": m.shear.velocity_m_s, "shear_distance_m": m.shear.distance_m,
         "kn_n_per_m": m.contact.kn_n_per_m, "ks_n_per_m": m.contact.ks_n_per_m,
         "xi": m.contact.xi, "mass": m.contact.mass,

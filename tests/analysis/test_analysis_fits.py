@@ -124,9 +124,14 @@ def test_friction_angles_pool_seeds_and_exclude_incomplete_tests():
     assert "1 incomplete test(s) excluded" in row["note"]
     assert row["phi_origin_deg"] == pytest.approx(20.0, abs=0.3)
     assert row["phi_free_deg"] == pytest.approx(20.0, abs=0.5)
-    assert row["n_seeds"] == 3
+    # the one per-specimen rule (shearbox.statistics.specimen_phis, issue 14 §3): seed 2,
+    # without a usable test at 300 kPa, is kept out of the seed interval (it used to enter
+    # with a fit over its other three loads)
+    assert row["n_seeds"] == 2
+    assert "1 specimen(s) without a usable test at every load" in row["note"]
     assert row["phi_seed_ci_low_deg"] < row["phi_origin_deg"] < row["phi_seed_ci_high_deg"]
     included = analysis.friction_angles(results, analysis.Settings(include_incomplete=True))
+    assert included.iloc[0]["n_seeds"] == 3
     assert included.iloc[0]["n_tests"] == 12
     assert included.iloc[0]["n_incomplete_excluded"] == 0
     assert included.iloc[0]["phi_origin_deg"] < row["phi_origin_deg"]
