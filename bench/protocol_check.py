@@ -39,49 +39,18 @@ from shearbox.report import markdown_table
 from shearbox.sweep import Variant
 
 ROOT = Path(__file__).resolve().parent.parent
-BASE = ROOT / "cases" / "maru2019_fast.toml"
+SWEEP = ROOT / "sweeps" / "protocol_check.toml"
+BASE = sweep.load_sweep(SWEEP).base          # cases/maru2019_fast.toml
 FIGURE = ROOT / "docs" / "figures" / "protocol_check.png"
 LOADS = ["100 kPa", "400 kPa"]
-# dt / sqrt(m_min/kn) for 2 mm discs of 1 cm, kn = 1e8 N/m (unit 9.12e-7 s; docs/stability.md)
-DT_STABLE = 7.3e-7   # ratio 0.8: stable on 300 discs, creeps at full size
-DT_075 = 6.84e-7     # ratio 0.75: the spring law's full-size limit
-DT_HERTZ_04 = 3.65e-7  # ratio 0.4: Hertz/Mindlin's full-size limit at 400 kPa
 # the protocols every other is measured against: the paper's own, and 1 mm/s at a step
 # where the full-size specimen comes to rest under load (the paper's turned out to creep)
 REFERENCES = ("reference_044", "paper")
 
 
 def variants() -> list[Variant]:
-    pair = {"study.laws": ["spring"], "study.normal_stresses_pa": LOADS}
-    hertz = {**pair, "study.laws": ["hertz_mindlin"]}
-    return [
-        Variant("fast", {**pair, "time.dt_s": DT_STABLE, "shear.velocity_m_s": 0.03},
-                "the 300-disc sweep's first recommendation: dt ratio 0.8, 30 mm/s"),
-        Variant("reference", {**pair, "time.dt_s": DT_STABLE, "shear.velocity_m_s": 0.001},
-                "stable reference: dt ratio 0.8, 1 mm/s"),
-        Variant("paper", {**pair, "time.dt_s": 1e-6, "shear.velocity_m_s": 0.001},
-                "paper-faithful: dt 1e-6 s (ratio 1.10), 1 mm/s"),
-        Variant("study", pair, "the protocol of docs/results: dt 4e-7 s, 15 mm/s"),
-        Variant("study_v30", {**pair, "shear.velocity_m_s": 0.03},
-                "dt 4e-7 s (ratio 0.44), 30 mm/s"),
-        # the paper's 1 mm/s at a step that lets the full-size specimen come to rest
-        # (ratio 0.44, bench/creep_limit.py): the converged reference (7.5 M steps a test)
-        Variant("reference_044", {**pair, "shear.velocity_m_s": 0.001},
-                "creep-free reference: dt 4e-7 s (ratio 0.44), 1 mm/s"),
-        Variant("study_v5", {**pair, "shear.velocity_m_s": 0.005},
-                "dt 4e-7 s (ratio 0.44), 5 mm/s"),
-        # the largest step at which the full-size spring specimen still comes to rest
-        Variant("spring075_v5", {**pair, "time.dt_s": DT_075, "shear.velocity_m_s": 0.005},
-                "dt ratio 0.75, 5 mm/s"),
-        Variant("spring075_v15", {**pair, "time.dt_s": DT_075},
-                "dt ratio 0.75, 15 mm/s"),
-        # the Hertz/Mindlin reference: the step of docs/results (ratio 0.22) and the
-        # largest at which its loaded specimen came to rest (0.4, bench/creep_limit.py)
-        Variant("hertz_study", {**hertz, "time.dt_s": 2e-7},
-                "hertz_mindlin, the protocol of docs/results: dt 2e-7 s (ratio 0.22), 15 mm/s"),
-        Variant("hertz04_v15", {**hertz, "time.dt_s": DT_HERTZ_04},
-                "hertz_mindlin, dt ratio 0.4, 15 mm/s"),
-    ]
+    """The variants, as data in sweeps/protocol_check.toml (`shearbox sweep` runs the same file)."""
+    return sweep.load_sweep(SWEEP).variants
 
 
 def compare(table: pd.DataFrame) -> pd.DataFrame:

@@ -19,67 +19,23 @@ is 1 mm/s at the largest time step that passed them for both laws, dt ratio 0.8
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
-from shearbox import sweep
+from shearbox import cost, sweep
 from shearbox.sweep import Variant
 
-BASE = Path(__file__).resolve().parent.parent / "cases" / "quick.toml"
-LAWS = ["spring", "distance"]
+SWEEP = Path(__file__).resolve().parent.parent / "sweeps" / "speed_accuracy.toml"
+BASE = sweep.load_sweep(SWEEP).base          # cases/quick.toml
+LAWS = sweep.load_sweep(SWEEP).variants[0].overrides["study.laws"]   # [common] of the file
 
 
-def variants(laws=LAWS) -> list[Variant]:
-    law = {"study.laws": list(laws)}
-    dt08 = {"time.dt_s": 7.3e-7}          # dt ratio 0.8: the largest stable for both laws
-    v = [
-        # the reference: the paper's 1 mm/s at the largest time step that passed every
-        # stability check for both laws (docs/stability.md: the paper's 1e-6 s did not)
-        Variant("ref_fine", {**law, **dt08, "shear.velocity_m_s": 0.001},
-                "reference: 1 mm/s, dt ratio 0.8"),
-        # velocity at dt ratio 0.8
-        Variant("v10_dt0.8", {**law, **dt08}, "10 mm/s"),
-        Variant("v30_dt0.8", {**law, **dt08, "shear.velocity_m_s": 0.03}, "30 mm/s"),
-        Variant("v3_dt0.8", {**law, **dt08, "shear.velocity_m_s": 0.003}, "3 mm/s"),
-        # time step at 10 mm/s: 1.1 (the paper's 1e-6 s), 0.8, 0.44 (quick.toml as it is)
-        Variant("v10_dt1.1", {**law, "time.dt_s": 1e-6}, "paper dt, 10 mm/s"),
-        # stiffness scaling: kn, ks x 0.1 and dt x sqrt(10) (dt ratio unchanged, 0.44)
-        Variant("soft_v10", {**law, "contact.kn_n_per_m": 1e7, "contact.ks_n_per_m": 2.5e6,
-                             "time.dt_s": 4e-7 * math.sqrt(10)}, "kn, ks x 0.1, 10 mm/s"),
-        Variant("soft_v30", {**law, "contact.kn_n_per_m": 1e7, "contact.ks_n_per_m": 2.5e6,
-                             "time.dt_s": 4e-7 * math.sqrt(10), "shear.velocity_m_s": 0.03},
-                "kn, ks x 0.1, 30 mm/s"),
-        # output frequency (rows of shear.csv; the base has 1000) at 30 mm/s, dt ratio 0.8
-        Variant("v30_dt0.8_rec100", {**law, **dt08, "shear.velocity_m_s": 0.03,
-                                     "output.record_every_steps": 100}, "a row every 100 steps"),
-        Variant("v30_dt0.8_rec10000", {**law, **dt08, "shear.velocity_m_s": 0.03,
-                                       "output.record_every_steps": 10000},
-                "a row every 10000 steps"),
-        # settling (compaction) criteria: looser and shorter, at 30 mm/s, dt ratio 0.8
-        Variant("v30_dt0.8_settle_loose", {**law, **dt08, "shear.velocity_m_s": 0.03,
-                                           "compaction.force_tolerance": 0.05,
-                                           "compaction.plate_speed_m_s": 1e-3,
-                                           "compaction.ramp_time_s": 0.002,
-                                           "compaction.min_time_s": 0.004,
-                                           "compaction.max_time_s": 0.02}, "loose compaction"),
-        Variant("v10_dt0.44", {**law, "time.dt_s": 4e-7}, "quick.toml as it is"),
-        # other specimens (seeds 2, 3) at 30 mm/s, dt ratio 0.8: the seed-to-seed spread
-        # that puts the 0.5 deg target in context (each packs its own specimen)
-        Variant("v30_dt0.8_seed2", {**law, **dt08, "shear.velocity_m_s": 0.03,
-                                    "study.seeds": [2]}, "seed 2"),
-        Variant("v30_dt0.8_seed3", {**law, **dt08, "shear.velocity_m_s": 0.03,
-                                    "study.seeds": [3]}, "seed 3"),
-        # the paper-faithful protocol as printed: dt 1e-6 s, 1 mm/s (the most expensive
-        # after the reference; last)
-        Variant("ref_paper", {**law, "shear.velocity_m_s": 0.001, "time.dt_s": 1e-6},
-                "paper-faithful: dt 1e-6 s, 1 mm/s"),
-    ]
-    return v
+def variants() -> list[Variant]:
+    """The variants, as data in sweeps/speed_accuracy.toml (`shearbox sweep` runs the same file)."""
+    return sweep.load_sweep(SWEEP).variants
 
 
 REFERENCE = "ref_fine"
@@ -156,16 +112,22 @@ PROTOCOLS = {
 }
 
 
+#: the paper's study whose cost is estimated, and the shear length the estimate assumes
+PAPER_CASE = Path(__file__).resolve().parent.parent / "cases" / "maru2019.toml"
+PAPER_SHEAR_M = 0.010
+
+
 def full_study_cost(table: pd.DataFrame, protocols: dict[str, dict]) -> pd.DataFrame:
     """Estimated cost of the full paper study (cases/maru2019.toml: 1500 and 2000 discs,
     4 loads, each law, 10 mm of shear) under each protocol, from the throughput this sweep
     measured (atom-steps per wall second of the variant named in the protocol, per law).
 
-    Atoms per test: the grains plus the box (bottom row, plate, two side walls of the box
-    height, two flanges of shear distance + d_max; wall discs of d_min/2 = 1 mm): 629.
+    Atoms per test: the grains plus the box that shearbox.geometry builds for that case
+    (shearbox.cost.box_atoms; it used to be a hard-coded 629 wall discs).
     Steps: shear distance / (V dt); compaction: 0.01 s (compaction.min_time_s) for laws
     that settle, 1.0 s (compaction.max_time_s) for the distance law, which never does."""
-    walls = 202 + 199 + 2 * 100 + 2 * 14
+    paper = sweep.variant_case(PAPER_CASE, Variant("base"))
+    atoms = {n: cost.box_atoms(paper, n) for n in (1500, 2000)}
     rows = []
     for name, p in protocols.items():
         for law in LAWS:
@@ -176,9 +138,8 @@ def full_study_cost(table: pd.DataFrame, protocols: dict[str, dict]) -> pd.DataF
             compact_s = 1.0 if law == "distance" else 0.01
             if "compaction_time_s" in p:
                 compact_s = p["compaction_time_s"]
-            atom_steps = sum((n + walls) * (0.010 / (p["velocity_m_s"] * p["dt_s"])
-                                            + compact_s / p["dt_s"])
-                             for n in (1500, 2000) for _ in range(4))
+            atom_steps = sum(4 * cost.test_cost(a, p["dt_s"], p["velocity_m_s"], PAPER_SHEAR_M,
+                                                compact_s).atom_steps for a in atoms.values())
             rows.append({"protocol": name, "law": law, "dt_s": p["dt_s"],
                          "velocity_mm_s": 1e3 * p["velocity_m_s"],
                          "atom_steps": atom_steps, "throughput_M_atom_steps_s": rate / 1e6,

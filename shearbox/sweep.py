@@ -27,6 +27,7 @@ import argparse
 import copy
 import json
 import math
+import re
 import shutil
 import time
 import tomllib
@@ -35,14 +36,19 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
-import numpy as np
 import pandas as pd
 
-from shearbox import analysis, cost, readers
-from shearbox.case import Case, TimeStepWarning, parse_case
+from shearbox import analysis, cost, readers, statistics
+from shearbox.case import Case, CaseModel, TimeStepWarning, parse_case
+from shearbox.untrusted import control_characters, shown
 
 #: tables whose content decides the packed specimen (see :func:`packing_key`)
 PACKING_TABLES = ("box", "particles", "packing", "contact")
+
+
+#: a variant's name becomes a folder name and enters the decks' source line: letters,
+#: digits and . _ + - only, not starting with '_' (OUT/_specimens is the shared packing)
+VARIANT_NAME = re.compile(r"[A-Za-z0-9.+-][A-Za-z0-9._+-]*")
 
 
 @dataclass(frozen=True)
@@ -52,9 +58,10 @@ class Variant:
     note: str = ""
 
     def __post_init__(self):
-        if not self.name or any(ch in self.name for ch in "/\\ ") or self.name.startswith("_"):
-            raise ValueError(f"variant name {self.name!r}: must be non-empty, without '/', "
-                             "'\\' or spaces, and not start with '_'")
+        if not VARIANT_NAME.fullmatch(self.name or "") or self.name in (".", ".."):
+            raise ValueError(f"variant name {self.name!r}: must be non-empty, of letters, "
+                             "digits and . _ + - only (no '/', '\\', spaces or control "
+                             "characters), and not start with '_'")
 
 
 # --------------------------------------------------------------------------- overrides
@@ -140,6 +147,149 @@ def packing_key(case: Case) -> str:
     key["sizes"], key["seeds"] = d["study"]["sizes"], d["study"]["seeds"]
     key["packing_dt_s"] = case.packing_dt_s
     return json.dumps(key, sort_keys=True)
+
+
+# --------------------------------------------------------------------------- sweep files
+class SweepError(ValueError):
+    """A bad sweep file: one line naming the file, the field, its value and why."""
+
+    def __init__(self, file: str | Path, field: str, value: Any, reason: str,
+                 line: str | None = None):
+        self.file, self.field, self.value, self.reason = str(file), field, value, reason
+        super().__init__(line or f"{shown(str(file))}: {field} = {value!r}: {reason}")
+
+
+#: keys of a sweep file's [sweep] table
+SWEEP_KEYS = ("base", "description", "share_packing")
+#: keys of a variant table that are not overrides
+VARIANT_KEYS = ("note",)
+
+
+@dataclass(frozen=True)
+class SweepFile:
+    """A parsed sweep file: the base case file and the variants (``common`` already
+    merged into each)."""
+
+    path: Path
+    base: Path
+    variants: list[Variant]
+    description: str = ""
+    share_packing: bool = True
+
+
+def flatten_overrides(table: dict, prefix: str = "") -> dict[str, Any]:
+    """``{"shear": {"velocity_m_s": 1e-3}, "time.dt_s": 4e-7}`` -> dotted keys: TOML
+    writes a dotted key either bare (``shear.velocity_m_s = ...``, a nested table) or
+    quoted (``"time.dt_s" = ...``, one key holding a dot); both mean the same override.
+    Case files hold no nested tables, so every table here is a path, never a value."""
+    flat: dict[str, Any] = {}
+    for key, value in table.items():
+        dotted = f"{prefix}.{key}" if prefix else key
+        if isinstance(value, dict):
+            flat.update(flatten_overrides(value, dotted))
+        else:
+            flat[dotted] = value
+    return flat
+
+
+def _table(path: Path, raw: dict, name: str, required: bool = False) -> dict:
+    value = raw.get(name)
+    if value is None:
+        if required:
+            raise SweepError(path, name, None, f"missing: a sweep file needs a [{name}] table")
+        return {}
+    if not isinstance(value, dict):
+        raise SweepError(path, name, value, "must be a table")
+    return value
+
+
+def load_sweep(path: str | Path) -> SweepFile:
+    """Read and check a sweep file (format: docs/analysis.md, "Sweep files"), and check
+    every variant's case as a case file would be, before anything runs: a mistake in the
+    fifth variant is found before the first has cost an hour.
+
+    Errors name the sweep file, the field (``variants.NAME.KEY``), its value and why."""
+    path = Path(path)
+    if found := control_characters(str(path)):
+        raise SweepError("<sweep file>", "path", str(path), f"holds {', '.join(found)}: "
+                         "the name is written into every deck; rename the file")
+    try:
+        raw = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise SweepError(path, "file", str(path), "no such file") from None
+    except tomllib.TOMLDecodeError as error:
+        raise SweepError(path, "file", str(path), f"not valid TOML: {error}") from None
+    for key in raw:
+        if key not in ("sweep", "common", "variants"):
+            raise SweepError(path, key, raw[key], "unknown table (a sweep file has [sweep], "
+                             "[common] and [variants.NAME])")
+    head = _table(path, raw, "sweep", required=True)
+    for key in head:
+        if key not in SWEEP_KEYS:
+            raise SweepError(path, f"sweep.{key}", head[key],
+                             f"unknown key (known: {', '.join(SWEEP_KEYS)})")
+    base_text = head.get("base")
+    if not isinstance(base_text, str) or not base_text:
+        raise SweepError(path, "sweep.base", base_text,
+                         "must name the base case file (a path relative to the sweep file)")
+    base = (path.parent / base_text).resolve() if not Path(base_text).is_absolute() \
+        else Path(base_text)
+    if not base.is_file():
+        raise SweepError(path, "sweep.base", base_text, f"no such case file ({base})")
+    share = head.get("share_packing", True)
+    if not isinstance(share, bool):
+        raise SweepError(path, "sweep.share_packing", share, "must be true or false")
+    description = head.get("description", "")
+    if not isinstance(description, str):
+        raise SweepError(path, "sweep.description", description, "must be a string")
+    common = flatten_overrides(_table(path, raw, "common"))
+    tables = _table(path, raw, "variants", required=True)
+    if not tables:
+        raise SweepError(path, "variants", {}, "no variant: add a [variants.NAME] table")
+    try:
+        base_raw = tomllib.loads(base.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise SweepError(path, "sweep.base", base_text, f"not valid TOML: {error}") from None
+    variants = []
+    for name, table in tables.items():
+        where = f"variants.{name}"
+        if not isinstance(table, dict):
+            raise SweepError(path, where, table, "must be a table of overrides")
+        note = table.get("note", "")
+        if not isinstance(note, str):
+            raise SweepError(path, f"{where}.note", note, "must be a string")
+        overrides = {**common, **flatten_overrides(
+            {k: v for k, v in table.items() if k not in VARIANT_KEYS})}
+        try:
+            variant = Variant(name, overrides, note)
+        except ValueError as error:
+            raise SweepError(path, where, name, str(error).split(": ", 1)[-1]) from None
+        case_tables = tuple(CaseModel.model_fields)
+        for key, value in overrides.items():
+            if key.split(".")[0] not in case_tables:
+                hint = (f"; a variant name with a dot must be quoted, "
+                        f'[variants."{name}.{key.split(".")[0]}"]'
+                        if isinstance(table.get(key.split(".")[0]), dict) else "")
+                raise SweepError(path, f"{where}.{key}", value,
+                                 f"not a key of a case table ({', '.join(case_tables)}){hint}")
+        merged = copy.deepcopy(base_raw)
+        for key, value in overrides.items():
+            try:
+                set_dotted(merged, key, value)
+            except ValueError as error:
+                raise SweepError(path, f"{where}.{key}", value, str(error)) from None
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", TimeStepWarning)
+                # named as the sweep file's table: the case error then reads
+                # "SWEEP.toml [variants.NAME] on BASE: shear.velocity_mm_s = 5: unknown key"
+                parse_case(merged, f"{path} [{where}] on {base_text}")
+        except ValueError as error:     # CaseError and pydantic's: field, value, reason
+            # the case's own line already names this file, the variant, field and value
+            raise SweepError(path, where, name, str(error), line=str(error)) from None
+        variants.append(variant)
+    return SweepFile(path=path, base=base, variants=variants, description=description,
+                     share_packing=share)
 
 
 # --------------------------------------------------------------------------- running
@@ -271,8 +421,9 @@ def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.Da
         if "tau_cv_kpa" in res.columns:
             # a steadier figure than the peak of a small specimen's noisy curve: eq. (10)
             # through the origin on the mean tau of the last window (shearbox.strength)
-            ok = res[done & np.isfinite(pd.to_numeric(res["tau_cv_kpa"], errors="coerce"))]
-            fit = analysis.fit_through_origin(ok["sigma_kpa"], ok["tau_cv_kpa"])
+            # (statistics.usable: finished tests with a steady strength)
+            ok = res[statistics.usable(res, "finished", "tau_cv_kpa").to_numpy()]
+            fit = statistics.fit_through_origin(ok["sigma_kpa"], ok["tau_cv_kpa"])
             row["phi_residual_deg"] = fit.phi_deg
         row["inertial_number_max"] = float(res["inertial_number"].max())
         for column, how in (("chatter_share", "max"), ("max_overlap_share", "max"),

@@ -1,0 +1,161 @@
+"""Sweep files (shearbox.sweep.load_sweep, `shearbox sweep`): the format, its errors, and
+the shipped files against the bench scripts they replace."""
+
+import importlib.util
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from shearbox import cli, sweep
+
+ROOT = Path(__file__).resolve().parents[2]
+QUICK = ROOT / "cases" / "quick.toml"
+
+
+def _write(tmp_path, text, name="s.toml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text).replace("QUICK", str(QUICK)))
+    return path
+
+
+def test_variants_with_common_overrides_in_both_key_spellings(tmp_path):
+    path = _write(tmp_path, """
+        [sweep]
+        base = "QUICK"
+        description = "two velocities"
+
+        [common]
+        study.laws = ["spring"]          # bare dotted key: a nested table
+        "time.dt_s" = 5e-7               # quoted: one key holding a dot
+
+        [variants.v5]
+        note = "5 mm/s"
+        shear.velocity_m_s = 0.005
+
+        [variants."v2.5"]
+        "shear.velocity_m_s" = 0.0025
+        "time.dt_s" = 4e-7               # a variant's own key wins over [common]
+    """)
+    found = sweep.load_sweep(path)
+    assert found.base == QUICK and found.description == "two velocities" and found.share_packing
+    v5, v25 = found.variants
+    assert (v5.name, v5.note) == ("v5", "5 mm/s")
+    assert v5.overrides == {"study.laws": ["spring"], "time.dt_s": 5e-7,
+                            "shear.velocity_m_s": 0.005}
+    assert v25.name == "v2.5" and v25.overrides["time.dt_s"] == 4e-7
+    case = sweep.variant_case(found.base, v25)
+    assert case.model.shear.velocity_m_s == 0.0025 and case.model.study.laws == ["spring"]
+
+
+def test_the_base_is_found_relative_to_the_sweep_file(tmp_path):
+    folder = tmp_path / "sweeps"
+    folder.mkdir()
+    (tmp_path / "cases").mkdir()
+    (tmp_path / "cases" / "q.toml").write_text(QUICK.read_text())
+    path = _write(folder, """
+        [sweep]
+        base = "../cases/q.toml"
+        [variants.a]
+    """)
+    assert sweep.load_sweep(path).base == (tmp_path / "cases" / "q.toml").resolve()
+
+
+@pytest.mark.parametrize("text, field, words", [
+    ("[variants.a]\n", "sweep", "missing"),
+    ('[sweep]\nbase = "QUICK"\n', "variants", "missing"),
+    ('[sweep]\nbase = "QUICK"\n[variants]\n', "variants", "no variant"),
+    ('[sweep]\nbase = "nowhere.toml"\n[variants.a]\n', "sweep.base", "no such case file"),
+    ('[sweep]\nbase = 3\n[variants.a]\n', "sweep.base", "must name the base case file"),
+    ('[sweep]\nbase = "QUICK"\nshare = true\n[variants.a]\n', "sweep.share", "unknown key"),
+    ('[sweep]\nbase = "QUICK"\nshare_packing = "yes"\n[variants.a]\n',
+     "sweep.share_packing", "true or false"),
+    ('[sweep]\nbase = "QUICK"\n[variant.a]\n', "variant", "unknown table"),
+    ('[sweep]\nbase = "QUICK"\n[variants.a]\nnote = 3\n', "variants.a.note", "must be a string"),
+    ('[sweep]\nbase = "QUICK"\n[variants._a]\n', "variants._a", "not start with '_'"),
+    ('[sweep]\nbase = "QUICK"\n[variants."a b"]\n', "variants.a b", "no '/'"),
+    ('[sweep]\nbase = "QUICK"\n[variants.a]\nshaer.velocity_m_s = 1e-3\n',
+     "variants.a.shaer.velocity_m_s", "not a key of a case table"),
+    ('[sweep]\nbase = "QUICK"\n[variants.v0.5]\n"shear.velocity_m_s" = 1e-3\n',
+     "variants.v0.5.shear.velocity_m_s", 'must be quoted, [variants."v0.5"]'),
+])
+def test_errors_name_the_file_the_field_and_the_value(tmp_path, text, field, words):
+    path = _write(tmp_path, text)
+    with pytest.raises(sweep.SweepError) as caught:
+        sweep.load_sweep(path)
+    message = str(caught.value)
+    assert message.startswith(str(path)) and caught.value.field == field
+    assert f"{field} = " in message and words in message
+
+
+def test_a_variant_whose_case_is_refused_is_named_with_its_field_and_value(tmp_path):
+    path = _write(tmp_path, """
+        [sweep]
+        base = "QUICK"
+        [variants.ok]
+        [variants.bad]
+        shear.velocity_mm_s = 5
+    """)
+    with pytest.raises(sweep.SweepError) as caught:
+        sweep.load_sweep(path)
+    message = str(caught.value)
+    assert f"{path} [variants.bad]" in message
+    assert "shear.velocity_mm_s = 5: unknown key" in message
+    # a value of the wrong type is refused as in a case file, with the value
+    path = _write(tmp_path, '[sweep]\nbase = "QUICK"\n[variants.a]\n"time.dt_s" = -1.0\n')
+    with pytest.raises(sweep.SweepError, match=r"\[variants.a\].*time.dt_s = -1.0"):
+        sweep.load_sweep(path)
+
+
+def test_not_toml_and_no_file(tmp_path):
+    path = _write(tmp_path, "[sweep\n")
+    with pytest.raises(sweep.SweepError, match="not valid TOML"):
+        sweep.load_sweep(path)
+    with pytest.raises(sweep.SweepError, match="no such file"):
+        sweep.load_sweep(tmp_path / "none.toml")
+
+
+def test_a_sweep_file_name_with_a_line_break_is_refused(tmp_path):
+    path = tmp_path / "a\nshell touch x\n#.toml"
+    path.write_text(f'[sweep]\nbase = "{QUICK}"\n[variants.a]\n')
+    with pytest.raises(sweep.SweepError, match="rename the file"):
+        sweep.load_sweep(path)
+
+
+def _bench(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "bench" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("name, base", [("speed_accuracy", "quick.toml"),
+                                        ("protocol_check", "maru2019_fast.toml")])
+def test_the_shipped_sweep_files_are_the_bench_scripts_variants(name, base):
+    found = sweep.load_sweep(ROOT / "sweeps" / f"{name}.toml")
+    assert found.base == (ROOT / "cases" / base).resolve()
+    bench = _bench(name)
+    assert [v.name for v in found.variants] == [v.name for v in bench.variants()]
+    assert bench.BASE == found.base
+
+
+def test_the_sweep_command_checks_and_lists(tmp_path, capsys):
+    path = _write(tmp_path, """
+        [sweep]
+        base = "QUICK"
+        [variants.v5]
+        note = "5 mm/s"
+        shear.velocity_m_s = 0.005
+    """)
+    assert cli.main(["sweep", str(path), "--check"]) == 0
+    out = capsys.readouterr().out
+    assert "1 variant(s)" in out and "v5: shear.velocity_m_s = 0.005  # 5 mm/s" in out
+    assert cli.main(["sweep", str(path), "--only", "v6", "--check"]) == 2
+    assert "--only = ['v6']: no such variant" in capsys.readouterr().err
+
+
+def test_the_sweep_command_tabulates_what_is_on_disk(tmp_path, capsys):
+    path = _write(tmp_path, '[sweep]\nbase = "QUICK"\n[variants.v5]\n')
+    out = tmp_path / "out"
+    assert cli.main(["sweep", str(path), "-o", str(out), "--report"]) == 0
+    assert (out / "sweep.csv").exists() and "0 row(s)" in capsys.readouterr().out
