@@ -17,7 +17,6 @@ Resumable; ``--report`` only tabulates. Prints Markdown (docs/stability.md quote
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 

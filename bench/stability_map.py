@@ -21,7 +21,6 @@ import re
 import sys
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from shearbox import cost, sweep

@@ -12,6 +12,8 @@ COMMANDS = {
     "run": "build if needed and run every stage of every test with lmp_shearbox",
     "analyze": "reduce run output to results.csv (per test) and phi.csv (per law and size)",
     "report": "write a Markdown report with figures from an analysed run folder",
+    "sweep": "run the variants of a sweep file (a base case + named overrides) and tabulate them",
+    "compare": "pool run folders: per-specimen phi, intervals and paired differences",
     "movie": "write a film of one test's shear (MP4 with ffmpeg, else GIF)",
     "status": "the state of every stage of a run folder (any executor); --watch refreshes it",
     "cancel": "cancel the SLURM jobs submitted for a run folder",

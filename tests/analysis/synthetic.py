@@ -151,3 +151,17 @@ def make_run(run_dir: Path, laws=None, sigmas_kpa=(100, 200, 300, 400), seeds=(1
                                         n_particles=n_particles, seed=seed,
                                         sigma_pa=sigma * 1e3, phi_deg=phi, rng=rng, **kwargs))
     return metas
+
+
+def write_case(run_dir: Path, overrides: dict | None = None) -> dict:
+    """case.json (the resolved case) of a synthetic folder: cases/quick.toml with dotted-key
+    ``overrides``, resolved as `shearbox build` writes it (for `shearbox compare`, which
+    compares the folders' cases)."""
+    from shearbox import sweep
+    root = Path(__file__).resolve().parents[2]
+    case = sweep.variant_case(root / "cases" / "quick.toml",
+                              sweep.Variant("synthetic", dict(overrides or {})))
+    data = case.to_dict()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "case.json").write_text(json.dumps(data, indent=1))
+    return data

@@ -1,0 +1,179 @@
+"""Pooling run folders (`shearbox compare DIR... --compare KEY`): per-specimen φ, their
+intervals and paired differences across the settings the user names as compared.
+
+Why it refuses: pooled specimens are repeats only if everything but the compared settings
+is the same; a folder at another time step, shear length or stiffness would put its
+difference into the "specimen spread" or into the compared effect unnoticed. So the
+resolved cases (each folder's case.json) are compared key by key, and any difference
+outside the compared keys (and the study's identity, :data:`POOLED_FREELY`) refuses the
+pool, naming the key and each folder's value.
+
+The statistics are shearbox.statistics' (one rule each); this module only gathers the
+folders' tables and labels each test with its folder's compared settings.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import pandas as pd
+
+from shearbox import analysis, statistics
+
+#: keys of the resolved case that may differ between pooled folders without being named:
+#: what tells the specimens and the tests apart (each test carries its law, size and seed)
+#: and what only names or films the study
+POOLED_FREELY = ("study.name", "study.description", "study.seeds", "study.sizes",
+                 "study.laws", "output.visual_tests", "output.visual_every_m")
+
+
+class CompareError(ValueError):
+    """Folders that cannot be pooled: one line per reason."""
+
+
+def flatten(table: dict, prefix: str = "") -> dict[str, Any]:
+    """A nested case dict as dotted keys (``{"shear": {"velocity_m_s": x}}`` ->
+    ``{"shear.velocity_m_s": x}``)."""
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        dotted = f"{prefix}.{key}" if prefix else str(key)
+        if isinstance(value, dict):
+            out.update(flatten(value, dotted))
+        else:
+            out[dotted] = value
+    return out
+
+
+def _named(key: str, names: Sequence[str]) -> bool:
+    """Whether a dotted key is one of ``names`` or lies under one (``shear`` names every
+    ``shear.*`` key)."""
+    return any(key == n or key.startswith(n + ".") for n in names)
+
+
+def resolved_case(run_dir: Path) -> dict:
+    """The folder's resolved case (case.json through shearbox.study, with every default
+    filled in, so that a folder written with an explicit default equals one without)."""
+    from shearbox import study
+    return study.load_run_folder(Path(run_dir)).to_dict()
+
+
+def differences(cases: dict[str, dict], compared: Sequence[str]) -> tuple[list[str], list[str]]:
+    """The keys in which the folders differ: (those outside ``compared`` and
+    :data:`POOLED_FREELY`, which refuse the pool, as printable lines; the compared keys
+    that do differ)."""
+    flat = {name: flatten(case) for name, case in cases.items()}
+    keys = sorted(set().union(*(f.keys() for f in flat.values())))
+    refused, varied = [], []
+    for key in keys:
+        values = {name: json.dumps(f.get(key), sort_keys=True) for name, f in flat.items()}
+        if len(set(values.values())) < 2:
+            continue
+        if _named(key, compared):
+            varied.append(key)
+        elif not _named(key, POOLED_FREELY):
+            refused.append(f"{key}: " + "; ".join(f"{name} = {value}"
+                                                   for name, value in values.items()))
+    return refused, varied
+
+
+@dataclass
+class Pool:
+    """Pooled tests of several folders, each labelled with its folder and the values of
+    the compared settings (one column per compared key)."""
+
+    results: pd.DataFrame
+    compared: list[str]
+    varied: list[str]
+    skipped: list[str] = field(default_factory=list)
+
+
+def pool(run_dirs: Sequence[str | Path], compared: Sequence[str] = (),
+         laws: Sequence[str] | None = None,
+         settings: analysis.Settings = analysis.Settings()) -> Pool:
+    """Analyse each folder (shearbox.analysis) and stack their tests, after checking that
+    the folders differ in nothing but ``compared`` (:func:`differences`). Raises
+    CompareError, naming each differing key and its values, otherwise."""
+    run_dirs = [Path(d) for d in run_dirs]
+    labels = [str(d) for d in run_dirs]
+    if len(set(labels)) != len(labels):
+        raise CompareError(f"a folder is named twice: {', '.join(labels)}")
+    cases = {label: resolved_case(d) for label, d in zip(labels, run_dirs)}
+    known = set().union(*(flatten(c).keys() for c in cases.values()))
+    for key in compared:
+        if not any(_named(k, [key]) for k in known):
+            raise CompareError(f"--compare {key}: no such setting in the folders' case.json "
+                               "(a dotted key such as shear.velocity_m_s or time.dt_s)")
+    refused, varied = differences(cases, compared)
+    if refused:
+        raise CompareError("the folders differ in more than the compared settings ("
+                           + (", ".join(compared) or "none named") + "): "
+                           + " | ".join(refused)
+                           + " (name a key with --compare to compare it)")
+    frames, skipped = [], []
+    for label, run_dir in zip(labels, run_dirs):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            found = analysis.analyze_run(run_dir, settings)
+        skipped += found.skipped
+        flat = flatten(cases[label])
+        frame = found.results.assign(run=label)
+        for key in compared:
+            values = {k: v for k, v in flat.items() if _named(k, [key])}
+            frame[key] = (json.dumps(next(iter(values.values())))
+                          if len(values) == 1 else json.dumps(values, sort_keys=True)) \
+                if values else "null"
+        frames.append(frame)
+    results = pd.concat(frames, ignore_index=True)
+    if laws:
+        results = results[results["law"].isin(laws)].reset_index(drop=True)
+    key = ["law", "n_particles", "seed", "sigma_kpa", *compared]
+    twice = results[results.duplicated(key, keep=False)]
+    if len(twice):
+        raise CompareError("the same test (law, size, seed, load"
+                           + (", " + ", ".join(compared) if compared else "")
+                           + ") is in more than one folder: "
+                           + ", ".join(sorted(set(twice["test_id"] + " in " + twice["run"]))))
+    return Pool(results=results, compared=list(compared), varied=varied, skipped=skipped)
+
+
+def setting_label(pooled: Pool) -> pd.Series:
+    """One label per test for the combination of its compared settings."""
+    if not pooled.compared:
+        return pd.Series("", index=pooled.results.index)
+    return pooled.results[pooled.compared].astype(str).apply(
+        lambda r: ", ".join(f"{k}={v}" for k, v in r.items()), axis=1)
+
+
+@dataclass
+class Comparison:
+    specimens: pd.DataFrame       # one row per specimen and setting: phi
+    intervals: pd.DataFrame       # per law, size and setting: mean, sd, t-interval
+    pairs: pd.DataFrame           # per law, size and two settings: the paired difference
+    left_out: list[str]
+
+
+def compare(pooled: Pool, value: str = "tau_f_kpa", admit: str = "critical_state",
+            level: float = 0.95) -> Comparison:
+    """Per-specimen φ under each combination of the compared settings (the one rule of
+    statistics.specimen_phis, with the loads taken over every setting of a law and size,
+    so that each φ rests on the same loads), their intervals, and for every two settings
+    the paired difference over the specimens seen at both."""
+    results = pooled.results.assign(setting=setting_label(pooled))
+    by = ["law", "n_particles", "setting"]
+    loads_by = by if _named("study.normal_stresses_pa", pooled.compared) \
+        else ["law", "n_particles"]
+    phis, left_out = statistics.specimen_phis(results, by=by, value=value, admit=admit,
+                                              loads_by=loads_by)
+    intervals = statistics.specimen_intervals(phis, by=by, level=level)
+    pair_tables = []
+    for a, b in itertools.combinations(sorted(phis["setting"].unique()), 2):
+        _, table = statistics.paired_specimens(phis, "setting", a, b,
+                                               by=("law", "n_particles"), level=level)
+        pair_tables.append(table)
+    pairs = pd.concat(pair_tables, ignore_index=True) if pair_tables else pd.DataFrame()
+    return Comparison(specimens=phis, intervals=intervals, pairs=pairs, left_out=left_out)
