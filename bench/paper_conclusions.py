@@ -8,7 +8,10 @@ protocol): phi (eq. 10, c = 0) of every specimen
 whether it lies inside the interval; then the size effect (phi at the larger count minus
 phi at the smaller) with a Welch t-test on the per-seed angles, and the per-load spread of
 tau_f against the paper's Tables 3-4. Prints Markdown (docs/results/maru2019.md quotes it).
-Tests flagged incomplete by shearbox analyze are left out, as in phi.csv.
+Which tests and specimens count is shearbox.statistics' one rule, as in phi.csv
+(``--admit finished --strength tau_peak_kpa`` for the fixed-length 3 mm studies the
+document quotes); folders whose cases differ in more than their specimens are refused
+(shearbox.compare.pool).
 """
 
 from __future__ import annotations
@@ -16,32 +19,24 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import warnings
 from pathlib import Path
 
 import pandas as pd
-from scipy import stats
 
-from shearbox import analysis, paper
+from shearbox import compare, paper, statistics
 from shearbox.report import markdown_table
 
 
-def per_seed_phi(results: pd.DataFrame) -> pd.DataFrame:
-    """One row per (law, n_particles, seed): phi through the origin on its loads. Only
-    specimens with a complete test at every load of the study count (a fit on fewer loads
-    is another figure); the others are printed as left out."""
-    rows = []
-    used = results[results["complete"].astype(bool)]
-    loads = results.groupby(["law", "n_particles"])["sigma_kpa"].agg(lambda x: set(x.round(6)))
-    for (law, n, seed), g in used.groupby(["law", "n_particles", "seed"]):
-        if set(g["sigma_kpa"].round(6)) != loads[(law, n)]:
-            print(f"left out of phi: {law}, {n} discs, seed {seed}: complete at "
-                  f"{len(g)} of {len(loads[(law, n)])} loads")
-            continue
-        fit = analysis.fit_through_origin(g["sigma_kpa"], g["tau_peak_kpa"])
-        rows.append({"law": law, "n_particles": int(n), "seed": int(seed), "n_loads": len(g),
-                     "phi_deg": fit.phi_deg, "phi_se_deg": fit.phi_se_deg})
-    return pd.DataFrame(rows)
+def per_seed_phi(results: pd.DataFrame, strength: str = "tau_f_kpa",
+                 admit: str = "critical_state") -> pd.DataFrame:
+    """One row per (law, n_particles, specimen): phi through the origin on its loads, by
+    the one per-specimen rule (shearbox.statistics.specimen_phis: a specimen counts only
+    with a usable test at every load of its law and size); the others are printed as
+    left out."""
+    phis, left_out = statistics.specimen_phis(results, value=strength, admit=admit)
+    for line in left_out:
+        print(f"left out of phi: {line}")
+    return phis
 
 
 def _f(x, fmt=".1f"):
@@ -51,7 +46,8 @@ def _f(x, fmt=".1f"):
 def summary(seeds: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for (law, n), g in seeds.groupby(["law", "n_particles"]):
-        mean, sd, low, high = analysis.seed_interval(g["phi_deg"])
+        found = statistics.mean_interval(g["phi_deg"])
+        mean, sd, low, high = found.mean, found.sd, found.low, found.high
         printed = paper.paper_phi(law, n)
         rows.append({
             "law": law, "discs": n, "specimens": len(g),
@@ -73,26 +69,27 @@ def size_effect(seeds: pd.DataFrame) -> pd.DataFrame:
             b = g[g["n_particles"] == large]["phi_deg"].to_numpy()
             if len(a) < 2 or len(b) < 2:
                 continue
-            test = stats.ttest_ind(b, a, equal_var=False)
+            t_value, p_value = statistics.welch(b, a)
             p_small, p_large = paper.paper_phi(law, small), paper.paper_phi(law, large)
             rows.append({"law": law, "sizes": f"{small} → {large}",
                          "Δφ here (°)": f"{b.mean() - a.mean():+.1f}",
-                         "Welch t": f"{test.statistic:.2f}", "p (two-sided)": f"{test.pvalue:.3f}",
+                         "Welch t": f"{t_value:.2f}", "p (two-sided)": f"{p_value:.3f}",
                          "Δφ paper (°)": "–" if p_small is None else f"{p_large - p_small:+.1f}"})
     return pd.DataFrame(rows)
 
 
-def load_spread(results: pd.DataFrame) -> pd.DataFrame:
+def load_spread(results: pd.DataFrame, strength: str = "tau_f_kpa",
+                admit: str = "critical_state") -> pd.DataFrame:
     rows = []
-    used = results[results["complete"].astype(bool)]
+    used = results[statistics.usable(results, admit, strength).to_numpy()]
     for (law, n, sigma), g in used.groupby(["law", "n_particles", "sigma_kpa"]):
         printed = paper.paper_tau_peak(law, n, sigma)
         rows.append({"law": law, "discs": int(n), "σ (kPa)": f"{sigma:g}",
                      "τ_f per specimen (kPa)": ", ".join(
-                         f"{t:.1f}" for t in g.sort_values("seed")["tau_peak_kpa"]),
-                     "mean ± SD (kPa)": f"{g['tau_peak_kpa'].mean():.1f} ± "
-                                        f"{g['tau_peak_kpa'].std(ddof=1):.1f}" if len(g) > 1
-                     else f"{g['tau_peak_kpa'].mean():.1f}",
+                         f"{t:.1f}" for t in g.sort_values("seed")[strength]),
+                     "mean ± SD (kPa)": f"{g[strength].mean():.1f} ± "
+                                        f"{g[strength].std(ddof=1):.1f}" if len(g) > 1
+                     else f"{g[strength].mean():.1f}",
                      "peak at (mm)": ", ".join(
                          f"{d:.2f}" + ("*" if d >= end - 0.1 else "")
                          for d, end in g.sort_values("seed")[["disp_at_peak_mm",
@@ -106,31 +103,26 @@ def main(argv=None) -> int:
     ap.add_argument("run_dirs", type=Path, nargs="+",
                     help="run folders (analysed here); their tests are pooled")
     ap.add_argument("--laws", nargs="*", default=None, help="only these laws")
+    ap.add_argument("--admit", default="critical_state", choices=statistics.ADMIT,
+                    help="which tests count (statistics.usable; 'finished' for the "
+                         "fixed-length 3 mm studies)")
+    ap.add_argument("--strength", default="tau_f_kpa",
+                    choices=("tau_f_kpa", "tau_peak_kpa", "tau_cv_kpa"),
+                    help="the strength phi is fitted on (default %(default)s; the 3 mm "
+                         "studies of docs/results/maru2019.md used tau_peak_kpa)")
     args = ap.parse_args(argv)
-    frames = []
-    for run_dir in args.run_dirs:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            frames.append(analysis.analyze_run(run_dir).results.assign(run=run_dir.name))
-    results = pd.concat(frames, ignore_index=True)
-    if args.laws:
-        results = results[results["law"].isin(args.laws)]
-    twice = results["test_id"][results["test_id"].duplicated()]
-    if len(twice):
-        print(f"refused: tests in more than one folder: {', '.join(sorted(set(twice)))}")
+    # pooled specimens must share one protocol, or their spread is not a seed spread:
+    # shearbox.compare refuses folders whose cases differ in more than their specimens
+    try:
+        results = compare.pool(args.run_dirs, [], laws=args.laws).results
+    except compare.CompareError as error:
+        print(f"refused: {error}")
         return 2
-    # pooled specimens must share one protocol, or their spread is not a seed spread
-    protocol = ["velocity_mm_s", "dt_ratio", "shear_distance_mm"]
-    for (law, n), g in results.groupby(["law", "n_particles"]):
-        if len(g[protocol].round(6).drop_duplicates()) > 1:
-            print(f"refused: {law}, {n} discs: the pooled tests differ in "
-                  f"{', '.join(c for c in protocol if g[c].round(6).nunique() > 1)}")
-            return 2
-    seeds = per_seed_phi(results)
+    seeds = per_seed_phi(results, args.strength, args.admit)
     if not len(seeds):
-        print("no complete tests yet")
+        print("no specimen with a usable test at every load yet")
         return 1
-    excluded = results[~results["complete"].astype(bool)]
+    excluded = results[~statistics.usable(results, args.admit, args.strength).to_numpy()]
     names = ", ".join(str(d) for d in args.run_dirs)
     print(f"## φ per specimen ({names})\n")
     print(markdown_table(summary(seeds)))
@@ -139,10 +131,10 @@ def main(argv=None) -> int:
         print("\n## Size effect (per-seed φ, Welch t-test)\n")
         print(markdown_table(effect))
     print("\n## τ_f per load\n")
-    print(markdown_table(load_spread(results)))
+    print(markdown_table(load_spread(results, args.strength, args.admit)))
     print("\n\\* the peak lies within 0.1 mm of the end of the shear: that τ_f is a lower bound")
     if len(excluded):
-        print("\nleft out (incomplete): " + ", ".join(excluded["test_id"]))
+        print("\nleft out (not usable): " + ", ".join(excluded["test_id"]))
     return 0
 
 

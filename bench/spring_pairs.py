@@ -12,29 +12,30 @@ tau curves side by side.
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
-from shearbox import analysis
+from shearbox import analysis, statistics
 
 A, B = "spring", "spring_builtin"
 
 
-def paired(results: pd.DataFrame, column: str) -> pd.DataFrame:
-    done = results[results["complete"].astype(bool)]
+def paired(results: pd.DataFrame, column: str, admit: str = "finished") -> pd.DataFrame:
+    """One row per specimen and load usable under both laws (statistics.usable), a column
+    per law."""
+    done = results[statistics.usable(results, admit, column).to_numpy()]
     wide = done.pivot_table(index=["specimen_id", "sigma_kpa"], columns="law", values=column)
     return wide.dropna(subset=[A, B]) if {A, B} <= set(wide.columns) else wide.iloc[0:0]
 
 
 def interval(diff: np.ndarray, level: float = 0.95) -> str:
-    if len(diff) < 2:
+    """The paired differences' mean and t-interval (statistics.paired_difference)."""
+    d = statistics.paired_difference(np.asarray(diff, float), np.zeros(len(diff)), level)
+    if d.n < 2:
         return "n/a"
-    half = stats.t.ppf(0.5 + level / 2, len(diff) - 1) * diff.std(ddof=1) / math.sqrt(len(diff))
-    return f"{diff.mean():+.2f} (95 %: {diff.mean() - half:+.2f} to {diff.mean() + half:+.2f}, n = {len(diff)})"
+    return f"{d.mean:+.2f} (95 %: {d.low:+.2f} to {d.high:+.2f}, n = {d.n})"
 
 
 def main() -> int:
@@ -52,17 +53,17 @@ def main() -> int:
         diff = (wide[A] - wide[B]).to_numpy()
         rel = ((wide[A] - wide[B]) / wide[B]).to_numpy() * 100
         print(f"  {A} - {B}: {interval(diff)} kPa; relative {interval(rel)} %")
-    rows = []
-    for (specimen, law), group in results[results["complete"].astype(bool)].groupby(["specimen_id", "law"]):
-        rows.append({"specimen": specimen, "law": law,
-                     "phi_peak": analysis.fit_through_origin(group["sigma_kpa"], group["tau_peak_kpa"]).phi_deg,
-                     "phi_last_half": analysis.fit_through_origin(group["sigma_kpa"], group["tau_cv_kpa"]).phi_deg})
-    phi = pd.DataFrame(rows).pivot(index="specimen", columns="law")
-    print("\nphi (c = 0) per specimen, degrees")
-    print(phi.to_string(float_format=lambda v: f"{v:.2f}"))
-    for name in ("phi_peak", "phi_last_half"):
-        diff = (phi[(name, A)] - phi[(name, B)]).dropna().to_numpy()
-        print(f"  {name}: {A} - {B} = {interval(diff)} deg")
+    print("\nphi (c = 0) per specimen, degrees (statistics.specimen_phis: a specimen with "
+          "a usable test at every load)")
+    for name, column in (("phi_peak", "tau_peak_kpa"), ("phi_last_half", "tau_cv_kpa")):
+        phis, left_out = statistics.specimen_phis(results, value=column, admit="finished")
+        for line in left_out:
+            print(f"  left out of {name}: {line}")
+        pairs, _ = statistics.paired_specimens(phis, "law", A, B, by=("n_particles",))
+        print(f"  {name}:")
+        print(pairs.rename(columns={"phi_deg_a": A, "phi_deg_b": B})[
+            ["specimen", A, B]].to_string(index=False, float_format=lambda v: f"{v:.2f}"))
+        print(f"  {name}: {A} - {B} = {interval(pairs['dphi_deg'].to_numpy())} deg")
     if args.figure:
         import matplotlib
         matplotlib.use("Agg")

@@ -6,7 +6,8 @@ its status.json (shearbox run writes them), summed per stage and law.
 
 With ``--full-study``, also the cost of the paper's whole study (2 sizes x 4 loads x
 spring, distance, hertz_mindlin; 3 mm of shear) under each protocol of FULL_STUDY:
-atom-steps counted exactly (atoms of the assembled box x steps), hours from the throughput
+atom-steps counted from the geometry (shearbox.cost: atoms of the box shearbox builds for
+each size's case file x steps), hours from the throughput
 (atom-steps per wall second of the shear stages) that the given runs measured per law.
 
 Only finished stages count; a failed or interrupted stage is listed apart. Wall times
@@ -16,30 +17,40 @@ are those of the machine as it was (say how loaded it was when quoting them).
 from __future__ import annotations
 
 import argparse
-import json
 from collections import defaultdict
 from pathlib import Path
+
+from shearbox import cost, readers, sweep
 
 
 def stage_rows(run_dir: Path):
     """(kind, law, n_particles, stage, state, wall_s, steps) for every stage on disk."""
     for status_path in sorted(run_dir.glob("specimens/*/status.json")):
-        status = json.loads(status_path.read_text())
+        status = readers.read_status(status_path) or {}
         n = status_path.parent.name.split("-")[0].lstrip("n")
         for stage, state in status.get("stages", {}).items():
             yield ("specimen", "-", n, stage, state,
                    status.get("wall_s", {}).get(stage), status.get("steps", {}).get(stage))
     for status_path in sorted(run_dir.glob("tests/*/status.json")):
-        status = json.loads(status_path.read_text())
-        test = json.loads((status_path.parent / "test.json").read_text())
+        status = readers.read_status(status_path) or {}
+        test = readers.read_test_json(status_path.parent / "test.json")
         for stage, state in status.get("stages", {}).items():
             yield ("test", test["law"], str(test["n_particles"]), stage, state,
                    status.get("wall_s", {}).get(stage), status.get("steps", {}).get(stage))
 
 
-#: atoms of the assembled box (grains + wall discs + plate) of the paper's two sizes, as
-#: the full-size runs wrote them (assembled.data)
-BOX_ATOMS = {1500: 2117, 2000: 2625}
+#: the paper's study, 3 mm protocol: its two sizes' case files, whose boxes are counted by
+#: the geometry that builds them (shearbox.cost.box_atoms: 2117 and 2629 atoms; the 2000-disc
+#: box as assembled had 2625, its specimen's height being estimated here)
+ROOT = Path(__file__).resolve().parent.parent
+SIZE_CASES = {1500: ROOT / "cases" / "maru2019_fast.toml",
+              2000: ROOT / "cases" / "maru2019_fast_n2000.toml"}
+
+
+def box_atoms() -> dict[int, int]:
+    """Atoms of the assembled box (grains + wall discs + plate) of each size."""
+    return {n: cost.box_atoms(sweep.variant_case(path, sweep.Variant("base")), n)
+            for n, path in SIZE_CASES.items()}
 #: per protocol and law: (dt s, V m/s, compaction s). The compaction runs to its criterion:
 #: 0.026 s for spring, 0.03 s for hertz_mindlin at their creep-free steps (docs/results);
 #: the full 0.05 s for the distance law (it never settles) and at the paper's unstable step
@@ -70,10 +81,10 @@ def throughput(run_dirs) -> dict[str, float]:
     work = defaultdict(lambda: [0.0, 0.0])
     for run_dir in run_dirs:
         for status_path in sorted(run_dir.glob("tests/*/status.json")):
-            status = json.loads(status_path.read_text())
+            status = readers.read_status(status_path) or {}
             if status.get("stages", {}).get("shear") != "done":
                 continue
-            law = json.loads((status_path.parent / "test.json").read_text())["law"]
+            law = readers.read_test_json(status_path.parent / "test.json")["law"]
             atoms = _data_atoms(status_path.parent / "assembled.data") or 0
             work[law][0] += atoms * int(status["steps"]["shear"])
             work[law][1] += float(status["wall_s"]["shear"])
@@ -84,11 +95,12 @@ def full_study(rates: dict[str, float]) -> None:
     print("\n| protocol | law | atom-steps | M atom-steps/s (measured) | hours, one core |")
     print("| --- | --- | --- | --- | --- |")
     totals = {}
+    atoms_per_size = box_atoms()
     for name, laws in FULL_STUDY.items():
         total_steps = total_h = 0.0
         for law, (dt, velocity, compact_s) in laws.items():
-            steps = sum(atoms * (SHEAR_M / (velocity * dt) + compact_s / dt)
-                        for atoms in BOX_ATOMS.values() for _ in range(4))
+            steps = sum(4 * cost.test_cost(atoms, dt, velocity, SHEAR_M, compact_s).atom_steps
+                        for atoms in atoms_per_size.values())
             rate = rates.get(law, float("nan"))
             hours = steps / rate / 3600
             total_steps += steps

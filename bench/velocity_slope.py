@@ -10,11 +10,12 @@ at 1 mm/s. A slope fitted over a wide lever (5 to 30 mm/s), where the slow runs 
 bounds the 1 to 5 mm/s difference with far fewer runs, under a stated model of how phi
 depends on velocity.
 
-The run folders are pooled as in velocity_pairs.py (same Delta t ratio and shear distance,
-no test twice at one velocity). phi (eq. 10 through the origin, peak strengths) is taken for
-each specimen (law, size, seed) at each velocity over every load of the study, or over
-``--loads`` only; a specimen-velocity with fewer loads is left out. Then, per law and size,
-ordinary least squares with one intercept per specimen (statsmodels):
+The run folders are pooled as in velocity_pairs.py (shearbox.compare.pool: their cases may
+differ only in the shear velocity; no test twice at one velocity). phi (eq. 10 through the
+origin, on --strength, tau_f by default) is taken for each specimen (law, size, seed) at
+each velocity by the one per-specimen rule (shearbox.statistics.specimen_phis: usable at
+every load of the study, or at ``--loads`` only). Then, per law and size, ordinary least
+squares with one intercept per specimen (shearbox.statistics.rate_fits, statsmodels):
 
 * ``phi ~ specimen + b * g(V)`` for g(V) = V (linear in the inertial number I, the leading
   order for a contact law without rate-dependent friction), sqrt(V) and ln(V) (steeper at
@@ -32,108 +33,54 @@ information on the slope and are left out of the fits.
 
 from __future__ import annotations
 
-import math
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import statsmodels.formula.api as smf
-from statsmodels.stats.anova import anova_lm
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import velocity_pairs  # noqa: E402  (pooling and protocol rules are the same)
 
-from shearbox import analysis  # noqa: E402
+from shearbox import statistics  # noqa: E402
 from shearbox.report import markdown_table  # noqa: E402
 
-MODELS = {"linear in V": np.asarray, "sqrt V": np.sqrt, "ln V": np.log}
-INVERSE = {"linear in V": lambda y: y, "sqrt V": lambda y: y * y, "ln V": math.exp}
-HAS_LIMIT = {"linear in V", "sqrt V"}     # g(0) = 0; ln V has no quasi-static limit
+MODELS = {m.name: m.g for m in statistics.RATE_MODELS}
 TOLERANCE_DEG = 0.5
+BY = velocity_pairs.BY
 
 
-def specimen_phis(results: pd.DataFrame, loads: set[float] | None = None) -> pd.DataFrame:
-    """One row per (law, size, seed, velocity) complete at every load: phi through the
-    origin. ``loads``: use only these loads (kPa), for every specimen."""
-    done = results[results["complete"].astype(bool)]
-    if loads is not None:
-        done = done[done["sigma_kpa"].isin(loads)]
-        wanted = {key: set(loads) for key in done.groupby(["law", "n_particles"]).groups}
-    else:
-        wanted = results.groupby(["law", "n_particles"])["sigma_kpa"].agg(set).to_dict()
-    rows = []
-    for (law, n, seed, v), g in done.groupby(["law", "n_particles", "seed", "velocity_mm_s"]):
-        if set(g["sigma_kpa"]) != wanted[(law, n)]:
-            print(f"left out: {law}, {n} discs, seed {seed} at {v:g} mm/s: complete at "
-                  f"{len(g)} of {len(wanted[(law, n)])} loads\n")
-            continue
-        fit = analysis.fit_through_origin(g["sigma_kpa"], g["tau_peak_kpa"])
-        rows.append({"law": law, "n_particles": int(n), "seed": int(seed),
-                     "velocity_mm_s": float(v), "phi_deg": fit.phi_deg,
-                     "inertial_number": float(g["inertial_number"].max())})
-    return pd.DataFrame(rows)
-
-
-def _on_lever(phis: pd.DataFrame) -> pd.DataFrame:
-    """Only specimens seen at two velocities or more say anything about the slope."""
-    counts = phis.groupby("seed")["velocity_mm_s"].transform("nunique")
-    return phis[counts >= 2].assign(specimen=lambda d: d["seed"].astype(str))
+def specimen_phis(results: pd.DataFrame, loads: set[float] | None = None,
+                  strength: str = "tau_f_kpa", admit: str = "critical_state") -> pd.DataFrame:
+    """One row per (law, size, specimen, velocity) usable at every load of the study (of
+    its law and size, across all velocities), or at ``loads`` only: the one per-specimen
+    rule, statistics.specimen_phis."""
+    phis, left_out = statistics.specimen_phis(results, by=BY, value=strength, admit=admit,
+                                              loads=loads, loads_by=("law", "n_particles"))
+    for line in left_out:
+        print(f"left out: {line}\n")
+    if len(phis):
+        top = results.groupby(list(BY))["inertial_number"].max()
+        phis["inertial_number"] = [float(top[tuple(r[c] for c in BY)]) for _, r in phis.iterrows()]
+    return phis
 
 
 def fit_models(phis: pd.DataFrame, protocol: float, target: float) -> pd.DataFrame:
-    """One row per model of phi(V) for one law and size: slope, predicted
-    phi(protocol) - phi(target) with its 95 % interval, residual SD, lack-of-fit p."""
-    data = _on_lever(phis)
-    if data.empty:
-        return pd.DataFrame()
-    levels = data["velocity_mm_s"].nunique()
-    free = smf.ols("phi_deg ~ C(specimen) + C(velocity_mm_s)", data=data).fit() if levels > 2 else None
-    rows = []
-    for name, g in MODELS.items():
-        data = data.assign(g=g(data["velocity_mm_s"].to_numpy(float)))
-        model = smf.ols("phi_deg ~ C(specimen) + g", data=data).fit()
-        lever = float(g(np.array([protocol]))[0] - g(np.array([target]))[0])
-        low, high = (lever * model.conf_int(0.05).loc["g"]).sort_values()
-        lack_of_fit = math.nan
-        if free is not None and free.df_resid > 0:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                lack_of_fit = float(anova_lm(model, free)["Pr(>F)"].iloc[1])
-        # on the 95 % bound of the slope: the fastest V whose phi stays within the
-        # tolerance of phi(target), and of the V -> 0 limit (the threshold of part 4)
-        steepest = float(np.abs(model.conf_int(0.05).loc["g"]).max())
-        step = TOLERANCE_DEG / steepest
-        v_within_target = INVERSE[name](float(g(np.array([target]))[0]) + step)
-        v_quasi_static = INVERSE[name](step) if name in HAS_LIMIT else math.nan
-        rows.append({"model": name, "specimens": data["seed"].nunique(), "phis": len(data),
-                     "slope": float(model.params["g"]), "slope_se": float(model.bse["g"]),
-                     "slope_p": float(model.pvalues["g"]),
-                     "dphi": lever * float(model.params["g"]), "low": float(low),
-                     "high": float(high), "residual_sd": math.sqrt(model.scale),
-                     "df": int(model.df_resid), "lack_of_fit_p": lack_of_fit,
-                     "v_within_target": v_within_target, "v_quasi_static": v_quasi_static,
-                     "within": bool(-TOLERANCE_DEG <= low and high <= TOLERANCE_DEG)})
-    return pd.DataFrame(rows)
+    """statistics.rate_fits: phi ~ specimen + b g(V) for each model of RATE_MODELS."""
+    return statistics.rate_fits(phis, protocol, target, tolerance_deg=TOLERANCE_DEG)
 
 
 def measured_difference(phis: pd.DataFrame, protocol: float, target: float) -> dict | None:
-    """phi(protocol) - phi(target) from the free-level model, when both were run."""
-    data = _on_lever(phis)
-    if not {protocol, target} <= set(data["velocity_mm_s"]):
-        return None
-    data = data.assign(level=data["velocity_mm_s"].map(lambda v: f"v{v:g}"))
-    model = smf.ols(f"phi_deg ~ C(specimen) + C(level, Treatment('v{target:g}'))",
-                    data=data).fit()
-    term = f"C(level, Treatment('v{target:g}'))[T.v{protocol:g}]"
-    low, high = model.conf_int(0.05).loc[term]
-    both = data.groupby("seed")["velocity_mm_s"].agg(lambda v: {protocol, target} <= set(v))
-    return {"dphi": float(model.params[term]), "low": float(low), "high": float(high),
-            "specimens_at_both": int(both.sum()), "df": int(model.df_resid)}
+    """statistics.measured_rate_difference: one free level a velocity."""
+    return statistics.measured_rate_difference(phis, protocol, target)
 
 
 _f = velocity_pairs._f
+
+
+def _on_lever(phis: pd.DataFrame) -> pd.DataFrame:
+    counts = phis.groupby("specimen")["velocity_mm_s"].transform("nunique")
+    return phis[counts >= 2]
 
 
 def slope_figure(phis: pd.DataFrame, fits: pd.DataFrame, path: Path, title: str,
@@ -189,14 +136,15 @@ def main(argv=None) -> int:
     results = velocity_pairs.pooled(args)
     if results is None:
         return 2
-    phis = specimen_phis(results, set(args.loads) if args.loads else None)
+    phis = specimen_phis(results, set(args.loads) if args.loads else None, args.strength,
+                         args.admit)
     drawn = False
     for (law, n), group in phis.groupby(["law", "n_particles"]):
         print(f"## {law}, {n} discs: φ per specimen and velocity\n")
-        grid = group.pivot(index="seed", columns="velocity_mm_s", values="phi_deg")
+        grid = group.pivot(index="specimen", columns="velocity_mm_s", values="phi_deg")
         table = grid.map(lambda x: _f(x, ".2f"))
         table.columns = [f"φ at {v:g} mm/s (°)" for v in grid.columns]
-        print(markdown_table(table.reset_index().rename(columns={"seed": "specimen (seed)"})))
+        print(markdown_table(table.reset_index()))
         means = group.groupby("velocity_mm_s").agg(phi=("phi_deg", "mean"), sd=("phi_deg", "std"),
                                                    k=("phi_deg", "size"), I=("inertial_number", "max"))
         print("\n" + markdown_table(pd.DataFrame({

@@ -4,7 +4,6 @@ import importlib.util
 import math
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import pytest
 
@@ -61,41 +60,23 @@ def test_a_protocol_missing_a_load_has_no_phi(protocol_check):
     assert math.isnan(rows.loc["study", "dphi_vs_reference_044_deg"])
 
 
-def _test(seed, sigma, velocity, tau, dt_ratio=0.44, run="a"):
-    return {"test_id": f"n1500-s{seed}-spring-{sigma:g}kpa", "run": run, "law": "spring",
+def _test(seed, sigma, velocity, tau, state="critical_state"):
+    return {"test_id": f"n1500-s{seed}-spring-{sigma:g}kpa", "law": "spring",
             "n_particles": 1500, "seed": seed, "sigma_kpa": sigma, "velocity_mm_s": velocity,
-            "dt_ratio": dt_ratio, "shear_distance_mm": 3.0, "complete": True,
-            "tau_peak_kpa": tau, "tau_residual_kpa": 0.9 * tau, "inertial_number": 1e-4}
+            "complete": True, "strength_state": state, "tau_f_kpa": tau,
+            "tau_cv_kpa": 0.9 * tau, "inertial_number": 1e-5 * velocity}
 
 
-def test_velocity_pairs_refuses_another_step(velocity_pairs):
-    results = pd.DataFrame([_test(1, 100, 5, 30.0), _test(1, 100, 15, 28.0, dt_ratio=0.75)])
-    assert "dt_ratio" in velocity_pairs.check_protocols(results)
-    twice = pd.DataFrame([_test(1, 100, 15, 30.0), _test(1, 100, 15, 30.0, run="b")])
-    assert "twice" in velocity_pairs.check_protocols(twice)
-
-
-def test_velocity_pairs_pairs_by_specimen_and_load(velocity_pairs):
-    # seed 1 strengths tan(20 deg) * sigma at 5 mm/s and tan(18 deg) * sigma at 15 mm/s
+def test_velocity_pairs_tabulates_loads_usable_at_both_velocities(velocity_pairs):
     slow, fast = math.tan(math.radians(20)), math.tan(math.radians(18))
     rows = [_test(1, s, 5, slow * s) for s in (100, 400)]
     rows += [_test(1, s, 15, fast * s) for s in (100, 400)] + [_test(2, 100, 15, 30.0)]
-    pairs = velocity_pairs.paired(pd.DataFrame(rows), 5.0, 15.0)
-    assert len(pairs) == 2          # seed 2 has no partner at 5 mm/s
-    spec = velocity_pairs.per_specimen(pairs).iloc[0]
-    assert spec["dphi"] == pytest.approx(2.0, abs=1e-9)
-    # a specimen paired at fewer loads than the study has is left out
-    assert not len(velocity_pairs.per_specimen(pairs[pairs["sigma_kpa"] == 100],
-                                               {("spring", 1500): {100, 400}}))
-
-
-def test_velocity_pairs_interval_by_hand(velocity_pairs):
-    d = velocity_pairs.difference(np.array([1.0, 2.0, 3.0]))
-    # mean 2, SD 1, t(0.975, 2) = 4.302653 -> half-width 4.302653 / sqrt(3) = 2.484139
-    assert (d["mean"], d["sd"]) == pytest.approx((2.0, 1.0))
-    assert (d["low"], d["high"]) == pytest.approx((2.0 - 2.484139, 2.0 + 2.484139), abs=1e-5)
-    # t = 2 / (1 / sqrt 3) = 3.4641 on 2 degrees of freedom: p = 0.07418
-    assert d["p"] == pytest.approx(0.07418, abs=1e-4)
+    rows += [_test(2, 100, 5, 30.0, state="unfinished")]    # not usable: no pair
+    table = velocity_pairs.load_table(pd.DataFrame(rows), 5.0, 15.0, "critical_state",
+                                      "tau_f_kpa")
+    assert list(table["σ (kPa)"]) == ["100", "400"]
+    rel = 100 * (slow / fast - 1)
+    assert table["mean Δτ (%)"].iloc[0] == f"{rel:+.1f}"
 
 
 @pytest.fixture(scope="module")
@@ -105,42 +86,17 @@ def velocity_slope():
 
 def _phis(values):
     """(seed, velocity, phi) triples as specimen_phis returns them."""
-    return pd.DataFrame([{"law": "spring", "n_particles": 1500, "seed": s, "velocity_mm_s": v,
-                          "phi_deg": p, "inertial_number": 1e-5 * v} for s, v, p in values])
+    return pd.DataFrame([{"law": "spring", "n_particles": 1500, "specimen": f"n1500-s{s}",
+                          "seed": s, "velocity_mm_s": v, "phi_deg": p,
+                          "inertial_number": 1e-5 * v} for s, v, p in values])
 
 
-def test_velocity_slope_recovers_an_exact_slope(velocity_slope):
-    # phi = specimen + 0.05 deg per mm/s, nothing else: phi(5) - phi(1) = 0.2 deg exactly
+def test_velocity_slope_uses_the_library_rate_fit(velocity_slope):
+    # the fits themselves are tested in tests/analysis/test_statistics.py
     values = [(s, v, 17.0 + s + 0.05 * v) for s in (1, 2, 3) for v in (5, 15, 30)]
     fits = velocity_slope.fit_models(_phis(values), protocol=5.0, target=1.0).set_index("model")
-    linear = fits.loc["linear in V"]
-    assert linear["slope"] == pytest.approx(0.05)
-    assert (linear["dphi"], linear["low"], linear["high"]) == pytest.approx((0.2, 0.2, 0.2), abs=1e-9)
-    assert linear["within"]
-    # sqrt V cannot fit a straight line exactly: residuals, and a lack of fit it detects
-    assert fits.loc["sqrt V", "residual_sd"] > 0.01
-    assert fits.loc["sqrt V", "lack_of_fit_p"] < 0.01
-
-
-def test_velocity_slope_interval_by_hand(velocity_slope):
-    noise = {(1, 5): 0.3, (1, 30): -0.2, (2, 5): -0.4, (2, 30): 0.1, (2, 15): 0.5}
-    values = [(s, v, 18.0 + s - 0.04 * v + e) for (s, v), e in noise.items()]
-    values.append((3, 15, 25.0))       # one velocity only: no say on the slope
-    fits = velocity_slope.fit_models(_phis(values), 5.0, 1.0).set_index("model")
-    linear = fits.loc["linear in V"]
-    # within-specimen least squares by hand
-    frame = _phis(values)
-    frame = frame[frame["seed"] != 3]
-    x = frame["velocity_mm_s"] - frame.groupby("seed")["velocity_mm_s"].transform("mean")
-    y = frame["phi_deg"] - frame.groupby("seed")["phi_deg"].transform("mean")
-    b = float((x * y).sum() / (x * x).sum())
-    df = len(frame) - 2 - 1
-    se = math.sqrt(float(((y - b * x) ** 2).sum()) / df / float((x * x).sum()))
-    assert linear["specimens"] == 2 and linear["df"] == df == 2
-    assert linear["slope"] == pytest.approx(b)
-    assert linear["slope_se"] == pytest.approx(se)
-    half = 4.0 * se * 4.30265273       # lever g(5) - g(1) = 4, t(0.975, 2)
-    assert (linear["low"], linear["high"]) == pytest.approx((4 * b - half, 4 * b + half))
+    assert fits.loc["linear in V", "slope"] == pytest.approx(0.05)
+    assert velocity_slope.measured_difference(_phis(values), 5.0, 1.0) is None
 
 
 def test_velocity_slope_leaves_out_a_specimen_short_of_loads(velocity_slope):
@@ -150,22 +106,9 @@ def test_velocity_slope_leaves_out_a_specimen_short_of_loads(velocity_slope):
     phis = velocity_slope.specimen_phis(pd.DataFrame(rows))
     assert list(phis["seed"]) == [1, 1]
     assert phis["phi_deg"].to_numpy() == pytest.approx([18.95, 18.7])
+    assert phis["inertial_number"].to_numpy() == pytest.approx([5e-5, 3e-4])
     # with --loads 100 the second specimen joins
     assert len(velocity_slope.specimen_phis(pd.DataFrame(rows), {100.0})) == 3
-
-
-def test_velocity_slope_quasi_static_threshold(velocity_slope):
-    # an exact slope of 0.05 deg per mm/s: phi leaves 0.5 deg of its V -> 0 limit at 10 mm/s
-    values = [(s, v, 17.0 + s + 0.05 * v) for s in (1, 2) for v in (5, 30)]
-    fits = velocity_slope.fit_models(_phis(values), 5.0, 1.0).set_index("model")
-    assert fits.loc["linear in V", "v_quasi_static"] == pytest.approx(10.0)
-    assert fits.loc["linear in V", "v_within_target"] == pytest.approx(11.0)   # 1 + 10
-    assert math.isnan(fits.loc["ln V", "v_quasi_static"])
-    # phi = specimen + 0.5 sqrt(V): within 0.5 deg of 1 mm/s up to (1 + 1)^2 = 4 mm/s,
-    # of V -> 0 up to 1 mm/s
-    values = [(s, v, 17.0 + s + 0.5 * math.sqrt(v)) for s in (1, 2) for v in (5, 30)]
-    root = velocity_slope.fit_models(_phis(values), 5.0, 1.0).set_index("model").loc["sqrt V"]
-    assert (root["v_within_target"], root["v_quasi_static"]) == pytest.approx((4.0, 1.0))
 
 
 def test_velocity_slope_figure(velocity_slope, tmp_path):
@@ -174,6 +117,20 @@ def test_velocity_slope_figure(velocity_slope, tmp_path):
     fits = velocity_slope.fit_models(_phis(values), 5.0, 1.0)
     velocity_slope.slope_figure(_phis(values), fits, path, "test", {"target 1 mm/s": 1.0})
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_paper_conclusions_per_seed_rule_is_the_library_one():
+    conclusions = _bench("paper_conclusions")
+    t = math.tan(math.radians(20))
+    rows = [_test(1, s, 5, t * s) for s in (100, 400)] + [_test(2, 100, 5, t * 100)]
+    phis = conclusions.per_seed_phi(pd.DataFrame(rows))
+    assert list(phis["specimen"]) == ["n1500-s1"] and phis["phi_deg"].iloc[0] == pytest.approx(20.0)
+
+
+def test_study_cost_counts_the_boxes_from_the_geometry():
+    study_cost = _bench("study_cost")
+    atoms = study_cost.box_atoms()
+    assert atoms[1500] == 2117 and abs(atoms[2000] - 2625) <= 8
 
 
 def test_spring_pairs_pair_by_specimen_and_load_and_give_a_t_interval():
@@ -186,7 +143,7 @@ def test_spring_pairs_pair_by_specimen_and_load_and_give_a_t_interval():
                              "tau_peak_kpa": 0.5 * sigma + extra, "complete": True})
     rows.append({"specimen_id": "n300-s4", "sigma_kpa": 100.0, "law": "spring",   # no partner
                  "tau_peak_kpa": 99.0, "complete": True})
-    wide = pairs.paired(pd.DataFrame(rows), "tau_peak_kpa")
+    wide = pairs.paired(pd.DataFrame(rows).assign(strength_state="unfinished"), "tau_peak_kpa")
     assert len(wide) == 6
     diff = (wide["spring"] - wide["spring_builtin"]).to_numpy()
     assert sorted(diff) == [1.0, 1.0, 2.0, 2.0, 3.0, 3.0]
