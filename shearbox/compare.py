@@ -32,6 +32,11 @@ POOLED_FREELY = ("study.name", "study.description", "study.seeds", "study.sizes"
                  "study.laws", "output.visual_tests", "output.visual_every_m")
 
 
+#: the compared "setting" that is no case key: the contact law, each test's own (the same
+#: specimens sheared under two laws are paired like two velocities)
+LAW = "law"
+
+
 class CompareError(ValueError):
     """Folders that cannot be pooled: one line per reason."""
 
@@ -105,10 +110,12 @@ def pool(run_dirs: Sequence[str | Path], compared: Sequence[str] = (),
     cases = {label: resolved_case(d) for label, d in zip(labels, run_dirs)}
     known = set().union(*(flatten(c).keys() for c in cases.values()))
     for key in compared:
+        if key == LAW:
+            continue
         if not any(_named(k, [key]) for k in known):
             raise CompareError(f"--compare {key}: no such setting in the folders' case.json "
                                "(a dotted key such as shear.velocity_m_s or time.dt_s)")
-    refused, varied = differences(cases, compared)
+    refused, varied = differences(cases, [k for k in compared if k != LAW])
     if refused:
         raise CompareError("the folders differ in more than the compared settings ("
                            + (", ".join(compared) or "none named") + "): "
@@ -123,6 +130,8 @@ def pool(run_dirs: Sequence[str | Path], compared: Sequence[str] = (),
         flat = flatten(cases[label])
         frame = found.results.assign(run=label)
         for key in compared:
+            if key == LAW:
+                continue          # each test carries its own law
             values = {k: v for k, v in flat.items() if _named(k, [key])}
             frame[key] = (json.dumps(next(iter(values.values())))
                           if len(values) == 1 else json.dumps(values, sort_keys=True)) \
@@ -164,16 +173,40 @@ def compare(pooled: Pool, value: str = "tau_f_kpa", admit: str = "critical_state
     so that each φ rests on the same loads), their intervals, and for every two settings
     the paired difference over the specimens seen at both."""
     results = pooled.results.assign(setting=setting_label(pooled))
-    by = ["law", "n_particles", "setting"]
-    loads_by = by if _named("study.normal_stresses_pa", pooled.compared) \
-        else ["law", "n_particles"]
+    # the law is a group unless it is what is compared; then it is part of the setting
+    group = ["n_particles"] if LAW in pooled.compared else ["law", "n_particles"]
+    by = group + ["setting"]
+    loads_by = by if _named("study.normal_stresses_pa", pooled.compared) else group
     phis, left_out = statistics.specimen_phis(results, by=by, value=value, admit=admit,
                                               loads_by=loads_by)
     intervals = statistics.specimen_intervals(phis, by=by, level=level)
     pair_tables = []
     for a, b in itertools.combinations(sorted(phis["setting"].unique()), 2):
-        _, table = statistics.paired_specimens(phis, "setting", a, b,
-                                               by=("law", "n_particles"), level=level)
+        _, table = statistics.paired_specimens(phis, "setting", a, b, by=group, level=level)
         pair_tables.append(table)
     pairs = pd.concat(pair_tables, ignore_index=True) if pair_tables else pd.DataFrame()
+    if LAW in pooled.compared:            # the tables keep a law column: "compared"
+        for frame in (phis, intervals, pairs):
+            if len(frame.columns):
+                frame.insert(0, "law", "compared")
     return Comparison(specimens=phis, intervals=intervals, pairs=pairs, left_out=left_out)
+
+
+def rate_fits(comparison: Comparison, protocol_mm_s: float, target_mm_s: float,
+              tolerance_deg: float = 0.5, level: float = 0.95) -> pd.DataFrame:
+    """When the velocity alone is compared: statistics.rate_fits per law and size on the
+    per-specimen φ (settings ``shear.velocity_m_s=V``, V in m/s)."""
+    rows = []
+    phis = comparison.specimens
+    key = "shear.velocity_m_s="
+    if not len(phis) or not phis["setting"].str.fullmatch(key + r"[^,]+").all():
+        return pd.DataFrame()
+    phis = phis.assign(velocity_mm_s=1e3 * phis["setting"].str[len(key):].astype(float))
+    for (law, n), group in phis.groupby(["law", "n_particles"], sort=True):
+        fits = statistics.rate_fits(group, protocol_mm_s, target_mm_s,
+                                    tolerance_deg=tolerance_deg, level=level)
+        if len(fits):
+            fits.insert(0, "n_particles", n)
+            fits.insert(0, "law", law)
+            rows.append(fits)
+    return pd.concat(rows, ignore_index=True) if rows else pd.DataFrame()

@@ -17,7 +17,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--compare", action="append", default=[], metavar="KEY",
                         help="a case setting the folders may differ in, as a dotted key of "
                              "case.json (shear.velocity_m_s, time.dt_s; a table name such "
-                             "as shear admits all its keys); repeat for several")
+                             "as shear admits all its keys), or law (pairs the laws on the "
+                             "same specimens); repeat for several")
     parser.add_argument("--laws", nargs="+", default=None, help="only these laws")
     parser.add_argument("--strength", default="tau_f_kpa",
                         choices=("tau_f_kpa", "tau_cv_kpa", "tau_peak_kpa"),
@@ -29,6 +30,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "fixed-length 3 mm studies; any: incomplete ones too)")
     parser.add_argument("--level", type=float, default=0.95,
                         help="confidence level of the intervals (default %(default)g)")
+    parser.add_argument("--protocol", type=float, default=5.0, metavar="MM_S",
+                        help="with --compare shear.velocity_m_s alone: the rate-law fits "
+                             "predict phi at this velocity (mm/s, default %(default)g) ...")
+    parser.add_argument("--target", type=float, default=1.0, metavar="MM_S",
+                        help="... minus phi at this one (mm/s, default %(default)g)")
     parser.add_argument("-o", "--output", type=Path, default=None,
                         help="also write compare_specimens.csv, compare_intervals.csv and "
                              "compare_pairs.csv into this folder")
@@ -86,8 +92,25 @@ def main(args: argparse.Namespace) -> int:
             f"{level} interval (°)": [f"{_f(a, '+.2f')} to {_f(b, '+.2f')}"
                                       for a, b in zip(t["low_deg"], t["high_deg"])],
             "paired t-test p": t["p"].map(lambda x: _f(x, ".3f"))})))
+    fits = compare.rate_fits(found, args.protocol, args.target, level=args.level) \
+        if args.compare == ["shear.velocity_m_s"] else pd.DataFrame()
+    if len(fits):
+        print(f"\n## Rate laws: φ = specimen + b·g(V); Δφ = φ at {args.protocol:g} − φ at "
+              f"{args.target:g} mm/s\n")
+        print(markdown_table(pd.DataFrame({
+            "law": fits["law"], "discs": fits["n_particles"], "g(V)": fits["model"],
+            "specimens": fits["specimens"],
+            "b (° per unit g)": [f"{b:+.4f} ± {e:.4f}" for b, e in zip(fits["slope"], fits["slope_se"])],
+            "Δφ (°)": fits["dphi"].map(lambda x: _f(x, "+.2f")),
+            f"{level} interval (°)": [f"{_f(a, '+.2f')} to {_f(b, '+.2f')}"
+                                      for a, b in zip(fits["low"], fits["high"])],
+            "lack-of-fit p": fits["lack_of_fit_p"].map(lambda x: _f(x, ".2f")),
+            "fastest V within 0.5° of V → 0 (mm/s)": fits["v_quasi_static"].map(
+                lambda x: _f(x, ".1f"))})))
     if args.output:
         args.output.mkdir(parents=True, exist_ok=True)
+        if len(fits):
+            fits.to_csv(args.output / "compare_rate_fits.csv", index=False)
         found.specimens.to_csv(args.output / "compare_specimens.csv", index=False)
         found.intervals.to_csv(args.output / "compare_intervals.csv", index=False)
         found.pairs.to_csv(args.output / "compare_pairs.csv", index=False)

@@ -113,3 +113,28 @@ def test_the_command_prints_refuses_and_writes(tmp_path, capsys):
     assert "## Paired differences" in text and "| spring | 1500 |" in text
     for name in ("compare_specimens.csv", "compare_intervals.csv", "compare_pairs.csv"):
         assert (out / name).exists()
+
+
+def test_pairs_two_laws_on_the_same_specimens(tmp_path):
+    run = tmp_path / "run"
+    make_run(run, laws={"spring": 20.0, "distance": 25.0}, sigmas_kpa=SIGMAS, seeds=(1, 2, 3),
+             data_files=False)
+    write_case(run)
+    found = compare.compare(compare.pool([run], ["law"]))
+    row = found.pairs.iloc[0]
+    assert (row["setting_a"], row["setting_b"], row["n"]) == ("law=distance", "law=spring", 3)
+    assert row["mean_deg"] == pytest.approx(5.0, abs=0.5)
+    assert set(found.intervals["setting"]) == {"law=distance", "law=spring"}
+
+
+def test_rate_fits_over_three_velocities(tmp_path, capsys):
+    folders = []
+    for velocity, phi in ((0.005, 20.0), (0.015, 19.5), (0.03, 18.75)):  # -0.05 deg per mm/s
+        folders.append(_folder(tmp_path / f"v{velocity:g}", phi,
+                               **{"shear.velocity_m_s": velocity}))
+    found = compare.compare(compare.pool(folders, ["shear.velocity_m_s"]))
+    fits = compare.rate_fits(found, 5.0, 1.0).set_index("model")
+    assert fits.loc["linear in V", "specimens"] == 3
+    assert fits.loc["linear in V", "slope"] == pytest.approx(-0.05, abs=0.02)
+    assert cli.main(["compare", *map(str, folders), "--compare", "shear.velocity_m_s"]) == 0
+    assert "## Rate laws" in capsys.readouterr().out
