@@ -175,6 +175,7 @@ class SweepFile:
     variants: list[Variant]
     description: str = ""
     share_packing: bool = True
+    common: dict[str, Any] = field(default_factory=dict)
 
 
 def flatten_overrides(table: dict, prefix: str = "") -> dict[str, Any]:
@@ -289,7 +290,7 @@ def load_sweep(path: str | Path) -> SweepFile:
             raise SweepError(path, where, name, str(error), line=str(error)) from None
         variants.append(variant)
     return SweepFile(path=path, base=base, variants=variants, description=description,
-                     share_packing=share)
+                     share_packing=share, common=common)
 
 
 # --------------------------------------------------------------------------- running
@@ -466,11 +467,14 @@ def collect(base_path: Path, variants: Iterable[Variant], out_dir: Path) -> pd.D
 def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Path,
               jobs: int = 1, share_packing: bool = True, log=print,
               write_table: bool = True,
-              specimens_from: str | Path | None = None) -> pd.DataFrame | None:
+              specimens_from: str | Path | None = None,
+              common: dict[str, Any] | None = None) -> pd.DataFrame | None:
     """Run every variant (resumable) and write OUT/sweep.csv; returns the table
     (None with write_table=False, for a caller that tabulates a larger set itself).
     ``specimens_from``: a run folder whose packed specimens the shared packing takes over
-    where they are the base case's (shearbox.study.adopt_specimens)."""
+    where they are the base case's (shearbox.study.adopt_specimens). ``common``: the
+    overrides every variant shares (a sweep file's [common]): the shared packing is that
+    of the base case with them, so that a common change of the packing is shared too."""
     base_path, out_dir = Path(base_path), Path(out_dir)
     names = [v.name for v in variants]
     if len(set(names)) != len(names):
@@ -479,7 +483,7 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
     shared = None
     if share_packing:
         from shearbox import study
-        base = variant_case(base_path, Variant("base"))
+        base = variant_case(base_path, Variant("base", dict(common or {})))
         shared = out_dir / "_specimens"
         key = packing_key(base)
         pack_case = base

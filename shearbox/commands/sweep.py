@@ -56,7 +56,7 @@ def main(args: argparse.Namespace) -> int:
     if not args.report:
         sweep.run_sweep(found.base, chosen, out, jobs=args.jobs,
                         share_packing=found.share_packing, write_table=False,
-                        specimens_from=args.specimens_from)
+                        specimens_from=args.specimens_from, common=found.common)
     table = sweep.collect(found.base, found.variants, out)
     out.mkdir(parents=True, exist_ok=True)
     table.to_csv(out / "sweep.csv", index=False)

@@ -39,6 +39,7 @@ def test_variants_with_common_overrides_in_both_key_spellings(tmp_path):
     """)
     found = sweep.load_sweep(path)
     assert found.base == QUICK and found.description == "two velocities" and found.share_packing
+    assert found.common == {"study.laws": ["spring"], "time.dt_s": 5e-7}
     v5, v25 = found.variants
     assert (v5.name, v5.note) == ("v5", "5 mm/s")
     assert v5.overrides == {"study.laws": ["spring"], "time.dt_s": 5e-7,
