@@ -35,7 +35,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from shearbox import analysis, paper, plots, strength  # noqa: E402
+from shearbox import analysis, paper, plots, statistics, strength  # noqa: E402
 
 LINE_STYLES = ["-", "--", ":", "-."]
 
@@ -60,28 +60,20 @@ def load(folders: list[Path]) -> tuple[pd.DataFrame, dict[tuple[str, str], pd.Da
     return results[sheared].reset_index(drop=True), curves
 
 
-def specimen_phis(results: pd.DataFrame, include_unfinished: bool) -> pd.DataFrame:
-    """φ_cv and φ_f through the origin per law and specimen, on the tests that enter φ."""
-    settings = analysis.Settings(include_incomplete=include_unfinished)
-    rows = []
-    for (law, seed), group in results.groupby(["series", "seed"]):
-        used, _ = analysis.usable_tests(group, settings)
-        # tests still running are never included, flagged or not
-        used = used[used["strength_state"].isin([strength.CRITICAL_STATE, strength.UNFINISHED])]
-        cv = analysis.fit_through_origin(used["sigma_kpa"], used["tau_cv_kpa"])
-        peak = analysis.fit_through_origin(used["sigma_kpa"], used["tau_f_kpa"])
-        rows.append({"series": law, "seed": int(seed), "n_loads": len(used),
-                     "loads_kpa": ";".join(f"{v:g}" for v in sorted(used["sigma_kpa"])),
-                     "phi_cv_deg": cv.phi_deg,
-                     "phi_cv_se_deg": cv.phi_se_deg if len(used) >= 3 else math.nan,
-                     "phi_f_deg": peak.phi_deg,
-                     "phi_f_se_deg": peak.phi_se_deg if len(used) >= 3 else math.nan,
-                     "n_sheared": len(group),
-                     "n_no_steady_strength": int((group["strength_state"]
-                                                  == strength.NO_STEADY_STRENGTH).sum()),
-                     "n_unfinished": int((group["strength_state"] == strength.UNFINISHED).sum()),
-                     "unfinished_included": include_unfinished})
-    return pd.DataFrame(rows)
+def specimen_phis(results: pd.DataFrame, admit: str) -> tuple[pd.DataFrame, list[str]]:
+    """φ_cv and φ_f per series and specimen under the library's one rule
+    (shearbox.statistics.specimen_phis: a specimen counts only with a usable test at every
+    load of its series); ``admit`` "critical_state" (the stop rule met) or "finished"
+    (flagged tests that reached the hard limit included)."""
+    cv, left_out = statistics.specimen_phis(results, by=("series",), value="tau_cv_kpa",
+                                            admit=admit)
+    peak, _ = statistics.specimen_phis(results, by=("series",), value="tau_f_kpa", admit=admit)
+    merged = cv.rename(columns={"phi_deg": "phi_cv_deg", "phi_se_deg": "phi_cv_se_deg"}).merge(
+        peak[["series", "specimen", "phi_deg", "phi_se_deg"]].rename(
+            columns={"phi_deg": "phi_f_deg", "phi_se_deg": "phi_f_se_deg"}),
+        on=["series", "specimen"], how="left")
+    merged["admit"] = admit
+    return merged, left_out
 
 
 def tau_figure(results, curves, colours):
@@ -117,7 +109,7 @@ def tau_figure(results, curves, colours):
     return figure
 
 
-def envelope_figure(results, phis, colours):
+def envelope_figure(results, colours):
     figure, ax = plt.subplots(figsize=(6.5, 4.8))
     sigma_max = results["sigma_kpa"].max()
     for law, group in results.groupby("series"):
@@ -148,32 +140,36 @@ def envelope_figure(results, phis, colours):
     return figure
 
 
-def phi_figure(phis, colours, level=0.95):
+def phi_figure(strict, flagged, colours, level=0.95):
+    """φ_cv per specimen: filled where the stop rule was met at every load, open where
+    tests flagged at the hard limit are included; the mean ± t interval of each set."""
     figure, ax = plt.subplots(figsize=(6.5, 4.2))
-    laws = sorted(phis["series"].unique())
+    laws = sorted(set(strict["series"]) | set(flagged["series"]))
     for i, law in enumerate(laws):
-        part = phis[(phis["series"] == law) & np.isfinite(phis["phi_cv_deg"])]
-        x = i + np.linspace(-0.15, 0.15, max(len(part), 1))[:len(part)]
-        ax.errorbar(x, part["phi_cv_deg"], yerr=part["phi_cv_se_deg"], fmt="o",
-                    color=colours[law], capsize=2)
-        for xi, (_, row) in zip(x, part.iterrows()):
-            ax.annotate(f"s{row['seed']} ({row['n_loads']})", (xi, row["phi_cv_deg"]),
-                        fontsize=6, xytext=(3, 3), textcoords="offset points")
-        mean, sd, low, high = analysis.seed_interval(part["phi_cv_deg"], level)
-        if math.isfinite(low):
-            ax.errorbar([i + 0.3], [mean], yerr=[[mean - low], [high - mean]], fmt="D",
-                        color="k", capsize=3)
+        for phis, offset, face, marker in ((strict, -0.12, None, "D"), (flagged, 0.12, "none", "s")):
+            part = phis[(phis["series"] == law) & np.isfinite(phis["phi_cv_deg"])]
+            x = i + offset + np.linspace(-0.05, 0.05, max(len(part), 1))[:len(part)]
+            ax.errorbar(x, part["phi_cv_deg"], yerr=part["phi_cv_se_deg"], fmt="o",
+                        color=colours[law], mfc=face or colours[law], capsize=2)
+            for xi, (_, row) in zip(x, part.iterrows()):
+                ax.annotate(f"s{row['seed']}", (xi, row["phi_cv_deg"]), fontsize=6,
+                            xytext=(3, 3), textcoords="offset points")
+            interval = statistics.mean_interval(part["phi_cv_deg"], level)
+            if math.isfinite(interval.low):
+                ax.errorbar([i + 2.2 * offset], [interval.mean],
+                            yerr=[[interval.mean - interval.low], [interval.high - interval.mean]],
+                            fmt=marker, color="k", mfc=face or "k", capsize=3)
     for value, name in ((paper.paper_phi("spring", 1500), "paper spring (Table 3)"),
                         (paper.paper_phi("distance", 1500), "paper distance (Table 3)")):
         ax.axhline(value, color="k", ls=":", lw=0.8)
         ax.annotate(name, (len(laws) - 0.5, value), fontsize=6, va="bottom", ha="right")
     ax.axhline(27.0, color="0.5", ls="--", lw=0.8)
     ax.annotate("interparticle 27°", (len(laws) - 0.5, 27.0), fontsize=6, va="bottom", ha="right")
-    ax.set_xticks(range(len(laws)), laws)
+    ax.set_xticks(range(len(laws)), laws, fontsize=7)
     ax.set_xlim(-0.5, len(laws) - 0.5)
     ax.set_ylabel("φ_cv per specimen [deg]")
-    ax.set_title("φ_cv per specimen (label: seed, loads used); diamond: mean ± t interval",
-                 fontsize=8)
+    ax.set_title("φ_cv per specimen, every load sheared to its end (filled: stop rule met; "
+                 "open: hard-limit tests included); black: mean ± t interval", fontsize=7)
     figure.tight_layout()
     return figure
 
@@ -196,11 +192,11 @@ def main(argv=None) -> int:
     results, curves = load(args.folders)
     args.output.mkdir(parents=True, exist_ok=True)
     colours = plots.law_colours(sorted(results["series"].unique()))
-    finished = specimen_phis(results, include_unfinished=False)
-    with_flagged = specimen_phis(results, include_unfinished=True)
+    strict, strict_out = specimen_phis(results, "critical_state")
+    flagged, flagged_out = specimen_phis(results, "finished")
     for name, figure in (("tau_displacement.png", tau_figure(results, curves, colours)),
-                         ("envelopes.png", envelope_figure(results, finished, colours)),
-                         ("phi_per_specimen.png", phi_figure(finished, colours))):
+                         ("envelopes.png", envelope_figure(results, colours)),
+                         ("phi_per_specimen.png", phi_figure(strict, flagged, colours))):
         figure.savefig(args.output / name, dpi=130)
         plt.close(figure)
     columns = ["test_id", "series", "seed", "sigma_kpa", "strength_state", "disp_reached_mm",
@@ -208,14 +204,20 @@ def main(argv=None) -> int:
                "cv_end_mm", "side_wall_share_cv", "coordination_end", "sliding_fraction_end"]
     tests = results[columns].sort_values(["series", "seed", "sigma_kpa"])
     tests.to_csv(args.output / "tests.csv", index=False)
-    specimens = pd.concat([finished, with_flagged], ignore_index=True)
+    specimens = pd.concat([strict, flagged], ignore_index=True)
     specimens.to_csv(args.output / "specimens.csv", index=False)
     print(f"## tests ({len(tests)} sheared)\n")
     print(markdown(tests.drop(columns=["test_id"])))
-    print("\n## φ per specimen (finished tests only)\n")
-    print(markdown(finished.drop(columns=["unfinished_included"])))
-    print("\n## φ per specimen (flagged tests included)\n")
-    print(markdown(with_flagged.drop(columns=["unfinished_included"])))
+    for title, frame, left_out in (("stop rule met at every load", strict, strict_out),
+                                   ("flagged tests included", flagged, flagged_out)):
+        print(f"\n## φ per specimen ({title})\n")
+        print(markdown(frame.drop(columns=["admit"])) if len(frame) else "(none yet)")
+        for line in left_out:
+            print(f"- left out: {line}")
+        for series, part in frame.groupby("series"):
+            interval = statistics.mean_interval(part["phi_cv_deg"])
+            print(f"- {series}: φ_cv over {len(part)} specimen(s) {interval.mean:.2f}° "
+                  f"(95 % interval {interval.low:.2f} to {interval.high:.2f})")
     print(f"\nwrote {args.output}/tau_displacement.png, envelopes.png, phi_per_specimen.png, "
           "tests.csv, specimens.csv")
     return 0
