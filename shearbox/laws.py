@@ -1,8 +1,13 @@
-"""The contact laws shearbox compares, as LAMMPS input lines.
+"""The contact laws shearbox compares: one record per law, and its LAMMPS input lines.
 
-Every law is described by one frozen :class:`ContactSpec` (SI units) and turned into
-the lines a deck needs by :func:`pair_commands`: ``comm_modify vel yes`` (every law here
-needs the velocity and spin of ghost atoms), ``pair_style`` and ``pair_coeff``.
+Every fact about a law lives in its :class:`Law` record in :data:`LAWS` (the one registry:
+its pair style and template, contact history, static friction, pair output, stable time
+step ratio, the paper's method, the options that act under it, the engines that run it);
+the rest of shearbox asks the record (``laws.law(name)``) rather than listing law names.
+A law with its parameters is one frozen :class:`ContactSpec` (SI units), turned into the
+lines a deck needs by :func:`pair_commands`, which renders the law's template
+(templates/laws/: ``comm_modify vel yes``, which every law here needs for the velocity and
+spin of ghost atoms, ``pair_style`` and ``pair_coeff``) with numbers computed here.
 
 Laws
 ----
@@ -89,46 +94,202 @@ is given explicitly: the Mindlin value 8G* would force k_s/k_n = 2(1-ν)/(2-ν),
 
 Wall and plate contacts
 -----------------------
-One rule in every law, so that the laws differ only in their tangential force: the normal
-and tangential dashpots use the real reduced mass m_eff = m_i m_j / (m_i + m_j) of the two
-discs in contact, walls and plate included (box-wall discs weigh 100 largest grains, so
-m_eff ≈ m_i; the plate's discs about 1/3 of a d50 grain, so m_eff ≈ 0.25 m_i). That is
-what ``pair granular`` does. Only the distance term of eq. (7) under ``mass neighbor``
-needs the neighbour's own mass and inertia, which a wall or plate disc does not have in
-any meaningful sense: with ``wall_group`` (a LAMMPS group holding the wall and plate
-atoms) a wall neighbour counts there as having the grain's own mass and inertia
-(M_j = m_i, I_j = I_i). ``wall_group`` is accepted only for ``distance`` with ``mass
-neighbor``, the one place it acts (custom_pair/README.md, "Walls").
+What custom_pair/pair_gran_distance.cpp does (``contact_forces``; pair granular does the
+same for its dashpots):
+
+* **Dashpots, every law, every contact.** The normal and tangential dashpots use the real
+  reduced mass m_eff = m_i m_j / (m_i + m_j) of the two atoms in contact, from their
+  per-atom masses, whatever they are: grain, box-wall disc or plate disc. No group changes
+  this, so the laws differ only in their tangential force. The masses are the decks'
+  (shearbox.deck.areal_densities): a box-wall disc weighs ``box.wall_mass_factor``
+  (default 100) largest grains, so against it m_eff ≈ m_i; a plate disc weighs the plate's
+  mass over its discs (by default about 1/3 of a d50 grain), so against it m_eff ≈ 0.25 m_i
+  for a d50 grain.
+* **The distance term of eq. (7): distance law under ``mass neighbor`` only.** The force on
+  i is (ξ/Δt) M (v_t + v_θ/2): M the neighbour's mass m_j, and M/2 its I/a² (a disc's). A
+  wall or plate disc has no meaningful mass there (a heavy wall would put eq. (7) at the
+  cap always). With ``wall_group`` (the style's ``walls GROUP``; the decks give the group
+  ``walls``: the box walls, and in compaction and shear the plate too) a neighbour in the
+  group met by an atom outside it counts as having that atom's mass: a grain i against a
+  wall or plate disc uses M = m_i (so I/a² = m_i/2) instead of the disc's own mass, and the
+  force on the disc uses the grain's mass as it would anyway, so both sides of the contact
+  carry the same eq. (7) force. Two atoms of the group (excluded from the neighbour lists
+  anyway) keep each other's masses. Under ``mass reduced`` eq. (7) uses the real m_eff,
+  walls included, so ``wall_group`` is refused there, and under every other law, where it
+  would change nothing (custom_pair/README.md, "Walls and plate: one rule in every law").
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Mapping
 
-LAW_NAMES = ("spring", "spring_builtin", "spring_literal", "distance", "hertz_mindlin")
 MASS_OPTIONS = ("neighbor", "reduced")
 NORMAL_READINGS = ("linear", "power15")
-#: the laws that run on gran/distance (custom_pair/): they take every normal reading
-GRAN_DISTANCE_LAWS = ("spring", "spring_literal", "distance")
+#: the engine every law runs on (lmp_shearbox: LAMMPS with custom_pair/)
+LAMMPS = "lammps"
 
-#: The largest dt / sqrt(m_min/kn) at which each law passed every check at every size
-#: tried (docs/stability.md). The map (bench/stability_map.py: 300 discs at 200 kPa, 0.3 mm
-#: of shear at 10 mm/s) gave spring 0.8, distance 0.8 (its default xi = 2 and neighbour
-#: mass; every xi / mass tried was stable to 0.8 too), spring_literal 1.1, hertz_mindlin
-#: 0.5. At full size (bench/creep_limit.py: 1500 discs compacted under 400 kPa) the spring
-#: law's specimen creeps under the plate at 0.8 and comes to rest at 0.75; hertz_mindlin
-#: comes to rest at 0.4 and lost atoms at 0.44 (100 kPa, the plate's first impact).
-#: The spring figures were measured on pair granular (now ``spring_builtin``); ``spring``
-#: (gran/distance) has the same normal law and the same tangential spring up to the
-#: differences in custom_pair/README.md and keeps that limit until it is re-measured.
-#: Under normal_reading "power15" the ratio uses the tangent stiffness at the working
-#: force (:func:`tangent_stiffness`). Cases beyond these are warned about, and so are
-#: runs (shearbox.stability).
-STABLE_DT_RATIO: dict[str, float] = {
-    "spring": 0.75, "spring_builtin": 0.75, "distance": 0.8, "spring_literal": 1.1,
-    "hertz_mindlin": 0.4,
+#: What each ContactSpec option does, for the refusal of an option a law does not use.
+OPTION_ROLES = {
+    "mass": "it chooses the mass of the distance conversion's eq. 7",
+    "xi": "it is the coefficient of the distance conversion's eq. 7",
+    "wall_group": "it sets the neighbour mass of the distance conversion's eq. 7",
+    "reference_mass_kg": "the m_eff at which pair granular's damping mass_velocity is matched",
+    "hertz_working_force_n": "the contact at which the Hertz stiffness matches kn, ks",
+    "hertz_reference_radius_m": "the contact at which the Hertz stiffness matches kn, ks",
+    "smooth_group": "frictionless atoms; pair granular cannot make some walls frictionless",
+    "cohesion_n": "the paper's C in the Coulomb cap",
 }
+
+
+@dataclass(frozen=True)
+class Law:
+    """Everything shearbox knows about one contact law, in one place (issue 14).
+
+    Adding a law means one record in :data:`LAWS` and its templates; adding an engine
+    means an entry in the ``engines`` of the laws it runs and its template folder.
+
+    name: the law's name in case files and test ids.
+    note: one line saying what it is (written above the contact lines of every deck).
+    style: the LAMMPS pair style: "gran/distance" (custom_pair/) or "granular".
+    template: templates/laws/<template>: its comm_modify, pair_style and pair_coeff lines.
+    tangential: gran/distance's ``tangential`` option (None for pair granular).
+    history: its contacts keep a tangential spring (contact history, kept in restarts).
+    static_friction: a contact holds a tangential load at rest, so a loaded specimen must
+        stop; one that creeps under the plate is a numerical symptom (shearbox.stability).
+        The laws without it (distance, spring_literal) creep by construction.
+    pair_output: ``compute pair gran/distance`` counts its contacts and those at the
+        Coulomb cap (the series' sliding_fraction); otherwise contacts are counted with
+        compute contact/atom and the sliding fraction is not known.
+    stable_dt_ratio: the largest dt / sqrt(m_min/kn) at which it passed every check of the
+        stability map at every size tried (docs/stability.md; :data:`STABLE_DT_NOTE`).
+        A case or a run beyond it is warned about.
+    paper_method: the paper's column (Maru & Yoshida 2019, Tables 3-4) it is set beside,
+        "spring" or "distance"; None: no counterpart (shearbox.paper).
+    options: the ContactSpec options that act under it; the others are refused, not
+        ignored (ContactSpec, shearbox.case).
+    normal_readings: the readings of kn, ks it takes ("linear", "power15").
+    linear_only_because: why it refuses "power15" (None when it takes it).
+    engines: engine -> what the law is there (shearbox.liggghts for "liggghts"); every law
+        runs on "lammps".
+    """
+
+    name: str
+    note: str
+    style: str
+    template: str
+    tangential: str | None
+    history: bool
+    static_friction: bool
+    pair_output: bool
+    stable_dt_ratio: float
+    paper_method: str | None
+    options: frozenset[str]
+    normal_readings: tuple[str, ...] = ("linear",)
+    linear_only_because: str | None = None
+    engines: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def gran_distance(self) -> bool:
+        """It runs on the custom style gran/distance (needs lmp_shearbox)."""
+        return self.style == "gran/distance"
+
+    def runs_on(self, engine: str) -> bool:
+        return engine in self.engines
+
+    def takes(self, option: str) -> bool:
+        return option in self.options
+
+
+#: The stability map behind Law.stable_dt_ratio (docs/stability.md). The map
+#: (bench/stability_map.py: 300 discs at 200 kPa, 0.3 mm of shear at 10 mm/s) gave spring
+#: 0.8, distance 0.8 (its default xi = 2 and neighbour mass; every xi / mass tried was
+#: stable to 0.8 too), spring_literal 1.1, hertz_mindlin 0.5. At full size
+#: (bench/creep_limit.py: 1500 discs compacted under 400 kPa) the spring law's specimen
+#: creeps under the plate at 0.8 and comes to rest at 0.75; hertz_mindlin comes to rest at
+#: 0.4 and lost atoms at 0.44 (100 kPa, the plate's first impact). The spring figures were
+#: measured on pair granular (now ``spring_builtin``); ``spring`` (gran/distance) has the
+#: same normal law and the same tangential spring up to the differences in
+#: custom_pair/README.md and keeps that limit until it is re-measured. Under
+#: normal_reading "power15" the ratio uses the tangent stiffness at the working force
+#: (:func:`tangent_stiffness`).
+STABLE_DT_NOTE = "docs/stability.md"
+
+_GRAN_DISTANCE_OPTIONS = frozenset({"smooth_group", "cohesion_n"})
+_GRANULAR_OPTIONS = frozenset({"reference_mass_kg"})
+_LIGGGHTS_SPRING = ("LIGGGHTS model hooke/stiffness tangential history (linear "
+                    "spring-dashpot, tangential history, Coulomb cap)")
+_LIGGGHTS_HERTZ = ("LIGGGHTS model hertz tangential history (the same E, nu and "
+                   "restitution as on LAMMPS)")
+
+
+#: The contact laws, in the order reports and plots list them.
+LAWS: Mapping[str, Law] = MappingProxyType({law.name: law for law in (
+    Law(name="spring",
+        note="incremental Cundall-Strack spring with a Coulomb cap, custom style gran/distance",
+        style="gran/distance", template="gran_distance.lmp.j2", tangential="spring",
+        history=True, static_friction=True, pair_output=True, stable_dt_ratio=0.75,
+        paper_method="spring", options=_GRAN_DISTANCE_OPTIONS, normal_readings=NORMAL_READINGS,
+        engines={LAMMPS: "gran/distance tangential spring", "liggghts": _LIGGGHTS_SPRING}),
+    Law(name="spring_builtin",
+        note="incremental Cundall-Strack spring with a Coulomb cap, pair granular",
+        style="granular", template="spring_builtin.lmp.j2", tangential=None,
+        history=True, static_friction=True, pair_output=False, stable_dt_ratio=0.75,
+        paper_method="spring", options=_GRANULAR_OPTIONS,
+        linear_only_because="pair granular's hooke normal model is linear",
+        engines={LAMMPS: "pair granular hooke + linear_history"}),
+    Law(name="spring_literal",
+        note="the paper's eq. (1)-(2) read literally, custom style gran/distance",
+        style="gran/distance", template="gran_distance.lmp.j2", tangential="spring_literal",
+        history=False, static_friction=False, pair_output=True, stable_dt_ratio=1.1,
+        paper_method="spring", options=_GRAN_DISTANCE_OPTIONS, normal_readings=NORMAL_READINGS,
+        engines={LAMMPS: "gran/distance tangential spring_literal"}),
+    Law(name="distance",
+        note="the paper's distance conversion, custom style gran/distance",
+        style="gran/distance", template="gran_distance.lmp.j2", tangential="distance",
+        history=False, static_friction=False, pair_output=True, stable_dt_ratio=0.8,
+        paper_method="distance",
+        options=_GRAN_DISTANCE_OPTIONS | {"mass", "xi", "wall_group"},
+        normal_readings=NORMAL_READINGS,
+        engines={LAMMPS: "gran/distance tangential distance"}),
+    Law(name="hertz_mindlin",
+        note="Hertz/Mindlin matched to kn, ks at the working force, pair granular",
+        style="granular", template="hertz_mindlin.lmp.j2", tangential=None,
+        history=True, static_friction=True, pair_output=False, stable_dt_ratio=0.4,
+        paper_method=None,
+        options=_GRANULAR_OPTIONS | {"hertz_working_force_n", "hertz_reference_radius_m"},
+        linear_only_because=("hertz_mindlin is its own Hertzian reading of kn, ks (matched "
+                             "at the working force)"),
+        engines={LAMMPS: "pair granular hertz/material + mindlin", "liggghts": _LIGGGHTS_HERTZ}),
+)})
+
+#: the law names, in the registry's order
+LAW_ORDER: tuple[str, ...] = tuple(LAWS)
+
+
+def law(name: str) -> Law:
+    """The record of a law (ValueError naming the known laws for any other name)."""
+    try:
+        return LAWS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown contact law {name!r}; expected one of {LAW_ORDER}") from None
+
+
+def laws_taking(option: str) -> tuple[str, ...]:
+    """The laws under which a ContactSpec option acts."""
+    return tuple(name for name, rec in LAWS.items() if rec.takes(option))
+
+
+def laws_reading(normal_reading: str) -> tuple[str, ...]:
+    """The laws that take a normal reading."""
+    return tuple(name for name, rec in LAWS.items() if normal_reading in rec.normal_readings)
+
+
+def laws_on(engine: str) -> tuple[str, ...]:
+    """The laws an engine runs."""
+    return tuple(name for name, rec in LAWS.items() if rec.runs_on(engine))
 
 
 def tangent_stiffness(kn: float, normal_reading: str, force_n: float | None = None) -> float:
@@ -187,7 +348,7 @@ def tsuji_input_for_alpha(alpha: float) -> float:
 class ContactSpec:
     """One contact law and its parameters, all SI.
 
-    law: one of LAW_NAMES.
+    law: the name of one of :data:`LAWS` (its record: :attr:`record`).
     kn_n_per_m, ks_n_per_m: normal and tangential spring constants [N/m; N/m^1.5 under
         normal_reading "power15"].
     mu: Coulomb coefficient [-].
@@ -211,8 +372,8 @@ class ContactSpec:
     smooth_group: gran/distance laws only: LAMMPS group of frictionless atoms (the box's
         smooth side walls): their contacts carry no tangential force. None: none.
 
-    An option that has no effect under the law (mass, xi, wall_group) is refused
-    (ValueError) rather than ignored.
+    An option that has no effect under the law (one not in its record's ``options``) is
+    refused (ValueError) rather than ignored; so is a normal reading it does not take.
     """
 
     law: str
@@ -232,38 +393,32 @@ class ContactSpec:
     normal_reading: str = "linear"
     smooth_group: str | None = None
 
+    @property
+    def record(self) -> Law:
+        """The law's record (:data:`LAWS`)."""
+        return law(self.law)
+
     def __post_init__(self) -> None:
-        if self.law not in LAW_NAMES:
-            raise ValueError(f"unknown contact law {self.law!r}; expected one of {LAW_NAMES}")
+        rec = law(self.law)
         if self.mass is not None and self.mass not in MASS_OPTIONS:
             raise ValueError(f"mass must be one of {MASS_OPTIONS}, got {self.mass!r}")
         if self.normal_reading not in NORMAL_READINGS:
             raise ValueError(f"normal_reading must be one of {NORMAL_READINGS}, "
                              f"got {self.normal_reading!r}")
-        if self.normal_reading != "linear" and self.law not in GRAN_DISTANCE_LAWS:
+        if self.normal_reading not in rec.normal_readings:
             raise ValueError(
                 f"law {self.law!r} refuses normal_reading {self.normal_reading!r}: "
-                + ("hertz_mindlin is its own Hertzian reading of kn, ks (matched at the "
-                   "working force)" if self.law == "hertz_mindlin" else
-                   "pair granular's hooke normal model is linear")
-                + f"; only {GRAN_DISTANCE_LAWS} take it")
-        # options that would have no effect are refused, not ignored
-        if self.law != "distance":
-            for name in ("mass", "xi", "wall_group"):
-                if getattr(self, name) is not None:
-                    raise ValueError(
-                        f"{name} = {getattr(self, name)!r} has no effect under law "
-                        f"{self.law!r} (it enters only the distance conversion's eq. 7); "
-                        "leave it None")
-        if self.law in GRAN_DISTANCE_LAWS and self.reference_mass_kg is not None:
+                f"{rec.linear_only_because}; only {laws_reading(self.normal_reading)} take it")
+        # options that would have no effect are refused, not ignored (the law's record
+        # says which act under it); cohesion_n = 0 is every law's own value
+        for name in OPTION_ROLES:
+            value = getattr(self, name)
+            if value is None or rec.takes(name) or (name == "cohesion_n" and value == 0.0):
+                continue
             raise ValueError(
-                f"reference_mass_kg = {self.reference_mass_kg!r} has no effect under law "
-                f"{self.law!r} (gran/distance damps every pair with its own m_eff); leave it None")
-        if self.law != "hertz_mindlin":
-            for name in ("hertz_working_force_n", "hertz_reference_radius_m"):
-                if getattr(self, name) is not None:
-                    raise ValueError(f"{name} = {getattr(self, name)!r} has no effect under "
-                                     f"law {self.law!r} (hertz_mindlin only); leave it None")
+                f"{name} = {value!r} has no effect under law {self.law!r} ({OPTION_ROLES[name]}; "
+                f"used by {', '.join(laws_taking(name))} only); leave it "
+                + ("0" if name == "cohesion_n" else "None"))
         if self.law == "distance" and self.mass == "reduced" and self.wall_group is not None:
             raise ValueError(
                 f"wall_group = {self.wall_group!r} has no effect with mass 'reduced' (the "
@@ -294,11 +449,11 @@ class ContactSpec:
                 _check_number(name, value)
                 if not value > 0:
                     raise ValueError(f"{name} must be > 0 when given, got {value!r}")
-        if self.law == "hertz_mindlin" and (
+        if rec.takes("hertz_working_force_n") and (
             self.hertz_working_force_n is None or self.hertz_reference_radius_m is None
         ):
             raise ValueError(
-                "law 'hertz_mindlin' needs hertz_working_force_n and hertz_reference_radius_m "
+                f"law {self.law!r} needs hertz_working_force_n and hertz_reference_radius_m "
                 "(the contact at which its stiffness matches kn, ks)"
             )
         if self.wall_group is not None and (
@@ -307,11 +462,6 @@ class ContactSpec:
         ):
             raise ValueError(f"wall_group must be a LAMMPS group name, got {self.wall_group!r}")
         if self.smooth_group is not None:
-            if self.law not in GRAN_DISTANCE_LAWS:
-                raise ValueError(
-                    f"law {self.law!r} (pair granular) cannot make some walls frictionless: "
-                    f"smooth_group = {self.smooth_group!r} needs a gran/distance law "
-                    f"({', '.join(GRAN_DISTANCE_LAWS)})")
             if (not isinstance(self.smooth_group, str) or not self.smooth_group.strip()
                     or any(ch.isspace() for ch in self.smooth_group)):
                 raise ValueError(f"smooth_group must be a LAMMPS group name, got {self.smooth_group!r}")
@@ -320,11 +470,6 @@ class ContactSpec:
 def _check_number(name: str, value: object) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ValueError(f"{name} must be a finite number, got {value!r}")
-
-
-def _g(x: float) -> str:
-    """A number as LAMMPS reads it back exactly."""
-    return repr(float(x))
 
 
 def granular_damping(spec: ContactSpec, k_ratio: float) -> tuple[str, float, float]:
@@ -377,44 +522,38 @@ def hertz_material(spec: ContactSpec) -> dict[str, float]:
     return {"E": young, "nu": nu, "kt": kt, "K": big_k, "delta_w": delta_w, "a_w": a_w}
 
 
-def pair_commands(spec: ContactSpec) -> list[str]:
-    """The LAMMPS lines (pair_style, pair_coeff, and any comm_modify the law needs)."""
-    lines = ["comm_modify vel yes"]
-    cut = _g(spec.max_contact_distance_m)
-    if spec.law == "spring_builtin":
-        if spec.cohesion_n != 0.0:
-            raise ValueError("law 'spring_builtin' has no cohesion; cohesion_n must be 0")
-        model, coeff, xgammat = granular_damping(spec, spec.ks_n_per_m / spec.kn_n_per_m)
-        lines += [
-            f"pair_style granular {cut}",
-            f"pair_coeff * * hooke {_g(spec.kn_n_per_m)} {_g(coeff)} "
-            f"tangential linear_history {_g(spec.ks_n_per_m)} {_g(xgammat)} {_g(spec.mu)} "
-            f"damping {model}",
-        ]
-    elif spec.law == "hertz_mindlin":
-        if spec.cohesion_n != 0.0:
-            raise ValueError("law 'hertz_mindlin' has no cohesion; cohesion_n must be 0")
+def pair_context(spec: ContactSpec) -> dict:
+    """The numbers and words of the law's template (templates/laws/), all computed here:
+    the template writes them and does no arithmetic."""
+    rec = spec.record
+    ctx: dict = {"cutoff": float(spec.max_contact_distance_m), "mu": float(spec.mu),
+                 "kn": float(spec.kn_n_per_m), "ks": float(spec.ks_n_per_m)}
+    if rec.gran_distance:
+        # only the keywords that act under the law (the style refuses the others)
+        distance = rec.takes("mass")
+        ctx.update({
+            "hn": float(spec.damping_ratio_normal), "hs": float(spec.damping_ratio_tangential),
+            "tangential": rec.tangential, "normal_reading": spec.normal_reading,
+            "mass": (spec.mass or "neighbor") if distance else None,
+            "xi": float(2.0 if spec.xi is None else spec.xi) if distance else None,
+            "wall_group": spec.wall_group, "smooth_group": spec.smooth_group,
+            "cohesion": float(spec.cohesion_n),
+        })
+        return ctx
+    if rec.takes("hertz_working_force_n"):
         hm = hertz_material(spec)
         model, coeff, xgammat = granular_damping(spec, hm["kt"] / hm["K"])
-        lines += [
-            f"pair_style granular {cut}",
-            f"pair_coeff * * hertz/material {_g(hm['E'])} {_g(coeff)} {_g(hm['nu'])} "
-            f"tangential mindlin {_g(hm['kt'])} {_g(xgammat)} {_g(spec.mu)} "
-            f"damping {model}",
-        ]
+        ctx.update({"young": float(hm["E"]), "poisson": float(hm["nu"]), "kt": float(hm["kt"])})
     else:
-        # gran/distance: only the keywords that act under the law (the style refuses others)
-        style = (
-            f"pair_style gran/distance {_g(spec.kn_n_per_m)} {_g(spec.ks_n_per_m)} "
-            f"{_g(spec.damping_ratio_normal)} {_g(spec.damping_ratio_tangential)} "
-            f"{_g(spec.mu)} tangential {spec.law} normal {spec.normal_reading}"
-        )
-        if spec.law == "distance":
-            style += f" mass {spec.mass or 'neighbor'} xi {_g(2.0 if spec.xi is None else spec.xi)}"
-            if spec.wall_group is not None:
-                style += f" walls {spec.wall_group}"
-        if spec.smooth_group is not None:
-            style += f" smooth {spec.smooth_group}"
-        style += f" cohesion {_g(spec.cohesion_n)} cutoff {cut}"
-        lines += [style, "pair_coeff * *"]
-    return lines
+        model, coeff, xgammat = granular_damping(spec, spec.ks_n_per_m / spec.kn_n_per_m)
+    ctx.update({"damping_model": model, "damping_coeff": float(coeff),
+                "xgammat": float(xgammat)})
+    return ctx
+
+
+def pair_commands(spec: ContactSpec) -> list[str]:
+    """The LAMMPS lines of the law (comm_modify vel yes, which every law here needs for the
+    velocity and spin of ghost atoms; pair_style; pair_coeff), rendered from its template
+    templates/laws/<Law.template>."""
+    from shearbox.templating import render_lines
+    return render_lines(f"laws/{spec.record.template}", pair_context(spec))

@@ -66,7 +66,7 @@ import numpy as np
 import pytest
 
 from engine_helpers import KN, KS, MU, disc_mass, header, run_lammps, thermo_table
-from shearbox.laws import LAW_NAMES, ContactSpec, pair_commands
+from shearbox.laws import LAWS, ContactSpec, pair_commands
 
 pytestmark = pytest.mark.lammps
 
@@ -331,7 +331,7 @@ def test_twice_rolling_spin_without_dashpot_feels_nothing(engine, tmp_path, setu
 #: the incremental spring as shearbox names it: "spring" (pair granular hooke +
 #: linear_history; gran/distance `tangential spring` once that lands, with the built-in
 #: one kept as "spring_builtin"); every one present is checked
-SPRING_LAWS = [law for law in ("spring", "spring_builtin") if law in LAW_NAMES]
+SPRING_LAWS = [law for law in ("spring", "spring_builtin") if law in LAWS]
 
 
 def spring_run(engine, folder, law: str, steps: int) -> tuple[dict[str, np.ndarray], np.ndarray]:

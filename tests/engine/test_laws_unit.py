@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from shearbox.laws import (LAW_NAMES, TSUJI_ALPHA_MAX, ContactSpec, hertz_material,
+from shearbox.laws import (LAWS, TSUJI_ALPHA_MAX, ContactSpec, hertz_material,
                            pair_commands, tangent_stiffness, tsuji_alpha,
                            tsuji_input_for_alpha)
 
@@ -43,7 +43,7 @@ def test_hertz_matches_kn_ks_at_working_force():
 
 
 def test_every_law_has_commands():
-    for law in LAW_NAMES:
+    for law in LAWS:
         kw = {"hertz_working_force_n": 10.0, "hertz_reference_radius_m": 1e-3} if law == "hertz_mindlin" else {}
         assert any(line.startswith("pair_style") for line in pair_commands(spec(law, **kw)))
 
