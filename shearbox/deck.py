@@ -20,50 +20,17 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-import jinja2
-
 from shearbox import __version__ as VERSION
-from shearbox import geometry, stability, units
+from shearbox import geometry, laws, stability, units
 from shearbox.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec
-from shearbox.laws import GRAN_DISTANCE_LAWS, ContactSpec, pair_commands
-from shearbox.paths import templates_dir
+from shearbox.laws import ContactSpec, pair_commands
+from shearbox.templating import environment, num  # noqa: F401 (num: part of this API)
 from shearbox.untrusted import control_characters, shown
 
 RAW_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "fy_plate_n",
                "fy_bottom_n", "plate_y_m", "ke_j", "contacts", "sliding_fraction")
 
 WALL_TYPES = (geometry.LOWER, geometry.UPPER, geometry.PLATE)
-LAWS_WITH_PAIR_OUTPUT = ("spring", "distance", "spring_literal")   # gran/distance (custom_pair/)
-
-LAW_NOTES = {
-    "spring": "incremental Cundall-Strack spring with a Coulomb cap, custom style gran/distance",
-    "spring_builtin": "incremental Cundall-Strack spring with a Coulomb cap, pair granular",
-    "hertz_mindlin": "Hertz/Mindlin matched to kn, ks at the working force, pair granular",
-    "distance": "the paper's distance conversion, custom style gran/distance",
-    "spring_literal": "the paper's eq. (1)-(2) read literally, custom style gran/distance",
-}
-
-
-def num(value) -> str:
-    """A number as LAMMPS reads it back exactly (the templates' only formatting)."""
-    if isinstance(value, bool):
-        raise TypeError("a boolean is not a number for a deck")
-    if isinstance(value, int):
-        return str(value)
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"non-finite number {value!r} in a deck")
-    return repr(value)
-
-
-def environment() -> jinja2.Environment:
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(templates_dir())),
-        trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True,
-        undefined=jinja2.StrictUndefined, autoescape=False,
-    )
-    env.filters["num"] = num
-    return env
 
 
 class DeckError(CaseError):
@@ -128,28 +95,29 @@ def wall_areal_density(case: Case) -> float:
 
 
 def contact_spec(case: Case, law: str, damping: float, working_force_n: float | None) -> ContactSpec:
-    """The law's ContactSpec, with only the options that act under it (ContactSpec refuses
-    the others): mass, xi and the walls group for the distance law (the walls group with
-    mass neighbor only), the Hertz match for hertz_mindlin, the reference mass for the pair
-    granular laws, the normal reading for the gran/distance laws."""
+    """The law's ContactSpec, with only the options that act under it (its record's
+    ``options``; ContactSpec refuses the others): mass, xi and the walls group for the
+    distance law (the walls group with mass neighbor only), the Hertz match for
+    hertz_mindlin, the reference mass for the pair granular laws. The case file refuses a
+    contact key that no law of its study uses (shearbox.case)."""
     c = case.model.contact
+    takes = laws.law(law).takes
     hertz_force = c.hertz_working_force_n or working_force_n
     radius = c.hertz_reference_radius_m or case.d50_m / 2
-    distance = law == "distance"
-    granular = law not in GRAN_DISTANCE_LAWS
     return ContactSpec(
         law=law, kn_n_per_m=c.kn_n_per_m, ks_n_per_m=c.ks_n_per_m, mu=c.mu,
         damping_ratio_normal=damping, damping_ratio_tangential=damping,
         max_contact_distance_m=case.model.particles.d_max_m,
-        mass=c.mass if distance else None, xi=c.xi if distance else None,
+        mass=c.mass if takes("mass") else None, xi=c.xi if takes("xi") else None,
         cohesion_n=c.cohesion_n,
-        hertz_working_force_n=hertz_force if law == "hertz_mindlin" else None,
-        hertz_reference_radius_m=radius if law == "hertz_mindlin" else None,
+        hertz_working_force_n=hertz_force if takes("hertz_working_force_n") else None,
+        hertz_reference_radius_m=radius if takes("hertz_reference_radius_m") else None,
         # only used where h exceeds what damping tsuji can give (pouring, h = 1):
         # matched exactly for two d50 grains
-        reference_mass_kg=0.5 * case.grain_mass(case.d50_m) if granular else None,
+        reference_mass_kg=(0.5 * case.grain_mass(case.d50_m) if takes("reference_mass_kg")
+                           else None),
         # walls and plate count as the grain's own mass in eq. (7) only (laws.py)
-        wall_group="walls" if distance and c.mass == "neighbor" else None,
+        wall_group="walls" if takes("wall_group") and c.mass == "neighbor" else None,
         # the pair granular laws refuse "power15" (so does the case file)
         normal_reading=c.normal_reading,
     )
@@ -169,13 +137,13 @@ def test_contact_spec(case: Case, test: TestSpec) -> ContactSpec:
     return spec
 
 
-def side_wall_slabs(case: Case) -> list[tuple[str, str]]:
-    """(region name, bounds) of the two slabs that hold the side walls' columns of discs
-    (centres at x = -d_w/2 and W + d_w/2, above the bottom row; the flanges start 1.5 d_w
-    out): the compaction deck groups the atoms inside them, before anything moves."""
+def side_wall_slabs(case: Case) -> list[tuple[str, float, float]]:
+    """(region name, x_lo, x_hi) of the two slabs that hold the side walls' columns of
+    discs (centres at x = -d_w/2 and W + d_w/2, above the bottom row; the flanges start
+    1.5 d_w out): the compaction deck groups the atoms inside them, before anything moves."""
     d_w = case.wall_disc_diameter_m
     width = case.model.box.width_m
-    return [(name, f"{num(x - d_w / 4)} {num(x + d_w / 4)} 0.0 INF INF INF")
+    return [(name, x - d_w / 4, x + d_w / 4)
             for name, x in (("side_left", -d_w / 2), ("side_right", width + d_w / 2))]
 
 
@@ -195,14 +163,15 @@ def packing_contact_spec(case: Case, n: int) -> ContactSpec:
 def _common(case: Case, spec: ContactSpec, dt: float, n: int, gravity: float) -> dict:
     m = case.model
     pair_lines = pair_commands(spec)
-    types = [str(t) for t in WALL_TYPES]
-    exclude = [f"{a} {b}" for i, a in enumerate(types) for b in types[i:]]
+    # wall-wall pairs never interact: every pair of wall types, each type with itself too
+    exclude = [(a, b) for i, a in enumerate(WALL_TYPES) for b in WALL_TYPES[i:]]
     return {
         "version": VERSION, "source": case.source,
         "thickness": m.particles.thickness_m,
         "grain_areal_density": units.areal_density(m.particles.density_kg_m3, m.particles.thickness_m),
         "wall_areal_density": wall_areal_density(case),
-        "law": spec.law, "law_note": LAW_NOTES[spec.law], "pair_lines": pair_lines,
+        "law": spec.law, "law_note": spec.record.note, "pair_lines": pair_lines,
+        "gran_distance": spec.record.gran_distance, "pair_output": spec.record.pair_output,
         "skin": 0.1 * m.particles.d_max_m, "exclude_pairs": exclude, "dt": dt,
         "gravity": gravity, "ke_scale": ke_scale(case, n, m.packing.gravity_m_s2),
         "snapshot_every": 0, "snapshot_pattern": "",
@@ -223,7 +192,7 @@ def pack_context(case: Case, specimen: SpecimenSpec) -> dict:
     max_steps = math.ceil(p.max_time_s / dt)
     ctx.update({
         "title": f"shearbox packing of specimen {specimen.specimen_id}",
-        "wall_groups": [("lower", "2"), ("upper", "3"), ("walls", "2 3")],
+        "wall_groups": [("lower", [2]), ("upper", [3]), ("walls", [2, 3])],
         "data_in": "initial.data", "data_out": "packed.data.part", "restart_in": "",
         "ke_ratio": p.ke_ratio, "min_time": p.min_time_s,
         "check_every": p.check_every_steps, "max_steps": max_steps,
@@ -242,29 +211,14 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
     n_bottom = geometry.bottom_count(width, d_w)
     n_plate = geometry.plate_count(width, d_w, case.plate_gap_m)
     load = units.stress_to_force(test.sigma_pa, width, m.particles.thickness_m)
-    if test.law in LAWS_WITH_PAIR_OUTPUT:
-        # gran/distance counts its contacts and those at the Coulomb limit (custom_pair/README.md)
-        contacts_compute = ["compute         pairout all pair gran/distance"]
-        contacts_expr = "c_pairout[1]"
-        sliding_expr = "c_pairout[2]/(c_pairout[1]+(c_pairout[1]==0))"
-        sliding_field = "${sliding}"
-    else:
-        # contact/atom counts overlapping neighbours; wall-wall pairs are excluded from
-        # the neighbour lists, so the sum over all atoms counts every contact twice
-        contacts_compute = ["compute         ncontact all contact/atom",
-                            "compute         contacts_sum all reduce sum c_ncontact"]
-        contacts_expr, sliding_expr, sliding_field = "c_contacts_sum/2", None, "nan"
     ctx.update({
-        "wall_groups": [("lower", "2"), ("upper", "3"), ("plate", "4"), ("walls", "2 3 4"),
-                        ],
-        "bottom_ids": f"{n + 1}:{n + n_bottom}",
+        "wall_groups": [("lower", [2]), ("upper", [3]), ("plate", [4]), ("walls", [2, 3, 4])],
+        "bottom_first": n + 1, "bottom_last": n + n_bottom,
         "n_plate": n_plate, "load": load, "plate_mass": case.plate_mass_kg,
         "plate_areal_density": case.plate_mass_kg / n_plate / units.disc_area(d_w), "load_per_disc": -load / n_plate,
         "bottom_x0": width / 2,   # the bottom row is symmetric about x = W/2 (geometry.row)
-        "contacts_compute": contacts_compute, "contacts_expr": contacts_expr,
-        "sliding_expr": sliding_expr, "sliding_field": sliding_field,
         "record_every": m.output.record_every_steps,
-        "raw_title": "# " + " ".join(RAW_COLUMNS),
+        "raw_columns": RAW_COLUMNS,
     })
     if stage == "compact":
         c = m.compaction
@@ -291,21 +245,34 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
             "data_in": "compacted.data",
             # the shear in segments, the stop rule checked between them (run_shear)
             "restart_in": "compacted.restart",
-            "segment_ends": " ".join(str(step) for step in plan.segment_ends()),
+            "segment_ends": plan.segment_ends(),
             "check_stop": s.stop == "critical_state",
             "data_out": "sheared.data.part" if m.output.keep_final_data else "",
             "raw_file": "shear.raw", "series_csv": "shear.csv", "print_mode": "append",
             "velocity": s.velocity_m_s, "shear_distance": s.distance_m,
             "segment_steps": plan.segment_steps, "max_steps": plan.max_steps,
             "thermo_every": _thermo_every(plan.max_steps),
-            # stability diagnostics windows (shearbox.stability, docs/stability.md)
-            "diag_lines": stability.deck_lines(test.law, plan.max_steps),
+            # stability diagnostics windows (templates/diagnostics.lmp.j2)
+            **diagnostics_context(plan.max_steps),
         })
         if m.output.snapshots:
             ctx["snapshot_every"] = m.output.snapshot_every_steps
             ctx["snapshot_pattern"] = "snapshots/shear.*.dump"
         ctx.update(visual_context(case, test, plan))   # templates/visual.lmp.j2
     return ctx
+
+
+def diagnostics_context(max_steps: int, windows: int = stability.WINDOWS,
+                        steps: int = stability.WINDOW_STEPS) -> dict:
+    """The numbers of templates/diagnostics.lmp.j2: ``steps`` consecutive steps of every
+    pair dumped at ``windows`` evenly spaced points of a shear of ``max_steps`` (read back
+    by shearbox.stability, docs/stability.md). A window starts every ``diag_period`` steps;
+    the dump's next step after the last window is one beyond any run
+    (``diag_beyond_run``), so a resumed shear writes no more."""
+    period = max(steps + 1, max_steps // (windows + 1))
+    return {"diag_period": period, "diag_steps": steps, "diag_windows": windows,
+            "diag_last_in_window": steps - 1, "diag_beyond_run": 2 * max_steps + 1,
+            "diag_file": stability.DIAG_FILE}
 
 
 VISUAL_DIR = "visual"    # tests/<id>/visual/: atoms.<step>.dump, contacts.<step>.dump

@@ -1,5 +1,6 @@
-"""Every shear run's stability diagnostics: the deck lines that record them, and the
-reduction of a test folder to ``diagnostics.json`` (the checks are shearbox.diagnostics).
+"""Every shear run's stability diagnostics: the reduction of a test folder to
+``diagnostics.json`` (the checks are shearbox.diagnostics; the deck lines that record them
+are templates/diagnostics.lmp.j2, their numbers from shearbox.deck.diagnostics_context).
 
 During the shear stage LAMMPS writes ``diag.local`` (``dump local``): at ``WINDOWS``
 evenly spaced points of the shear, ``WINDOW_STEPS`` consecutive steps of every
@@ -44,18 +45,14 @@ DIAG_FILE = "diag.local"
 DIAGNOSTICS_JSON = "diagnostics.json"
 WINDOWS = 4          # diagnostics windows per shear stage
 WINDOW_STEPS = 4     # consecutive steps per window (chatter needs >= 3)
-GRAN_DISTANCE_LAWS = laws.GRAN_DISTANCE_LAWS   # spring, spring_literal, distance
 
 #: the columns shearbox analyze carries into results.csv
 RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio",
                  "energy_ratio_peak", "compaction_settled", "compaction_creep_mm_s",
                  "lost_atoms", "stable", "warnings", "diagnostic_notes")
 
-#: laws whose contacts hold a tangential load at rest (a spring with memory): under a
-#: constant plate load their specimen must stop; steady creep is then a numerical symptom.
-#: distance and spring_literal have no static friction and creep by construction.
-LAWS_WITH_STATIC_FRICTION = ("spring", "spring_builtin", "hertz_mindlin")
-#: plate speed at the end of compaction above which such a specimen is said to creep: the
+#: plate speed at the end of compaction above which the specimen of a law with static
+#: friction (its record, shearbox.laws: a loaded specimen must stop) is said to creep: the
 #: compaction criterion's default plate speed (compaction.plate_speed_m_s)
 CREEP_LIMIT_M_S = 1e-4
 #: the end of the compaction over which the plate speed is fitted
@@ -63,40 +60,6 @@ CREEP_WINDOW_S = 0.005
 #: raised whenever a check or its rule changes: a diagnostics.json of another version is
 #: recomputed by result_columns (the run's own files hold everything it needs)
 DIAGNOSTICS_VERSION = 2
-
-#: the stability map's limits (shearbox.laws); a run above its law's limit is warned
-#: about even if its own checks pass (its windows may have missed the failure)
-STABLE_DT_RATIO = laws.STABLE_DT_RATIO
-
-
-def deck_lines(law: str, max_steps: int, windows: int = WINDOWS,
-               steps: int = WINDOW_STEPS, filename: str = DIAG_FILE) -> list[str]:
-    """LAMMPS lines for the shear deck (after the pair style, before ``run``); deck.py
-    puts them in every shear deck (templates/shear.lmp.j2)."""
-    period = max(steps + 1, max_steps // (windows + 1))
-    if law in GRAN_DISTANCE_LAWS:
-        pair = "dist p2"            # p2: signed f_s on i (custom_pair/README.md)
-        names = "dist fs"
-    else:
-        pair = "dist p1 p2 p10 p11"  # pair granular single(): fs_x fs_y, x_i - x_j
-        names = "dist fs_x fs_y dx dy"
-    n_pair = len(pair.split())
-    cols = " ".join(f"c_diag_pair[{k}]" for k in range(1, n_pair + 1))
-    return [
-        f"# stability diagnostics (shearbox.stability): {steps} consecutive steps at "
-        f"{windows} points of the shear, every pair: ids {names}",
-        "compute         diag_ids all property/local patom1 patom2",
-        f"compute         diag_pair all pair/local {pair}",
-        # next dump step: the following step inside a window, else the next window's
-        # start; after the last window, a step beyond the run
-        f"variable        diag_in equal (step>={period})*((step%{period})<{steps - 1})",
-        f'variable        diag_next equal "v_diag_in*(step+1)+(1-v_diag_in)*'
-        f'((floor(step/{period})+1)*{period}+(floor(step/{period})>={windows})*{2 * max_steps + 1})"',
-        f"dump            diag all local {period} {filename} index c_diag_ids[1] c_diag_ids[2] {cols}",
-        # a resumed shear (a new process, shearbox.study.run_shear) appends its windows
-        "dump_modify     diag every v_diag_next format float %.10g append yes",
-    ]
-
 
 # --------------------------------------------------------------------------- reading
 def read_dump_local(path: Path) -> list[tuple[int, pd.DataFrame]]:
@@ -132,7 +95,7 @@ def pair_table(frame: pd.DataFrame, law: str) -> pd.DataFrame:
     out = pd.DataFrame({"id_i": frame["c_diag_ids[1]"].astype(int).to_numpy(),
                         "id_j": frame["c_diag_ids[2]"].astype(int).to_numpy(),
                         "dist": frame["c_diag_pair[1]"].to_numpy()})
-    if law in GRAN_DISTANCE_LAWS:
+    if laws.law(law).gran_distance:
         out["fs"] = frame["c_diag_pair[2]"].to_numpy()
     else:
         vec = pd.DataFrame({"fs_x": frame["c_diag_pair[2]"].to_numpy(),
@@ -291,7 +254,8 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
         "compaction criterion not met" in str(w) for w in status.get("warnings", []))
     # a compaction that failed (lost atoms, interrupted) has no end state to judge
     creep = compaction_creep(folder / "compact.csv") if compacted else math.nan
-    if (law in LAWS_WITH_STATIC_FRICTION and not settled and math.isfinite(creep)
+    static_friction = laws.law(law).static_friction
+    if (static_friction and not settled and math.isfinite(creep)
             and abs(creep) > CREEP_LIMIT_M_S):
         warnings_.append(
             f"creep under load: the plate still moved at {1e3 * creep:+.2f} mm/s (downwards > 0) "
@@ -299,14 +263,16 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
             f"shear velocity; {law} has static friction, so its specimen should stop: the time "
             "step is too large for this specimen (docs/stability.md)")
     creep_note = None
-    if (law not in LAWS_WITH_STATIC_FRICTION and not settled and math.isfinite(creep)
+    if (not static_friction and not settled and math.isfinite(creep)
             and abs(creep) > CREEP_LIMIT_M_S):
         creep_note = (f"creep under load: the plate still moved at {1e3 * creep:+.2f} mm/s at "
                       f"the end of the compaction ({abs(creep) / float(meta['velocity_m_s']):.0%} "
                       f"of the shear velocity); {law} has no static friction, so this is the "
                       "law's own creep, not judged (docs/distance_law.md)")
     ratio = dt_ratio(meta)
-    limit = STABLE_DT_RATIO.get(law)
+    # the stability map's limit (the law's record): a run above it is warned about even
+    # if its own checks pass (its windows may have missed the failure)
+    limit = laws.law(law).stable_dt_ratio
     # 1 % slack: the map's time steps are rounded (7.3e-7 s is ratio 0.80006)
     if limit is not None and math.isfinite(ratio) and ratio > 1.01 * limit:
         warnings_.append(f"time step: dt/sqrt(m_min/kn) = {ratio:.2f} is beyond {limit:g}, the "

@@ -38,22 +38,28 @@ def decks_of(case, law, sigma=1e5):
 
 
 def test_templates_do_no_arithmetic():
-    """Every {{ }} is a bare name, optionally through the `num` filter; every {% %} tests
-    or loops over bare names."""
+    """Every {{ }} in every template (the laws' and LIGGGHTS's too) is a bare name,
+    optionally through the `num` or `words` filter; every {% %} tests or loops over bare
+    names."""
     expr = re.compile(r"{{(.*?)}}", re.S)
     stmt = re.compile(r"{%(.*?)%}", re.S)
     name = r"[A-Za-z_][A-Za-z_0-9]*"
-    for path in templates_dir().glob("*.j2"):
-        text = path.read_text()
+    paths = sorted(templates_dir().rglob("*.j2"))
+    assert any(p.parent.name == "laws" for p in paths)
+    for path in paths:
+        text = re.sub(r"{#.*?#}", "", path.read_text(), flags=re.S)   # comments aside
         for e in expr.findall(text):
-            assert re.fullmatch(rf"\s*{name}(\s*\|\s*num)?\s*", e), f"{path.name}: {{{{{e}}}}}"
+            # a name (through num or words), or a quoted literal (an escaped brace)
+            assert (re.fullmatch(rf"\s*{name}(\s*\|\s*(num|words))?\s*", e)
+                    or re.fullmatch(r"\s*'[^']*'\s*", e)), f"{path.name}: {{{{{e}}}}}"
         for s in stmt.findall(text):
             s = s.strip()
             ok = (re.fullmatch(rf"(if|elif) {name}( is defined)?", s)
-                  or re.fullmatch(rf"for {name}(, {name})? in {name}", s)
-                  or re.fullmatch(r"(else|endif|endfor|endblock)", s)
+                  or re.fullmatch(rf"for {name}(, {name})* in {name}", s)
+                  or re.fullmatch(rf'with {name} = "{name}"', s)       # a word, no number
+                  or re.fullmatch(r"(else|endif|endfor|endblock|endwith)", s)
                   or re.fullmatch(rf"block {name}", s)
-                  or re.fullmatch(r'(extends|include) "[a-z_.]+"', s.replace('.lmp.j2', '')))
+                  or re.fullmatch(r'(extends|include) "[a-z_./]+"', s.replace('.lmp.j2', '')))
             assert ok, f"{path.name}: {{% {s} %}}"
 
 

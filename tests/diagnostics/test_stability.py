@@ -9,7 +9,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shearbox import diagnostics, stability
+from shearbox import deck, diagnostics, laws, stability
+
+
+def diag_lines(law, max_steps, **kw):
+    """The deck lines of the diagnostics window (templates/diagnostics.lmp.j2) of a law."""
+    text = deck.render("diagnostics.lmp.j2", {**deck.diagnostics_context(max_steps, **kw),
+                                              "gran_distance": laws.law(law).gran_distance})
+    return [line for line in text.splitlines() if line.strip()]
 
 
 def _schedule(lines, last_step):
@@ -30,19 +37,19 @@ def _schedule(lines, last_step):
 
 
 def test_deck_schedule_gives_windows_of_consecutive_steps():
-    lines = stability.deck_lines("spring", 5000, windows=4, steps=4)
+    lines = diag_lines("spring", 5000, windows=4, steps=4)
     steps = _schedule(lines, 5000)
     assert steps == [1000, 1001, 1002, 1003, 2000, 2001, 2002, 2003, 3000, 3001, 3002, 3003,
                      4000, 4001, 4002, 4003]
     windows = stability.consecutive_windows(steps)
     assert [len(w) for w in windows] == [4, 4, 4, 4]
     # a run not divisible by windows + 1
-    assert len(_schedule(stability.deck_lines("distance", 5003), 5003)) == 16
+    assert len(_schedule(diag_lines("distance", 5003), 5003)) == 16
 
 
 def test_deck_columns_by_law():
-    granular = "\n".join(stability.deck_lines("hertz_mindlin", 1000))
-    distance = "\n".join(stability.deck_lines("distance", 1000))
+    granular = "\n".join(diag_lines("hertz_mindlin", 1000))
+    distance = "\n".join(diag_lines("distance", 1000))
     assert "pair/local dist p1 p2 p10 p11" in granular and "c_diag_pair[5]" in granular
     assert "pair/local dist p2" in distance and "c_diag_pair[3]" not in distance
 
@@ -189,8 +196,9 @@ def test_every_shear_deck_carries_the_diagnostics_window():
     steps = deck.stage_steps(case, "shear")
     for test in case.tests():
         text = deck.render("shear.lmp.j2", deck.shear_context(case, test))
-        lines = text.splitlines()
-        expected = stability.deck_lines(test.law, steps)
+        # the commands (comments aside) of the window, in order, before the run
+        lines = [line for line in text.splitlines() if not line.startswith("#")]
+        expected = [line for line in diag_lines(test.law, steps) if not line.startswith("#")]
         start = lines.index(expected[0])
         assert lines[start:start + len(expected)] == expected
         run_at = next(i for i, line in enumerate(lines) if line.startswith("run "))
