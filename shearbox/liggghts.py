@@ -4,9 +4,11 @@ it has built in (issue 13; measured facts in NOTES-liggghts.md of the shared not
 A case picks it with ``[engine] name = "liggghts"``. Everything engine-specific lives here:
 
 * the executable (``liggghts`` on PATH, or ``$SHEARBOX_LIGGGHTS``);
-* the laws it runs, and the one-line refusal of the others (:func:`refusal`);
-* its contact lines (``pair_style gran`` + ``fix property/global`` tables, numbers computed
-  here) and the template folder ``templates/liggghts/`` (LIGGGHTS syntax, no arithmetic);
+* the one-line refusal of the laws it does not run (:func:`refusal`; which laws it runs is
+  each law's record, ``engines``, in shearbox.laws);
+* the numbers of its contact lines (``pair_style gran`` + ``fix property/global`` tables,
+  :func:`contact_context`), written by templates/liggghts/laws/<law>.lmp.j2, and the
+  template folder ``templates/liggghts/`` (LIGGGHTS syntax, no arithmetic);
 * the log markers the runner needs: LIGGGHTS prints no "Total wall time" and has no
   ``fix halt``, so its decks print :data:`END_MARKER` as their last command and
   ``shearbox: criterion <id> met on step <N>`` where a stage criterion stopped the run
@@ -41,37 +43,34 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from shearbox import geometry, paths, units
+from shearbox import geometry, laws, paths, units
 from shearbox.laws import ContactSpec, hertz_material, tsuji_alpha, tsuji_input_for_alpha
+from shearbox.templating import render_lines
 
 NAME = "liggghts"
 EXECUTABLE = "liggghts"
 ENGINE_ENV = "SHEARBOX_LIGGGHTS"
 TEMPLATE_DIR = "liggghts"          # templates/liggghts/*.lmp.j2
 END_MARKER = "shearbox: end of input"
-#: the laws LIGGGHTS runs, and what each is there
-LAWS = {
-    "spring": "LIGGGHTS model hooke/stiffness tangential history (linear spring-dashpot, "
-              "tangential history, Coulomb cap)",
-    "hertz_mindlin": "LIGGGHTS model hertz tangential history (the same E, nu and "
-                     "restitution as on LAMMPS)",
-}
 N_TYPES = 4
 #: I of a disc (1/2 m r^2) over the I LIGGGHTS's compute erotate/sphere uses (2/5 m r^2)
 EROTATE_FACTOR = 0.5 / 0.4
 
 
 def laws_text() -> str:
-    return "; ".join(f"{law} ({what})" for law, what in LAWS.items())
+    """The laws LIGGGHTS runs, each with what it is there (their records' ``engines``)."""
+    return "; ".join(f"{name} ({laws.law(name).engines[NAME]})" for name in laws.laws_on(NAME))
 
 
 def refusal(law: str) -> str | None:
     """Why the law cannot run on LIGGGHTS (one line), or None when it can."""
-    if law in LAWS:
+    rec = laws.law(law)
+    if rec.runs_on(NAME):
         return None
+    where = ("the custom style gran/distance" if rec.gran_distance
+             else f"LAMMPS pair {rec.style}")
     return (f"law {law!r} is not available on engine 'liggghts' (it exists only in "
-            f"{'LAMMPS pair granular' if law == 'spring_builtin' else 'the custom style gran/distance'}); "
-            f"LIGGGHTS runs {laws_text()}")
+            f"{where}); LIGGGHTS runs {laws_text()}")
 
 
 def executable() -> Path:
@@ -83,14 +82,10 @@ def executable() -> Path:
                             f"liggghts) or set ${ENGINE_ENV} to the binary")
 
 
-def _g(x: float) -> str:
-    return repr(float(x))
-
-
-def _pair_table(values: dict[tuple[int, int], float]) -> str:
+def _pair_table(values: dict[tuple[int, int], float]) -> list[float]:
     """A peratomtypepair table, row by row, of the symmetric values given by (i, j)."""
-    return " ".join(_g(values[(min(i, j), max(i, j))])
-                    for i in range(1, N_TYPES + 1) for j in range(1, N_TYPES + 1))
+    return [float(values[(min(i, j), max(i, j))])
+            for i in range(1, N_TYPES + 1) for j in range(1, N_TYPES + 1)]
 
 
 def reference_masses(grain_kg: float, type_masses: dict[int, float]) -> dict[tuple[int, int], float]:
@@ -117,44 +112,38 @@ def restitution(h: float) -> float:
     return tsuji_input_for_alpha(2 * h)
 
 
-def contact_lines(spec: ContactSpec, grain_kg: float, type_masses: dict[int, float]) -> list[str]:
-    """The LIGGGHTS lines of the law: communicate, property/global tables, pair_style."""
+def contact_context(spec: ContactSpec, grain_kg: float,
+                    type_masses: dict[int, float]) -> dict:
+    """The numbers of the law's LIGGGHTS template (templates/liggghts/laws/<law>.lmp.j2):
+    its property/global tables, computed here."""
     if (why := refusal(spec.law)) is not None:
         raise ValueError(why)
     if spec.normal_reading != "linear" or spec.cohesion_n != 0.0:
         raise ValueError("LIGGGHTS runs the linear normal reading without cohesion only")
-    lines = ["communicate     single vel yes"]
     pairs = reference_masses(grain_kg, type_masses)
-    mu = {k: spec.mu for k in pairs}
-    if spec.law == "spring":
-        hn, hs = spec.damping_ratio_normal, spec.damping_ratio_tangential
-        kn, ks = spec.kn_n_per_m, spec.ks_n_per_m
-        tables = [
-            ("kn", {k: kn for k in pairs}), ("kt", {k: ks for k in pairs}),
-            ("gamman", {k: 2 * hn * math.sqrt(kn / m) for k, m in pairs.items()}),
-            ("gammat", {k: 2 * hs * math.sqrt(ks / m) for k, m in pairs.items()}),
-            ("coefficientFriction", mu),
-        ]
-        lines += [f"fix             {name} all property/global {name} peratomtypepair "
-                  f"{N_TYPES} {_pair_table(values)}" for name, values in tables]
-        lines.append("pair_style      gran model hooke/stiffness tangential history")
-    else:
+    friction = _pair_table({k: spec.mu for k in pairs})
+    ctx: dict = {"n_types": N_TYPES}
+    if spec.record.takes("hertz_working_force_n"):
         hm = hertz_material(spec)
         e = restitution(spec.damping_ratio_normal)
-        lines.insert(0, "hard_particles  yes")
-        lines += [
-            "fix             youngsModulus all property/global youngsModulus peratomtype "
-            + " ".join([_g(hm["E"])] * N_TYPES),
-            "fix             poissonsRatio all property/global poissonsRatio peratomtype "
-            + " ".join([_g(hm["nu"])] * N_TYPES),
-            f"fix             coefficientRestitution all property/global coefficientRestitution "
-            f"peratomtypepair {N_TYPES} {_pair_table({k: e for k in pairs})}",
-            f"fix             coefficientFriction all property/global coefficientFriction "
-            f"peratomtypepair {N_TYPES} {_pair_table(mu)}",
-            "pair_style      gran model hertz tangential history",
-        ]
-    lines.append("pair_coeff      * *")
-    return lines
+        ctx.update({"young": [float(hm["E"])] * N_TYPES, "poisson": [float(hm["nu"])] * N_TYPES,
+                    "restitution": _pair_table({k: e for k in pairs}), "friction": friction})
+        return ctx
+    hn, hs = spec.damping_ratio_normal, spec.damping_ratio_tangential
+    kn, ks = spec.kn_n_per_m, spec.ks_n_per_m
+    ctx["tables"] = [
+        ("kn", _pair_table({k: kn for k in pairs})), ("kt", _pair_table({k: ks for k in pairs})),
+        ("gamman", _pair_table({k: 2 * hn * math.sqrt(kn / m) for k, m in pairs.items()})),
+        ("gammat", _pair_table({k: 2 * hs * math.sqrt(ks / m) for k, m in pairs.items()})),
+        ("coefficientFriction", friction),
+    ]
+    return ctx
+
+
+def contact_lines(spec: ContactSpec, grain_kg: float, type_masses: dict[int, float]) -> list[str]:
+    """The LIGGGHTS lines of the law: communicate, property/global tables, pair_style."""
+    return render_lines(f"{TEMPLATE_DIR}/laws/{spec.law}.lmp.j2",
+                        contact_context(spec, grain_kg, type_masses))
 
 
 def adapt_context(case, ctx: dict, spec: ContactSpec, stage: str) -> dict:
@@ -172,16 +161,25 @@ def adapt_context(case, ctx: dict, spec: ContactSpec, stage: str) -> dict:
     ctx.update({
         "pair_lines": contact_lines(spec, case.grain_mass(case.d50_m), masses),
         "erotate_factor": EROTATE_FACTOR, "end_marker": END_MARKER,
+        # contacts counted by contact/atom: no sliding count (templates/liggghts/measure.lmp.j2)
+        "pair_output": False,
     })
     if stage in ("pack", "compact"):
         # no fix halt: runs of check_every steps, the criterion checked after each
         ctx["n_checks"] = math.ceil(ctx["max_steps"] / ctx["check_every"])
-    if stage in ("compact", "shear"):
-        ctx.update({
-            "contacts_compute": ["compute         ncontact all contact/atom",
-                                 "compute         contacts_sum all reduce sum c_ncontact"],
-            "contacts_expr": "c_contacts_sum/2", "sliding_expr": None, "sliding_field": "nan",
-        })
     if stage == "shear":
-        ctx.update({"diag_lines": [], "visual_every": 0})
+        # no stability windows (templates/liggghts/shear.lmp.j2 has none) nor visual frames
+        ctx.update({"visual_every": 0})
     return ctx
+
+
+def damping_refusal(law: str, h: float) -> str | None:
+    """Why damping ratio ``h`` cannot be given to the law on LIGGGHTS (one line), or None:
+    the Hertz law's damping there is a restitution coefficient, which must be above 0."""
+    if not laws.law(law).runs_on(NAME) or not laws.law(law).takes("hertz_working_force_n"):
+        return None
+    try:
+        restitution(h)
+    except ValueError as error:
+        return str(error)
+    return None
