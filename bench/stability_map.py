@@ -77,7 +77,7 @@ def map_table(table: pd.DataFrame) -> pd.DataFrame:
     t = table.copy()
     t["config"] = t["variant"].str.replace(r"_r[0-9.]+$", "", regex=True)
     # judge on the measured checks only: the "time step: beyond the mapped boundary"
-    # warning comes from this map itself (shearbox.stability.STABLE_DT_RATIO)
+    # warning comes from this map itself (each law's stable_dt_ratio in shearbox.laws)
     def measured(text):
         parts = re.split(r" \| |; ", text) if isinstance(text, str) else []
         return [p for p in parts if p and not p.startswith("time step:")]

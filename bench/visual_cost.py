@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from shearbox import deck, study
+from shearbox import deck, laws, study
 from shearbox.case import parse_case
 from shearbox.runner import run_deck
 
@@ -118,7 +118,7 @@ def main(argv=None) -> int:
             if target.exists():
                 shutil.rmtree(target)
             rows, _ = study.raw_to_series(on / "shear.raw", meta,
-                                          meta["law"] in deck.LAWS_WITH_PAIR_OUTPUT)
+                                          laws.law(meta["law"]).pair_output)
             study.write_series(rows, on / "shear.csv")
             shutil.copytree(on, target)
             print(f"kept the 'on' run in {target}")

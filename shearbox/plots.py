@@ -15,12 +15,15 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from shearbox import laws  # noqa: E402
+
 DPI = 100
 CURVE_SIZE = (8.0, 5.0)         # inches: tau-displacement, Mohr-Coulomb
 DILATANCY_PANEL = (4.0, 4.0)    # inches per load panel
 SNAPSHOT_PANEL = (5.5, 4.5)     # inches per snapshot panel
 WALL_GREY = "0.6"
-LAW_ORDER = ("spring", "spring_builtin", "spring_literal", "distance", "hertz_mindlin")
+#: the laws in the registry's order (shearbox.laws): each keeps its colour in every figure
+LAW_ORDER = laws.LAW_ORDER
 
 
 def pixel_size(figure: Figure) -> tuple[int, int]:

@@ -99,7 +99,7 @@ def _pm(mean: float, spread: float, digits: int = 1) -> str:
 
 # --------------------------------------------------------------------------- tables
 def _law_key(law: str) -> tuple:
-    """The laws in LAW_ORDER first, any other after them by name."""
+    """The laws in the registry's order (shearbox.laws) first, any other after them by name."""
     order = plots.LAW_ORDER
     return (order.index(law) if law in order else len(order), law)
 
@@ -125,8 +125,8 @@ def strength_table(results: pd.DataFrame) -> pd.DataFrame:
             else:
                 cell = "–"
             row[f"τ_f {law}"] = cell
-        for method in ("spring", "distance"):
-            row[f"paper {method}"] = _fmt(paper.paper_tau_peak(method, n, sigma))
+        for method in paper.METHODS:
+            row[f"paper {method}"] = _fmt(paper.method_tau_peak(method, n, sigma))
         rows.append(row)
     return pd.DataFrame(rows)
 

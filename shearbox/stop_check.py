@@ -35,10 +35,10 @@ def restart_files(folder: Path) -> list[tuple[int, Path]]:
 
 
 def check(folder: Path) -> dict:
-    from shearbox import analysis, strength, study
+    from shearbox import analysis, laws, strength, study
 
     record = json.loads((folder / "test.json").read_text())
-    sliding = record["law"] in study.deck.LAWS_WITH_PAIR_OUTPUT
+    sliding = laws.law(record["law"]).pair_output
     rows, _ = study.raw_to_series(folder / "shear.raw", record, sliding)
     study.write_series(rows, folder / "shear.csv")
     import pandas as pd

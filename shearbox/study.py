@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from shearbox import __version__ as VERSION
-from shearbox import deck, geometry, paths, strength, units
+from shearbox import deck, geometry, laws, paths, strength, units
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
 from shearbox.runner import RunError, RunInterrupted, run_deck, engine_version
 
@@ -392,7 +392,7 @@ def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     if (text := _specimen_ready(test, out_dir, folder, status)) is not None:
         return Outcome(test.test_id, False, text)
     record = _read_json(folder / "test.json")
-    sliding = test.law in deck.LAWS_WITH_PAIR_OUTPUT
+    sliding = laws.law(test.law).pair_output
     notes = []
     status["stages"]["shear"] = "pending"
     status.pop("shear_segments", None)
@@ -462,7 +462,7 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     if not stage_done(folder, status, "compact"):
         return Outcome(test.test_id, False, f"test {test.test_id} is not compacted")
     record = _read_json(folder / "test.json")
-    sliding = test.law in deck.LAWS_WITH_PAIR_OUTPUT
+    sliding = laws.law(test.law).pair_output
     plan = deck.shear_plan(case)
     variables: dict = {"python": sys.executable}
     restarts = stop_check.restart_files(folder)

@@ -38,7 +38,7 @@ from typing import Any, Iterable
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, readers
+from shearbox import analysis, laws, readers
 from shearbox.case import Case, TimeStepWarning, dt_stiffness, parse_case
 
 #: tables whose content decides the packed specimen (see :func:`packing_key`)
@@ -134,8 +134,8 @@ def packing_key(case: Case) -> str:
     """What decides the packed specimen: equal keys -> the same packed.data."""
     d = case.to_dict()
     key = {t: d[t] for t in PACKING_TABLES}
-    if d["packing"]["law"] not in ("distance", "spring_literal"):
-        # the distance-law options do not enter a spring or hertz packing
+    if not laws.law(d["packing"]["law"]).takes("xi"):
+        # the distance-law options enter no other law's packing (shearbox.laws)
         key["contact"] = {k: v for k, v in d["contact"].items() if k not in ("xi", "mass")}
     key["sizes"], key["seeds"] = d["study"]["sizes"], d["study"]["seeds"]
     key["packing_dt_s"] = case.packing_dt_s
