@@ -7,8 +7,11 @@ converted to SI; see docs/method.md), so a case file only states what it changes
 Quantities are plain numbers in the SI unit their name carries (``width_m = 0.2``) or
 strings with a unit (``width_m = "20 cm"``). Unknown keys, wrong types or units,
 non-positive values and impossible geometry are refused with one line naming the file,
-the field, the value and the reason (:class:`CaseError`). A time step beyond the
-stability figures is a warning (:class:`TimeStepWarning`), and refused past
+the field, the value and the reason (:class:`CaseError`); so is a contact key that acts
+under none of the study's laws (each law's record in shearbox.laws says which act under
+it). A time step beyond the largest stable ratio the stability map measured for a law of
+the study (its record's ``stable_dt_ratio``, docs/stability.md), or beyond the damped
+stability limit, is a warning (:class:`TimeStepWarning`), and refused past
 ``HARD_DT_RATIO`` unless ``time.allow_unstable_dt = true``.
 """
 
@@ -27,14 +30,13 @@ from typing import Annotated, Any, Literal
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
                       model_validator)
 
-from shearbox import units
+from shearbox import laws, units
 from shearbox.untrusted import control_characters, shown
-from shearbox.laws import (GRAN_DISTANCE_LAWS, LAW_NAMES, MASS_OPTIONS, STABLE_DT_RATIO,
-                           tangent_stiffness)
+from shearbox.laws import LAW_ORDER, MASS_OPTIONS, tangent_stiffness
 
 # --- time step limits -------------------------------------------------------------
-#: dt / sqrt(m_min / kn) above which a warning is given (about 10 steps per contact)
-WARN_DT_RATIO = 0.3
+# A warning is given above the largest ratio at which a law of the study passed every
+# check of the stability map (its record's stable_dt_ratio, docs/stability.md).
 #: dt / sqrt(m_min / kn) above which the case is refused unless allow_unstable_dt.
 #: The paper's own setting (dt 1e-6 s, 1 cm thick discs of 2 mm) gives 1.1 and must be
 #: allowed. A lone grain on a heavy wall (m_eff = m) goes unstable under velocity Verlet
@@ -82,8 +84,8 @@ Fraction = Annotated[float, Field(gt=0, lt=1, strict=False, allow_inf_nan=False)
 Ratio = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 PositiveRatio = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 Steps = Annotated[int, Field(gt=0, strict=True)]
-LawName = Literal["spring", "spring_builtin", "spring_literal", "distance", "hertz_mindlin"]
-assert set(LawName.__args__) == set(LAW_NAMES)
+#: a law's name: one of the records of shearbox.laws.LAWS
+LawName = Literal[LAW_ORDER]
 
 
 class _Table(BaseModel):
@@ -481,37 +483,64 @@ def damped_limit(h: float) -> float:
     return 2.0 * (math.sqrt(1.0 + h * h) - h)
 
 
-def _beyond_the_map(ratio: float, laws: list[str]) -> str:
-    """The laws (with their limits) of a study whose stability-map limit the ratio passes;
-    1 % slack, the map's steps being rounded (7.3e-7 s is ratio 0.80006)."""
-    return ", ".join(f"{law} ({STABLE_DT_RATIO[law]:g})" for law in laws
-                     if law in STABLE_DT_RATIO and ratio > 1.01 * STABLE_DT_RATIO[law])
+def _beyond_the_map(ratio: float, names: list[str]) -> str:
+    """The laws (with their limits) whose stability-map limit (their record's
+    stable_dt_ratio) the ratio passes; 1 % slack, the map's steps being rounded (7.3e-7 s
+    is ratio 0.80006)."""
+    return ", ".join(f"{name} ({laws.law(name).stable_dt_ratio:g})" for name in names
+                     if ratio > 1.01 * laws.law(name).stable_dt_ratio)
 
 
 def _check_normal_reading(case: Case) -> None:
-    """power15 is a reading of the gran/distance laws only (ContactTable)."""
+    """A normal reading is taken only by the laws whose record lists it (ContactTable)."""
     m, src = case.model, case.source
-    if m.contact.normal_reading == "linear":
-        return
-    for field, laws in (("study.laws", m.study.laws), ("packing.law", [m.packing.law])):
-        refused = [law for law in laws if law not in GRAN_DISTANCE_LAWS]
+    reading = m.contact.normal_reading
+    for field, names in (("study.laws", m.study.laws), ("packing.law", [m.packing.law])):
+        refused = [name for name in names if reading not in laws.law(name).normal_readings]
         if refused:
-            raise CaseError(src, "contact.normal_reading", m.contact.normal_reading,
-                            f"{field} has {', '.join(refused)}, which refuse it (hertz_mindlin "
-                            "is its own Hertzian reading of kn, ks; spring_builtin's normal "
-                            f"law is linear); only {', '.join(GRAN_DISTANCE_LAWS)} take it")
+            why = "; ".join(laws.law(name).linear_only_because or name for name in refused)
+            raise CaseError(src, "contact.normal_reading", reading,
+                            f"{field} has {', '.join(refused)}, which refuse it ({why}); "
+                            f"only {', '.join(laws.laws_reading(reading))} take it")
 
 
 def _check_side_walls(case: Case) -> None:
-    """Smooth side walls need a gran/distance law (pair granular has no per-group friction)."""
+    """Smooth side walls need a law that makes some atoms frictionless (gran/distance's
+    ``smooth`` group; pair granular has no per-group friction)."""
     m = case.model
     if m.box.side_walls == "rough":
         return
-    refused = [law for law in m.study.laws if law not in GRAN_DISTANCE_LAWS]
+    refused = [name for name in m.study.laws if not laws.law(name).takes("smooth_group")]
     if refused:
         raise CaseError(case.source, "box.side_walls", m.box.side_walls,
                         f"study.laws has {', '.join(refused)} (pair granular), which cannot make "
-                        f"the side walls frictionless; only {', '.join(GRAN_DISTANCE_LAWS)} can")
+                        f"the side walls frictionless; only {', '.join(laws.laws_taking('smooth_group'))} can")
+
+
+#: contact keys of a case file -> the ContactSpec option they set (shearbox.deck.contact_spec)
+CONTACT_OPTIONS = {"mass": "mass", "xi": "xi", "cohesion_n": "cohesion_n",
+                   "hertz_working_force_n": "hertz_working_force_n",
+                   "hertz_reference_radius_m": "hertz_reference_radius_m"}
+
+
+def _check_contact_keys(case: Case) -> None:
+    """A contact key the case file sets that acts under none of its laws (study.laws and
+    packing.law) is refused, not ignored: e.g. ``xi`` or ``mass`` in a study without the
+    distance law, whose eq. (7) is the only place they enter. One contact table serves
+    every law of the study, so a key used by one of them is accepted. ``cohesion_n = 0``
+    is every law's own value and never refused."""
+    m, src = case.model, case.source
+    used = list(dict.fromkeys([*m.study.laws, m.packing.law]))
+    given = m.contact.model_fields_set
+    for key, option in CONTACT_OPTIONS.items():
+        value = getattr(m.contact, key)
+        if key not in given or (option == "cohesion_n" and value == 0.0):
+            continue
+        if not any(laws.law(name).takes(option) for name in used):
+            raise CaseError(src, f"contact.{key}", value,
+                            f"has no effect under the study's laws ({', '.join(used)}: "
+                            f"{laws.OPTION_ROLES[option]}; used by "
+                            f"{', '.join(laws.laws_taking(option))} only): remove it")
 
 
 def _check_engine(case: Case) -> None:
@@ -521,8 +550,8 @@ def _check_engine(case: Case) -> None:
     if m.engine.name == "lammps":
         return
     from shearbox import liggghts
-    for field, laws in (("study.laws", m.study.laws), ("packing.law", [m.packing.law])):
-        for law in laws:
+    for field, names in (("study.laws", m.study.laws), ("packing.law", [m.packing.law])):
+        for law in names:
             if (why := liggghts.refusal(law)) is not None:
                 raise CaseError(src, field, law, why)
     refused = {
@@ -544,14 +573,11 @@ def _check_engine(case: Case) -> None:
         if bad:
             raise CaseError(src, field, value, reason)
     # LIGGGHTS's Hertz damping is a restitution coefficient, which must be above 0
-    for field, uses_hertz, h in (
-            ("packing.damping_ratio", m.packing.law == "hertz_mindlin", m.packing.damping_ratio),
-            ("shear.damping_ratio", "hertz_mindlin" in m.study.laws, m.shear.damping_ratio)):
-        if uses_hertz:
-            try:
-                liggghts.restitution(h)
-            except ValueError as error:
-                raise CaseError(src, field, h, str(error)) from None
+    for field, names, h in (("packing.damping_ratio", [m.packing.law], m.packing.damping_ratio),
+                            ("shear.damping_ratio", m.study.laws, m.shear.damping_ratio)):
+        for name in names:
+            if (why := liggghts.damping_refusal(name, h)) is not None:
+                raise CaseError(src, field, h, why)
 
 
 def _check_time_step(case: Case) -> list[str]:
@@ -559,8 +585,10 @@ def _check_time_step(case: Case) -> list[str]:
     m_min = case.grain_mass(m.particles.d_min_m)
     found = []
     h_test = max(m.compaction.damping_ratio, m.shear.damping_ratio)
-    checks = [("time.dt_s", m.time.dt_s, h_test, "compaction and shear"),
-              ("packing.dt_s", case.packing_dt_s, m.packing.damping_ratio, "packing")]
+    # each step against the stability map of the laws it runs with
+    checks = [("time.dt_s", m.time.dt_s, h_test, "compaction and shear", m.study.laws),
+              ("packing.dt_s", case.packing_dt_s, m.packing.damping_ratio, "packing",
+               [m.packing.law])]
     stiffness = dt_stiffness(case)
     if m.contact.normal_reading == "power15":
         # the packing check uses the same (largest) working force: stiffer than its own
@@ -568,7 +596,7 @@ def _check_time_step(case: Case) -> list[str]:
                    f"working force {working_force_n(case):.3g} N")
     else:
         kn_text = ""
-    for field, dt, h, stages in checks:
+    for field, dt, h, stages, names in checks:
         fig = dt_figures(dt, m_min, stiffness)
         text = (f"dt/sqrt(m_min/kn) = {fig['dt_ratio']:.3g}"
                 + (f" ({kn_text})" if kn_text else "")
@@ -583,13 +611,10 @@ def _check_time_step(case: Case) -> list[str]:
             found.append(f"{src}: {field} = {dt!r}: {text}; with damping ratio {h} ({stages}) "
                          f"omega dt = {omega_dt:.3g} exceeds the damped stability limit "
                          f"{damped_limit(h):.3g}: expect a blow-up")
-        elif field == "time.dt_s" and (beyond := _beyond_the_map(fig["dt_ratio"], m.study.laws)):
+        elif beyond := _beyond_the_map(fig["dt_ratio"], names):
             found.append(f"{src}: {field} = {dt!r}: {text}: beyond the largest stable ratio "
                          f"of the stability map for {beyond} (docs/stability.md): expect "
                          "grains that never come to rest and chattering contacts")
-        elif fig["dt_ratio"] > WARN_DT_RATIO:
-            found.append(f"{src}: {field} = {dt!r}: {text} (above {WARN_DT_RATIO}: "
-                         "contacts are barely resolved)")
     return found
 
 
@@ -621,6 +646,7 @@ def parse_case(raw: dict, source: str = "<case>") -> Case:
     _check_normal_reading(case)
     _check_engine(case)
     _check_side_walls(case)
+    _check_contact_keys(case)
     found = _check_time_step(case)
     for text in found:
         warnings.warn(text, TimeStepWarning, stacklevel=2)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from pathlib import Path
 
 import pytest
 
@@ -63,17 +64,49 @@ def test_paper_time_step_is_allowed_with_a_warning_giving_the_figures():
 
 
 def test_time_step_warning_names_the_laws_it_is_unstable_for():
-    from shearbox.laws import STABLE_DT_RATIO
+    from shearbox.laws import law
+    spring, hertz = law("spring").stable_dt_ratio, law("hertz_mindlin").stable_dt_ratio
     # a ratio between the two laws' limits: inside for spring, beyond for hertz_mindlin
-    ratio = 0.5 * (STABLE_DT_RATIO["spring"] + STABLE_DT_RATIO["hertz_mindlin"])
+    ratio = 0.5 * (spring + hertz)
     m_min = 2650 * 0.01 * math.pi * 0.001**2
     dt = ratio * math.sqrt(m_min / 1e8)
     mixed = quiet_parse({"time": {"dt_s": dt}, "study": {"laws": ["spring", "hertz_mindlin"]}})
     text = " ".join(mixed.warnings)
-    assert f"hertz_mindlin ({STABLE_DT_RATIO['hertz_mindlin']:g})" in text and "spring (" not in text
+    assert f"hertz_mindlin ({hertz:g})" in text and "spring (" not in text
+    # inside the map of every law of the study: no warning (the threshold is the map's)
     spring_only = quiet_parse({"time": {"dt_s": dt}, "study": {"laws": ["spring"]}})
-    assert "stability map" not in " ".join(spring_only.warnings)
-    assert "barely resolved" in " ".join(spring_only.warnings)
+    assert not spring_only.warnings
+
+
+def test_time_step_warning_follows_each_laws_stable_ratio():
+    from shearbox.laws import LAWS
+    m_min = 2650 * 0.01 * math.pi * 0.001**2
+    for name, record in LAWS.items():
+        raw = {"study": {"laws": [name]}, "packing": {"dt_s": 2e-7}}
+        inside = quiet_parse({**raw, "time": {"dt_s": 0.95 * record.stable_dt_ratio
+                                              * math.sqrt(m_min / 1e8)}})
+        assert not inside.warnings, (name, inside.warnings)
+        beyond = quiet_parse({**raw, "time": {"dt_s": 1.05 * record.stable_dt_ratio
+                                              * math.sqrt(m_min / 1e8)}})
+        assert f"{name} ({record.stable_dt_ratio:g})" in " ".join(beyond.warnings) or \
+            "damped stability limit" in " ".join(beyond.warnings), (name, beyond.warnings)
+
+
+def test_packing_time_step_is_judged_by_the_packing_law():
+    from shearbox.laws import law
+    m_min = 2650 * 0.01 * math.pi * 0.001**2
+    # hertz_mindlin packs (h = 0.2, so the damped limit is far): beyond its own limit
+    dt = 1.05 * law("hertz_mindlin").stable_dt_ratio * math.sqrt(m_min / 1e8)
+    case = quiet_parse({"study": {"laws": ["spring"]}, "time": {"dt_s": 2e-7},
+                        "packing": {"law": "hertz_mindlin", "dt_s": dt, "damping_ratio": 0.2}})
+    assert any("packing.dt_s" in w and "hertz_mindlin (" in w for w in case.warnings)
+
+
+def test_the_demo_case_loads_without_a_warning():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TimeStepWarning)
+        case = load_case(Path(__file__).resolve().parents[1] / "cases" / "quick.toml")
+    assert not case.warnings
 
 
 def test_time_step_past_the_hard_limit_is_refused_unless_insisted():
