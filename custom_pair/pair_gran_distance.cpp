@@ -43,7 +43,6 @@
 #include "update.h"
 
 #include <cmath>
-#include <cstring>
 
 using namespace LAMMPS_NS;
 
@@ -90,7 +89,6 @@ PairGranDistance::PairGranDistance(LAMMPS *lmp) : Pair(lmp)
   smooth_bit = 0;
   history = 0;
   cutoff_global = 0.0;
-  count_contacts = count_sliding = 0.0;
   neighprev = 0;
 
   // the tangential spring seen from j is the same number as seen from i
@@ -658,8 +656,6 @@ template <int TANGENTIAL, int NORMAL> void PairGranDistance::eval()
     }
   }
 
-  count_contacts = contacts;
-  count_sliding = sliding;
   pvector[0] = contacts;
   pvector[1] = sliding;
 }
@@ -750,12 +746,3 @@ double PairGranDistance::single(int i, int j, int /*itype*/, int /*jtype*/, doub
   return 0.0;
 }
 
-/* ---------------------------------------------------------------------- */
-
-void *PairGranDistance::extract(const char *name, int &dim)
-{
-  dim = 0;
-  if (strcmp(name, "contacts") == 0) return (void *) &count_contacts;
-  if (strcmp(name, "sliding") == 0) return (void *) &count_sliding;
-  return nullptr;
-}

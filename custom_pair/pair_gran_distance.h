@@ -32,7 +32,6 @@ class PairGranDistance : public Pair {
   void init_style() override;
   double init_one(int, int) override;
   double single(int, int, int, int, double, double, double, double &) override;
-  void *extract(const char *, int &) override;
   void transfer_history(double *, double *) override;
 
   // ID of the fix NEIGH_HISTORY that holds the tangential springs; fixed, so that a
@@ -65,7 +64,6 @@ class PairGranDistance : public Pair {
   int smooth_bit;
   int history;                    // 1 if contacts keep a tangential spring
   double cutoff_global;           // used by init_one
-  double count_contacts, count_sliding;    // this step, this rank
   int neighprev;                  // single(): where the last search for j ended
 
   class Fix *fix_history;         // FixNeighHistory (or its placeholder FixDummy)

@@ -7,7 +7,6 @@ prints NaN/inf in its thermo output (a blow-up), or stops before "Total wall tim
 
 from __future__ import annotations
 
-import math
 import os
 import re
 import shlex
@@ -211,10 +210,3 @@ def engine_version(engine: Path | None = None) -> str | None:
             return line.strip()
     return out.splitlines()[1].strip() if len(out.splitlines()) > 1 else None
 
-
-def finite_or_nan(value: str) -> float:
-    try:
-        number = float(value)
-    except ValueError:
-        return math.nan
-    return number
