@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from shearbox import laws
 from shearbox.laws import ContactSpec, pair_commands
 from shearbox.paths import engine_path
 
@@ -108,9 +109,10 @@ def law_lines(name: str) -> list[str]:
                 "pair_coeff * *"]
     law, _, mass = name.partition(":")
     kw = {"mass": mass} if mass else {}
-    if law == "distance" and mass == "neighbor":
+    takes = laws.law(law).takes
+    if takes("wall_group") and mass == "neighbor":
         kw["wall_group"] = "wall"     # walls count as the grain's own mass in eq. (7)
-    if law == "hertz_mindlin":
+    if takes("hertz_working_force_n"):
         kw.update(hertz_working_force_n=10.0, hertz_reference_radius_m=1.5e-3)
     return pair_commands(ContactSpec(law, KN, KS, MU, H, H, cut, **kw))
 

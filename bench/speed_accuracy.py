@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import sweep
+from shearbox import laws, sweep
 from shearbox.sweep import Variant
 
 BASE = Path(__file__).resolve().parent.parent / "cases" / "quick.toml"
@@ -173,7 +173,8 @@ def full_study_cost(table: pd.DataFrame, protocols: dict[str, dict]) -> pd.DataF
             if not len(src):
                 continue
             rate = float(src["atom_steps"].iloc[0]) / float(src["wall_s"].iloc[0])
-            compact_s = 1.0 if law == "distance" else 0.01
+            # a law without static friction never settles: its compaction runs 1 s
+            compact_s = 0.01 if laws.law(law).static_friction else 1.0
             if "compaction_time_s" in p:
                 compact_s = p["compaction_time_s"]
             atom_steps = sum((n + walls) * (0.010 / (p["velocity_m_s"] * p["dt_s"])

@@ -149,7 +149,8 @@ class Law:
     """Everything shearbox knows about one contact law, in one place (issue 14).
 
     Adding a law means one record in :data:`LAWS` and its templates; adding an engine
-    means an entry in the ``engines`` of the laws it runs and its template folder.
+    means an entry in the ``engines`` of the laws it runs, its template folder (with
+    ``laws/<law>.lmp.j2`` for each of them) and its module (shearbox/liggghts.py is one).
 
     name: the law's name in case files and test ids.
     note: one line saying what it is (written above the contact lines of every deck).
@@ -419,7 +420,7 @@ class ContactSpec:
                 f"{name} = {value!r} has no effect under law {self.law!r} ({OPTION_ROLES[name]}; "
                 f"used by {', '.join(laws_taking(name))} only); leave it "
                 + ("0" if name == "cohesion_n" else "None"))
-        if self.law == "distance" and self.mass == "reduced" and self.wall_group is not None:
+        if self.mass == "reduced" and self.wall_group is not None:
             raise ValueError(
                 f"wall_group = {self.wall_group!r} has no effect with mass 'reduced' (the "
                 "pair's reduced mass is used for walls too); leave it None")

@@ -10,7 +10,7 @@ import warnings
 
 import pytest
 
-from shearbox import deck
+from shearbox import deck, laws
 from shearbox.case import CaseError, TimeStepWarning, parse_case
 from shearbox.paths import templates_dir
 
@@ -128,7 +128,7 @@ def test_shear_deck(case):
 
 
 def test_custom_law_decks_use_the_engine_outputs(case):
-    for law in ("spring", "distance", "spring_literal"):
+    for law in (name for name, record in laws.LAWS.items() if record.gran_distance):
         compact, shear, _ = decks_of(case, law)
         assert "pair_style gran/distance" in compact
         # walls count as the grain's mass in eq. (7) only: the distance law's keyword

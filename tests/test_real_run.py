@@ -14,7 +14,7 @@ import warnings
 import pytest
 
 from sim_helpers import engine_has_pair, engine_styles
-from shearbox import study
+from shearbox import laws, study
 from shearbox.case import TimeStepWarning, parse_case
 
 pytestmark = pytest.mark.lammps
@@ -98,7 +98,7 @@ def test_three_stages_make_physical_sense(run_folder, law):
     # construction, end the compaction at its time limit, and their plate force still
     # fluctuates by a few percent (the distance law's by 2.9 % here since plate contacts
     # are damped with the real m_eff = 0.25 m_i, custom_pair/README.md "Walls")
-    settles = law not in ("distance", "spring_literal")
+    settles = laws.law(law).static_friction
     assert abs(mean_plate / load - 1) < (0.02 if settles else 0.05), (mean_plate, load)
     # the bottom carries the load plus the grains' weight less wall friction
     weight = 120 * case.grain_mass(case.d50_m) * 9.81

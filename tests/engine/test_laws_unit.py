@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from shearbox.laws import (LAWS, TSUJI_ALPHA_MAX, ContactSpec, hertz_material,
+from shearbox.laws import (LAWS, laws_reading, TSUJI_ALPHA_MAX, ContactSpec, hertz_material,
                            pair_commands, tangent_stiffness, tsuji_alpha,
                            tsuji_input_for_alpha)
 
@@ -44,7 +44,8 @@ def test_hertz_matches_kn_ks_at_working_force():
 
 def test_every_law_has_commands():
     for law in LAWS:
-        kw = {"hertz_working_force_n": 10.0, "hertz_reference_radius_m": 1e-3} if law == "hertz_mindlin" else {}
+        kw = ({"hertz_working_force_n": 10.0, "hertz_reference_radius_m": 1e-3}
+              if LAWS[law].takes("hertz_working_force_n") else {})
         assert any(line.startswith("pair_style") for line in pair_commands(spec(law, **kw)))
 
 
@@ -105,7 +106,7 @@ def test_options_without_effect_are_refused(law, kw, message):
 
 
 def test_power15_lines_and_tangent_stiffness():
-    for law in ("spring", "distance", "spring_literal"):
+    for law in laws_reading("power15"):
         words = pair_commands(spec(law, normal_reading="power15"))[1].split()
         assert words[words.index("normal") + 1] == "power15"
     # F = k delta^1.5 at F: delta = (F/k)^(2/3); dF/ddelta = 1.5 k delta^0.5

@@ -17,6 +17,7 @@ import math
 import pytest
 
 from engine_helpers import KN, KS, MU, disc_mass, header, run_lammps, thermo_table
+from shearbox import laws
 from shearbox.laws import ContactSpec, pair_commands
 
 pytestmark = pytest.mark.lammps
@@ -73,7 +74,7 @@ CASES = [
     ("spring_builtin", {}),
     ("hertz_mindlin", {"hertz_working_force_n": 1000.0, "hertz_reference_radius_m": RA}),
 ]
-GRAN_DISTANCE = ("distance", "spring_literal", "spring")
+GRAN_DISTANCE = tuple(name for name, record in laws.LAWS.items() if record.gran_distance)
 
 
 def normal_force(law, lines):
