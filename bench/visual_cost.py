@@ -37,7 +37,7 @@ def case_with(run_dir: Path, test_id: str, visual: bool, every_m: float | None):
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return parse_case(raw, str(run_dir / "case.json"))
+        return parse_case(raw, str(run_dir / "case.json"), resolved=True)
 
 
 def prepare(run_dir: Path, test_id: str, folder: Path, visual: bool, every_m: float | None,

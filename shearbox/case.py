@@ -523,18 +523,23 @@ CONTACT_OPTIONS = {"mass": "mass", "xi": "xi", "cohesion_n": "cohesion_n",
                    "hertz_reference_radius_m": "hertz_reference_radius_m"}
 
 
-def _check_contact_keys(case: Case) -> None:
+def _check_contact_keys(case: Case, resolved: bool = False) -> None:
     """A contact key the case file sets that acts under none of its laws (study.laws and
     packing.law) is refused, not ignored: e.g. ``xi`` or ``mass`` in a study without the
     distance law, whose eq. (7) is the only place they enter. One contact table serves
     every law of the study, so a key used by one of them is accepted. ``cohesion_n = 0``
-    is every law's own value and never refused."""
+    is every law's own value and never refused. ``resolved``: the case is a resolved one
+    (:meth:`Case.to_dict`, which writes every key), so a key at its default counts as not
+    given."""
     m, src = case.model, case.source
     used = list(dict.fromkeys([*m.study.laws, m.packing.law]))
     given = m.contact.model_fields_set
+    fields = type(m.contact).model_fields
     for key, option in CONTACT_OPTIONS.items():
         value = getattr(m.contact, key)
         if key not in given or (option == "cohesion_n" and value == 0.0):
+            continue
+        if resolved and value == fields[key].default:
             continue
         if not any(laws.law(name).takes(option) for name in used):
             raise CaseError(src, f"contact.{key}", value,
@@ -628,8 +633,10 @@ def _check_visual(case: Case) -> None:
                             f"matches none of the study's {len(ids)} tests (e.g. {ids[0]})")
 
 
-def parse_case(raw: dict, source: str = "<case>") -> Case:
-    """Validate a case already read into a dict (see :func:`load_case`)."""
+def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Case:
+    """Validate a case already read into a dict (see :func:`load_case`). ``resolved``: the
+    dict is a resolved case (:meth:`Case.to_dict`, every key written out; see
+    :func:`case_from_dict`)."""
     if found := control_characters(source):
         # the source is written into every deck (shearbox.untrusted)
         raise CaseError("<case file>", "path", source,
@@ -646,7 +653,7 @@ def parse_case(raw: dict, source: str = "<case>") -> Case:
     _check_normal_reading(case)
     _check_engine(case)
     _check_side_walls(case)
-    _check_contact_keys(case)
+    _check_contact_keys(case, resolved)
     found = _check_time_step(case)
     for text in found:
         warnings.warn(text, TimeStepWarning, stacklevel=2)
@@ -670,7 +677,7 @@ def case_from_dict(data: dict, source: str = "<case.json>") -> Case:
     """Rebuild a Case from its own to_dict() output (the resolved case in a run folder)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)
-        return parse_case(data, source)
+        return parse_case(data, source, resolved=True)
 
 
 __all__ = ["Case", "CaseError", "CaseModel", "SpecimenSpec", "TestSpec", "TimeStepWarning",

@@ -128,3 +128,13 @@ def test_paper_columns_read_the_records(monkeypatch):
     assert paper.paper_tau_peak("distance", 1500, 100) == 47.0
     replaced(monkeypatch, "hertz_mindlin", paper_method="spring")
     assert paper.paper_tau_peak("hertz_mindlin", 1500, 100) == 46.2
+
+
+def test_a_resolved_case_loads_again_whatever_its_laws():
+    """case.json (Case.to_dict) writes every contact key, defaults included: rebuilding a
+    run folder's case from it refuses nothing the case file did not set."""
+    from shearbox.case import case_from_dict
+    for names in (["spring"], ["hertz_mindlin"], ["spring_builtin", "spring_literal"]):
+        case = quiet({"study": {"laws": names}, "packing": {"law": names[0]}})
+        again = case_from_dict(case.to_dict())
+        assert again.digest() == case.digest()
