@@ -165,7 +165,8 @@ class Law:
         Coulomb cap (the series' sliding_fraction); otherwise contacts are counted with
         compute contact/atom and the sliding fraction is not known.
     stable_dt_ratio: the largest dt / sqrt(m_min/kn) at which it passed every check of the
-        stability map at every size tried (docs/stability.md; :data:`STABLE_DT_NOTE`).
+        stability map at every size tried (docs/stability.md; the figures behind each
+        are in the comment above :data:`LAWS`).
         A case or a run beyond it is warned about.
     paper_method: the paper's column (Maru & Yoshida 2019, Tables 3-4) it is set beside,
         "spring" or "distance"; None: no counterpart (shearbox.paper).
@@ -203,20 +204,23 @@ class Law:
     def takes(self, option: str) -> bool:
         return option in self.options
 
+    def __post_init__(self) -> None:
+        # a record is a constant: its engines table cannot be changed through it
+        object.__setattr__(self, "engines", MappingProxyType(dict(self.engines)))
 
-#: The stability map behind Law.stable_dt_ratio (docs/stability.md). The map
-#: (bench/stability_map.py: 300 discs at 200 kPa, 0.3 mm of shear at 10 mm/s) gave spring
-#: 0.8, distance 0.8 (its default xi = 2 and neighbour mass; every xi / mass tried was
-#: stable to 0.8 too), spring_literal 1.1, hertz_mindlin 0.5. At full size
-#: (bench/creep_limit.py: 1500 discs compacted under 400 kPa) the spring law's specimen
-#: creeps under the plate at 0.8 and comes to rest at 0.75; hertz_mindlin comes to rest at
-#: 0.4 and lost atoms at 0.44 (100 kPa, the plate's first impact). The spring figures were
-#: measured on pair granular (now ``spring_builtin``); ``spring`` (gran/distance) has the
-#: same normal law and the same tangential spring up to the differences in
-#: custom_pair/README.md and keeps that limit until it is re-measured. Under
-#: normal_reading "power15" the ratio uses the tangent stiffness at the working force
-#: (:func:`tangent_stiffness`).
-STABLE_DT_NOTE = "docs/stability.md"
+
+# The stability map behind Law.stable_dt_ratio (docs/stability.md). The map
+# (bench/stability_map.py: 300 discs at 200 kPa, 0.3 mm of shear at 10 mm/s) gave spring
+# 0.8, distance 0.8 (its default xi = 2 and neighbour mass; every xi / mass tried was
+# stable to 0.8 too), spring_literal 1.1, hertz_mindlin 0.5. At full size
+# (bench/creep_limit.py: 1500 discs compacted under 400 kPa) the spring law's specimen
+# creeps under the plate at 0.8 and comes to rest at 0.75; hertz_mindlin comes to rest at
+# 0.4 and lost atoms at 0.44 (100 kPa, the plate's first impact). The spring figures were
+# measured on pair granular (now ``spring_builtin``); ``spring`` (gran/distance) has the
+# same normal law and the same tangential spring up to the differences in
+# custom_pair/README.md and keeps that limit until it is re-measured. Under
+# normal_reading "power15" the ratio uses the tangent stiffness at the working force
+# (:func:`tangent_stiffness`).
 
 _GRAN_DISTANCE_OPTIONS = frozenset({"smooth_group", "cohesion_n"})
 _GRANULAR_OPTIONS = frozenset({"reference_mass_kg"})
