@@ -25,7 +25,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import cost, sweep
+from shearbox import cost, laws, sweep
 from shearbox.sweep import Variant
 
 SWEEP = Path(__file__).resolve().parent.parent / "sweeps" / "speed_accuracy.toml"
@@ -135,7 +135,8 @@ def full_study_cost(table: pd.DataFrame, protocols: dict[str, dict]) -> pd.DataF
             if not len(src):
                 continue
             rate = float(src["atom_steps"].iloc[0]) / float(src["wall_s"].iloc[0])
-            compact_s = 1.0 if law == "distance" else 0.01
+            # a law without static friction never settles: its compaction runs 1 s
+            compact_s = 0.01 if laws.law(law).static_friction else 1.0
             if "compaction_time_s" in p:
                 compact_s = p["compaction_time_s"]
             atom_steps = sum(4 * cost.test_cost(a, p["dt_s"], p["velocity_m_s"], PAPER_SHEAR_M,
@@ -191,9 +192,9 @@ def main(argv=None) -> int:
         dev.to_csv(out / "deviations.csv", index=False)
         chart(dev)
         (out / "speed_accuracy.md").write_text(markdown(dev))
-        cost = full_study_cost(table, PROTOCOLS)
-        cost.to_csv(out / "full_study_cost.csv", index=False)
-        print(cost.to_string())
+        study_cost = full_study_cost(table, PROTOCOLS)
+        study_cost.to_csv(out / "full_study_cost.csv", index=False)
+        print(study_cost.to_string())
         print(dev.to_string())
     else:
         print(table.to_string())

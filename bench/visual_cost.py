@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from shearbox import deck, study
+from shearbox import deck, laws, study
 from shearbox.case import parse_case
 from shearbox.runner import run_deck
 
@@ -37,7 +37,7 @@ def case_with(run_dir: Path, test_id: str, visual: bool, every_m: float | None):
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return parse_case(raw, str(run_dir / "case.json"))
+        return parse_case(raw, str(run_dir / "case.json"), resolved=True)
 
 
 def prepare(run_dir: Path, test_id: str, folder: Path, visual: bool, every_m: float | None,
@@ -118,7 +118,7 @@ def main(argv=None) -> int:
             if target.exists():
                 shutil.rmtree(target)
             rows, _ = study.raw_to_series(on / "shear.raw", meta,
-                                          meta["law"] in deck.LAWS_WITH_PAIR_OUTPUT)
+                                          laws.law(meta["law"]).pair_output)
             study.write_series(rows, on / "shear.csv")
             shutil.copytree(on, target)
             print(f"kept the 'on' run in {target}")
