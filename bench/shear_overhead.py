@@ -2,12 +2,14 @@
 run for the same steps with only the pair style, the integrator and the moving box.
 
     python bench/shear_overhead.py runs/quick/tests/n300-s1-spring-100kpa --steps 20000 --repeats 5
+    python bench/shear_overhead.py FOLDER --current-deck      # the deck today's code writes
 
 Takes a test folder that has been compacted (compacted.restart, in.shear) and writes, in a
 scratch folder, three decks cut from its in.shear, each one ``run STEPS`` from the
 compacted state:
 
-* ``stage``: the deck as shearbox wrote it (every fix, compute, dump and record), without
+* ``stage``: the deck as shearbox wrote it (every fix, compute, dump and record; with
+  ``--current-deck`` as the code writes it now, from the run folder's case.json), without
   the segment loop (its stop checks come every 0.5 mm, outside a short timing);
 * ``loaded``: the physics only — pair style, integrator, moving box, gravity, the plate's
   load and guide — with no compute, record, dump or thermo output;
@@ -67,6 +69,16 @@ def physics_only(lines: list[str], fixes: tuple[str, ...]) -> list[str]:
     return kept
 
 
+def current_deck(test_folder: Path, scratch: Path) -> Path:
+    """in.shear of this test as the code writes it today (from the run folder's case.json)."""
+    from shearbox import deck, study
+
+    case = study.load_run_folder(test_folder.parents[1])
+    test = next(t for t in case.tests() if t.test_id == test_folder.name)
+    deck.write_test_decks(case, test, scratch, skip=("compact",))
+    return scratch / "in.shear"
+
+
 def loop_time(log: Path) -> float:
     match = re.search(r"Loop time of ([0-9.eE+-]+) on", log.read_text())
     if not match:
@@ -79,12 +91,17 @@ def main(argv=None) -> int:
     parser.add_argument("test_folder", type=Path)
     parser.add_argument("--steps", type=int, default=20000)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--current-deck", action="store_true",
+                        help="write in.shear with today's code instead of the folder's own")
     args = parser.parse_args(argv)
     source = args.test_folder
     for name in ("compacted.restart", "in.shear"):
         if not (source / name).exists():
             parser.error(f"{source / name} not found: compact the test first")
-    lines = deck_lines(source / "in.shear")
+    in_shear = source / "in.shear"
+    if args.current_deck:
+        in_shear = current_deck(source, Path(tempfile.mkdtemp()))
+    lines = deck_lines(in_shear)
     decks = {"stage": lines, "loaded": physics_only(lines, PHYSICS_FIXES),
              "baseline": physics_only(lines, BASELINE_FIXES)}
     engine = str(paths.engine_path())
