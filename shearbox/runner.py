@@ -45,8 +45,12 @@ class RunInterrupted(Exception):
 class RunError(RuntimeError):
     """A LAMMPS run that failed: ``diagnosis`` in plain words and the log's tail."""
 
-    def __init__(self, diagnosis: str, log_tail: str, log_path: Path | None = None):
+    def __init__(self, diagnosis: str, log_tail: str, log_path: Path | None = None,
+                 kind: str = "engine_error"):
         self.diagnosis, self.log_tail, self.log_path = diagnosis, log_tail, log_path
+        #: the failure's kind (shearbox.runfolder.ErrorKind's values), recorded in the
+        #: status so that no other module has to read the diagnosis text
+        self.kind = kind
         where = f" (log: {log_path})" if log_path else ""
         super().__init__(f"{diagnosis}{where}\n--- last lines of the log ---\n{log_tail}")
 
@@ -69,24 +73,32 @@ def log_tail(path: Path, lines: int = LOG_TAIL_LINES) -> str:
 
 def diagnose(log_text: str, returncode: int | None, end_marker: str = END_MARKER) -> str | None:
     """Why a run failed, in plain words; None if the log shows a clean finish."""
+    found = failure(log_text, returncode, end_marker)
+    return None if found is None else found[1]
+
+
+def failure(log_text: str, returncode: int | None,
+            end_marker: str = END_MARKER) -> tuple[str, str] | None:
+    """(kind, diagnosis) of a failed run (kinds: shearbox.runfolder.ErrorKind's values);
+    None if the log shows a clean finish."""
     for line in log_text.splitlines():
         if "ERROR" in line and "Lost atoms" in line:
             numbers = re.findall(r"original (\d+) current (\d+)", line)
             detail = f" ({numbers[0][0]} -> {numbers[0][1]} atoms)" if numbers else ""
-            return (f"lost atoms{detail}: grains left the simulation box (escaped the shear "
-                    "box, or the run blew up): " + line.strip())
+            return "lost_atoms", (f"lost atoms{detail}: grains left the simulation box "
+                                  "(escaped the shear box, or the run blew up): " + line.strip())
     for line in log_text.splitlines():
         if line.startswith("ERROR") or " ERROR:" in line or line.startswith("ERROR on proc"):
-            return "LAMMPS error: " + line.strip()
+            return "engine_error", "LAMMPS error: " + line.strip()
     for line in log_text.splitlines():
         if _THERMO.match(line) and _NONFINITE.search(line):
-            return ("blow-up: NaN/inf in the thermo output (the time step is too large for "
-                    "the contacts, or a contact law diverged): " + line.strip())
+            return "blow_up", ("blow-up: NaN/inf in the thermo output (the time step is too "
+                               "large for the contacts, or a contact law diverged): " + line.strip())
     if returncode not in (0, None):
-        return (f"LAMMPS exited with code {returncode} and no ERROR line "
-                "(killed, out of memory, or an MPI failure)")
+        return "engine_exit", (f"LAMMPS exited with code {returncode} and no ERROR line "
+                               "(killed, out of memory, or an MPI failure)")
     if end_marker not in log_text:
-        return f"LAMMPS stopped before the end of its input (no {end_marker!r} in the log)"
+        return "engine_incomplete", f"LAMMPS stopped before the end of its input (no {end_marker!r} in the log)"
     return None
 
 
@@ -189,9 +201,9 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
     wall = time.monotonic() - start
     log_path = folder / log
     text = log_path.read_text(errors="replace") if log_path.exists() else ""
-    reason = diagnose(text, returncode, end_marker)
-    if reason is not None:
-        raise RunError(reason, log_tail(log_path), log_path)
+    found = failure(text, returncode, end_marker)
+    if found is not None:
+        raise RunError(found[1], log_tail(log_path), log_path, kind=found[0])
     halted = _HALT.search(text) or _HALT_PRINTED.search(text)
     return RunResult(wall_s=wall, last_step=last_step,
                      halted_at=int(halted.group(2)) if halted else None, log_path=log_path)

@@ -1,0 +1,699 @@
+"""The run-folder layer: the typed records of a run folder and the only code that reads or
+writes them (layout: docs/CONTRACTS.md).
+
+Why one module: the same JSON files used to be parsed in about ten places, each with its
+own idea of a missing key, a corrupt file or an old format, and modules told each other's
+state apart by matching message text. Here every file has one pydantic model, one reader
+and one writer:
+
+==================  ===========================  ==========================================
+file                model                        reader / writer
+==================  ===========================  ==========================================
+``study.json``      :class:`StudyRecord`         :func:`read_study` / :func:`write_study`
+``case.json``       (the resolved case, a dict)  :func:`read_case_data` / :func:`write_case`
+``test.json``       :class:`TestRecord`          :func:`read_test` / :func:`write_test`
+``status.json``     :class:`Status`              :func:`read_status` / :func:`write_status`
+``diagnostics.json`` :class:`Diagnostics`        :func:`read_diagnostics` / :func:`write_diagnostics`
+``manifest.json``   :class:`Manifest`            :func:`write_manifest` / :func:`read_manifest`
+``layout.json``     (geometry's dict)            :func:`write_layout`
+``stop_check.json`` :class:`StopCheck`           :func:`read_stop_check` / :func:`write_stop_check`
+``shear.csv`` etc.  (rows)                       :func:`raw_to_series` / :func:`write_series`
+==================  ===========================  ==========================================
+
+Rules kept by every writer: a file is replaced whole through a temporary file
+(:func:`shearbox.paths.write_atomically`), so no reader sees half of one; a
+read-modify-write of a record that another process may update at the same time (the
+test record, whose split height is found after packing, while ``shearbox build`` may be
+rewriting it) runs under a short flock on the folder (:func:`record_lock`, through
+:mod:`shearbox.executors.locks`). Status files are written by whoever holds the stage
+folder's lock (:mod:`shearbox.executors.stages`), and by one thread at a time here.
+
+Old folders keep loading: a ``status.json`` written before the error became a record holds
+``"error": "<stage>: <text>"``; it is mapped once, here (:func:`_error_from_text`), to the
+stage and an :class:`ErrorKind`, with ``other`` keeping any text not recognised. Every
+problem with a file raises :class:`RunFolderError` naming the file and the field.
+"""
+
+from __future__ import annotations
+
+import enum
+import json
+import math
+import threading
+import warnings
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, Any, Iterator, Union
+
+from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, StrictFloat,
+                      StrictInt, ValidationError, model_validator)
+
+from shearbox import paths
+
+STUDY_FILE = "study.json"
+CASE_FILE = "case.json"
+TEST_FILE = "test.json"
+STATUS_FILE = "status.json"
+DIAGNOSTICS_FILE = "diagnostics.json"
+MANIFEST_FILE = "manifest.json"
+LAYOUT_FILE = "layout.json"
+STOP_CHECK_FILE = "stop_check.json"
+RECORD_LOCK = "record.lock"
+
+SPECIMEN_STAGES = ("pack",)
+TEST_STAGES = ("compact", "shear")
+STAGES = SPECIMEN_STAGES + TEST_STAGES
+
+
+class RunFolderError(ValueError):
+    """A run-folder file that cannot be used as it is (the message names file and field)."""
+
+
+# --------------------------------------------------------------------------- json text
+def _dump(data: Any) -> str:
+    # NaN and inf are kept as JSON's common extension (what the files have always held):
+    # a measurement that could not be made is NaN, not a missing key
+    return json.dumps(data, indent=2, allow_nan=True) + "\n"
+
+
+def _load(path: Path) -> Any:
+    """The JSON value of ``path``; FileNotFoundError or RunFolderError naming the file."""
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: {path.name} not found") from None
+    except UnicodeDecodeError as error:
+        raise RunFolderError(f"{path}: not valid text ({error.reason})") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as error:
+        raise RunFolderError(f"{path}: not valid JSON ({error.msg} at line {error.lineno})") from None
+
+
+def _validate(model: type[BaseModel], data: Any, path: Path) -> Any:
+    """``model`` from ``data``; a RunFolderError naming the file and every bad field."""
+    if not isinstance(data, dict):
+        raise RunFolderError(f"{path}: expected a JSON object, found {type(data).__name__}")
+    try:
+        return model.model_validate(data)
+    except ValidationError as error:
+        raise RunFolderError(f"{path}: {_explain(error)}") from None
+
+
+#: pydantic's tags for the branches of a union in an error's location (not field names)
+_BRANCH_TAGS = ("int", "float", "str", "bool", "dict", "list")
+_NUMBER_ERRORS = ("int_type", "float_type", "int_parsing", "float_parsing", "int_from_float",
+                  "finite_number")
+
+
+def _explain(error: ValidationError) -> str:
+    """A pydantic error as one line: the missing keys, else each bad field (once, whatever
+    union branch failed) with what it must be and what it holds."""
+    missing = [".".join(str(p) for p in e["loc"]) for e in error.errors() if e["type"] == "missing"]
+    if missing:
+        return f"missing key(s) {', '.join(missing)}"
+    said: dict[str, str] = {}
+    for e in error.errors():
+        loc = [str(p) for p in e["loc"] if not (isinstance(p, str) and (
+            p in _BRANCH_TAGS or "[" in p or p.startswith("constrained")))]
+        field = ".".join(loc) or "(record)"
+        if field in said:
+            continue
+        what = ("must be a finite number" if e["type"] in _NUMBER_ERRORS
+                else e["msg"].removeprefix("Value error, ").lower())
+        said[field] = f"field {field!r} {what}, found {e.get('input')!r}"
+    return "; ".join(said.values())
+
+
+# --------------------------------------------------------------------------- value types
+def _finite(value: float) -> float:
+    if not math.isfinite(value):
+        raise ValueError("must be a finite number")
+    return value
+
+
+def _positive(value: float) -> float:
+    if value <= 0:
+        raise ValueError("must be > 0")
+    return value
+
+
+def _nonzero(value: float) -> float:
+    if value == 0:
+        raise ValueError("must not be 0")
+    return value
+
+
+#: a JSON number kept as written (an int stays an int, so a record written again is the
+#: same text); text and booleans are refused
+Number = Annotated[Union[StrictInt, StrictFloat], AfterValidator(_finite)]
+Positive = Annotated[Number, AfterValidator(_positive)]
+Count = Annotated[StrictInt, AfterValidator(_finite)]
+
+
+def _count(value: Any) -> Any:
+    # counts written by older code may be floats (1500.0): accepted when whole
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+class _Record(BaseModel):
+    """Keys a newer shearbox may add are kept, not refused: an older reader must still
+    load a newer folder's files."""
+
+    model_config = ConfigDict(extra="allow", validate_assignment=True)
+
+
+# --------------------------------------------------------------------------- test.json
+class TestRecord(_Record):
+    """One test's resolved parameters, in SI (written by :func:`shearbox.study.test_record`).
+
+    The keys the analysis cannot do without are required; the others are optional because
+    folders from earlier versions lack some (``gravity_m_s2``, ``stop_rule``,
+    ``shear_stop``) and stay loadable. :meth:`as_dict` gives exactly the keys the file has."""
+
+    __test__ = False   # not a pytest test class
+
+    test_id: str
+    specimen_id: str | None = None
+    law: str
+    n_particles: Annotated[Count, Field(gt=0)]
+    seed: Count
+    sigma_pa: Positive
+    width_m: Positive
+    thickness_m: Positive
+    box_height_m: Number | None = None
+    split_height_m: Number | None = None
+    velocity_m_s: Annotated[Number, AfterValidator(_nonzero)]
+    shear_distance_m: Positive
+    dt_s: Number | None = None
+    d_min_m: Number | None = None
+    d_max_m: Number | None = None
+    d50_m: Positive
+    grain_density_kg_m3: Positive
+    mu: Number | None = None
+    kn_n_per_m: Number | None = None
+    ks_n_per_m: Number | None = None
+    damping_ratio: Number | None = None
+    contact: dict[str, Any] | None = None
+    load_n: Number | None = None
+    record_every_steps: Count | None = None
+    gravity_m_s2: Number | None = None
+    shear_stop: str | None = None
+    stop_rule: dict[str, Any] | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _whole_counts(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            data = dict(data)
+            for key in ("n_particles", "seed", "record_every_steps"):
+                if key in data:
+                    data[key] = _count(data[key])
+        return data
+
+    def as_dict(self) -> dict:
+        """The record as the file holds it (keys absent from the file stay absent)."""
+        return self.model_dump(exclude_unset=True)
+
+    @property
+    def gravity(self) -> float:
+        """g of the test's case [m/s2]; a record from before it was written holds none,
+        and ran at the case default of that time, 9.81."""
+        return float(self.gravity_m_s2) if self.gravity_m_s2 is not None else 9.81
+
+
+def read_test(folder: str | Path) -> TestRecord:
+    """``folder``/test.json, checked (FileNotFoundError or RunFolderError naming the file)."""
+    path = Path(folder) / TEST_FILE
+    return _validate(TestRecord, _load(path), path)
+
+
+def write_test(folder: str | Path, record: TestRecord | dict) -> None:
+    record = record if isinstance(record, TestRecord) else TestRecord.model_validate(record)
+    paths.write_atomically(Path(folder) / TEST_FILE, _dump(record.as_dict()))
+
+
+def set_split_height(folder: str | Path, split_height_m: float | None) -> None:
+    """Record the split height found when the box is assembled (under the record lock:
+    ``shearbox build`` in another process may be rewriting the record meanwhile)."""
+    with record_lock(folder):
+        record = read_test(folder)
+        record.split_height_m = split_height_m
+        write_test(folder, record)
+
+
+def write_test_keeping_split(folder: str | Path, record: TestRecord | dict) -> None:
+    """Write a freshly built record, keeping the split height an earlier assembly found."""
+    record = record if isinstance(record, TestRecord) else TestRecord.model_validate(record)
+    with record_lock(folder):
+        if (Path(folder) / TEST_FILE).exists():
+            try:
+                record.split_height_m = read_test(folder).split_height_m
+            except RunFolderError:
+                pass   # a broken record is replaced by the new one
+        write_test(folder, record)
+
+
+@contextmanager
+def record_lock(folder: str | Path) -> Iterator[None]:
+    """A short exclusive lock for a read-modify-write of a folder's records."""
+    from shearbox.executors import locks
+
+    Path(folder).mkdir(parents=True, exist_ok=True)
+    with locks.file_lock(Path(folder) / RECORD_LOCK):
+        yield
+
+
+# --------------------------------------------------------------------------- status.json
+class StageState(str, enum.Enum):
+    """Where a stage stands, as its folder's status records it."""
+
+    pending = "pending"
+    running = "running"
+    done = "done"
+    failed = "failed"
+
+
+class ErrorKind(str, enum.Enum):
+    """Why a stage failed, so that other modules (diagnostics, status, sweeps) can act on
+    the failure without reading its message."""
+
+    lost_atoms = "lost_atoms"            # grains left the simulation box (runner)
+    blow_up = "blow_up"                  # NaN/inf in the thermo output (runner)
+    engine_error = "engine_error"        # an ERROR line in the log (runner)
+    engine_exit = "engine_exit"          # non-zero exit without an ERROR line (runner)
+    engine_incomplete = "engine_incomplete"   # the log stops before its end marker (runner)
+    engine_missing = "engine_missing"    # the engine or a file it needs was not found
+    interrupted = "interrupted"          # stopped from outside (Ctrl-C, SIGTERM)
+    not_settled = "not_settled"          # the packing's settling criterion never met
+    specimen_not_packed = "specimen_not_packed"   # a test whose specimen is not packed
+    assembly = "assembly"                # the shear box could not be assembled
+    other = "other"                      # anything else; its message says what
+
+
+class StageError(BaseModel):
+    """A stage's failure: which stage (None: the folder, not one stage), its kind, and the
+    message for people."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    stage: str | None = None
+    kind: ErrorKind = ErrorKind.other
+    message: str = ""
+
+    def text(self) -> str:
+        """One string for people: "<stage>: <message>"."""
+        return f"{self.stage}: {self.message}" if self.stage else self.message
+
+
+class ShearStop(BaseModel):
+    """What the shear's stop rule found at the end of the run."""
+
+    model_config = ConfigDict(extra="allow")
+
+    rule: str = "distance"
+    met: bool = False
+    reason: str = ""
+
+
+#: what the current code's free-text errors start with (after "<stage>: "), and their
+#: kind; used only to read folders written before the kind was recorded
+_OLD_ERROR_PREFIXES = (
+    ("lost atoms", ErrorKind.lost_atoms),
+    ("blow-up", ErrorKind.blow_up),
+    ("lammps error", ErrorKind.engine_error),
+    ("lammps exited with code", ErrorKind.engine_exit),
+    ("lammps stopped before the end", ErrorKind.engine_incomplete),
+    ("lammps engine not found", ErrorKind.engine_missing),
+    ("interrupted", ErrorKind.interrupted),
+    ("not settled", ErrorKind.not_settled),
+    ("specimen ", ErrorKind.specimen_not_packed),
+)
+#: the warning the current code wrote when the compaction criterion was not met
+_OLD_NOT_SETTLED_WARNING = "compaction criterion not met"
+
+
+def _error_from_text(text: str) -> StageError:
+    """An old free-text error ("compact: lost atoms (370 -> 369 atoms): ...") as a record."""
+    stage, message = None, text
+    head, sep, rest = text.partition(": ")
+    if sep and head in STAGES:
+        stage, message = head, rest
+    lowered = message.lower()
+    kind = next((k for prefix, k in _OLD_ERROR_PREFIXES if lowered.startswith(prefix)),
+                ErrorKind.other)
+    if kind is ErrorKind.specimen_not_packed and "is not packed" not in lowered:
+        kind = ErrorKind.other
+    return StageError(stage=stage, kind=kind, message=message)
+
+
+class Status(_Record):
+    """One specimen's or test's progress (``status.json``)."""
+
+    stages: dict[str, StageState] = Field(default_factory=dict)
+    error: StageError | None = None
+    warnings: list[str] = Field(default_factory=list)
+    wall_s: dict[str, float] = Field(default_factory=dict)
+    steps: dict[str, int | None] = Field(default_factory=dict)
+    shear_stop: ShearStop | None = None
+    #: whether the compaction met its criterion (None: not compacted, or not recorded)
+    compaction_settled: bool | None = None
+    #: False where no readable file was found (read_status); never written
+    _known: bool = PrivateAttr(default=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _old_format(cls, data: Any) -> Any:
+        """Folders written before the error kind and the settled flag were recorded."""
+        if not isinstance(data, dict):
+            return data
+        data = dict(data)
+        if isinstance(data.get("error"), str):
+            data["error"] = _error_from_text(data["error"])
+        if "compaction_settled" not in data:
+            stages = data.get("stages") if isinstance(data.get("stages"), dict) else {}
+            if stages.get("compact") == "done":
+                data["compaction_settled"] = not any(
+                    _OLD_NOT_SETTLED_WARNING in str(w) for w in data.get("warnings") or [])
+        return data
+
+    # the stage functions' vocabulary -------------------------------------------------
+    def state(self, stage: str) -> StageState:
+        return self.stages.get(stage, StageState.pending)
+
+    def failed_stages(self) -> list[str]:
+        return [s for s, state in self.stages.items() if state == StageState.failed]
+
+    def mark_running(self, stage: str) -> None:
+        self.stages[stage] = StageState.running
+        self.error = None
+
+    def mark_done(self, stage: str) -> None:
+        self.stages[stage] = StageState.done
+
+    def mark_failed(self, stage: str, kind: ErrorKind, message: str) -> None:
+        self.stages[stage] = StageState.failed
+        self.error = StageError(stage=stage, kind=kind, message=message)
+
+    def error_text(self) -> str:
+        return self.error.text() if self.error else ""
+
+    def stage_error(self, stage: str) -> str:
+        """The error's message where it belongs to ``stage`` or to no stage."""
+        if self.error is None or self.error.stage not in (None, stage):
+            return ""
+        return self.error.message
+
+    @property
+    def known(self) -> bool:
+        """Whether this status came from a readable file (see :func:`read_status`)."""
+        return self._known
+
+    @property
+    def lost_atoms(self) -> bool:
+        return self.error is not None and self.error.kind is ErrorKind.lost_atoms
+
+    def as_dict(self) -> dict:
+        """The status as plain JSON values (what the file holds)."""
+        return self.model_dump(mode="json")
+
+
+#: one writer at a time per process (threads of the local executor share a folder's file
+#: only under its stage lock, but a study's build and its stages may interleave)
+_status_lock = threading.Lock()
+
+
+def read_status(folder: str | Path, stages: tuple[str, ...] = ()) -> Status:
+    """``folder``/status.json, with each of ``stages`` present (pending when unrecorded).
+
+    A missing file is a folder nothing has run in yet; an unreadable one (a run killed
+    hard) is warned about, naming the file, and counts as nothing done:
+    :attr:`Status.known` is False for both."""
+    path = Path(folder) / STATUS_FILE
+    known = True
+    try:
+        status = _validate(Status, _load(path), path)
+    except FileNotFoundError:
+        status, known = Status(), False
+    except RunFolderError as error:
+        detail = str(error).removeprefix(f"{path}: ")
+        warnings.warn(f"{path}: unreadable status file ({detail}); the test counts as not done",
+                      stacklevel=2)
+        status, known = Status(), False
+    for stage in stages:
+        status.stages.setdefault(stage, StageState.pending)
+    status._known = known
+    return status
+
+
+def write_status(folder: str | Path, status: Status) -> None:
+    with _status_lock:
+        paths.write_atomically(Path(folder) / STATUS_FILE, _dump(status.as_dict()))
+
+
+# --------------------------------------------------------------------------- diagnostics.json
+class Diagnostics(_Record):
+    """A sheared test's stability diagnostics (written by shearbox.stability). A file of
+    an older version may lack fields: they read as NaN / empty, and its ``version``
+    tells the reader to compute it again."""
+
+    version: int | None = None
+    test_id: str | None = None
+    law: str | None = None
+    dt_ratio: float = math.nan
+    shear_stage: str | None = None
+    chatter_share: float = math.nan
+    chatter_windows: list[dict[str, Any]] = Field(default_factory=list)
+    max_overlap_share: float = math.nan
+    energy_ratio: float = math.nan
+    energy_ratio_peak: float = math.nan
+    lost_atoms: bool = False
+    compaction_settled: bool = False
+    compaction_creep_mm_s: float = math.nan
+    stable: bool = False
+    warnings: list[str] = Field(default_factory=list)
+    notes: list[str] = Field(default_factory=list)
+    limits: dict[str, float] = Field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return self.model_dump()
+
+
+def read_diagnostics(folder: str | Path) -> Diagnostics | None:
+    """``folder``/diagnostics.json, or None where there is none."""
+    path = Path(folder) / DIAGNOSTICS_FILE
+    try:
+        data = _load(path)
+    except FileNotFoundError:
+        return None
+    return _validate(Diagnostics, data, path)
+
+
+def write_diagnostics(folder: str | Path, diagnostics: Diagnostics | dict) -> None:
+    if not isinstance(diagnostics, Diagnostics):
+        diagnostics = Diagnostics.model_validate(diagnostics)
+    paths.write_atomically(Path(folder) / DIAGNOSTICS_FILE, _dump(diagnostics.as_dict()))
+
+
+def diagnostics_path(folder: str | Path) -> Path:
+    return Path(folder) / DIAGNOSTICS_FILE
+
+
+# --------------------------------------------------------------------------- manifest.json
+class Manifest(_Record):
+    """How a folder was made: versions, the case file and hashes (provenance, for people)."""
+
+    shearbox_version: str
+    python: str | None = None
+    platform: str | None = None
+    numpy: str | None = None
+    jinja2: str | None = None
+    pydantic: str | None = None
+    engine: str | None = None
+    engine_version: str | None = None
+    case_file: str | None = None
+    case_file_sha256: str | None = None
+    case_sha256: str | None = None
+    parameters_sha256: str | None = None
+    created: str | None = None
+
+
+def write_manifest(folder: str | Path, manifest: Manifest | dict) -> None:
+    if not isinstance(manifest, Manifest):
+        manifest = Manifest.model_validate(manifest)
+    paths.write_atomically(Path(folder) / MANIFEST_FILE, _dump(manifest.model_dump()))
+
+
+def read_manifest(folder: str | Path) -> Manifest:
+    path = Path(folder) / MANIFEST_FILE
+    return _validate(Manifest, _load(path), path)
+
+
+# --------------------------------------------------------------------------- study.json, case.json
+class StudyTest(_Record):
+    test_id: str
+    specimen_id: str
+    law: str
+    sigma_pa: float
+
+
+class StudyRecord(_Record):
+    """The study a run folder holds: its name, case, specimens and tests. Every key is
+    optional on reading (a hand-made folder may hold only the command that made it)."""
+
+    name: str | None = None
+    case_file: str | None = None
+    case_sha256: str | None = None
+    specimens: list[str] = Field(default_factory=list)
+    tests: list[StudyTest] = Field(default_factory=list)
+    warnings: list[str] = Field(default_factory=list)
+
+    def command(self) -> str | None:
+        """How the folder was made, where recorded (``command`` or ``argv``)."""
+        extra = self.model_extra or {}
+        for key in ("command", "argv"):
+            value = extra.get(key)
+            if isinstance(value, list):
+                return " ".join(str(v) for v in value)
+            if isinstance(value, str):
+                return value
+        return None
+
+
+def is_run_folder(run_dir: str | Path) -> bool:
+    return (Path(run_dir) / STUDY_FILE).exists()
+
+
+def read_study(run_dir: str | Path) -> StudyRecord:
+    path = Path(run_dir) / STUDY_FILE
+    if not path.exists():
+        raise FileNotFoundError(f"{run_dir} is not a shearbox run folder (no {STUDY_FILE})")
+    return _validate(StudyRecord, _load(path), path)
+
+
+def write_study(run_dir: str | Path, record: StudyRecord | dict) -> None:
+    if not isinstance(record, StudyRecord):
+        record = StudyRecord.model_validate(record)
+    paths.write_atomically(Path(run_dir) / STUDY_FILE,
+                           _dump(record.model_dump(exclude_unset=True)))
+
+
+def read_case_data(run_dir: str | Path) -> dict:
+    """The resolved case of a run folder as data (shearbox.case.case_from_dict makes the
+    Case: the case module owns its validation)."""
+    path = Path(run_dir) / CASE_FILE
+    if not path.exists():
+        raise FileNotFoundError(f"{run_dir} is not a shearbox run folder (no {CASE_FILE})")
+    data = _load(path)
+    if not isinstance(data, dict):
+        raise RunFolderError(f"{path}: expected a JSON object, found {type(data).__name__}")
+    return data
+
+
+def write_case(run_dir: str | Path, case_data: dict) -> None:
+    paths.write_atomically(Path(run_dir) / CASE_FILE, _dump(case_data))
+
+
+def compaction_criteria(test_dir: str | Path) -> dict:
+    """The compaction criterion a test was held to (its case's ``compaction`` table:
+    ke_ratio, plate_speed_m_s, ...), from the resolved case of the run folder the test
+    folder lies in (``DIR/tests/<id>``); empty where there is none (a lone test folder),
+    so that the caller falls back to the case defaults."""
+    run_dir = Path(test_dir).resolve().parent.parent
+    if not (run_dir / CASE_FILE).is_file():
+        return {}
+    try:
+        table = read_case_data(run_dir).get("compaction")
+    except (FileNotFoundError, RunFolderError):
+        return {}
+    return dict(table) if isinstance(table, dict) else {}
+
+
+# --------------------------------------------------------------------------- layout, stop check
+def write_layout(folder: str | Path, layout: dict) -> None:
+    paths.write_atomically(Path(folder) / LAYOUT_FILE, _dump(layout))
+
+
+class StopCheck(_Record):
+    """What the stop rule found at the last check between two shear segments."""
+
+    step: int | None = None
+    rule: str | None = None
+    met: bool = False
+    reason: str = ""
+
+
+def read_stop_check(folder: str | Path) -> StopCheck | None:
+    path = Path(folder) / STOP_CHECK_FILE
+    try:
+        data = _load(path)
+    except FileNotFoundError:
+        return None
+    return _validate(StopCheck, data, path)
+
+
+def write_stop_check(folder: str | Path, found: StopCheck | dict) -> None:
+    if not isinstance(found, StopCheck):
+        found = StopCheck.model_validate(found)
+    paths.write_atomically(Path(folder) / STOP_CHECK_FILE, _dump(found.model_dump()))
+
+
+# --------------------------------------------------------------------------- series
+#: the tidy series' columns (shear.csv, compact.csv)
+SERIES_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "tau_pa", "fy_plate_n",
+                  "sigma_plate_pa", "fy_bottom_n", "plate_y_m", "ke_j", "contacts",
+                  "sliding_fraction")
+
+
+def raw_to_series(raw_path: Path, test: TestRecord | dict,
+                  sliding_available: bool) -> tuple[list[list[float]], int]:
+    """Rows of the tidy series from a ``fix print`` file; lines cut short (a killed run)
+    are dropped and counted. Stresses are forces over the test's width x thickness."""
+    from shearbox import deck
+
+    rows, dropped = [], 0
+    if not Path(raw_path).exists():
+        return rows, 0
+    record = test.as_dict() if isinstance(test, TestRecord) else test
+    area = record["width_m"] * record["thickness_m"]
+    seen: set[int] = set()
+    for line in Path(raw_path).read_text(errors="replace").splitlines():
+        if not line.strip() or line.startswith("#"):
+            continue
+        words = line.split()
+        if len(words) != len(deck.RAW_COLUMNS):
+            dropped += 1
+            continue
+        try:
+            v = dict(zip(deck.RAW_COLUMNS, (float(w) for w in words)))
+        except ValueError:
+            dropped += 1
+            continue
+        if int(v["step"]) in seen:
+            continue    # a segment's first record repeats the last of the one before
+        seen.add(int(v["step"]))
+        sliding = v["sliding_fraction"] if sliding_available else math.nan
+        rows.append([int(v["step"]), v["time_s"], v["disp_m"], v["fx_box_n"], v["fx_upper_n"],
+                     v["fx_box_n"] / area, v["fy_plate_n"], v["fy_plate_n"] / area,
+                     v["fy_bottom_n"], v["plate_y_m"], v["ke_j"], v["contacts"], sliding])
+    return rows, dropped
+
+
+def write_series(rows: list[list[float]], path: Path) -> None:
+    lines = [",".join(SERIES_COLUMNS)]
+    lines += [",".join([str(r[0])] + [repr(float(x)) for x in r[1:]]) for r in rows]
+    paths.write_atomically(Path(path), "\n".join(lines) + "\n")
+
+
+# --------------------------------------------------------------------------- folders
+def specimen_folder(run_dir: str | Path, specimen_id: str) -> Path:
+    return Path(run_dir) / "specimens" / specimen_id
+
+
+def test_folder(run_dir: str | Path, test_id: str) -> Path:
+    return Path(run_dir) / "tests" / test_id
+
+
+test_folder.__test__ = False   # not a pytest test
