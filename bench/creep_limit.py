@@ -16,14 +16,13 @@ Resumable; ``--report`` only tabulates. Prints Markdown (docs/stability.md quote
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from pathlib import Path
 
 import pandas as pd
 
-from shearbox import stability, sweep
+from shearbox import runfolder, stability, sweep
 from shearbox.report import markdown_table
 from shearbox.sweep import Variant
 
@@ -49,14 +48,14 @@ def table(out_dir: Path) -> pd.DataFrame:
     rows = []
     for v in variants():
         for folder in sorted((out_dir / v.name / "tests").glob("*")):
-            meta = json.loads((folder / "test.json").read_text())
-            status = json.loads((folder / "status.json").read_text())
-            if status["stages"].get("compact") != "done":
+            meta = runfolder.read_test(folder).as_dict()
+            status = runfolder.read_status(folder)
+            if status.state("compact") != runfolder.StageState.done:
                 rows.append({"law": meta["law"], "dt (s)": f"{meta['dt_s']:.3g}",
                              "dt ratio": f"{meta['dt_s'] / UNIT_S:.2f}",
-                             "compaction": status["stages"].get("compact"),
+                             "compaction": status.state("compact").value,
                              "plate creep (mm/s)": "–", "settled": "–", "stable": "**no**",
-                             "failed checks": ((status.get("error") or "").splitlines() or [""])[0][:80]})
+                             "failed checks": (status.error_text().splitlines() or [""])[0][:80]})
                 continue
             diag = stability.diagnose_folder(folder, write=False)
             failed = [w.split(":")[0] for w in diag["warnings"]]

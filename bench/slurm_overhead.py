@@ -35,7 +35,7 @@ import time
 import tomllib
 from pathlib import Path
 
-from shearbox import study
+from shearbox import runfolder, study
 from shearbox.executors import jobs, overview, slurm, testcluster
 
 REPO = Path(__file__).resolve().parents[1]
@@ -47,8 +47,8 @@ def shearbox(*args: str) -> list[str]:
 
 def lammps_seconds(out: Path, kind: str) -> float:
     """The LAMMPS seconds status.json records for the folder's specimens or tests."""
-    return sum(sum(json.loads(p.read_text()).get("wall_s", {}).values())
-               for p in out.glob(f"{kind}/*/status.json"))
+    return sum(sum(runfolder.read_status(p.parent).wall_s.values())
+               for p in out.glob(f"{kind}/*/{runfolder.STATUS_FILE}"))
 
 
 def toml_text(raw: dict) -> str:

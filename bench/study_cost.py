@@ -16,25 +16,26 @@ are those of the machine as it was (say how loaded it was when quoting them).
 from __future__ import annotations
 
 import argparse
-import json
 from collections import defaultdict
 from pathlib import Path
+
+from shearbox import runfolder
 
 
 def stage_rows(run_dir: Path):
     """(kind, law, n_particles, stage, state, wall_s, steps) for every stage on disk."""
-    for status_path in sorted(run_dir.glob("specimens/*/status.json")):
-        status = json.loads(status_path.read_text())
+    for status_path in sorted(run_dir.glob(f"specimens/*/{runfolder.STATUS_FILE}")):
+        status = runfolder.read_status(status_path.parent)
         n = status_path.parent.name.split("-")[0].lstrip("n")
-        for stage, state in status.get("stages", {}).items():
-            yield ("specimen", "-", n, stage, state,
-                   status.get("wall_s", {}).get(stage), status.get("steps", {}).get(stage))
-    for status_path in sorted(run_dir.glob("tests/*/status.json")):
-        status = json.loads(status_path.read_text())
-        test = json.loads((status_path.parent / "test.json").read_text())
-        for stage, state in status.get("stages", {}).items():
-            yield ("test", test["law"], str(test["n_particles"]), stage, state,
-                   status.get("wall_s", {}).get(stage), status.get("steps", {}).get(stage))
+        for stage, state in status.stages.items():
+            yield ("specimen", "-", n, stage, state.value,
+                   status.wall_s.get(stage), status.steps.get(stage))
+    for status_path in sorted(run_dir.glob(f"tests/*/{runfolder.STATUS_FILE}")):
+        status = runfolder.read_status(status_path.parent)
+        test = runfolder.read_test(status_path.parent)
+        for stage, state in status.stages.items():
+            yield ("test", test.law, str(test.n_particles), stage, state.value,
+                   status.wall_s.get(stage), status.steps.get(stage))
 
 
 #: atoms of the assembled box (grains + wall discs + plate) of the paper's two sizes, as
@@ -69,14 +70,14 @@ def throughput(run_dirs) -> dict[str, float]:
     from shearbox.sweep import _data_atoms
     work = defaultdict(lambda: [0.0, 0.0])
     for run_dir in run_dirs:
-        for status_path in sorted(run_dir.glob("tests/*/status.json")):
-            status = json.loads(status_path.read_text())
-            if status.get("stages", {}).get("shear") != "done":
+        for status_path in sorted(run_dir.glob(f"tests/*/{runfolder.STATUS_FILE}")):
+            status = runfolder.read_status(status_path.parent)
+            if status.state("shear") != runfolder.StageState.done:
                 continue
-            law = json.loads((status_path.parent / "test.json").read_text())["law"]
+            law = runfolder.read_test(status_path.parent).law
             atoms = _data_atoms(status_path.parent / "assembled.data") or 0
-            work[law][0] += atoms * int(status["steps"]["shear"])
-            work[law][1] += float(status["wall_s"]["shear"])
+            work[law][0] += atoms * int(status.steps["shear"])
+            work[law][1] += float(status.wall_s["shear"])
     return {law: steps / wall for law, (steps, wall) in work.items() if wall > 0}
 
 

@@ -15,14 +15,13 @@ to time `shearbox movie` on it. Nothing in RUN_DIR is written.
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-from shearbox import deck, study
+from shearbox import deck, runfolder
 from shearbox.case import parse_case
 from shearbox.runner import run_deck
 
@@ -30,7 +29,7 @@ COPIED = ("test.json", "layout.json", "compacted.restart", "compacted.data", "co
 
 
 def case_with(run_dir: Path, test_id: str, visual: bool, every_m: float | None):
-    raw = json.loads((run_dir / "case.json").read_text())
+    raw = runfolder.read_case_data(run_dir)
     raw["output"]["visual_tests"] = [test_id] if visual else []
     if every_m is not None:
         raw["output"]["visual_every_m"] = every_m
@@ -96,7 +95,7 @@ def main(argv=None) -> int:
                             True, args.every_m, args.steps)
         off, _ = prepare(args.run_dir, args.test_id, tmp / "off" / "tests" / args.test_id,
                          False, args.every_m, args.steps)
-        meta = json.loads((on / "test.json").read_text())
+        meta = runfolder.read_test(on).as_dict()
         print(f"{args.test_id}: {meta['n_particles']} grains, {args.steps} steps of shear, "
               f"frames every {every} steps ({args.steps // every + 1} frames)")
         times = {"off": [], "on": []}
@@ -117,9 +116,9 @@ def main(argv=None) -> int:
             target = keep / "tests" / args.test_id
             if target.exists():
                 shutil.rmtree(target)
-            rows, _ = study.raw_to_series(on / "shear.raw", meta,
-                                          meta["law"] in deck.LAWS_WITH_PAIR_OUTPUT)
-            study.write_series(rows, on / "shear.csv")
+            rows, _ = runfolder.raw_to_series(on / "shear.raw", meta,
+                                              meta["law"] in deck.LAWS_WITH_PAIR_OUTPUT)
+            runfolder.write_series(rows, on / "shear.csv")
             shutil.copytree(on, target)
             print(f"kept the 'on' run in {target}")
     return 0

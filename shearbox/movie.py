@@ -28,7 +28,7 @@ from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from shearbox import plots, visual  # noqa: E402
+from shearbox import plots, runfolder, visual  # noqa: E402
 
 COLOURINGS = {
     "displacement": ("horizontal displacement (mm)", "coolwarm"),
@@ -193,7 +193,7 @@ def write_movie(run_dir: Path, test_id: str, out: Path | None = None,
         raise ValueError(f"fps must be >= 1, not {fps}")
     run_dir = Path(run_dir)
     test_dir = run_dir / "tests" / test_id
-    if not (test_dir / "test.json").exists():
+    if not (test_dir / runfolder.TEST_FILE).exists():
         known = sorted(p.name for p in (run_dir / "tests").glob("*") if p.is_dir()) \
             if (run_dir / "tests").is_dir() else []
         raise FileNotFoundError(f"no test {test_id!r} in {run_dir}"
@@ -214,8 +214,7 @@ def write_movie(run_dir: Path, test_id: str, out: Path | None = None,
         pd.DataFrame({"step": [], "disp_m": [], "tau_pa": []})
     series = series.assign(disp_m=(series["disp_m"] - series["disp_m"].iloc[0]).abs()
                            if len(series) else series["disp_m"])
-    import json
-    meta = json.loads((test_dir / "test.json").read_text())
+    meta = runfolder.read_test(test_dir).as_dict()
     title = (f"{test_id}: {meta.get('law')}, {meta.get('n_particles')} discs, "
              f"σ = {float(meta.get('sigma_pa', float('nan'))) / 1e3:g} kPa")
     canvas = _Canvas(first, last, series, colour, title, meta.get("split_height_m"))
@@ -278,8 +277,7 @@ def save_frame_png(run_dir: Path, test_id: str, out: Path, step: int | None = No
     frame = visual.load_frame(test_dir, chosen, contacts=False, step_m=step_m)
     series = pd.read_csv(test_dir / "shear.csv")
     series = series.assign(disp_m=(series["disp_m"] - series["disp_m"].iloc[0]).abs())
-    import json
-    meta = json.loads((test_dir / "test.json").read_text())
+    meta = runfolder.read_test(test_dir).as_dict()
     title = (f"{test_id}: {meta.get('law')}, {meta.get('n_particles')} discs, "
              f"σ = {float(meta.get('sigma_pa', float('nan'))) / 1e3:g} kPa")
     canvas = _Canvas(first, last, series, colour, title, meta.get("split_height_m"))

@@ -1,7 +1,8 @@
 """Run-folder outputs -> Python objects and pandas DataFrames (layout: docs/CONTRACTS.md).
 
 What is read, and with what:
-- ``test.json`` and ``status.json`` with the standard library's ``json``;
+- ``test.json`` and ``status.json`` through the run-folder layer (shearbox.runfolder),
+  which checks them against their models;
 - the tidy series ``shear.csv`` / ``compact.csv`` with pandas, after a check of the text for
   a last line cut off by a killed run;
 - LAMMPS ``write_data`` files of ``atom_style sphere`` with the small parser below.
@@ -12,8 +13,6 @@ not an error here: :func:`read_series` reports ``truncated`` and the analysis fl
 
 from __future__ import annotations
 
-import json
-import math
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,21 +20,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-TEST_KEYS = (
-    "test_id", "specimen_id", "law", "n_particles", "seed", "sigma_pa", "width_m",
-    "thickness_m", "box_height_m", "split_height_m", "velocity_m_s", "shear_distance_m",
-    "dt_s", "d_min_m", "d_max_m", "d50_m", "grain_density_kg_m3", "mu", "kn_n_per_m",
-    "ks_n_per_m", "damping_ratio", "contact",
-)
-# The keys the analysis cannot do without; the rest are carried along when present.
-REQUIRED_TEST_KEYS = (
-    "test_id", "law", "n_particles", "seed", "sigma_pa", "width_m", "thickness_m",
-    "velocity_m_s", "shear_distance_m", "d50_m", "grain_density_kg_m3",
-)
-NUMERIC_TEST_KEYS = (
-    "n_particles", "seed", "sigma_pa", "width_m", "thickness_m", "velocity_m_s",
-    "shear_distance_m", "d50_m", "grain_density_kg_m3",
-)
+from shearbox import runfolder
+from shearbox.runfolder import RunFolderError
+
 SERIES_COLUMNS = (
     "step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "tau_pa", "fy_plate_n",
     "sigma_plate_pa", "fy_bottom_n", "plate_y_m", "ke_j", "contacts", "sliding_fraction",
@@ -49,59 +36,9 @@ ATOM_TYPE_UPPER_BOX = 3
 ATOM_TYPE_PLATE = 4
 
 
-class RunFolderError(ValueError):
-    """A run-folder file that cannot be used as it is (the message names file and field)."""
-
-
 # --------------------------------------------------------------------------- JSON files
-def read_test_json(path: str | Path) -> dict:
-    """The resolved parameters of one test, checked for the keys the analysis needs."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: test.json not found") from None
-    try:
-        meta = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise RunFolderError(f"{path}: not valid JSON ({error.msg} at line {error.lineno})") from None
-    if not isinstance(meta, dict):
-        raise RunFolderError(f"{path}: expected a JSON object, found {type(meta).__name__}")
-    missing = [key for key in REQUIRED_TEST_KEYS if key not in meta]
-    if missing:
-        raise RunFolderError(f"{path}: missing key(s) {', '.join(missing)}")
-    for key in NUMERIC_TEST_KEYS:
-        value = meta[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise RunFolderError(f"{path}: field {key!r} must be a finite number, found {value!r}")
-    for key in ("sigma_pa", "width_m", "thickness_m", "shear_distance_m", "d50_m",
-                "grain_density_kg_m3"):
-        if meta[key] <= 0:
-            raise RunFolderError(f"{path}: field {key!r} must be > 0, found {meta[key]!r}")
-    if meta["velocity_m_s"] == 0:
-        raise RunFolderError(f"{path}: field 'velocity_m_s' must not be 0")
-    return meta
-
-
-def read_status(path: str | Path) -> dict | None:
-    """``status.json`` as a dict, or None (with a warning naming the file) when it is
-    missing or unreadable: a run killed hard may leave either."""
-    path = Path(path)
-    if not path.exists():
-        return None
-    try:
-        status = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        warnings.warn(f"{path}: unreadable status file ({error}); the test counts as not done",
-                      stacklevel=2)
-        return None
-    if not isinstance(status, dict):
-        warnings.warn(f"{path}: status is not a JSON object; the test counts as not done",
-                      stacklevel=2)
-        return None
-    return status
-
-
+# test.json and status.json are the run-folder layer's (shearbox.runfolder); its error
+# type is the one every reader here raises
 def stage_state(status: dict | None, stage: str) -> str:
     """The state of one stage ('done', 'failed', 'running', ...) or 'unknown'."""
     if not status:
@@ -295,8 +232,9 @@ def find_test_folders(run_dir: str | Path) -> list[Path]:
 def read_test_output(folder: str | Path) -> TestOutput:
     """One test folder: test.json (must be sound), status.json, shear.csv (may be absent)."""
     folder = Path(folder)
-    meta = read_test_json(folder / "test.json")
-    status = read_status(folder / "status.json")
+    meta = runfolder.read_test(folder).as_dict()
+    status = runfolder.read_status(folder)
+    status = status.as_dict() if status.known else None
     shear_path = folder / "shear.csv"
     shear = read_series(shear_path) if shear_path.exists() else None
     compact_path = folder / "compact.csv"

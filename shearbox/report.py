@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, paper, plots, readers, visual
+from shearbox import analysis, paper, plots, readers, runfolder, visual
 
 SETTINGS_FILE = "analysis.json"
 
@@ -43,19 +43,13 @@ def load_settings(run_dir: Path) -> tuple[analysis.Settings, str | None]:
 
 def run_command(run_dir: Path) -> str | None:
     """How the run folder was made, where study.json says so."""
-    path = Path(run_dir) / "study.json"
     try:
-        study = json.loads(path.read_text())
-    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+        study = runfolder.read_study(run_dir)
+    except (FileNotFoundError, readers.RunFolderError):
         return None
-    if not isinstance(study, dict):
-        return None
-    for key in ("command", "argv"):
-        value = study.get(key)
-        if isinstance(value, list):
-            return " ".join(str(v) for v in value)
-        if isinstance(value, str):
-            return value
+    if (command := study.command()) is not None:
+        return command
+    study = study.model_dump(exclude_unset=True)
     for key in ("case_file", "case_path", "case"):
         value = study.get(key)
         if isinstance(value, str):
@@ -309,8 +303,8 @@ def visual_figures(run_dir: Path, result: analysis.RunAnalysis,
         if not frames or first is None:
             continue
         try:
-            split = json.loads((test_dir / "test.json").read_text()).get("split_height_m")
-        except (OSError, json.JSONDecodeError):
+            split = runfolder.read_test(test_dir).split_height_m
+        except (OSError, readers.RunFolderError):
             split = None
         title = (f"{row['test_id']}: {row['law']}, {int(row['n_particles'])} particles, "
                  f"σ = {row['sigma_kpa']:g} kPa")
@@ -438,8 +432,8 @@ def _conditions_note(run_dir: Path, results: pd.DataFrame) -> str:
     widths, sizes = set(), set()
     for _, row in results.iterrows():
         try:
-            meta = json.loads((run_dir / "tests" / str(row["test_id"]) / "test.json").read_text())
-        except (FileNotFoundError, json.JSONDecodeError):
+            meta = runfolder.read_test(run_dir / "tests" / str(row["test_id"])).as_dict()
+        except (FileNotFoundError, readers.RunFolderError):
             continue
         widths.add(round(float(meta.get("width_m", math.nan)) * 100, 3))
         sizes.add((round(float(meta.get("d_min_m", math.nan)) * 100, 3),

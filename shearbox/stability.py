@@ -22,7 +22,8 @@ From it, the shear series and the status, :func:`diagnose_folder` computes
 - lost atoms and blow-ups (from the run's status);
 - creep under load: the plate's sinking speed over the end of the compaction
   (compact.csv); for a law with static friction whose compaction did not settle, a speed
-  above CREEP_LIMIT_M_S fails the run (a loaded specimen of such a law must stop; at full
+  above the compaction criterion's plate speed (its case's compaction.plate_speed_m_s,
+  CREEP_LIMIT_M_S for a lone folder) fails the run (a loaded specimen of such a law must stop; at full
   size and dt ratio 0.8 the spring law's did not);
 
 and writes them with the verdict (:func:`shearbox.diagnostics.assess`) to
@@ -31,17 +32,16 @@ and writes them with the verdict (:func:`shearbox.diagnostics.assess`) to
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from shearbox import diagnostics, laws
+from shearbox import diagnostics, laws, runfolder
 
 DIAG_FILE = "diag.local"
-DIAGNOSTICS_JSON = "diagnostics.json"
+DIAGNOSTICS_JSON = runfolder.DIAGNOSTICS_FILE
 WINDOWS = 4          # diagnostics windows per shear stage
 WINDOW_STEPS = 4     # consecutive steps per window (chatter needs >= 3)
 GRAN_DISTANCE_LAWS = laws.GRAN_DISTANCE_LAWS   # spring, spring_literal, distance
@@ -192,16 +192,21 @@ def specimen_mass(meta: dict) -> float:
             * float(meta["thickness_m"]) * math.pi * mean_d2 / 4)
 
 
-#: a packing counts as at rest with KE below this x N m50 g d50 (the compaction
-#: criterion's default, compaction.ke_ratio; g = 9.81 m/s2)
+#: a packing counts as at rest with KE below this x N m50 g d50: the compaction
+#: criterion's default (compaction.ke_ratio), for a folder whose case does not say
 REST_KE_RATIO = 1e-3
+#: g of a test record written before the record carried gravity_m_s2 (the case default)
+DEFAULT_GRAVITY_M_S2 = 9.81
 
 
-def rest_energy(meta: dict) -> float:
-    """REST_KE_RATIO x N m50 g d50 [J], m50 the mass of a d50 disc."""
+def rest_energy(meta: dict, ke_ratio: float = REST_KE_RATIO) -> float:
+    """ke_ratio x N m50 g d50 [J], m50 the mass of a d50 disc and g the test's own gravity
+    (the record's gravity_m_s2), so that the level is the one its compaction was held to."""
     d50 = float(meta.get("d50_m", 0.5 * (float(meta["d_min_m"]) + float(meta["d_max_m"]))))
     m50 = float(meta["grain_density_kg_m3"]) * float(meta["thickness_m"]) * math.pi * d50**2 / 4
-    return REST_KE_RATIO * int(meta["n_particles"]) * m50 * 9.81 * d50
+    gravity = meta.get("gravity_m_s2")
+    gravity = DEFAULT_GRAVITY_M_S2 if gravity is None else float(gravity)
+    return ke_ratio * int(meta["n_particles"]) * m50 * gravity * d50
 
 
 def diagnose_frames(frames: list[tuple[int, pd.DataFrame]], law: str,
@@ -259,9 +264,12 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     """The diagnostics of one test folder (see the module docstring); written to
     diagnostics.json unless ``write`` is False."""
     folder = Path(folder)
-    meta = json.loads((folder / "test.json").read_text())
-    status_path = folder / "status.json"
-    status = json.loads(status_path.read_text()) if status_path.exists() else {}
+    meta = runfolder.read_test(folder).as_dict()
+    status = runfolder.read_status(folder)
+    # the rest criteria of the test's own case (the defaults for a lone folder)
+    criteria = runfolder.compaction_criteria(folder)
+    ke_ratio = float(criteria.get("ke_ratio", REST_KE_RATIO))
+    creep_limit = float(criteria.get("plate_speed_m_s", CREEP_LIMIT_M_S))
     law = meta["law"]
     frames = read_dump_local(folder / DIAG_FILE) if (folder / DIAG_FILE).exists() else []
     result = diagnose_frames(frames, law, _radii(folder) if frames else None)
@@ -275,24 +283,23 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
                                                    float(meta["velocity_m_s"]))
             energy = diagnostics.sustained_energy_ratio(ke, specimen_mass(meta),
                                                         float(meta["velocity_m_s"]),
-                                                        floor_j=rest_energy(meta))
-    error = str(status.get("error") or "")
-    shear_state = status.get("stages", {}).get("shear", "pending")
-    lost = "lost atoms" in error.lower()
+                                                        floor_j=rest_energy(meta, ke_ratio))
+    error = status.error.message if status.error else ""
+    shear_state = status.state("shear").value
+    lost = status.lost_atoms
     verdict = diagnostics.assess(max_overlap_share=result["max_overlap_share"],
                                  chatter=result["chatter_share"], energy=energy, lost_atoms=lost)
     warnings_ = list(verdict.warnings)
-    failed = [stage for stage, state in status.get("stages", {}).items() if state == "failed"]
+    failed = status.failed_stages()
     if failed and not lost:
         first = error.splitlines()[0] if error else ""
         warnings_.append(f"{failed[0]} failed: {first}" if first else f"{failed[0]} failed")
-    compacted = status.get("stages", {}).get("compact") == "done"
-    settled = compacted and not any(
-        "compaction criterion not met" in str(w) for w in status.get("warnings", []))
+    compacted = status.state("compact") == runfolder.StageState.done
+    settled = compacted and status.compaction_settled is not False
     # a compaction that failed (lost atoms, interrupted) has no end state to judge
     creep = compaction_creep(folder / "compact.csv") if compacted else math.nan
     if (law in LAWS_WITH_STATIC_FRICTION and not settled and math.isfinite(creep)
-            and abs(creep) > CREEP_LIMIT_M_S):
+            and abs(creep) > creep_limit):
         warnings_.append(
             f"creep under load: the plate still moved at {1e3 * creep:+.2f} mm/s (downwards > 0) "
             f"at the end of the compaction, {abs(creep) / float(meta['velocity_m_s']):.0%} of the "
@@ -300,7 +307,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
             "step is too large for this specimen (docs/stability.md)")
     creep_note = None
     if (law not in LAWS_WITH_STATIC_FRICTION and not settled and math.isfinite(creep)
-            and abs(creep) > CREEP_LIMIT_M_S):
+            and abs(creep) > creep_limit):
         creep_note = (f"creep under load: the plate still moved at {1e3 * creep:+.2f} mm/s at "
                       f"the end of the compaction ({abs(creep) / float(meta['velocity_m_s']):.0%} "
                       f"of the shear velocity); {law} has no static friction, so this is the "
@@ -338,8 +345,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
                    "energy_ratio": diagnostics.ENERGY_GROWTH_LIMIT},
     }
     if write and (shear_state in ("done", "failed") or failed):
-        text = json.dumps(out, indent=2, allow_nan=True)
-        (folder / DIAGNOSTICS_JSON).write_text(text + "\n")
+        runfolder.write_diagnostics(folder, out)
     return out
 
 
@@ -348,14 +354,18 @@ def result_columns(folder: str | Path) -> dict:
     than the shear output, else computed now (and written)."""
     folder = Path(folder)
     path = folder / DIAGNOSTICS_JSON
-    sources = [folder / n for n in ("compact.csv", "shear.csv", DIAG_FILE, "status.json")
+    sources = [folder / n for n in ("compact.csv", "shear.csv", DIAG_FILE, runfolder.STATUS_FILE)
                if (folder / n).exists()]
     try:
         fresh = path.exists() and all(path.stat().st_mtime >= s.stat().st_mtime for s in sources)
-        data = json.loads(path.read_text()) if fresh else None
+        try:
+            found = runfolder.read_diagnostics(folder) if fresh else None
+        except runfolder.RunFolderError:
+            found = None            # written under other rules: computed again below
+        data = found.as_dict() if found is not None else None
         if data is None or data.get("version") != DIAGNOSTICS_VERSION:
             data = diagnose_folder(folder)   # stale, or written under other rules
-    except (FileNotFoundError, json.JSONDecodeError, KeyError, ValueError) as error:
+    except (FileNotFoundError, KeyError, ValueError) as error:
         data = {"warnings": [f"diagnostics unavailable: {error}"], "stable": False}
     row = {name: data.get(name, math.nan) for name in RESULT_FIELDS}
     row["warnings"] = "; ".join(data.get("warnings") or [])

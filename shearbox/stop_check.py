@@ -11,13 +11,11 @@ run: an error is written to stop_check.json and the shear goes on.
 
 from __future__ import annotations
 
-import json
 import sys
 import traceback
 from pathlib import Path
 
 STOP_FILE = "stop.lmp"
-CHECK_FILE = "stop_check.json"
 
 
 def write_stop(folder: Path, met: bool) -> None:
@@ -35,16 +33,16 @@ def restart_files(folder: Path) -> list[tuple[int, Path]]:
 
 
 def check(folder: Path) -> dict:
-    from shearbox import analysis, strength, study
+    from shearbox import analysis, deck, runfolder, strength
 
-    record = json.loads((folder / "test.json").read_text())
-    sliding = record["law"] in study.deck.LAWS_WITH_PAIR_OUTPUT
-    rows, _ = study.raw_to_series(folder / "shear.raw", record, sliding)
-    study.write_series(rows, folder / "shear.csv")
+    record = runfolder.read_test(folder)
+    sliding = record.law in deck.LAWS_WITH_PAIR_OUTPUT
+    rows, _ = runfolder.raw_to_series(folder / "shear.raw", record, sliding)
+    runfolder.write_series(rows, folder / "shear.csv")
     import pandas as pd
-    frame = pd.DataFrame(rows, columns=list(study.SERIES_COLUMNS))
-    result = strength.check_stop(analysis.shear_curve(frame), analysis.stop_rule_of(record))
-    return {"step": int(rows[-1][0]) if rows else 0, "rule": record.get("shear_stop", "distance"),
+    frame = pd.DataFrame(rows, columns=list(runfolder.SERIES_COLUMNS))
+    result = strength.check_stop(analysis.shear_curve(frame), analysis.stop_rule_of(record.as_dict()))
+    return {"step": int(rows[-1][0]) if rows else 0, "rule": record.shear_stop or "distance",
             "met": result.met, "reason": result.reason()}
 
 
@@ -58,7 +56,8 @@ def main(argv: list[str] | None = None) -> int:
                  "reason": f"stop check failed: {error}",
                  "traceback": traceback.format_exc()}
     stop = bool(found["met"]) and found.get("rule") == "critical_state"
-    (folder / CHECK_FILE).write_text(json.dumps(found, indent=2) + "\n")
+    from shearbox import runfolder
+    runfolder.write_stop_check(folder, found)
     write_stop(folder, stop)
     for _, path in restart_files(folder)[:-1]:
         path.unlink(missing_ok=True)

@@ -3,7 +3,8 @@
 Layout (docs/CONTRACTS.md): DIR/study.json, DIR/case.json (the resolved case),
 DIR/specimens/<id>/ (in.pack, initial.data -> packed.data), DIR/tests/<id>/ (test.json,
 manifest.json, in.compact, in.shear -> assembled.data, compacted.data, compact.csv,
-shear.csv, sheared.data). Every folder has a status.json.
+shear.csv, sheared.data). Every folder has a status.json. Every record in it is read and
+written through shearbox.runfolder; this module decides what to write, never how.
 
 Rules:
 - a stage whose status is "done" and whose output file exists is never rerun;
@@ -19,11 +20,9 @@ import datetime as _dt
 import fnmatch
 import hashlib
 import json
-import math
 import os
 import platform
 import sys
-import threading
 from concurrent.futures import TimeoutError as FutureTimeout
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,15 +30,13 @@ from pathlib import Path
 import numpy as np
 
 from shearbox import __version__ as VERSION
-from shearbox import deck, geometry, paths, strength, units
+from shearbox import deck, geometry, paths, runfolder, strength, units
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
+from shearbox.runfolder import ErrorKind, ShearStop, StageError, StageState, Status
 from shearbox.runner import RunError, RunInterrupted, run_deck, engine_version
 
-SERIES_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "tau_pa", "fy_plate_n",
-                  "sigma_plate_pa", "fy_bottom_n", "plate_y_m", "ke_j", "contacts",
-                  "sliding_fraction")
-SPECIMEN_STAGES = ("pack",)
-TEST_STAGES = ("compact", "shear")
+SPECIMEN_STAGES = runfolder.SPECIMEN_STAGES
+TEST_STAGES = runfolder.TEST_STAGES
 STAGE_OUTPUT = {"pack": "packed.data", "compact": "compacted.data", "shear": "shear.csv"}
 
 
@@ -47,52 +44,19 @@ class StudyError(ValueError):
     """A run folder that cannot be used as asked (one line)."""
 
 
-# --------------------------------------------------------------------------- json helpers
-def _write_json(path: Path, data: dict) -> None:
-    paths.write_atomically(path, json.dumps(data, indent=2, sort_keys=False, allow_nan=True) + "\n")
-
-
-def _read_json(path: Path) -> dict:
-    return json.loads(path.read_text())
-
-
-_status_lock = threading.Lock()
-
-
-def read_status(folder: Path, stages: tuple[str, ...]) -> dict:
-    path = folder / "status.json"
-    if path.exists():
-        try:
-            status = _read_json(path)
-        except json.JSONDecodeError:
-            status = {}
-    else:
-        status = {}
-    status.setdefault("stages", {})
-    for stage in stages:
-        status["stages"].setdefault(stage, "pending")
-    status.setdefault("error", None)
-    status.setdefault("warnings", [])
-    status.setdefault("wall_s", {})
-    status.setdefault("steps", {})
-    return status
-
-
-def write_status(folder: Path, status: dict) -> None:
-    with _status_lock:
-        _write_json(folder / "status.json", status)
-
-
-def stage_done(folder: Path, status: dict, stage: str) -> bool:
+def stage_done(folder: Path, status: Status, stage: str) -> bool:
+    """Done in the status and its output on disk (a status alone may outlive its files)."""
     outputs = [STAGE_OUTPUT[stage]] + (["compacted.restart"] if stage == "compact" else [])
-    return status["stages"].get(stage) == "done" and all((folder / f).exists() for f in outputs)
+    return (status.state(stage) == StageState.done
+            and all((folder / f).exists() for f in outputs))
 
 
 # --------------------------------------------------------------------------- test.json
-def test_record(case: Case, test: TestSpec, split_height: float | None = None) -> dict:
+def test_record(case: Case, test: TestSpec,
+                split_height: float | None = None) -> runfolder.TestRecord:
     m = case.model
     spec = deck.test_contact_spec(case, test)
-    return {
+    return runfolder.TestRecord(**{
         "test_id": test.test_id, "specimen_id": test.specimen.specimen_id, "law": test.law,
         "n_particles": test.specimen.n_particles, "seed": test.specimen.seed,
         "sigma_pa": test.sigma_pa, "width_m": m.box.width_m,
@@ -109,20 +73,21 @@ def test_record(case: Case, test: TestSpec, split_height: float | None = None) -
         "gravity_m_s2": m.packing.gravity_m_s2,
         "shear_stop": m.shear.stop,
         "stop_rule": strength.StopRule.from_shear_table(m.shear, case.d50_m).to_dict(),
-    }
+    })
 
 
-def _parameters_hash(record: dict) -> str:
-    data = {k: v for k, v in record.items() if k != "split_height_m"}
+def _parameters_hash(record: runfolder.TestRecord) -> str:
+    data = {k: v for k, v in record.as_dict().items() if k != "split_height_m"}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
 
-def manifest(case: Case, record: dict | None, engine_line: str | None) -> dict:
+def manifest(case: Case, record: runfolder.TestRecord | None,
+             engine_line: str | None) -> runfolder.Manifest:
     import jinja2
     import pydantic
 
     source = Path(case.source)
-    return {
+    return runfolder.Manifest(**{
         "shearbox_version": VERSION,
         "python": sys.version.split()[0], "platform": platform.platform(),
         "numpy": np.__version__, "jinja2": jinja2.__version__, "pydantic": pydantic.__version__,
@@ -134,7 +99,7 @@ def manifest(case: Case, record: dict | None, engine_line: str | None) -> dict:
         "case_sha256": case.digest(),
         "parameters_sha256": _parameters_hash(record) if record else None,
         "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-    }
+    })
 
 
 # --------------------------------------------------------------------------- build
@@ -143,10 +108,9 @@ def build(case: Case, out_dir: Path) -> Path:
     into a folder of the same study rewrites the decks and keeps every result; a folder
     of another study is refused."""
     out_dir = Path(out_dir)
-    study_file = out_dir / "study.json"
-    if study_file.exists():
-        old = _read_json(study_file)
-        if old.get("case_sha256") != case.digest():
+    if runfolder.is_run_folder(out_dir):
+        old = runfolder.read_study(out_dir)
+        if old.case_sha256 != case.digest():
             raise StudyError(f"{out_dir} holds another study (case hash differs): "
                              "use a new output folder")
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -154,8 +118,8 @@ def build(case: Case, out_dir: Path) -> Path:
         engine_line = engine_version(engine_arguments(case).get("engine"))
     except FileNotFoundError:   # LIGGGHTS absent: the decks can still be built
         engine_line = None
-    _write_json(out_dir / "case.json", case.to_dict())
-    _write_json(study_file, {
+    runfolder.write_case(out_dir, case.to_dict())
+    runfolder.write_study(out_dir, {
         "name": case.model.study.name, "case_file": case.source, "case_sha256": case.digest(),
         "specimens": [s.specimen_id for s in case.specimens()],
         "tests": [{"test_id": t.test_id, "specimen_id": t.specimen.specimen_id, "law": t.law,
@@ -165,71 +129,34 @@ def build(case: Case, out_dir: Path) -> Path:
     for spec in case.specimens():
         folder = out_dir / "specimens" / spec.specimen_id
         folder.mkdir(parents=True, exist_ok=True)
-        if not stage_done(folder, read_status(folder, SPECIMEN_STAGES), "pack"):
+        if not stage_done(folder, runfolder.read_status(folder, SPECIMEN_STAGES), "pack"):
             deck.write_pack_deck(case, spec, folder)
         if not (folder / "initial.data").exists():
             deck.write_initial_data(case, spec, folder)
-        _write_json(folder / "manifest.json", manifest(case, None, engine_line))
-        write_status(folder, read_status(folder, SPECIMEN_STAGES))
+        runfolder.write_manifest(folder, manifest(case, None, engine_line))
+        runfolder.write_status(folder, runfolder.read_status(folder, SPECIMEN_STAGES))
     for test in case.tests():
         folder = out_dir / "tests" / test.test_id
         folder.mkdir(parents=True, exist_ok=True)
-        status = read_status(folder, TEST_STAGES)
+        status = runfolder.read_status(folder, TEST_STAGES)
         deck.write_test_decks(case, test, folder,
                               skip=tuple(s for s in TEST_STAGES if stage_done(folder, status, s)))
         record = test_record(case, test)
-        if (folder / "test.json").exists():   # keep the split height found after packing
-            record["split_height_m"] = _read_json(folder / "test.json").get("split_height_m")
-        _write_json(folder / "test.json", record)
-        _write_json(folder / "manifest.json", manifest(case, record, engine_line))
-        write_status(folder, read_status(folder, TEST_STAGES))
+        # keeps the split height found after packing
+        runfolder.write_test_keeping_split(folder, record)
+        runfolder.write_manifest(folder, manifest(case, record, engine_line))
+        runfolder.write_status(folder, runfolder.read_status(folder, TEST_STAGES))
     return out_dir
 
 
 def load_run_folder(out_dir: Path) -> Case:
     out_dir = Path(out_dir)
-    if not (out_dir / "case.json").exists():
-        raise StudyError(f"{out_dir} is not a shearbox run folder (no case.json)")
-    data = _read_json(out_dir / "case.json")
-    study = _read_json(out_dir / "study.json")
-    return case_from_dict(data, study.get("case_file", str(out_dir / "case.json")))
-
-
-# --------------------------------------------------------------------------- series
-def raw_to_series(raw_path: Path, test: dict, sliding_available: bool) -> tuple[list[list[float]], int]:
-    """Rows of the tidy series from a fix print file; lines cut short (a killed run) are
-    dropped and counted."""
-    rows, dropped = [], 0
-    if not raw_path.exists():
-        return rows, 0
-    area = test["width_m"] * test["thickness_m"]
-    seen: set[int] = set()
-    for line in raw_path.read_text(errors="replace").splitlines():
-        if not line.strip() or line.startswith("#"):
-            continue
-        words = line.split()
-        if len(words) != len(deck.RAW_COLUMNS):
-            dropped += 1
-            continue
-        try:
-            v = dict(zip(deck.RAW_COLUMNS, (float(w) for w in words)))
-        except ValueError:
-            dropped += 1
-            continue
-        if int(v["step"]) in seen:
-            continue    # a segment's first record repeats the last of the one before
-        seen.add(int(v["step"]))
-        sliding = v["sliding_fraction"] if sliding_available else math.nan
-        rows.append([int(v["step"]), v["time_s"], v["disp_m"], v["fx_box_n"], v["fx_upper_n"],
-                     v["fx_box_n"] / area, v["fy_plate_n"], v["fy_plate_n"] / area,
-                     v["fy_bottom_n"], v["plate_y_m"], v["ke_j"], v["contacts"], sliding])
-    return rows, dropped
-
-
-def write_series(rows: list[list[float]], path: Path) -> None:
-    lines = [",".join(SERIES_COLUMNS)]
-    lines += [",".join([str(r[0])] + [repr(float(x)) for x in r[1:]]) for r in rows]
-    paths.write_atomically(path, "\n".join(lines) + "\n")
+    try:
+        data = runfolder.read_case_data(out_dir)
+    except FileNotFoundError as error:
+        raise StudyError(str(error)) from None
+    study = runfolder.read_study(out_dir)
+    return case_from_dict(data, study.case_file or str(out_dir / runfolder.CASE_FILE))
 
 
 # --------------------------------------------------------------------------- stages
@@ -241,11 +168,22 @@ class Outcome:
     wall_s: dict = field(default_factory=dict)
 
 
-def _fail(folder: Path, status: dict, stage: str, error: Exception | str) -> str:
-    text = str(error)
-    status["stages"][stage] = "failed"
-    status["error"] = f"{stage}: {text}"
-    write_status(folder, status)
+def _kind(error: BaseException) -> ErrorKind:
+    """The ErrorKind of what a stage raised (the runner names its own failures)."""
+    if isinstance(error, (KeyboardInterrupt, RunInterrupted)):
+        return ErrorKind.interrupted
+    if isinstance(error, RunError):
+        return ErrorKind(error.kind)
+    if isinstance(error, FileNotFoundError):
+        return ErrorKind.engine_missing
+    if isinstance(error, StudyError):
+        return ErrorKind.assembly
+    return ErrorKind.other
+
+
+def _fail(folder: Path, status: Status, stage: str, kind: ErrorKind, text: str) -> str:
+    status.mark_failed(stage, kind, text)
+    runfolder.write_status(folder, status)
     return text
 
 
@@ -258,50 +196,50 @@ def engine_arguments(case: Case) -> dict:
     return {"engine": liggghts.executable(), "end_marker": liggghts.END_MARKER}
 
 
-def _run_stage(case: Case, folder: Path, status: dict, stage: str, name: str, np_ranks: int,
+def _run_stage(case: Case, folder: Path, status: Status, stage: str, name: str, np_ranks: int,
                progress: bool | None, position: int):
     """Mark a stage running, run its deck (in.<stage> -> log.<stage>) and record its wall
     seconds and last step in the status. The engine's errors and interrupts propagate:
     what a failed stage leaves behind differs by stage, so the callers handle them."""
-    status["stages"][stage] = "running"
-    status["error"] = None
-    write_status(folder, status)
+    status.mark_running(stage)
+    runfolder.write_status(folder, status)
     result = run_deck(folder, f"in.{stage}", f"log.{stage}", np=np_ranks,
                       total_steps=deck.stage_steps(case, stage), label=f"{stage} {name}",
                       position=position, progress=progress, **engine_arguments(case))
-    status["wall_s"][stage] = round(result.wall_s, 2)
-    status["steps"][stage] = result.last_step
+    status.wall_s[stage] = round(result.wall_s, 2)
+    status.steps[stage] = result.last_step
     return result
 
 
 def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path, np_ranks: int = 1,
                   progress: bool | None = None, position: int = 0) -> Outcome:
     folder = out_dir / "specimens" / spec.specimen_id
-    status = read_status(folder, SPECIMEN_STAGES)
+    status = runfolder.read_status(folder, SPECIMEN_STAGES)
     if stage_done(folder, status, "pack"):
-        return Outcome(spec.specimen_id, True, "already packed", status["wall_s"])
+        return Outcome(spec.specimen_id, True, "already packed", status.wall_s)
     try:
         result = _run_stage(case, folder, status, "pack", spec.specimen_id, np_ranks,
                             progress, position)
     except (KeyboardInterrupt, RunInterrupted):
-        _fail(folder, status, "pack", "interrupted")
+        _fail(folder, status, "pack", ErrorKind.interrupted, "interrupted")
         return Outcome(spec.specimen_id, False, "interrupted")
     except (RunError, FileNotFoundError) as error:
-        return Outcome(spec.specimen_id, False, _fail(folder, status, "pack", error))
+        return Outcome(spec.specimen_id, False,
+                       _fail(folder, status, "pack", _kind(error), str(error)))
     if result.halted_at is None:
         return Outcome(spec.specimen_id, False, _fail(
-            folder, status, "pack",
+            folder, status, "pack", ErrorKind.not_settled,
             f"not settled: the settling criterion (KE per grain < {case.model.packing.ke_ratio} "
             f"m50 g d50) was not met within packing.max_time_s = {case.model.packing.max_time_s} s; "
             "raise it or check the log"))
     (folder / "packed.data.part").replace(folder / "packed.data")
-    status["stages"]["pack"] = "done"
-    write_status(folder, status)
-    return Outcome(spec.specimen_id, True, f"packed in {result.wall_s:.1f} s", status["wall_s"])
+    status.mark_done("pack")
+    runfolder.write_status(folder, status)
+    return Outcome(spec.specimen_id, True, f"packed in {result.wall_s:.1f} s", status.wall_s)
 
 
 #: the files of a packed specimen that another run folder may take over
-_PACKED_FILES = ("packed.data", "log.pack", "status.json")
+_PACKED_FILES = ("packed.data", "log.pack", runfolder.STATUS_FILE)
 
 
 def _without_comments(path: Path) -> list[str]:
@@ -323,8 +261,8 @@ def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:
     for spec in case.specimens():
         mine = out_dir / "specimens" / spec.specimen_id
         theirs = source_dir / "specimens" / spec.specimen_id
-        if (stage_done(mine, read_status(mine, SPECIMEN_STAGES), "pack")
-                or not stage_done(theirs, read_status(theirs, SPECIMEN_STAGES), "pack")):
+        if (stage_done(mine, runfolder.read_status(mine, SPECIMEN_STAGES), "pack")
+                or not stage_done(theirs, runfolder.read_status(theirs, SPECIMEN_STAGES), "pack")):
             continue   # nothing to take, or nothing to take it from
         differs = [name for name in ("in.pack", "initial.data")
                    if not (theirs / name).is_file()
@@ -364,20 +302,21 @@ def assemble(case: Case, test: TestSpec, out_dir: Path) -> geometry.BoxLayout:
     folder = out_dir / "tests" / test.test_id
     geometry.write_data(folder / "assembled.data", box, layout.bounds, deck.areal_densities(case),
                         title=f"shearbox assembled box for {test.test_id}")
-    _write_json(folder / "layout.json", layout.to_dict())
-    record = _read_json(folder / "test.json")
-    record["split_height_m"] = layout.split_height_m
-    _write_json(folder / "test.json", record)
+    runfolder.write_layout(folder, layout.to_dict())
+    runfolder.set_split_height(folder, layout.split_height_m)
     return layout
 
 
-def _specimen_ready(test: TestSpec, out_dir: Path, folder: Path, status: dict) -> str | None:
-    spec_status = read_status(out_dir / "specimens" / test.specimen.specimen_id, SPECIMEN_STAGES)
-    if spec_status["stages"]["pack"] == "done":
+def _specimen_ready(test: TestSpec, out_dir: Path, folder: Path, status: Status) -> str | None:
+    spec_status = runfolder.read_status(out_dir / "specimens" / test.specimen.specimen_id,
+                                        SPECIMEN_STAGES)
+    if spec_status.state("pack") == StageState.done:
         return None
-    text = f"specimen {test.specimen.specimen_id} is not packed: {spec_status.get('error')}"
-    status["error"] = text
-    write_status(folder, status)
+    text = (f"specimen {test.specimen.specimen_id} is not packed: "
+            f"{spec_status.error_text() or None}")
+    # the folder's error, not one stage's: no stage of this test ran
+    status.error = StageError(stage=None, kind=ErrorKind.specimen_not_packed, message=text)
+    runfolder.write_status(folder, status)
     return text
 
 
@@ -386,42 +325,45 @@ def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     """The compaction stage of one test (assemble the box, load the plate until at rest);
     done already: nothing to do. A new compaction voids any earlier shear."""
     folder = out_dir / "tests" / test.test_id
-    status = read_status(folder, TEST_STAGES)
+    status = runfolder.read_status(folder, TEST_STAGES)
     if stage_done(folder, status, "compact"):
-        return Outcome(test.test_id, True, "already compacted", status["wall_s"])
+        return Outcome(test.test_id, True, "already compacted", status.wall_s)
     if (text := _specimen_ready(test, out_dir, folder, status)) is not None:
         return Outcome(test.test_id, False, text)
-    record = _read_json(folder / "test.json")
+    record = runfolder.read_test(folder)
     sliding = test.law in deck.LAWS_WITH_PAIR_OUTPUT
     notes = []
-    status["stages"]["shear"] = "pending"
-    status.pop("shear_segments", None)
+    status.stages["shear"] = StageState.pending
+    status.compaction_settled = None
+    (status.model_extra or {}).pop("shear_segments", None)
     try:
         layout = assemble(case, test, out_dir)
-        status["warnings"] = list(layout.notes)
+        status.warnings = list(layout.notes)
         result = _run_stage(case, folder, status, "compact", test.test_id, np_ranks,
                             progress, position)
     except (KeyboardInterrupt, RunInterrupted):
-        _fail(folder, status, "compact", "interrupted")
+        _fail(folder, status, "compact", ErrorKind.interrupted, "interrupted")
         return Outcome(test.test_id, False, "interrupted")
     except (RunError, FileNotFoundError, StudyError, ValueError) as error:
-        rows, _ = raw_to_series(folder / "compact.raw", record, sliding)
-        write_series(rows, folder / "compact.csv")
-        return Outcome(test.test_id, False, _fail(folder, status, "compact", error))
-    rows, dropped = raw_to_series(folder / "compact.raw", record, sliding)
-    write_series(rows, folder / "compact.csv")
+        rows, _ = runfolder.raw_to_series(folder / "compact.raw", record, sliding)
+        runfolder.write_series(rows, folder / "compact.csv")
+        return Outcome(test.test_id, False,
+                       _fail(folder, status, "compact", _kind(error), str(error)))
+    rows, dropped = runfolder.raw_to_series(folder / "compact.raw", record, sliding)
+    runfolder.write_series(rows, folder / "compact.csv")
+    status.compaction_settled = result.halted_at is not None
     if result.halted_at is None:
         c = case.model.compaction
         text = (f"compaction criterion not met within compaction.max_time_s = {c.max_time_s} s "
                 f"(plate force within {c.force_tolerance} of sigma W t, plate speed < "
                 f"{c.plate_speed_m_s} m/s, KE ratio < {c.ke_ratio}); sheared anyway")
-        status["warnings"].append(text)
+        status.warnings.append(text)
         notes.append(text)
     (folder / "compacted.data.part").replace(folder / "compacted.data")
     (folder / "compacted.restart.part").replace(folder / "compacted.restart")
-    status["stages"]["compact"] = "done"
-    write_status(folder, status)
-    return Outcome(test.test_id, True, "; ".join(notes) or "compacted", status["wall_s"])
+    status.mark_done("compact")
+    runfolder.write_status(folder, status)
+    return Outcome(test.test_id, True, "; ".join(notes) or "compacted", status.wall_s)
 
 
 def _truncate_raw(raw: Path, last_step: int) -> None:
@@ -445,7 +387,7 @@ def _truncate_raw(raw: Path, last_step: int) -> None:
 
 #: what a shear leaves in its folder while it runs (removed when it starts afresh)
 _SHEAR_FILES = ("shear.raw", "shear.csv", "sheared.data.part", "diag.local", "stop.lmp",
-                "stop_check.json")
+                runfolder.STOP_CHECK_FILE)
 
 
 def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
@@ -456,12 +398,12 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     from shearbox import stop_check
 
     folder = out_dir / "tests" / test.test_id
-    status = read_status(folder, TEST_STAGES)
+    status = runfolder.read_status(folder, TEST_STAGES)
     if stage_done(folder, status, "shear"):
-        return Outcome(test.test_id, True, "already sheared", status["wall_s"])
+        return Outcome(test.test_id, True, "already sheared", status.wall_s)
     if not stage_done(folder, status, "compact"):
         return Outcome(test.test_id, False, f"test {test.test_id} is not compacted")
-    record = _read_json(folder / "test.json")
+    record = runfolder.read_test(folder)
     sliding = test.law in deck.LAWS_WITH_PAIR_OUTPUT
     plan = deck.shear_plan(case)
     variables: dict = {"python": sys.executable}
@@ -471,59 +413,59 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
         _truncate_raw(folder / "shear.raw", step)
         variables.update({"resume": "1", "restart_in": restart.name,
                           "segment_end": plan.segment_ends(after=step)})
-        status["warnings"].append(f"shear resumed from {restart.name} (step {step})")
+        status.warnings.append(f"shear resumed from {restart.name} (step {step})")
     else:
         for stale in _SHEAR_FILES:
             (folder / stale).unlink(missing_ok=True)
         for _, path in restarts:
             path.unlink()
-        status["wall_s"]["shear"] = 0.0
+        status.wall_s["shear"] = 0.0
     stop_check.write_stop(folder, False)
-    status["stages"]["shear"] = "running"
-    status["error"] = None
-    write_status(folder, status)
-    earlier = float(status["wall_s"].get("shear", 0.0))
+    status.mark_running("shear")
+    runfolder.write_status(folder, status)
+    earlier = float(status.wall_s.get("shear", 0.0))
     try:
         result = run_deck(folder, "in.shear", "log.shear", np=np_ranks,
                           total_steps=plan.max_steps, label=f"shear {test.test_id}",
                           position=position, progress=progress, variables=variables,
                           **engine_arguments(case))
     except (KeyboardInterrupt, RunInterrupted):
-        rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
-        write_series(rows, folder / "shear.csv")
-        _fail(folder, status, "shear", f"interrupted (shear.csv holds the {len(rows)} rows "
+        rows, _ = runfolder.raw_to_series(folder / "shear.raw", record, sliding)
+        runfolder.write_series(rows, folder / "shear.csv")
+        _fail(folder, status, "shear", ErrorKind.interrupted,
+              f"interrupted (shear.csv holds the {len(rows)} rows "
               "recorded so far; rerun to resume from the last segment)")
         return Outcome(test.test_id, False, "interrupted")
     except (RunError, FileNotFoundError) as error:
-        rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
-        write_series(rows, folder / "shear.csv")
-        text = _fail(folder, status, "shear", f"{error}\n(shear.csv holds the {len(rows)} "
+        rows, _ = runfolder.raw_to_series(folder / "shear.raw", record, sliding)
+        runfolder.write_series(rows, folder / "shear.csv")
+        text = _fail(folder, status, "shear", _kind(error),
+                     f"{error}\n(shear.csv holds the {len(rows)} "
                      "rows recorded before the failure)")
         _diagnose(folder)
         return Outcome(test.test_id, False, text)
-    status["wall_s"]["shear"] = round(earlier + result.wall_s, 2)
-    status["steps"]["shear"] = result.last_step
-    rows, _ = raw_to_series(folder / "shear.raw", record, sliding)
-    write_series(rows, folder / "shear.csv")
-    check_file = folder / stop_check.CHECK_FILE
-    found = _read_json(check_file) if check_file.exists() else {
-        "met": False, "reason": "the stop rule was never checked"}
-    status["shear_stop"] = {"rule": record.get("shear_stop", "distance"),
-                            "met": bool(found.get("met")), "reason": found.get("reason", "")}
+    status.wall_s["shear"] = round(earlier + result.wall_s, 2)
+    status.steps["shear"] = result.last_step
+    rows, _ = runfolder.raw_to_series(folder / "shear.raw", record, sliding)
+    runfolder.write_series(rows, folder / "shear.csv")
+    found = runfolder.read_stop_check(folder) or runfolder.StopCheck(
+        met=False, reason="the stop rule was never checked")
+    status.shear_stop = ShearStop(rule=record.shear_stop or "distance", met=bool(found.met),
+                                  reason=found.reason)
     notes = []
-    if record.get("shear_stop") == "critical_state" and not found.get("met"):
+    if record.shear_stop == "critical_state" and not found.met:
         text = ("hard limit shear.distance_m reached before the stop rule was met: "
-                + str(found.get("reason", "")))
-        status["warnings"].append(text)
+                + str(found.reason))
+        status.warnings.append(text)
         notes.append(text)
     if (folder / "sheared.data.part").exists():
         (folder / "sheared.data.part").replace(folder / "sheared.data")
     for _, path in stop_check.restart_files(folder):
         path.unlink()
-    status["stages"]["shear"] = "done"
-    write_status(folder, status)
+    status.mark_done("shear")
+    runfolder.write_status(folder, status)
     notes += _diagnose(folder)
-    return Outcome(test.test_id, True, "; ".join(notes) or "done", status["wall_s"])
+    return Outcome(test.test_id, True, "; ".join(notes) or "done", status.wall_s)
 
 
 def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
@@ -536,7 +478,7 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     notes = [o.message for o in (compacted, sheared)
              if o.message and o.message not in ("compacted", "already compacted", "done")]
     return Outcome(test.test_id, sheared.ok, "; ".join(notes) or "done",
-                   read_status(out_dir / "tests" / test.test_id, TEST_STAGES)["wall_s"])
+                   runfolder.read_status(out_dir / "tests" / test.test_id, TEST_STAGES).wall_s)
 
 
 def _diagnose(folder: Path) -> list[str]:

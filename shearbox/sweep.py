@@ -38,7 +38,7 @@ from typing import Any, Iterable
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, readers
+from shearbox import analysis, runfolder
 from shearbox.case import Case, TimeStepWarning, dt_stiffness, parse_case
 
 #: tables whose content decides the packed specimen (see :func:`packing_key`)
@@ -147,17 +147,17 @@ def _share_specimens(source: Path, target: Path) -> None:
     """Copy packed specimens (every file) from source/specimens into target/specimens,
     where the target has none packed yet."""
     for spec_dir in sorted((source / "specimens").glob("*")):
-        status = spec_dir / "status.json"
-        if not (spec_dir / "packed.data").exists() or not status.exists():
+        status = runfolder.read_status(spec_dir)
+        if not (spec_dir / "packed.data").exists() or not status.known:
             continue
-        if json.loads(status.read_text())["stages"].get("pack") != "done":
+        if status.state("pack") != runfolder.StageState.done:
             continue
         dest = target / "specimens" / spec_dir.name
         if (dest / "packed.data").exists():
             continue
         dest.mkdir(parents=True, exist_ok=True)
         for item in spec_dir.iterdir():
-            if item.is_file() and item.name not in ("manifest.json",):
+            if item.is_file() and item.name not in (runfolder.MANIFEST_FILE,):
                 shutil.copy2(item, dest / item.name)
 
 
@@ -178,10 +178,10 @@ def test_costs(run_dir: Path) -> pd.DataFrame:
     and atom-steps."""
     rows = []
     for folder in sorted((Path(run_dir) / "tests").glob("*")):
-        status = readers.read_status(folder / "status.json") or {}
-        meta = json.loads((folder / "test.json").read_text())
+        status = runfolder.read_status(folder)
+        meta = runfolder.read_test(folder).as_dict()
         n_atoms = _data_atoms(folder / "assembled.data") or _data_atoms(folder / "compacted.data")
-        wall, steps = status.get("wall_s", {}), status.get("steps", {})
+        wall, steps = status.wall_s, status.steps
         total_steps = sum(int(steps.get(s, 0) or 0) for s in ("compact", "shear"))
         rows.append({
             "test_id": meta["test_id"], "law": meta["law"],

@@ -20,7 +20,6 @@ at V from there, so a frame's shear displacement is step x V x dt.
 from __future__ import annotations
 
 import io
-import json
 import math
 import re
 from dataclasses import dataclass
@@ -28,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from shearbox import runfolder
 
 VISUAL_DIR = "visual"
 ATOMS_RE = re.compile(r"^atoms\.(\d+)\.dump$")
@@ -135,8 +136,8 @@ def read_contacts(path: Path) -> pd.DataFrame | None:
 
 def step_length_m(test_dir: Path) -> float:
     """Shear displacement per step (V dt) from test.json."""
-    meta = json.loads((Path(test_dir) / "test.json").read_text())
-    return abs(float(meta["velocity_m_s"])) * float(meta["dt_s"])
+    record = runfolder.read_test(test_dir)
+    return abs(float(record.velocity_m_s)) * float(record.dt_s)
 
 
 def last_series_step(test_dir: Path) -> int | None:

@@ -14,7 +14,7 @@ import warnings
 import pytest
 
 from sim_helpers import engine_has_pair, engine_styles
-from shearbox import study
+from shearbox import runfolder, study
 from shearbox.case import TimeStepWarning, parse_case
 
 pytestmark = pytest.mark.lammps
@@ -81,8 +81,8 @@ def test_three_stages_make_physical_sense(run_folder, law):
     folder = out / "tests" / test.test_id
     outcome = outcomes[test.test_id]
     assert outcome.ok, outcome.message
-    status = json.loads((folder / "status.json").read_text())
-    assert status["stages"] == {"compact": "done", "shear": "done"}, status
+    status = runfolder.read_status(folder)
+    assert status.stages == {"compact": "done", "shear": "done"}, status
 
     # no lost atoms: every atom of the assembled box is still there at the end
     n = count_atoms(folder / "assembled.data")
@@ -146,9 +146,8 @@ def test_specimen_is_packed_once_and_shared(run_folder):
     case, out, outcomes = run_folder
     folders = list((out / "specimens").iterdir())
     assert [f.name for f in folders] == ["n120-s3"]
-    assert json.loads((folders[0] / "status.json").read_text())["stages"]["pack"] == "done"
-    split = {json.loads((out / "tests" / t.test_id / "test.json").read_text())["split_height_m"]
-             for t in case.tests()}
+    assert runfolder.read_status(folders[0]).state("pack") == "done"
+    split = {runfolder.read_test(out / "tests" / t.test_id).split_height_m for t in case.tests()}
     assert len(split) == 1 and None not in split
 
 

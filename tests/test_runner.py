@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import study
+from shearbox import runfolder, study
 from shearbox.case import TimeStepWarning, parse_case
 from shearbox.cli import main as cli_main
 from shearbox.runner import RunError, diagnose, run_deck
@@ -94,17 +94,17 @@ def test_raw_to_series_drops_a_cut_line_and_computes_stresses(tmp_path):
                    "1000 0.0004 4e-6 12.0 -11.0 60.6 62 0.05 2e-7 390 0.1\n"
                    "2000 0.0008 8e-6 13.0 -1")
     record = {"width_m": 0.06, "thickness_m": 0.01}
-    rows, dropped = study.raw_to_series(raw, record, sliding_available=True)
+    rows, dropped = runfolder.raw_to_series(raw, record, sliding_available=True)
     assert dropped == 1 and len(rows) == 2
-    cols = dict(zip(study.SERIES_COLUMNS, rows[1]))
+    cols = dict(zip(runfolder.SERIES_COLUMNS, rows[1]))
     assert cols["tau_pa"] == pytest.approx(12.0 / 6e-4)
     assert cols["sigma_plate_pa"] == pytest.approx(60.6 / 6e-4)
     assert cols["sliding_fraction"] == 0.1
-    rows, _ = study.raw_to_series(raw, record, sliding_available=False)
+    rows, _ = runfolder.raw_to_series(raw, record, sliding_available=False)
     assert math.isnan(rows[1][-1])
     out = tmp_path / "shear.csv"
-    study.write_series(rows, out)
-    assert out.read_text().splitlines()[0] == ",".join(study.SERIES_COLUMNS)
+    runfolder.write_series(rows, out)
+    assert out.read_text().splitlines()[0] == ",".join(runfolder.SERIES_COLUMNS)
 
 
 SMALL = {"study": {"sizes": [120], "normal_stresses_pa": [1e5], "laws": ["spring"]},
@@ -131,16 +131,14 @@ def test_build_writes_the_run_folder(tmp_path, monkeypatch):
         assert (spec / f).exists(), f
     for f in ("in.compact", "in.shear", "test.json", "status.json", "manifest.json"):
         assert (test / f).exists(), f
-    record = json.loads((test / "test.json").read_text())
-    from shearbox.readers import TEST_KEYS
-
-    assert set(TEST_KEYS) <= set(record)
+    record = runfolder.read_test(test).as_dict()
+    assert set(runfolder.TestRecord.model_fields) <= set(record)
     assert record["sigma_pa"] == 1e5 and record["contact"]["law"] == "spring"
-    man = json.loads((test / "manifest.json").read_text())
-    assert len(man["parameters_sha256"]) == 64 and man["shearbox_version"]
-    assert json.loads((out / "study.json").read_text())["tests"][0]["test_id"] == test.name
-    status = json.loads((test / "status.json").read_text())
-    assert status["stages"] == {"compact": "pending", "shear": "pending"}
+    man = runfolder.read_manifest(test)
+    assert len(man.parameters_sha256) == 64 and man.shearbox_version
+    assert runfolder.read_study(out).tests[0].test_id == test.name
+    status = runfolder.read_status(test)
+    assert status.stages == {"compact": "pending", "shear": "pending"}
     # the resolved case reloads as the same case
     assert study.load_run_folder(out).digest() == case.digest()
 
@@ -149,15 +147,15 @@ def test_rebuild_keeps_results_and_other_study_is_refused(tmp_path, monkeypatch)
     monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
     out = study.build(small_case(), tmp_path / "run")
     folder = out / "tests" / "n120-s1-spring-100kpa"
-    status = study.read_status(folder, study.TEST_STAGES)
-    status["stages"]["compact"] = "done"
-    study.write_status(folder, status)
+    status = runfolder.read_status(folder, study.TEST_STAGES)
+    status.mark_done("compact")
+    runfolder.write_status(folder, status)
     (folder / "compacted.data").write_text("x")
     (folder / "compacted.restart").write_text("x")
     (folder / "in.compact").write_text("the deck that was run")
     study.build(small_case(), out)
-    again = study.read_status(folder, study.TEST_STAGES)
-    assert again["stages"]["compact"] == "done"
+    again = runfolder.read_status(folder, study.TEST_STAGES)
+    assert again.state("compact") == "done"
     assert (folder / "in.compact").read_text() == "the deck that was run"   # kept
     assert "fix             shear_move" in (folder / "in.shear").read_text()   # rewritten
     with pytest.raises(study.StudyError, match="another study"):
@@ -166,9 +164,9 @@ def test_rebuild_keeps_results_and_other_study_is_refused(tmp_path, monkeypatch)
 
 def _mark_packed(folder: Path, text: str) -> None:
     (folder / "packed.data").write_text(text)
-    status = study.read_status(folder, study.SPECIMEN_STAGES)
-    status["stages"]["pack"] = "done"
-    study.write_status(folder, status)
+    status = runfolder.read_status(folder, study.SPECIMEN_STAGES)
+    status.mark_done("pack")
+    runfolder.write_status(folder, status)
 
 
 def test_packed_specimens_are_taken_over_only_from_an_equal_packing(tmp_path, monkeypatch):
@@ -182,7 +180,7 @@ def test_packed_specimens_are_taken_over_only_from_an_equal_packing(tmp_path, mo
     mine = second / "specimens" / "n120-s1"
     assert "packed specimen taken" in " ".join(study.adopt_specimens(case, second, first))
     assert (mine / "packed.data").read_text() == "the packed state"
-    assert study.stage_done(mine, study.read_status(mine, study.SPECIMEN_STAGES), "pack")
+    assert study.stage_done(mine, runfolder.read_status(mine, study.SPECIMEN_STAGES), "pack")
     assert study.adopt_specimens(case, second, first) == []      # already packed here
     # another packing (other grain density): refused, nothing copied
     other = small_case("third.toml", study={"name": "third"}, particles={"density_kg_m3": 2000.0})
@@ -195,13 +193,13 @@ def test_packed_specimens_are_taken_over_only_from_an_equal_packing(tmp_path, mo
 
 
 def test_a_stage_is_done_only_with_its_output(tmp_path):
-    status = {"stages": {"compact": "done", "shear": "done"}}
+    status = runfolder.Status(stages={"compact": "done", "shear": "done"})
     assert not study.stage_done(tmp_path, status, "compact")
     (tmp_path / "compacted.data").write_text("x")
     assert not study.stage_done(tmp_path, status, "compact")     # restart missing too
     (tmp_path / "compacted.restart").write_text("x")
     assert study.stage_done(tmp_path, status, "compact")
-    status["stages"]["compact"] = "running"
+    status.mark_running("compact")
     assert not study.stage_done(tmp_path, status, "compact")
     assert not study.stage_done(tmp_path, status, "shear")
 
@@ -213,11 +211,13 @@ def test_failed_engine_fails_the_test_not_the_study(tmp_path, monkeypatch):
     out = study.build(case, tmp_path / "run")
     outcomes = study.run_study(case, out, jobs=2, progress=False, log=lambda *_: None)
     assert [o.ok for o in outcomes] == [False, False, False]
-    spec = json.loads((out / "specimens" / "n120-s1" / "status.json").read_text())
-    assert spec["stages"]["pack"] == "failed" and "Unrecognized pair style" in spec["error"]
+    spec = runfolder.read_status(out / "specimens" / "n120-s1")
+    assert spec.state("pack") == "failed" and "Unrecognized pair style" in spec.error.message
+    assert spec.error.kind == runfolder.ErrorKind.engine_error and spec.error.stage == "pack"
     for t in case.tests():
-        status = json.loads((out / "tests" / t.test_id / "status.json").read_text())
-        assert "not packed" in status["error"]
+        status = runfolder.read_status(out / "tests" / t.test_id)
+        assert status.error.kind == runfolder.ErrorKind.specimen_not_packed
+        assert "not packed" in status.error.message
 
 
 def test_cli_refuses_a_bad_case_in_one_line(tmp_path, capsys):
@@ -270,5 +270,6 @@ def test_ctrl_c_stops_a_running_study_at_once(tmp_path, monkeypatch):
     assert time.monotonic() - start < 10, out
     assert proc.returncode == 130, out
     assert "interrupted" in out
-    assert json.loads(status.read_text())["stages"]["pack"] == "failed"
-    assert "interrupted" in json.loads(status.read_text())["error"]
+    written = runfolder.read_status(status.parent)
+    assert written.state("pack") == "failed"
+    assert written.error.kind == runfolder.ErrorKind.interrupted

@@ -16,10 +16,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    from shearbox import runfolder
     from shearbox.executors import jobs, slurm
 
-    if not (args.folder / "study.json").exists():
-        raise FileNotFoundError(f"{args.folder} is not a shearbox run folder (no study.json)")
+    if not runfolder.is_run_folder(args.folder):
+        raise FileNotFoundError(f"{args.folder} is not a shearbox run folder "
+                                f"(no {runfolder.STUDY_FILE})")
     if not jobs.read_jobs(args.folder)["jobs"]:
         print(f"nothing was submitted to SLURM from {args.folder} (a local run stops with "
               "Ctrl-C or SIGTERM to its shearbox process)")

@@ -47,13 +47,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _engine_name(source) -> str:
     """The engine a case file or run folder names ("lammps" unless its [engine] table says
     otherwise; an unreadable source is left to resolve() to report)."""
-    import json
     import tomllib
+
+    from shearbox import runfolder
 
     source = Path(source)
     try:
         if source.is_dir():
-            data = json.loads((source / "case.json").read_text())
+            data = runfolder.read_case_data(source)
         else:
             data = tomllib.loads(source.read_text())
         return str(data.get("engine", {}).get("name", "lammps"))

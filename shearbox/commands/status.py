@@ -23,10 +23,10 @@ def main(args: argparse.Namespace) -> int:
     import sys
     import time
 
+    from shearbox import runfolder
     from shearbox.executors.overview import finished, format_table, stage_rows
 
-    if not (args.folder / "study.json").exists():
-        raise FileNotFoundError(f"{args.folder} is not a shearbox run folder (no study.json)")
+    runfolder.read_study(args.folder)   # not a run folder: FileNotFoundError naming it
     while True:
         rows = stage_rows(args.folder, full=args.full)
         if args.json:

@@ -8,7 +8,7 @@ import os
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from shearbox import study
+from shearbox import runfolder, study
 from shearbox.case import Case
 from shearbox.executors import stages
 from shearbox.runner import STOP
@@ -40,7 +40,7 @@ def run_study(case: Case, out_dir: Path, jobs: int | None = None, np_ranks: int 
     specimens, tests = study.select_tests(case, patterns)
     pending = [s for s in specimens
                if not study.stage_done(stages.specimen_folder(out_dir, s.specimen_id),
-                                       study.read_status(stages.specimen_folder(out_dir, s.specimen_id),
+                                       runfolder.read_status(stages.specimen_folder(out_dir, s.specimen_id),
                                                          study.SPECIMEN_STAGES), "pack")]
     if pack_np is None:
         pack_np = np_ranks * max(1, jobs // max(1, len(pending))) if pending else np_ranks

@@ -14,7 +14,7 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from shearbox import study
+from shearbox import runfolder, study
 from shearbox.executors import jobs as jobfile
 from shearbox.executors import locks
 from shearbox.executors.stages import specimen_folder, test_folder
@@ -49,16 +49,6 @@ def _slurm_seconds(text: str) -> float | None:
     return seconds + (int(days) * 86400 if days else 0)
 
 
-def _stage_error(status: dict, stage: str) -> str:
-    error = status.get("error") or ""
-    if not error:
-        return ""
-    if error.startswith(f"{stage}: "):
-        return error[len(stage) + 2:]
-    other = [s for s in ("pack", "compact", "shear") if s != stage and error.startswith(f"{s}: ")]
-    return "" if other else error
-
-
 def _first_lines(text: str, n: int = 1) -> str:
     lines = [line for line in (text or "").splitlines() if line.strip()]
     return " | ".join(lines[:n])
@@ -74,14 +64,14 @@ def _tail(path: str | None, n: int = 3) -> str:
     return " | ".join(lines[-n:])
 
 
-def _running_stage(folder: Path, holder: dict | None, status: dict, stages) -> str | None:
+def _running_stage(folder: Path, holder: dict | None, status: runfolder.Status, stages) -> str | None:
     """The stage the holder of the folder's lock is running (None: the lock is free)."""
     if holder is None:
         return None
     if holder.get("stage") in stages:
         return holder["stage"]
     for stage in stages:             # "compact+shear" (a local run) or an unreadable record
-        if status["stages"].get(stage) == "running":
+        if status.state(stage) == runfolder.StageState.running:
             return stage
     return next((s for s in stages if not study.stage_done(folder, status, s)), None)
 
@@ -90,7 +80,7 @@ def stage_rows(out_dir: Path, use_slurm: bool | None = None, full: bool = False)
     """One row per stage of every specimen and test in the folder's study. ``use_slurm``:
     ask SLURM about recorded jobs (default: when DIR/slurm.json exists)."""
     out_dir = Path(out_dir)
-    record = study._read_json(out_dir / "study.json")
+    record = runfolder.read_study(out_dir)
     recorded = jobfile.read_jobs(out_dir)
     if use_slurm is None:
         use_slurm = bool(recorded["jobs"])
@@ -104,20 +94,20 @@ def stage_rows(out_dir: Path, use_slurm: bool | None = None, full: bool = False)
     now = time.time()
     rows = []
     items = [("specimen", "specimens", s, specimen_folder(out_dir, s), study.SPECIMEN_STAGES)
-             for s in record["specimens"]]
-    items += [("test", "tests", t["test_id"], test_folder(out_dir, t["test_id"]), study.TEST_STAGES)
-              for t in record["tests"]]
+             for s in record.specimens]
+    items += [("test", "tests", t.test_id, test_folder(out_dir, t.test_id), study.TEST_STAGES)
+              for t in record.tests]
     for kind, plural, ident, folder, stages in items:
-        status = study.read_status(folder, stages)
+        status = runfolder.read_status(folder, stages)
         holder = locks.is_held(folder)
         running = _running_stage(folder, holder, status, stages)
         for stage in stages:
             entry = recorded["jobs"].get(jobfile.stage_key(plural, ident, stage))
             job = entry["job_id"] if entry else ""
             info = known.get(job) if job else None
-            written = status["stages"].get(stage, "pending")
-            error = _stage_error(status, stage)
-            elapsed = status["wall_s"].get(stage)
+            written = status.state(stage)
+            error = status.stage_error(stage)
+            elapsed = status.wall_s.get(stage)
             diagnosis = ""
             if study.stage_done(folder, status, stage):
                 state = "done"

@@ -29,7 +29,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from shearbox import paths, study
+from shearbox import paths, runfolder, study
 from shearbox.case import Case
 from shearbox.executors import jobs as jobfile
 from shearbox.executors.stages import specimen_folder, test_folder
@@ -261,14 +261,14 @@ def submit_study(case: Case, out_dir: Path, settings: Settings, np_ranks: int = 
     pack_jobs: dict[str, str | None] = {}
     for spec in specimens:
         folder = specimen_folder(out_dir, spec.specimen_id)
-        done = study.stage_done(folder, study.read_status(folder, study.SPECIMEN_STAGES), "pack")
+        done = study.stage_done(folder, runfolder.read_status(folder, study.SPECIMEN_STAGES), "pack")
         pack_jobs[spec.specimen_id] = stage_job(
             jobfile.stage_key("specimens", spec.specimen_id, "pack"), folder, "pack", done,
             spec.specimen_id, [str(out_dir), "--specimen", spec.specimen_id],
             pack_np, [])
     for test in tests:
         folder = test_folder(out_dir, test.test_id)
-        status = study.read_status(folder, study.TEST_STAGES)
+        status = runfolder.read_status(folder, study.TEST_STAGES)
         previous = pack_jobs.get(test.specimen.specimen_id)
         for stage in study.TEST_STAGES:
             previous = stage_job(

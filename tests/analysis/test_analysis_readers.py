@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from shearbox import analysis, readers
+from shearbox import analysis, readers, runfolder
 
 from .synthetic import data_text, make_run, series_text, write_test
 
@@ -64,20 +64,20 @@ def test_header_only_and_missing_columns(tmp_path):
 def test_test_json_errors_name_file_and_field(tmp_path):
     path = tmp_path / "test.json"
     with pytest.raises(FileNotFoundError, match="test.json not found"):
-        readers.read_test_json(path)
+        runfolder.read_test(tmp_path)
     path.write_text('{"test_id": "a", ')
     with pytest.raises(readers.RunFolderError, match="not valid JSON"):
-        readers.read_test_json(path)
+        runfolder.read_test(tmp_path)
     meta = write_test(tmp_path / "run", test_id="t", law="spring", n_particles=10, seed=1,
                       sigma_pa=1e5, phi_deg=20, data_files=False)
     bad = dict(meta, sigma_pa="100 kPa")
     path.write_text(json.dumps(bad))
     with pytest.raises(readers.RunFolderError, match=r"test\.json: field 'sigma_pa' .*'100 kPa'"):
-        readers.read_test_json(path)
+        runfolder.read_test(tmp_path)
     del bad["sigma_pa"], bad["d50_m"]
     path.write_text(json.dumps(bad))
     with pytest.raises(readers.RunFolderError, match="missing key.*sigma_pa, d50_m"):
-        readers.read_test_json(path)
+        runfolder.read_test(tmp_path)
 
 
 def test_killed_test_gives_a_flagged_partial_curve(tmp_path):

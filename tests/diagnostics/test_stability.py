@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shearbox import diagnostics, stability
+from shearbox import diagnostics, runfolder, stability
 
 
 def _schedule(lines, last_step):
@@ -138,20 +138,36 @@ def test_sustained_energy_ratio_ignores_a_burst_but_not_growth():
         diagnostics.sustained_energy_ratio(calm, mass, speed, tail=0)
 
 
-def _test_folder(tmp_path, status, ke):
-    meta = {"test_id": "t", "law": "distance", "n_particles": 10, "sigma_pa": 1e5,
-            "velocity_m_s": 0.01, "dt_s": 1e-6, "d_min_m": 0.002, "d_max_m": 0.004,
-            "grain_density_kg_m3": 2650.0, "thickness_m": 0.01, "kn_n_per_m": 1e8}
-    (tmp_path / "test.json").write_text(json.dumps(meta))
-    (tmp_path / "status.json").write_text(json.dumps(status))
+def _record(**changes) -> dict:
+    """A test record of 10 grains at the paper's dt (the keys the layer requires, and
+    those the diagnostics use)."""
+    meta = {"test_id": "t", "law": "distance", "n_particles": 10, "seed": 1, "sigma_pa": 1e5,
+            "width_m": 0.2, "thickness_m": 0.01, "velocity_m_s": 0.01,
+            "shear_distance_m": 0.005, "dt_s": 1e-6, "d_min_m": 0.002, "d_max_m": 0.004,
+            "d50_m": 0.003, "grain_density_kg_m3": 2650.0, "kn_n_per_m": 1e8,
+            "gravity_m_s2": 9.81}
+    meta.update(changes)
+    return meta
+
+
+def _status(compact="done", shear="done", error=None, settled=True) -> runfolder.Status:
+    return runfolder.Status(stages={"compact": compact, "shear": shear}, error=error,
+                            compaction_settled=settled if compact == "done" else None)
+
+
+def _test_folder(tmp_path, status, ke, **changes):
+    meta = _record(**changes)
+    runfolder.write_test(tmp_path, meta)
+    runfolder.write_status(tmp_path, status)
     pd.DataFrame({"step": np.arange(len(ke)), "ke_j": ke}).to_csv(tmp_path / "shear.csv",
                                                                    index=False)
     return meta
 
 
 def test_diagnose_folder_lost_atoms_and_missing_dump(tmp_path):
-    _test_folder(tmp_path, {"stages": {"compact": "done", "shear": "failed"},
-                            "error": "shear: lost atoms (370 -> 369 atoms): ..."}, [1e-6] * 8)
+    lost = runfolder.StageError(stage="shear", kind="lost_atoms",
+                                message="lost atoms (370 -> 369 atoms): ...")
+    _test_folder(tmp_path, _status(shear="failed", error=lost), [1e-6] * 8)
     out = stability.diagnose_folder(tmp_path)
     assert out["lost_atoms"] is True and out["stable"] is False
     assert any("lost atoms" in w for w in out["warnings"])
@@ -161,8 +177,7 @@ def test_diagnose_folder_lost_atoms_and_missing_dump(tmp_path):
 
 
 def test_diagnose_folder_calm_run_without_dump_is_noted_unmeasured_not_unstable(tmp_path):
-    meta = _test_folder(tmp_path, {"stages": {"compact": "done", "shear": "done"}, "error": None},
-                        [1e-7] * 8)
+    meta = _test_folder(tmp_path, _status(), [1e-7] * 8)
     out = stability.diagnose_folder(tmp_path)
     reference = 0.5 * stability.specimen_mass(meta) * 0.01 ** 2
     assert out["energy_ratio"] == pytest.approx(1e-7 / reference)
@@ -212,23 +227,33 @@ def test_rest_energy_is_the_compaction_criterion_level():
             "grain_density_kg_m3": 2650.0, "thickness_m": 0.01}
     m50 = 2650.0 * 0.01 * math.pi * 0.003 ** 2 / 4
     assert stability.rest_energy(meta) == pytest.approx(1e-3 * 300 * m50 * 9.81 * 0.003)
+    # the test's own gravity and criterion, not constants
+    moon = dict(meta, gravity_m_s2=1.62)
+    assert stability.rest_energy(moon, ke_ratio=1e-4) == pytest.approx(1e-4 * 300 * m50 * 1.62 * 0.003)
+
+
+def test_the_creep_limit_is_the_compaction_criterion_of_the_tests_case(tmp_path):
+    # a plate sinking at 0.5 mm/s: above the default criterion (0.1 mm/s), below a case's 1 mm/s
+    folder = tmp_path / "run" / "tests" / "t"
+    folder.mkdir(parents=True)
+    _compaction(folder, "spring", 5e-4, settled=False)
+    assert stability.diagnose_folder(folder)["stable"] is False
+    runfolder.write_case(tmp_path / "run", {"compaction": {"plate_speed_m_s": 1e-3,
+                                                           "ke_ratio": 1e-3}})
+    assert stability.diagnose_folder(folder)["stable"] is True
 
 
 def test_a_run_beyond_the_mapped_boundary_is_warned(tmp_path):
     # the paper's dt (ratio 1.10) for the distance law: beyond its mapped 0.8
-    _test_folder(tmp_path, {"stages": {"compact": "done", "shear": "done"}, "error": None},
-                 [1e-7] * 8)
+    _test_folder(tmp_path, _status(), [1e-7] * 8)
     out = stability.diagnose_folder(tmp_path)
     assert any("beyond 0.8" in w and "docs/stability.md" in w for w in out["warnings"])
 
 
 def _compaction(tmp_path, law, plate_speed_m_s, settled):
     """A test folder whose compaction ends with the plate sinking at a steady speed."""
-    status = {"stages": {"compact": "done", "shear": "done"}, "error": None,
-              "warnings": [] if settled else ["compaction criterion not met within ..."]}
-    meta = _test_folder(tmp_path, status, [1e-7] * 8)
-    meta.update(law=law, dt_s=4e-7)             # inside the map: no time-step warning
-    (tmp_path / "test.json").write_text(json.dumps(meta))
+    # dt inside the map: no time-step warning
+    _test_folder(tmp_path, _status(settled=settled), [1e-7] * 8, law=law, dt_s=4e-7)
     t = np.arange(0.0, 0.05, 5e-4)
     pd.DataFrame({"time_s": t, "plate_y_m": 0.07 - plate_speed_m_s * t}).to_csv(
         tmp_path / "compact.csv", index=False)
@@ -272,10 +297,10 @@ def test_an_old_diagnostics_file_without_a_newer_check_is_recomputed(tmp_path):
 
 def test_a_failed_compaction_is_not_judged_for_creep(tmp_path):
     _compaction(tmp_path, "spring", 2.0, settled=False)   # the plate flew off: 2 m/s
-    status = json.loads((tmp_path / "status.json").read_text())
-    status["stages"] = {"compact": "failed", "shear": "pending"}
-    status["error"] = "compact: lost atoms (370 -> 369 atoms)"
-    (tmp_path / "status.json").write_text(json.dumps(status))
+    status = runfolder.read_status(tmp_path)
+    status.mark_failed("compact", runfolder.ErrorKind.lost_atoms, "lost atoms (370 -> 369 atoms)")
+    status.stages["shear"] = runfolder.StageState.pending
+    runfolder.write_status(tmp_path, status)
     out = stability.diagnose_folder(tmp_path)
     assert math.isnan(out["compaction_creep_mm_s"])
     assert not any(w.startswith("creep") for w in out["warnings"])

@@ -8,7 +8,7 @@ import sys
 import threading
 import time
 
-from shearbox import study
+from shearbox import runfolder, study
 from shearbox.executors import locks, overview, stages
 
 
@@ -44,8 +44,8 @@ def test_two_processes_pack_a_specimen_once(built, fake_engine):
     assert [p.returncode for p in procs] == [0, 0], texts
     assert len(fake_engine.read_text().splitlines()) == 1, fake_engine.read_text()
     assert sum("already packed" in t for t in texts) == 1, texts
-    status = study.read_status(out / "specimens" / spec.specimen_id, study.SPECIMEN_STAGES)
-    assert status["stages"]["pack"] == "done"
+    status = runfolder.read_status(out / "specimens" / spec.specimen_id, study.SPECIMEN_STAGES)
+    assert status.state("pack") == "done"
 
 
 def test_threads_sharing_a_folder_pack_once(built, fake_engine):
@@ -86,9 +86,9 @@ def test_status_sees_a_running_stage_and_an_interrupted_one(built, fake_engine, 
     # a stage marked running that nobody holds was interrupted (a killed process)
     test = case.tests()[0]
     folder = out / "tests" / test.test_id
-    status = study.read_status(folder, study.TEST_STAGES)
-    status["stages"]["compact"] = "running"
-    study.write_status(folder, status)
+    status = runfolder.read_status(folder, study.TEST_STAGES)
+    status.mark_running("compact")
+    runfolder.write_status(folder, status)
     row = next(r for r in overview.stage_rows(out) if r.ident == test.test_id and r.stage == "compact")
     assert row.state == "failed" and "interrupted" in row.diagnosis
 
