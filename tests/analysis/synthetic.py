@@ -1,12 +1,14 @@
-"""Synthetic run folders with known answers, written in the layout of docs/CONTRACTS.md."""
+"""Synthetic run folders with known answers, written in the layout of docs/CONTRACTS.md
+through the run-folder layer (shearbox.runfolder), as shearbox itself writes them."""
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
+
+from shearbox import runfolder
 
 SERIES_HEADER = ("step,time_s,disp_m,fx_box_n,fx_upper_n,tau_pa,fy_plate_n,sigma_plate_pa,"
                  "fy_bottom_n,plate_y_m,ke_j,contacts,sliding_fraction")
@@ -106,7 +108,7 @@ def write_test(run_dir: Path, *, test_id, law, n_particles, seed, sigma_pa, phi_
                       "window_m": 2e-3, "tau_trend": 0.05, "tau_se_fraction": 0.03,
                       "height_trend_d50": 0.1, "d50_m": 0.003},
     }
-    (folder / "test.json").write_text(json.dumps(meta, indent=1))
+    runfolder.write_test(folder, meta)
     end = stop_at_m if stop_at_m is not None else shear_distance_m
     d = np.arange(0.0, end + SPACING_M / 2, SPACING_M)
     tau_peak = sigma_pa * math.tan(math.radians(phi_deg))
@@ -116,8 +118,7 @@ def write_test(run_dir: Path, *, test_id, law, n_particles, seed, sigma_pa, phi_
     if cut_last_line:
         text = text[: len(text) - 25]
     (folder / "shear.csv").write_text(text)
-    (folder / "status.json").write_text(json.dumps(
-        {"stages": {"compact": "done", "shear": state}, "error": None}))
+    runfolder.write_status(folder, runfolder.Status(stages={"compact": "done", "shear": state}))
     if data_files:
         box = (-0.005, 0.205, -0.01, 0.12)
         specimen_dir = run_dir / "specimens" / specimen_id
@@ -140,8 +141,8 @@ def make_run(run_dir: Path, laws=None, sigmas_kpa=(100, 200, 300, 400), seeds=(1
     """A run folder: each law with its true phi, every load and seed."""
     laws = laws or {"spring": 20.0, "distance": 25.0}
     rng = np.random.default_rng(42)
-    (run_dir / "study.json").parent.mkdir(parents=True, exist_ok=True)
-    (run_dir / "study.json").write_text(json.dumps({"command": "shearbox run cases/synthetic.toml -o X"}))
+    run_dir.mkdir(parents=True, exist_ok=True)
+    runfolder.write_study(run_dir, {"command": "shearbox run cases/synthetic.toml -o X"})
     metas = []
     for law, phi in laws.items():
         for sigma in sigmas_kpa:

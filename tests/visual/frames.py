@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from shearbox import runfolder
 
 BOX = "ITEM: BOX BOUNDS ff ff pp\n-0.01 0.07\n-0.01 0.07\n-0.002 0.002\n"
 
@@ -58,7 +59,7 @@ def make_run(tmp: Path, test_id: str = "n36-s1-spring-100kpa", frames: int = 12,
             "seed": 1, "sigma_pa": 1e5, "width_m": 0.024, "thickness_m": 0.01,
             "velocity_m_s": v, "shear_distance_m": frames * 1000 * v * dt, "dt_s": dt,
             "d50_m": 0.004, "grain_density_kg_m3": 2650.0, "split_height_m": 0.012}
-    (test / "test.json").write_text(json.dumps(meta))
+    runfolder.write_test(test, meta)
     steps = np.arange(0, frames * 1000 + 1, 250)
     disp = steps * v * dt
     tau = 5e4 * (1 - np.exp(-disp / 1e-5))
