@@ -25,8 +25,9 @@ Rules kept by every writer: a file is replaced whole through a temporary file
 read-modify-write of a record that another process may update at the same time (the
 test record, whose split height is found after packing, while ``shearbox build`` may be
 rewriting it) runs under a short flock on the folder (:func:`record_lock`, through
-:mod:`shearbox.executors.locks`). Status files are written by whoever holds the stage
-folder's lock (:mod:`shearbox.executors.stages`), and by one thread at a time here.
+:mod:`shearbox.executors.locks`), and so does every status write. A status is updated
+by whoever holds the stage folder's lock (:mod:`shearbox.executors.stages`); building a
+folder again writes one only where none is usable (:func:`ensure_status`).
 
 Old folders keep loading: a ``status.json`` written before the error became a record holds
 ``"error": "<stage>: <text>"``; it is mapped once, here (:func:`_error_from_text`), to the
@@ -39,7 +40,6 @@ from __future__ import annotations
 import enum
 import json
 import math
-import threading
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
@@ -420,11 +420,6 @@ class Status(_Record):
         return self.model_dump(mode="json")
 
 
-#: one writer at a time per process (threads of the local executor share a folder's file
-#: only under its stage lock, but a study's build and its stages may interleave)
-_status_lock = threading.Lock()
-
-
 def read_status(folder: str | Path, stages: tuple[str, ...] = ()) -> Status:
     """``folder``/status.json, with each of ``stages`` present (pending when unrecorded).
 
@@ -449,8 +444,30 @@ def read_status(folder: str | Path, stages: tuple[str, ...] = ()) -> Status:
 
 
 def write_status(folder: str | Path, status: Status) -> None:
-    with _status_lock:
-        paths.write_atomically(Path(folder) / STATUS_FILE, _dump(status.as_dict()))
+    """Replace the folder's status (under the record lock: ``shearbox build`` in another
+    process may be checking it at the same moment, see :func:`ensure_status`)."""
+    with record_lock(folder):
+        _write_status(folder, status)
+
+
+def _write_status(folder: str | Path, status: Status) -> None:
+    paths.write_atomically(Path(folder) / STATUS_FILE, _dump(status.as_dict()))
+
+
+def ensure_status(folder: str | Path, stages: tuple[str, ...]) -> Status:
+    """The folder's status with every one of ``stages``, written only where the file is
+    missing, unreadable or lacks one: building a folder again must not write back a
+    status that a stage running in another process is updating."""
+    with record_lock(folder):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")   # an unreadable file is simply replaced
+            status = read_status(folder)
+        if status.known and all(stage in status.stages for stage in stages):
+            return status
+        for stage in stages:
+            status.stages.setdefault(stage, StageState.pending)
+        _write_status(folder, status)
+        return status
 
 
 # --------------------------------------------------------------------------- diagnostics.json

@@ -134,7 +134,7 @@ def build(case: Case, out_dir: Path) -> Path:
         if not (folder / "initial.data").exists():
             deck.write_initial_data(case, spec, folder)
         runfolder.write_manifest(folder, manifest(case, None, engine_line))
-        runfolder.write_status(folder, runfolder.read_status(folder, SPECIMEN_STAGES))
+        runfolder.ensure_status(folder, SPECIMEN_STAGES)
     for test in case.tests():
         folder = out_dir / "tests" / test.test_id
         folder.mkdir(parents=True, exist_ok=True)
@@ -145,7 +145,7 @@ def build(case: Case, out_dir: Path) -> Path:
         # keeps the split height found after packing
         runfolder.write_test_keeping_split(folder, record)
         runfolder.write_manifest(folder, manifest(case, record, engine_line))
-        runfolder.write_status(folder, runfolder.read_status(folder, TEST_STAGES))
+        runfolder.ensure_status(folder, TEST_STAGES)
     return out_dir
 
 

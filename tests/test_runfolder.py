@@ -122,6 +122,18 @@ def test_status_round_trip(tmp_path):
     assert again.error_text() == "compact: blow-up: NaN/inf"
 
 
+def test_building_again_does_not_write_back_a_status_in_use(tmp_path):
+    status = runfolder.ensure_status(tmp_path, runfolder.TEST_STAGES)
+    assert status.known is False and (tmp_path / "status.json").exists()
+    (tmp_path / "status.json").write_text(json.dumps(OLD_STATUS))   # a stage's update
+    before = (tmp_path / "status.json").read_text()
+    assert runfolder.ensure_status(tmp_path, runfolder.TEST_STAGES).lost_atoms
+    assert (tmp_path / "status.json").read_text() == before        # left alone
+    (tmp_path / "status.json").write_text("{")                        # unreadable: replaced
+    assert runfolder.ensure_status(tmp_path, ("pack",)).stages == {"pack": "pending"}
+    assert runfolder.read_status(tmp_path).known
+
+
 def test_an_old_free_text_status_loads_with_its_kind_and_settled_flag(tmp_path):
     (tmp_path / "status.json").write_text(json.dumps(OLD_STATUS))
     status = runfolder.read_status(tmp_path)
