@@ -238,8 +238,9 @@ def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path, np_ranks: int =
     return Outcome(spec.specimen_id, True, f"packed in {result.wall_s:.1f} s", status.wall_s)
 
 
-#: the files of a packed specimen that another run folder may take over
-_PACKED_FILES = ("packed.data", "log.pack", runfolder.STATUS_FILE)
+#: the files of a packed specimen that another run folder may take over (and its status,
+#: read and written through the layer)
+_PACKED_FILES = ("packed.data", "log.pack")
 
 
 def _without_comments(path: Path) -> list[str]:
@@ -271,12 +272,14 @@ def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:
             lines.append(f"{spec.specimen_id}: {' and '.join(differs)} differ from "
                          f"{source_dir}'s; will pack")
             continue
-        for name in _PACKED_FILES:   # status.json last: "done" only once the data is here
+        for name in _PACKED_FILES:
             if not (theirs / name).is_file():
                 continue
             tmp = mine / (name + ".adopt")
             tmp.write_bytes((theirs / name).read_bytes())
             tmp.replace(mine / name)
+        # the status last: "done" only once the data is here
+        runfolder.write_status(mine, runfolder.read_status(theirs, SPECIMEN_STAGES))
         lines.append(f"{spec.specimen_id}: packed specimen taken from {theirs}")
     return lines
 
