@@ -23,10 +23,8 @@ import pandas as pd
 from shearbox import runfolder
 from shearbox.runfolder import RunFolderError
 
-SERIES_COLUMNS = (
-    "step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "tau_pa", "fy_plate_n",
-    "sigma_plate_pa", "fy_bottom_n", "plate_y_m", "ke_j", "contacts", "sliding_fraction",
-)
+#: the tidy series' columns, as the run-folder layer writes them
+SERIES_COLUMNS = runfolder.SERIES_COLUMNS
 # Without these a shear series cannot be analysed at all.
 REQUIRED_SERIES_COLUMNS = ("disp_m", "tau_pa", "plate_y_m")
 
