@@ -6,19 +6,18 @@ own idea of a missing key, a corrupt file or an old format, and modules told eac
 state apart by matching message text. Here every file has one pydantic model, one reader
 and one writer:
 
-==================  ===========================  ==========================================
-file                model                        reader / writer
-==================  ===========================  ==========================================
-``study.json``      :class:`StudyRecord`         :func:`read_study` / :func:`write_study`
-``case.json``       (the resolved case, a dict)  :func:`read_case_data` / :func:`write_case`
-``test.json``       :class:`TestRecord`          :func:`read_test` / :func:`write_test`
-``status.json``     :class:`Status`              :func:`read_status` / :func:`write_status`
-``diagnostics.json`` :class:`Diagnostics`        :func:`read_diagnostics` / :func:`write_diagnostics`
-``manifest.json``   :class:`Manifest`            :func:`write_manifest` / :func:`read_manifest`
-``layout.json``     (geometry's dict)            :func:`write_layout`
-``stop_check.json`` :class:`StopCheck`           :func:`read_stop_check` / :func:`write_stop_check`
-``shear.csv`` etc.  (rows)                       :func:`raw_to_series` / :func:`write_series`
-==================  ===========================  ==========================================
+- ``study.json``: :class:`StudyRecord`, :func:`read_study` / :func:`write_study`;
+- ``case.json``: the resolved case as data, :func:`read_case_data` / :func:`write_case`
+  (shearbox.case validates it into a Case);
+- ``test.json``: :class:`TestRecord`, :func:`read_test` / :func:`write_test`;
+- ``status.json``: :class:`Status`, :func:`read_status` / :func:`write_status`;
+- ``diagnostics.json``: :class:`Diagnostics`, :func:`read_diagnostics` /
+  :func:`write_diagnostics`;
+- ``manifest.json``: :class:`Manifest`, :func:`read_manifest` / :func:`write_manifest`;
+- ``layout.json``: the box layout's dict (shearbox.geometry), :func:`write_layout`;
+- ``stop_check.json``: :class:`StopCheck`, :func:`read_stop_check` / :func:`write_stop_check`;
+- ``shear.csv`` / ``compact.csv`` from the raw ``fix print`` files: :func:`raw_to_series`,
+  :func:`write_series` (read back by shearbox.readers.read_series).
 
 Rules kept by every writer: a file is replaced whole through a temporary file
 (:func:`shearbox.paths.write_atomically`), so no reader sees half of one; a
@@ -148,7 +147,7 @@ def _nonzero(value: float) -> float:
 #: same text); text and booleans are refused
 Number = Annotated[Union[StrictInt, StrictFloat], AfterValidator(_finite)]
 Positive = Annotated[Number, AfterValidator(_positive)]
-Count = Annotated[StrictInt, AfterValidator(_finite)]
+Count = StrictInt
 
 
 def _count(value: Any) -> Any:
@@ -514,10 +513,6 @@ def write_diagnostics(folder: str | Path, diagnostics: Diagnostics | dict) -> No
     paths.write_atomically(Path(folder) / DIAGNOSTICS_FILE, _dump(diagnostics.as_dict()))
 
 
-def diagnostics_path(folder: str | Path) -> Path:
-    return Path(folder) / DIAGNOSTICS_FILE
-
-
 # --------------------------------------------------------------------------- manifest.json
 class Manifest(_Record):
     """How a folder was made: versions, the case file and hashes (provenance, for people)."""
@@ -702,15 +697,3 @@ def write_series(rows: list[list[float]], path: Path) -> None:
     lines = [",".join(SERIES_COLUMNS)]
     lines += [",".join([str(r[0])] + [repr(float(x)) for x in r[1:]]) for r in rows]
     paths.write_atomically(Path(path), "\n".join(lines) + "\n")
-
-
-# --------------------------------------------------------------------------- folders
-def specimen_folder(run_dir: str | Path, specimen_id: str) -> Path:
-    return Path(run_dir) / "specimens" / specimen_id
-
-
-def test_folder(run_dir: str | Path, test_id: str) -> Path:
-    return Path(run_dir) / "tests" / test_id
-
-
-test_folder.__test__ = False   # not a pytest test
