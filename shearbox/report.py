@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import re
 import warnings
@@ -13,7 +12,7 @@ import pandas as pd
 
 from shearbox import analysis, paper, plots, readers, runfolder, visual
 
-SETTINGS_FILE = "analysis.json"
+SETTINGS_FILE = runfolder.ANALYSIS_FILE
 
 
 # --------------------------------------------------------------------------- tables on disk
@@ -23,21 +22,22 @@ def write_tables(run_dir: Path, result: analysis.RunAnalysis, command: str) -> l
     paths = [run_dir / "results.csv", run_dir / "phi.csv", run_dir / SETTINGS_FILE]
     result.results.to_csv(paths[0], index=False, float_format="%.8g")
     result.phi.to_csv(paths[1], index=False, float_format="%.8g")
-    paths[2].write_text(json.dumps({"settings": result.settings.to_dict(), "command": command,
-                                    "skipped": result.skipped}, indent=2) + "\n")
+    runfolder.write_analysis(run_dir, {"settings": result.settings.to_dict(), "command": command,
+                                       "skipped": result.skipped})
     return paths
 
 
 def load_settings(run_dir: Path) -> tuple[analysis.Settings, str | None]:
     """The settings that `shearbox analyze` used on run_dir (defaults when it was not run)."""
     path = Path(run_dir) / SETTINGS_FILE
-    if not path.exists():
-        return analysis.Settings(), None
     try:
-        saved = json.loads(path.read_text())
-        return analysis.Settings(**saved["settings"]), saved.get("command")
-    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
-        raise readers.RunFolderError(f"{path}: unusable analysis settings ({error}); "
+        saved = runfolder.read_analysis(run_dir)
+        if saved is None:
+            return analysis.Settings(), None
+        return analysis.Settings(**saved.settings), saved.command
+    except (TypeError, ValueError) as error:   # RunFolderError is a ValueError
+        detail = str(error).removeprefix(f"{path}: ")
+        raise readers.RunFolderError(f"{path}: unusable analysis settings ({detail}); "
                                      "run `shearbox analyze` again") from None
 
 

@@ -16,6 +16,7 @@ and one writer:
 - ``manifest.json``: :class:`Manifest`, :func:`read_manifest` / :func:`write_manifest`;
 - ``layout.json``: the box layout's dict (shearbox.geometry), :func:`write_layout`;
 - ``stop_check.json``: :class:`StopCheck`, :func:`read_stop_check` / :func:`write_stop_check`;
+- ``analysis.json``: :class:`AnalysisRecord`, :func:`read_analysis` / :func:`write_analysis`;
 - ``shear.csv`` / ``compact.csv`` from the raw ``fix print`` files: :func:`raw_to_series`,
   :func:`write_series` (read back by shearbox.readers.read_series).
 
@@ -57,6 +58,7 @@ DIAGNOSTICS_FILE = "diagnostics.json"
 MANIFEST_FILE = "manifest.json"
 LAYOUT_FILE = "layout.json"
 STOP_CHECK_FILE = "stop_check.json"
+ANALYSIS_FILE = "analysis.json"
 RECORD_LOCK = "record.lock"
 
 SPECIMEN_STAGES = ("pack",)
@@ -621,6 +623,34 @@ def compaction_criteria(test_dir: str | Path) -> dict:
     except (FileNotFoundError, RunFolderError):
         return {}
     return dict(table) if isinstance(table, dict) else {}
+
+
+# --------------------------------------------------------------------------- analysis.json
+class AnalysisRecord(_Record):
+    """What ``shearbox analyze`` used on a run folder: its settings (shearbox.analysis
+    validates them), the command, and the tests it skipped; ``shearbox report`` reads it."""
+
+    settings: dict[str, Any]
+    command: str | None = None
+    skipped: list[str] = Field(default_factory=list)
+
+
+def read_analysis(run_dir: str | Path) -> AnalysisRecord | None:
+    """``DIR/analysis.json``, or None where the folder was never analysed."""
+    path = Path(run_dir) / ANALYSIS_FILE
+    try:
+        data = _load(path)
+    except FileNotFoundError:
+        return None
+    return _validate(AnalysisRecord, data, path)
+
+
+def write_analysis(run_dir: str | Path, record: AnalysisRecord | dict) -> Path:
+    if not isinstance(record, AnalysisRecord):
+        record = AnalysisRecord.model_validate(record)
+    path = Path(run_dir) / ANALYSIS_FILE
+    paths.write_atomically(path, _dump(record.model_dump()))
+    return path
 
 
 # --------------------------------------------------------------------------- layout, stop check

@@ -246,3 +246,14 @@ def test_compaction_criteria_come_from_the_run_folders_case(tmp_path):
     assert runfolder.compaction_criteria(folder) == {}
     runfolder.write_case(tmp_path, {"compaction": {"ke_ratio": 2e-3, "plate_speed_m_s": 1e-3}})
     assert runfolder.compaction_criteria(folder) == {"ke_ratio": 2e-3, "plate_speed_m_s": 1e-3}
+
+
+def test_analysis_record_round_trip_and_a_bad_one(tmp_path):
+    assert runfolder.read_analysis(tmp_path) is None
+    runfolder.write_analysis(tmp_path, {"settings": {"window": 0.5}, "command": "shearbox analyze X",
+                                        "skipped": []})
+    assert runfolder.read_analysis(tmp_path).settings == {"window": 0.5}
+    (tmp_path / "analysis.json").write_text(json.dumps({"command": "x"}))
+    with pytest.raises(RunFolderError, match=r"analysis\.json: missing key\(s\) settings"):
+        runfolder.read_analysis(tmp_path)
+
