@@ -284,7 +284,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
             energy = diagnostics.sustained_energy_ratio(ke, specimen_mass(meta),
                                                         float(meta["velocity_m_s"]),
                                                         floor_j=rest_energy(meta, ke_ratio))
-    error = status.error.message if status.error else ""
+    error = status.error_text()   # "<stage>: <message>", as the warning has always quoted it
     shear_state = status.state("shear").value
     lost = status.lost_atoms
     verdict = diagnostics.assess(max_overlap_share=result["max_overlap_share"],
