@@ -45,6 +45,20 @@ def test_diagnose_killed_and_unfinished():
     assert "stopped before the end" in diagnose("Step Time\n 0 0\n", 0)
 
 
+def test_each_failure_has_a_kind_the_status_records():
+    """The runner names the kind, so no module has to read the diagnosis text."""
+    from shearbox.runner import failure
+    lost = CLEAN.replace("Loop time", "ERROR: Lost atoms: original 532 current 473\nLoop")
+    cases = [(lost, 1, "lost_atoms"), ("ERROR: Unrecognized pair style\n", 1, "engine_error"),
+             (CLEAN.replace(" 100 1e-4", " 100 nan"), 0, "blow_up"),
+             ("Step Time\n 0 0\n", -9, "engine_exit"), ("Step Time\n 0 0\n", 0, "engine_incomplete")]
+    for log, code, kind in cases:
+        found, text = failure(log, code)
+        assert found == kind and text == diagnose(log, code)
+        assert runfolder.ErrorKind(found).value == kind      # one of the status's kinds
+    assert failure(CLEAN, 0) is None
+
+
 def fake_engine(tmp_path: Path, body: str) -> Path:
     exe = tmp_path / "fake_lmp"
     exe.write_text("#!/bin/sh\n# args: -in DECK -log LOG -nocite\n" + body)
