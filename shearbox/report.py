@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import re
 import warnings
@@ -11,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, paper, plots, readers, visual
+from shearbox import analysis, paper, plots, readers, runfolder, visual
 
-SETTINGS_FILE = "analysis.json"
+SETTINGS_FILE = runfolder.ANALYSIS_FILE
 
 
 # --------------------------------------------------------------------------- tables on disk
@@ -23,39 +22,34 @@ def write_tables(run_dir: Path, result: analysis.RunAnalysis, command: str) -> l
     paths = [run_dir / "results.csv", run_dir / "phi.csv", run_dir / SETTINGS_FILE]
     result.results.to_csv(paths[0], index=False, float_format="%.8g")
     result.phi.to_csv(paths[1], index=False, float_format="%.8g")
-    paths[2].write_text(json.dumps({"settings": result.settings.to_dict(), "command": command,
-                                    "skipped": result.skipped}, indent=2) + "\n")
+    runfolder.write_analysis(run_dir, {"settings": result.settings.to_dict(), "command": command,
+                                       "skipped": result.skipped})
     return paths
 
 
 def load_settings(run_dir: Path) -> tuple[analysis.Settings, str | None]:
     """The settings that `shearbox analyze` used on run_dir (defaults when it was not run)."""
     path = Path(run_dir) / SETTINGS_FILE
-    if not path.exists():
-        return analysis.Settings(), None
     try:
-        saved = json.loads(path.read_text())
-        return analysis.Settings(**saved["settings"]), saved.get("command")
-    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
-        raise readers.RunFolderError(f"{path}: unusable analysis settings ({error}); "
+        saved = runfolder.read_analysis(run_dir)
+        if saved is None:
+            return analysis.Settings(), None
+        return analysis.Settings(**saved.settings), saved.command
+    except (TypeError, ValueError) as error:   # RunFolderError is a ValueError
+        detail = str(error).removeprefix(f"{path}: ")
+        raise readers.RunFolderError(f"{path}: unusable analysis settings ({detail}); "
                                      "run `shearbox analyze` again") from None
 
 
 def run_command(run_dir: Path) -> str | None:
     """How the run folder was made, where study.json says so."""
-    path = Path(run_dir) / "study.json"
     try:
-        study = json.loads(path.read_text())
-    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+        study = runfolder.read_study(run_dir)
+    except (FileNotFoundError, readers.RunFolderError):
         return None
-    if not isinstance(study, dict):
-        return None
-    for key in ("command", "argv"):
-        value = study.get(key)
-        if isinstance(value, list):
-            return " ".join(str(v) for v in value)
-        if isinstance(value, str):
-            return value
+    if (command := study.command()) is not None:
+        return command
+    study = study.model_dump(exclude_unset=True)
     for key in ("case_file", "case_path", "case"):
         value = study.get(key)
         if isinstance(value, str):
@@ -309,8 +303,8 @@ def visual_figures(run_dir: Path, result: analysis.RunAnalysis,
         if not frames or first is None:
             continue
         try:
-            split = json.loads((test_dir / "test.json").read_text()).get("split_height_m")
-        except (OSError, json.JSONDecodeError):
+            split = runfolder.read_test(test_dir).split_height_m
+        except (OSError, readers.RunFolderError):
             split = None
         title = (f"{row['test_id']}: {row['law']}, {int(row['n_particles'])} particles, "
                  f"σ = {row['sigma_kpa']:g} kPa")
@@ -438,8 +432,8 @@ def _conditions_note(run_dir: Path, results: pd.DataFrame) -> str:
     widths, sizes = set(), set()
     for _, row in results.iterrows():
         try:
-            meta = json.loads((run_dir / "tests" / str(row["test_id"]) / "test.json").read_text())
-        except (FileNotFoundError, json.JSONDecodeError):
+            meta = runfolder.read_test(run_dir / "tests" / str(row["test_id"])).as_dict()
+        except (FileNotFoundError, readers.RunFolderError):
             continue
         widths.add(round(float(meta.get("width_m", math.nan)) * 100, 3))
         sizes.add((round(float(meta.get("d_min_m", math.nan)) * 100, 3),

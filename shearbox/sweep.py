@@ -38,7 +38,7 @@ from typing import Any, Iterable
 
 import pandas as pd
 
-from shearbox import analysis, cost, laws, readers, statistics
+from shearbox import analysis, cost, laws, runfolder, statistics
 from shearbox.case import Case, CaseModel, TimeStepWarning, parse_case
 from shearbox.untrusted import control_characters, shown
 
@@ -91,7 +91,32 @@ def merge_overrides(raw: dict, overrides: dict[str, Any]) -> dict:
 
 def variant_raw(base_path: str | Path, overrides: dict[str, Any]) -> dict:
     raw = tomllib.loads(Path(base_path).read_text())
-    return merge_overrides(raw, overrides)
+    return _without_unused_contact_keys(merge_overrides(raw, overrides), overrides)
+
+
+def _without_unused_contact_keys(raw: dict, overrides: dict[str, Any]) -> dict:
+    """The base file's contact keys serve the base's laws (``xi`` and ``mass`` its distance
+    law); a variant that narrows ``study.laws`` leaves out those that none of its own laws
+    uses, which the case check would otherwise refuse. A key the variant sets itself stays,
+    and is refused there if it acts under none of the variant's laws."""
+    from shearbox.case import CONTACT_OPTIONS
+
+    contact = raw.get("contact")
+    if not isinstance(contact, dict):
+        return raw
+    defaults = CaseModel()
+    study = raw.get("study", {}) if isinstance(raw.get("study"), dict) else {}
+    packing = raw.get("packing", {}) if isinstance(raw.get("packing"), dict) else {}
+    names = [*study.get("laws", defaults.study.laws), packing.get("law", defaults.packing.law)]
+    try:
+        records = [laws.law(name) for name in names]
+    except ValueError:
+        return raw   # an unknown law: the case check names it
+    for key, option in CONTACT_OPTIONS.items():
+        if key in contact and f"contact.{key}" not in overrides \
+                and not any(record.takes(option) for record in records):
+            del contact[key]
+    return raw
 
 
 def variant_case(base_path: str | Path, variant: Variant) -> Case:
@@ -284,7 +309,8 @@ def load_sweep(path: str | Path) -> SweepFile:
                 warnings.simplefilter("ignore", TimeStepWarning)
                 # named as the sweep file's table: the case error then reads
                 # "SWEEP.toml [variants.NAME] on BASE: shear.velocity_mm_s = 5: unknown key"
-                parse_case(merged, f"{path} [{where}] on {base_text}")
+                parse_case(_without_unused_contact_keys(merged, overrides),
+                           f"{path} [{where}] on {base_text}")
         except ValueError as error:     # CaseError and pydantic's: field, value, reason
             # the case's own line already names this file, the variant, field and value
             raise SweepError(path, where, name, str(error), line=str(error)) from None
@@ -298,17 +324,17 @@ def _share_specimens(source: Path, target: Path) -> None:
     """Copy packed specimens (every file) from source/specimens into target/specimens,
     where the target has none packed yet."""
     for spec_dir in sorted((source / "specimens").glob("*")):
-        status = spec_dir / "status.json"
-        if not (spec_dir / "packed.data").exists() or not status.exists():
+        status = runfolder.read_status(spec_dir)
+        if not (spec_dir / "packed.data").exists() or not status.known:
             continue
-        if json.loads(status.read_text())["stages"].get("pack") != "done":
+        if status.state("pack") != runfolder.StageState.done:
             continue
         dest = target / "specimens" / spec_dir.name
         if (dest / "packed.data").exists():
             continue
         dest.mkdir(parents=True, exist_ok=True)
         for item in spec_dir.iterdir():
-            if item.is_file() and item.name not in ("manifest.json",):
+            if item.is_file() and item.name not in (runfolder.MANIFEST_FILE,):
                 shutil.copy2(item, dest / item.name)
 
 
@@ -329,10 +355,10 @@ def test_costs(run_dir: Path) -> pd.DataFrame:
     and atom-steps."""
     rows = []
     for folder in sorted((Path(run_dir) / "tests").glob("*")):
-        status = readers.read_status(folder / "status.json") or {}
-        meta = json.loads((folder / "test.json").read_text())
+        status = runfolder.read_status(folder)
+        meta = runfolder.read_test(folder).as_dict()
         n_atoms = _data_atoms(folder / "assembled.data") or _data_atoms(folder / "compacted.data")
-        wall, steps = status.get("wall_s", {}), status.get("steps", {})
+        wall, steps = status.wall_s, status.steps
         total_steps = sum(int(steps.get(s, 0) or 0) for s in ("compact", "shear"))
         rows.append({
             "test_id": meta["test_id"], "law": meta["law"],

@@ -160,3 +160,28 @@ def test_the_sweep_command_tabulates_what_is_on_disk(tmp_path, capsys):
     out = tmp_path / "out"
     assert cli.main(["sweep", str(path), "-o", str(out), "--report"]) == 0
     assert (out / "sweep.csv").exists() and "0 row(s)" in capsys.readouterr().out
+
+
+def test_a_variant_narrowing_the_laws_leaves_out_the_base_keys_only_the_others_used(tmp_path):
+    base = tmp_path / "base.toml"
+    base.write_text(QUICK.read_text().replace("[contact]", "[contact]\nxi = 1.5", 1)
+                    if "[contact]" in QUICK.read_text()
+                    else QUICK.read_text() + "\n[contact]\nxi = 1.5\n")
+    path = _write(tmp_path, f"""
+        [sweep]
+        base = "{base}"
+        [variants.spring_only]
+        study.laws = ["spring"]
+    """)
+    (variant,) = sweep.load_sweep(path).variants
+    case = sweep.variant_case(base, variant)        # xi (the distance law's) left out
+    assert case.model.study.laws == ["spring"] and "xi" not in case.model.contact.model_fields_set
+    own = _write(tmp_path, f"""
+        [sweep]
+        base = "{base}"
+        [variants.spring_xi]
+        study.laws = ["spring"]
+        contact.xi = 1.0
+    """, name="own.toml")
+    with pytest.raises(sweep.SweepError, match="contact.xi"):   # set by the variant: refused
+        sweep.load_sweep(own)
