@@ -1,17 +1,17 @@
 """Where a full-size loaded specimen stops coming to rest (issue 5, part 3).
 
-The stability map (bench/stability_map.py, docs/stability.md) was made on 300 discs and
+The stability map (bench/stability_map.py, docs/diagnostics.md) was made on 300 discs and
 judges the shear stage. At full size a larger step shows a failure the map could not:
 under the constant plate load a specimen of a law *with* static friction keeps sinking
 (creep), which it must not. This script compacts the 1500-disc specimen of
 cases/maru2019_fast.toml (seed 1) under 400 kPa, the worst load, at several time steps per
 law, shears it 0.2 mm only (so that every stage and check runs), and reports the plate's
-sinking speed over the last 5 ms of the compaction (shearbox.stability.compaction_creep),
+sinking speed over the last 5 ms of the compaction (shearbox.diagnostics.compaction_creep),
 whether the compaction criterion was met, and the verdict of every check.
 
     .venv/bin/python bench/creep_limit.py --out runs/creep_limit --specimens-from runs/maru2019_fast
 
-Resumable; ``--report`` only tabulates. Prints Markdown (docs/stability.md quotes it).
+Resumable; ``--report`` only tabulates. Prints Markdown (docs/diagnostics.md quotes it).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import cost, runfolder, stability, sweep
+from shearbox import cost, diagnostics, runfolder, sweep
 from shearbox.report import markdown_table
 from shearbox.sweep import Variant
 
@@ -57,7 +57,7 @@ def table(out_dir: Path) -> pd.DataFrame:
                              "plate creep (mm/s)": "–", "settled": "–", "stable": "**no**",
                              "failed checks": (status.error_text().splitlines() or [""])[0][:80]})
                 continue
-            diag = stability.diagnose_folder(folder, write=False)
+            diag = diagnostics.diagnose_folder(folder, write=False)
             failed = [w.split(":")[0] for w in diag["warnings"]]
             rows.append({
                 "law": meta["law"], "dt (s)": f"{meta['dt_s']:.3g}",

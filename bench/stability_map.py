@@ -6,7 +6,7 @@ For each law (spring, spring_literal, hertz_mindlin, distance) and, for the dist
 law, each coefficient xi and mass option, the time step dt = ratio x sqrt(m_min/kn) is
 swept. Every run is one short test on cases/quick.toml's specimen (300 discs, packed once
 and shared): compaction to 200 kPa at that dt, then 0.3 mm of shear at 10 mm/s.
-Failure is detected automatically by every run's diagnostics (shearbox.stability):
+Failure is detected automatically by every run's diagnostics (shearbox.diagnostics):
 lost atoms / blow-up / failed stage, sustained grain kinetic energy above 100 x that of
 the specimen moving at V, overlaps above 5% of the smaller diameter, tangential chatter
 above 5% of the persistent contacts. Writes OUT/sweep.csv, OUT/stability_map.csv and
@@ -141,7 +141,7 @@ def _pct(x, digits=1):
 
 
 def markdown(m: pd.DataFrame, b: pd.DataFrame) -> str:
-    """The tables of docs/stability.md."""
+    """The tables of docs/diagnostics.md."""
     from shearbox.report import markdown_table
     rows = []
     for _, r in m.iterrows():

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import microstructure, readers, stability, statistics, strength
+from shearbox import diagnostics, microstructure, readers, statistics, strength
 
 
 @dataclass(frozen=True)
@@ -397,8 +397,8 @@ RESULT_COLUMNS = [
     "coordination_end", "sliding_fraction_compacted", "sliding_fraction_end",
     "inertial_number", "velocity_mm_s", "shear_distance_mm", "disp_reached_mm", "complete",
     "incomplete_reason", "n_samples",
-    # stability diagnostics of the shear (shearbox.stability, docs/stability.md)
-    *stability.RESULT_FIELDS,
+    # stability diagnostics of the shear (shearbox.diagnostics, docs/diagnostics.md)
+    *diagnostics.RESULT_FIELDS,
 ]
 
 
@@ -424,7 +424,7 @@ def analyze_run(run_dir: str | Path, settings: Settings = Settings(),
                                          "appears in another test folder too")
         seen.add(test_id)
         row = summarize_test(output, settings)
-        row.update(stability.result_columns(output.folder))
+        row.update(diagnostics.result_columns(output.folder))
         rows.append(row)
         curves[test_id] = shear_curve(output.shear.frame if output.shear else None, settings)
     results = pd.DataFrame(rows, columns=RESULT_COLUMNS)

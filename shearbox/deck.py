@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from shearbox import __version__ as VERSION
-from shearbox import geometry, laws, stability, units
+from shearbox import diagnostics, geometry, laws, units
 from shearbox.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec
 from shearbox.laws import ContactSpec, pair_commands
 from shearbox.templating import environment, num  # noqa: F401 (num: part of this API)
@@ -262,17 +262,17 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
     return ctx
 
 
-def diagnostics_context(max_steps: int, windows: int = stability.WINDOWS,
-                        steps: int = stability.WINDOW_STEPS) -> dict:
+def diagnostics_context(max_steps: int, windows: int = diagnostics.WINDOWS,
+                        steps: int = diagnostics.WINDOW_STEPS) -> dict:
     """The numbers of templates/diagnostics.lmp.j2: ``steps`` consecutive steps of every
     pair dumped at ``windows`` evenly spaced points of a shear of ``max_steps`` (read back
-    by shearbox.stability, docs/stability.md). A window starts every ``diag_period`` steps;
+    by shearbox.diagnostics, docs/diagnostics.md). A window starts every ``diag_period`` steps;
     the dump's next step after the last window is one beyond any run
     (``diag_beyond_run``), so a resumed shear writes no more."""
     period = max(steps + 1, max_steps // (windows + 1))
     return {"diag_period": period, "diag_steps": steps, "diag_windows": windows,
             "diag_last_in_window": steps - 1, "diag_beyond_run": 2 * max_steps + 1,
-            "diag_file": stability.DIAG_FILE}
+            "diag_file": diagnostics.DIAG_FILE}
 
 
 VISUAL_DIR = "visual"    # tests/<id>/visual/: atoms.<step>.dump, contacts.<step>.dump

@@ -473,7 +473,7 @@ def ensure_status(folder: str | Path, stages: tuple[str, ...]) -> Status:
 
 # --------------------------------------------------------------------------- diagnostics.json
 class Diagnostics(_Record):
-    """A sheared test's stability diagnostics (written by shearbox.stability). A file of
+    """A sheared test's stability diagnostics (written by shearbox.diagnostics). A file of
     an older version may lack fields: they read as NaN / empty, and its ``version``
     tells the reader to compute it again."""
 

@@ -1,333 +1,174 @@
-"""Every shear run's stability diagnostics: the reduction of a test folder to
-``diagnostics.json`` (the checks are shearbox.diagnostics; the deck lines that record them
-are templates/diagnostics.lmp.j2, their numbers from shearbox.deck.diagnostics_context).
+"""Stability diagnostics of a run: pure functions on tables, testable without LAMMPS.
 
-During the shear stage LAMMPS writes ``diag.local`` (``dump local``): at ``WINDOWS``
-evenly spaced points of the shear, ``WINDOW_STEPS`` consecutive steps of every
-neighbour pair: the two atom ids, the centre distance and the tangential force on i
-(``compute pair/local``). For ``gran/distance`` (spring, distance, spring_literal) that
-force is its p2, the signed f_s on i in the paper's frame; for ``pair granular``
-(spring_builtin, hertz_mindlin) it is the vector (p1, p2) with x_i - x_j = (p10, p11), turned into the
-signed scalar by :func:`shearbox.diagnostics.signed_tangential_force`. The file stays
-small (16 frames of ~1000-5000 pairs).
+A DEM run can fail loudly (LAMMPS stops: lost atoms, NaN) or quietly (it finishes, but
+the contacts are not resolved). The quiet failures are what these checks are for:
 
-From it, the shear series and the status, :func:`diagnose_folder` computes
+- energy growth without input: the grains' kinetic energy climbs far above what the
+  driving (the moving box half, the falling plate) can explain;
+- overlaps beyond a stated share of the smaller disc's diameter: the spring is too soft
+  for the load, or the time step misses the contact;
+- tangential-force chatter: the share of contacts whose tangential force changes sign at
+  every step over a window of consecutive steps. An explicit velocity-only law like the
+  distance conversion can overshoot (it reverses the relative velocity instead of
+  stopping it), and then the force flips between +mu|fn| and -mu|fn| every step.
 
-- the chatter share (diagnostics.chatter_share per window; the largest is reported);
-- the largest overlap as a share of the smaller diameter, over the windows;
-- the energy ratio of the grains' kinetic energy (shear.csv) to that of the specimen
-  moving at the drive speed, or to the at-rest level of the compaction criterion
-  (:func:`rest_energy`) where that is larger: sustained (median over the last quarter of the shear; the
-  verdict uses this one) and peak (the largest sample; slip events in a small specimen
-  reach a few hundred without anything being wrong, so it is reported, not judged);
-- lost atoms and blow-ups (from the run's status);
-- creep under load: the plate's sinking speed over the end of the compaction
-  (compact.csv); for a law with static friction whose compaction did not settle, a speed
-  above the compaction criterion's plate speed (its case's compaction.plate_speed_m_s,
-  CREEP_LIMIT_M_S for a lone folder) fails the run (a loaded specimen of such a law must stop; at full
-  size and dt ratio 0.8 the spring law's did not);
-
-and writes them with the verdict (:func:`shearbox.diagnostics.assess`) to
-``diagnostics.json`` in the test folder.
+Each check returns plain numbers; `assess` turns them into warnings with the thresholds
+stated, so a report can say why a run was flagged.
 """
 
 from __future__ import annotations
 
-import math
-from pathlib import Path
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
-from shearbox import cost, diagnostics, laws, runfolder
-
-DIAG_FILE = "diag.local"
-DIAGNOSTICS_JSON = runfolder.DIAGNOSTICS_FILE
-WINDOWS = 4          # diagnostics windows per shear stage
-WINDOW_STEPS = 4     # consecutive steps per window (chatter needs >= 3)
-
-#: the columns shearbox analyze carries into results.csv
-RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio",
-                 "energy_ratio_peak", "compaction_settled", "compaction_creep_mm_s",
-                 "lost_atoms", "stable", "warnings", "diagnostic_notes")
-
-#: plate speed at the end of compaction above which the specimen of a law with static
-#: friction (its record, shearbox.laws: a loaded specimen must stop) is said to creep: the
-#: compaction criterion's default plate speed (compaction.plate_speed_m_s)
-CREEP_LIMIT_M_S = 1e-4
-#: the end of the compaction over which the plate speed is fitted
-CREEP_WINDOW_S = 0.005
-#: raised whenever a check or its rule changes: a diagnostics.json of another version is
-#: recomputed by result_columns (the run's own files hold everything it needs)
-DIAGNOSTICS_VERSION = 2
-
-# --------------------------------------------------------------------------- reading
-def read_dump_local(path: Path) -> list[tuple[int, pd.DataFrame]]:
-    """A LAMMPS ``dump local`` text file -> [(step, table)], columns named from the
-    ENTRIES header. A frame cut short by a killed run is dropped."""
-    frames = []
-    lines = Path(path).read_text(errors="replace").splitlines()
-    i, n = 0, len(lines)
-    while i < n:
-        if not lines[i].startswith("ITEM: TIMESTEP"):
-            i += 1
-            continue
-        try:
-            step = int(lines[i + 1])
-            count = int(lines[i + 3])
-            j = i + 4
-            while not lines[j].startswith("ITEM: ENTRIES"):
-                j += 1
-            columns = lines[j].split()[2:]
-            body = lines[j + 1:j + 1 + count]
-        except (IndexError, ValueError):
-            break
-        if len(body) < count:
-            break
-        data = np.array([row.split() for row in body], dtype=float).reshape(count, len(columns))
-        frames.append((step, pd.DataFrame(data, columns=columns)))
-        i = j + 1 + count
-    return frames
+# Thresholds: the defaults used by every run's diagnostics (docs/diagnostics.md says why).
+OVERLAP_LIMIT_SHARE = 0.05  # largest overlap / diameter of the smaller disc
+CHATTER_LIMIT_SHARE = 0.05  # share of persistent contacts flipping sign every step
+# grain kinetic energy / kinetic energy of the driving motion. Every run's diagnostics
+# (shearbox.diagnostics) give it the sustained ratio (median over the last quarter of the
+# shear): the stable runs of the stability map measured 1.5-14, the paper's dt (whose
+# loaded packing never comes to rest, docs/method.md) 88-600 (docs/diagnostics.md).
+ENERGY_GROWTH_LIMIT = 20.0
 
 
-def pair_table(frame: pd.DataFrame, law: str) -> pd.DataFrame:
-    """id_i, id_j, dist and the signed tangential force fs of one dump frame."""
-    out = pd.DataFrame({"id_i": frame["c_diag_ids[1]"].astype(int).to_numpy(),
-                        "id_j": frame["c_diag_ids[2]"].astype(int).to_numpy(),
-                        "dist": frame["c_diag_pair[1]"].to_numpy()})
-    if laws.law(law).gran_distance:
-        out["fs"] = frame["c_diag_pair[2]"].to_numpy()
-    else:
-        vec = pd.DataFrame({"fs_x": frame["c_diag_pair[2]"].to_numpy(),
-                            "fs_y": frame["c_diag_pair[3]"].to_numpy(),
-                            "dx": frame["c_diag_pair[4]"].to_numpy(),
-                            "dy": frame["c_diag_pair[5]"].to_numpy()})
-        # pairs not in contact: single() leaves every extra at 0 (no frame, no force)
-        touching = np.hypot(vec["dx"].to_numpy(), vec["dy"].to_numpy()) > 0
-        fs = np.zeros(len(vec))
-        if touching.any():
-            fs[touching] = diagnostics.signed_tangential_force(vec[touching])
-        out["fs"] = fs
-    return out
+@dataclass(frozen=True)
+class Diagnosis:
+    """The figures of the checks and the warnings they raise."""
+
+    max_overlap_share: float = float("nan")
+    chatter_share: float = float("nan")
+    energy_ratio: float = float("nan")
+    lost_atoms: bool = False
+    warnings: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def stable(self) -> bool:
+        return not self.warnings
 
 
-def consecutive_windows(steps: list[int]) -> list[list[int]]:
-    """Indices of runs of consecutive steps (step k+1 follows step k)."""
-    groups: list[list[int]] = []
-    for index, step in enumerate(steps):
-        if groups and step == steps[groups[-1][-1]] + 1:
-            groups[-1].append(index)
-        else:
-            groups.append([index])
-    return groups
+def signed_tangential_force(pairs: pd.DataFrame) -> np.ndarray:
+    """The scalar tangential force on disc i along s, the paper's Fig. 1 frame.
+
+    `pairs` holds the tangential force on i (`fs_x`, `fs_y`) and the vector from j to i
+    (`dx`, `dy`, i.e. x_i - x_j, as LAMMPS's granular single() reports it). The unit
+    normal n points from i to j, s is n turned 90 degrees counter-clockwise.
+    """
+    dist = np.hypot(pairs["dx"].to_numpy(), pairs["dy"].to_numpy())
+    n_x = -pairs["dx"].to_numpy() / dist
+    n_y = -pairs["dy"].to_numpy() / dist
+    s_x, s_y = -n_y, n_x
+    return pairs["fs_x"].to_numpy() * s_x + pairs["fs_y"].to_numpy() * s_y
 
 
-def _radii(folder: Path) -> dict[int, float] | None:
-    from shearbox import readers
-    for name in ("compacted.data", "assembled.data"):
-        path = folder / name
-        if path.exists():
-            atoms = readers.read_data_file(path).atoms
-            return dict(zip(atoms["id"].astype(int), 0.5 * atoms["diameter_m"].astype(float)))
-    return None
+def chatter_share(frames: list[pd.DataFrame], min_force: float = 0.0) -> float:
+    """Share of contacts whose tangential force flips sign at every consecutive step.
+
+    `frames`: one table per consecutive time step with columns `id_i`, `id_j` and `fs`
+    (the signed tangential force). Only contacts present in every frame count (a
+    contact that opens or closes in the window is not chatter), and only forces above
+    `min_force` in magnitude (a zero force has no sign). Returns NaN when no contact
+    persists through the window.
+    """
+    if len(frames) < 3:
+        raise ValueError(f"chatter needs at least 3 consecutive frames, got {len(frames)}")
+    keyed = []
+    for frame in frames:
+        low = np.minimum(frame["id_i"].to_numpy(), frame["id_j"].to_numpy())
+        high = np.maximum(frame["id_i"].to_numpy(), frame["id_j"].to_numpy())
+        # A pair listed as (j, i) reports the force on j: flip it to the force on i=low.
+        sign_of_order = np.where(frame["id_i"].to_numpy() == low, 1.0, -1.0)
+        keyed.append(pd.Series(frame["fs"].to_numpy() * sign_of_order,
+                               index=pd.MultiIndex.from_arrays([low, high])))
+    table = pd.concat(keyed, axis=1, join="inner")
+    if table.empty:
+        return float("nan")
+    forces = table.to_numpy()
+    large = np.all(np.abs(forces) > min_force, axis=1)
+    flips = np.all(forces[:, 1:] * forces[:, :-1] < 0.0, axis=1)
+    if not large.any():
+        return float("nan")
+    return float(np.count_nonzero(flips & large) / np.count_nonzero(large))
 
 
-def dt_ratio(meta: dict) -> float:
-    """dt / sqrt(m_min / kn) of a test (test.json keys): :func:`shearbox.cost.record_dt_ratio`,
-    the one place it is computed."""
-    return cost.record_dt_ratio(meta)
+def overlap_shares(dist: np.ndarray, radius_i: np.ndarray, radius_j: np.ndarray) -> np.ndarray:
+    """Overlap of each contact as a share of the smaller disc's diameter (0 if apart)."""
+    overlap = np.clip(radius_i + radius_j - dist, 0.0, None)
+    return overlap / (2.0 * np.minimum(radius_i, radius_j))
 
 
-def specimen_mass(meta: dict) -> float:
-    """Total grain mass of the uniform diameter distribution [kg]."""
-    a, b = float(meta["d_min_m"]), float(meta["d_max_m"])
-    mean_d2 = (a * a + a * b + b * b) / 3
-    return (int(meta["n_particles"]) * float(meta["grain_density_kg_m3"])
-            * float(meta["thickness_m"]) * math.pi * mean_d2 / 4)
+def energy_ratio(kinetic_energy_j: np.ndarray, grain_mass_kg: float, drive_speed_m_s: float) -> float:
+    """Largest grain kinetic energy over that of the whole specimen moving at the drive
+    speed. A quasi-static shear keeps this near or below 1; growth by orders of
+    magnitude without a matching input is a numerical instability."""
+    reference = 0.5 * grain_mass_kg * drive_speed_m_s**2
+    if reference <= 0:
+        raise ValueError(f"reference kinetic energy must be positive, got {reference}")
+    finite = np.asarray(kinetic_energy_j, dtype=float)
+    if not np.all(np.isfinite(finite)):
+        return float("inf")
+    return float(np.max(finite) / reference)
 
 
-#: a packing counts as at rest with KE below this x N m50 g d50: the compaction
-#: criterion's default (compaction.ke_ratio), for a folder whose case does not say
-REST_KE_RATIO = 1e-3
-#: g of a test record written before the record carried gravity_m_s2 (the case default)
-DEFAULT_GRAVITY_M_S2 = 9.81
+def sustained_energy_ratio(kinetic_energy_j: np.ndarray, grain_mass_kg: float,
+                           drive_speed_m_s: float, tail: float = 0.25,
+                           floor_j: float = 0.0) -> float:
+    """Median grain kinetic energy over the last ``tail`` share of the samples, over that
+    of the whole specimen moving at the drive speed, or over ``floor_j`` where that is
+    larger. Unlike :func:`energy_ratio` (the largest sample), a burst of a slip event does
+    not move it; an instability that keeps feeding energy in (chatter heating, a growing
+    oscillation) does. The floor (the kinetic energy a packing is taken to be at rest
+    with) keeps a slow shear, whose ½ M V² is tiny, from being judged by its rattlers."""
+    if not 0 < tail <= 1:
+        raise ValueError(f"tail must be in (0, 1], got {tail}")
+    values = np.asarray(kinetic_energy_j, dtype=float)
+    if len(values) == 0:
+        return float("nan")
+    if not np.all(np.isfinite(values)):
+        return float("inf")
+    reference = max(0.5 * grain_mass_kg * drive_speed_m_s**2, floor_j)
+    if reference <= 0:
+        raise ValueError(f"reference kinetic energy must be positive, got {reference}")
+    start = min(len(values) - 1, int(np.floor((1 - tail) * len(values))))
+    return float(np.median(values[start:]) / reference)
 
 
-def rest_energy(meta: dict, ke_ratio: float = REST_KE_RATIO) -> float:
-    """ke_ratio x N m50 g d50 [J], m50 the mass of a d50 disc and g the test's own gravity
-    (the record's gravity_m_s2), so that the level is the one its compaction was held to."""
-    d50 = float(meta.get("d50_m", 0.5 * (float(meta["d_min_m"]) + float(meta["d_max_m"]))))
-    m50 = float(meta["grain_density_kg_m3"]) * float(meta["thickness_m"]) * math.pi * d50**2 / 4
-    gravity = meta.get("gravity_m_s2")
-    gravity = DEFAULT_GRAVITY_M_S2 if gravity is None else float(gravity)
-    return ke_ratio * int(meta["n_particles"]) * m50 * gravity * d50
-
-
-def diagnose_frames(frames: list[tuple[int, pd.DataFrame]], law: str,
-                    radii: dict[int, float] | None) -> dict:
-    """Chatter per window and the largest overlap share, from dump frames."""
-    tables = [(step, pair_table(frame, law)) for step, frame in frames]
-    steps = [s for s, _ in tables]
-    chatter = []
-    # the first WINDOWS windows (decks before the last-window stop wrote one more at the end)
-    for group in consecutive_windows(steps)[:WINDOWS]:
-        if len(group) < 3:
-            continue
-        window = [tables[k][1] for k in group]
-        scale = max(float(np.max(np.abs(t["fs"]))) if len(t) else 0.0 for t in window)
-        share = diagnostics.chatter_share(window, min_force=1e-9 * scale)
-        chatter.append({"first_step": steps[group[0]], "steps": len(group), "share": share})
-    overlap = math.nan
-    if radii is not None and tables:
-        best = 0.0
-        for _, t in tables:
-            if not len(t):
-                continue
-            ri = t["id_i"].map(radii).to_numpy(float)
-            rj = t["id_j"].map(radii).to_numpy(float)
-            ok = np.isfinite(ri) & np.isfinite(rj)
-            shares = diagnostics.overlap_shares(t["dist"].to_numpy()[ok], ri[ok], rj[ok])
-            if len(shares):
-                best = max(best, float(np.max(shares)))
-        overlap = best
-    finite = [c["share"] for c in chatter if math.isfinite(c["share"])]
-    return {"chatter_share": max(finite) if finite else math.nan, "chatter_windows": chatter,
-            "max_overlap_share": overlap}
-
-
-def compaction_creep(compact_csv: Path, window_s: float = CREEP_WINDOW_S) -> float:
-    """Sinking speed of the plate (m/s, > 0 downwards) over the last ``window_s`` of the
-    compaction: the least-squares slope of plate_y against time. NaN without enough rows."""
-    try:
-        series = pd.read_csv(compact_csv)
-    except (FileNotFoundError, pd.errors.EmptyDataError):
-        return math.nan
-    if not {"time_s", "plate_y_m"} <= set(series.columns) or len(series) < 3:
-        return math.nan
-    t = pd.to_numeric(series["time_s"], errors="coerce").to_numpy(float)
-    y = pd.to_numeric(series["plate_y_m"], errors="coerce").to_numpy(float)
-    ok = np.isfinite(t) & np.isfinite(y)
-    t, y = t[ok], y[ok]
-    tail = t >= t[-1] - window_s if len(t) else t
-    if tail.sum() < 3 or np.ptp(t[tail]) <= 0:
-        return math.nan
-    return -float(np.polyfit(t[tail], y[tail], 1)[0])
-
-
-def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
-    """The diagnostics of one test folder (see the module docstring); written to
-    diagnostics.json unless ``write`` is False."""
-    folder = Path(folder)
-    meta = runfolder.read_test(folder).as_dict()
-    status = runfolder.read_status(folder)
-    # the rest criteria of the test's own case (the defaults for a lone folder)
-    criteria = runfolder.compaction_criteria(folder)
-    ke_ratio = float(criteria.get("ke_ratio", REST_KE_RATIO))
-    creep_limit = float(criteria.get("plate_speed_m_s", CREEP_LIMIT_M_S))
-    law = meta["law"]
-    frames = read_dump_local(folder / DIAG_FILE) if (folder / DIAG_FILE).exists() else []
-    result = diagnose_frames(frames, law, _radii(folder) if frames else None)
-    energy = energy_peak = math.nan
-    shear_csv = folder / "shear.csv"
-    if shear_csv.exists():
-        series = pd.read_csv(shear_csv)
-        if "ke_j" in series.columns and len(series):
-            ke = pd.to_numeric(series["ke_j"], errors="coerce").to_numpy(float)
-            energy_peak = diagnostics.energy_ratio(ke, specimen_mass(meta),
-                                                   float(meta["velocity_m_s"]))
-            energy = diagnostics.sustained_energy_ratio(ke, specimen_mass(meta),
-                                                        float(meta["velocity_m_s"]),
-                                                        floor_j=rest_energy(meta, ke_ratio))
-    error = status.error_text()   # "<stage>: <message>", as the warning has always quoted it
-    shear_state = status.state("shear").value
-    lost = status.lost_atoms
-    verdict = diagnostics.assess(max_overlap_share=result["max_overlap_share"],
-                                 chatter=result["chatter_share"], energy=energy, lost_atoms=lost)
-    warnings_ = list(verdict.warnings)
-    failed = status.failed_stages()
-    if failed and not lost:
-        first = error.splitlines()[0] if error else ""
-        warnings_.append(f"{failed[0]} failed: {first}" if first else f"{failed[0]} failed")
-    compacted = status.state("compact") == runfolder.StageState.done
-    settled = compacted and status.compaction_settled is not False
-    # a compaction that failed (lost atoms, interrupted) has no end state to judge
-    creep = compaction_creep(folder / "compact.csv") if compacted else math.nan
-    static_friction = laws.law(law).static_friction
-    if (static_friction and not settled and math.isfinite(creep)
-            and abs(creep) > creep_limit):
-        warnings_.append(
-            f"creep under load: the plate still moved at {1e3 * creep:+.2f} mm/s (downwards > 0) "
-            f"at the end of the compaction, {abs(creep) / float(meta['velocity_m_s']):.0%} of the "
-            f"shear velocity; {law} has static friction, so its specimen should stop: the time "
-            "step is too large for this specimen (docs/stability.md)")
-    creep_note = None
-    if (not static_friction and not settled and math.isfinite(creep)
-            and abs(creep) > creep_limit):
-        creep_note = (f"creep under load: the plate still moved at {1e3 * creep:+.2f} mm/s at "
-                      f"the end of the compaction ({abs(creep) / float(meta['velocity_m_s']):.0%} "
-                      f"of the shear velocity); {law} has no static friction, so this is the "
-                      "law's own creep, not judged (docs/distance_law.md)")
-    ratio = dt_ratio(meta)
-    # the stability map's limit (the law's record): a run above it is warned about even
-    # if its own checks pass (its windows may have missed the failure)
-    limit = laws.law(law).stable_dt_ratio
-    # 1 % slack: the map's time steps are rounded (7.3e-7 s is ratio 0.80006)
-    if limit is not None and math.isfinite(ratio) and ratio > 1.01 * limit:
-        warnings_.append(f"time step: dt/sqrt(m_min/kn) = {ratio:.2f} is beyond {limit:g}, the "
-                         f"largest at which {law} passed every check in docs/stability.md")
-    # a check that could not be made is a note, not a failure: "stable" judges only what
-    # was measured (a run from before the diagnostics window existed has no diag file)
-    notes = []
-    if not frames and shear_state == "done":
-        notes.append(f"no {DIAG_FILE}: chatter and overlap not measured")
-    if creep_note:
-        notes.append(creep_note)
-    out = {
-        "version": DIAGNOSTICS_VERSION,
-        "test_id": meta["test_id"], "law": law, "dt_ratio": ratio,
-        "shear_stage": shear_state, "chatter_share": result["chatter_share"],
-        "chatter_windows": result["chatter_windows"],
-        "max_overlap_share": result["max_overlap_share"], "energy_ratio": energy,
-        "energy_ratio_peak": energy_peak,
-        "lost_atoms": lost,
-        # judged only for laws with static friction (above): the distance law creeps
-        # under load at any dt, so its compaction does not meet the criterion either way
-        "compaction_settled": settled,
-        "compaction_creep_mm_s": 1e3 * creep,
-        "stable": (not warnings_) and shear_state == "done",
-        "warnings": warnings_,
-        "notes": notes,
-        "limits": {"overlap_share": diagnostics.OVERLAP_LIMIT_SHARE,
-                   "chatter_share": diagnostics.CHATTER_LIMIT_SHARE,
-                   "energy_ratio": diagnostics.ENERGY_GROWTH_LIMIT},
-    }
-    if write and (shear_state in ("done", "failed") or failed):
-        runfolder.write_diagnostics(folder, out)
-    return out
-
-
-def result_columns(folder: str | Path) -> dict:
-    """The RESULT_FIELDS of one test for results.csv: diagnostics.json when it is newer
-    than the shear output, else computed now (and written)."""
-    folder = Path(folder)
-    path = folder / DIAGNOSTICS_JSON
-    sources = [folder / n for n in ("compact.csv", "shear.csv", DIAG_FILE, runfolder.STATUS_FILE)
-               if (folder / n).exists()]
-    try:
-        fresh = path.exists() and all(path.stat().st_mtime >= s.stat().st_mtime for s in sources)
-        try:
-            found = runfolder.read_diagnostics(folder) if fresh else None
-        except runfolder.RunFolderError:
-            found = None            # written under other rules: computed again below
-        data = found.as_dict() if found is not None else None
-        if data is None or data.get("version") != DIAGNOSTICS_VERSION:
-            data = diagnose_folder(folder)   # stale, or written under other rules
-    except (FileNotFoundError, KeyError, ValueError) as error:
-        data = {"warnings": [f"diagnostics unavailable: {error}"], "stable": False}
-    row = {name: data.get(name, math.nan) for name in RESULT_FIELDS}
-    row["warnings"] = "; ".join(data.get("warnings") or [])
-    row["diagnostic_notes"] = "; ".join(data.get("notes") or [])
-    row["stable"] = bool(data.get("stable", False))
-    row["lost_atoms"] = bool(data.get("lost_atoms", False))
-    row["compaction_settled"] = bool(data.get("compaction_settled", False))
-    return row
+def assess(
+    *,
+    max_overlap_share: float = float("nan"),
+    chatter: float = float("nan"),
+    energy: float = float("nan"),
+    lost_atoms: bool = False,
+    overlap_limit: float = OVERLAP_LIMIT_SHARE,
+    chatter_limit: float = CHATTER_LIMIT_SHARE,
+    energy_limit: float = ENERGY_GROWTH_LIMIT,
+) -> Diagnosis:
+    """Turn the figures into a Diagnosis with one warning per failed check (NaN = not
+    measured, never a failure)."""
+    warnings = []
+    if lost_atoms:
+        warnings.append("lost atoms: grains left the simulation box")
+    if energy > energy_limit:
+        warnings.append(
+            f"energy growth: grain kinetic energy reached {energy:.3g} x that of the specimen "
+            f"moving at the drive speed (or of a packing at rest, if larger; limit "
+            f"{energy_limit:g})"
+        )
+    if max_overlap_share > overlap_limit:
+        warnings.append(
+            f"overlap: largest overlap {100 * max_overlap_share:.2g}% of the smaller diameter "
+            f"(limit {100 * overlap_limit:g}%)"
+        )
+    if chatter > chatter_limit:
+        warnings.append(
+            f"tangential chatter: {100 * chatter:.3g}% of persistent contacts flip their "
+            f"tangential force every step (limit {100 * chatter_limit:g}%)"
+        )
+    return Diagnosis(
+        max_overlap_share=max_overlap_share,
+        chatter_share=chatter,
+        energy_ratio=energy,
+        lost_atoms=lost_atoms,
+        warnings=tuple(warnings),
+    )

@@ -485,11 +485,11 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
 
 
 def _diagnose(folder: Path) -> list[str]:
-    """diagnostics.json of a sheared test (shearbox.stability); its warnings, each
+    """diagnostics.json of a sheared test (shearbox.diagnostics); its warnings, each
     prefixed 'UNSTABLE' so that the run's log shows them."""
-    from shearbox import stability
+    from shearbox import diagnostics
     try:
-        found = stability.diagnose_folder(folder)
+        found = diagnostics.diagnose_folder(folder)
     except (OSError, ValueError, KeyError) as error:
         return [f"diagnostics failed: {error}"]
     return [f"UNSTABLE: {w}" for w in found["warnings"]]

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import cost, geometry, stability
+from shearbox import cost, diagnostics, geometry
 from shearbox.case import TimeStepWarning, dt_figures, load_case
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,7 +52,7 @@ def test_one_dt_ratio_everywhere():
     assert dt_figures(m.time.dt_s, m_min, 1e8)["dt_ratio"] == pytest.approx(m.time.dt_s / unit)
     meta = {"grain_density_kg_m3": 2650.0, "thickness_m": 0.01, "d_min_m": 0.002,
             "kn_n_per_m": 1e8, "dt_s": 4e-7, "sigma_pa": 1e5, "d50_m": 0.003}
-    assert stability.dt_ratio(meta) == pytest.approx(4e-7 / unit)
+    assert diagnostics.dt_ratio(meta) == pytest.approx(4e-7 / unit)
     assert math.isnan(cost.record_dt_ratio({"dt_s": 1e-6}))
 
 

@@ -67,9 +67,11 @@ def test_pack_deck(case):
     text = deck.render("pack.lmp.j2", deck.pack_context(case, case.specimens()[0]))
     assert "{{" not in text and "{%" not in text
     for line in ("dimension       2", "boundary        f f p", "atom_style      sphere",
-                 "fix             integrate grains nve/sphere disc", "fix             flat all enforce2d",
+                 "fix             integrate grains nve/sphere disc",
                  "comm_modify vel yes", "read_data       initial.data", "write_data      packed.data.part"):
         assert line in text
+    # every force lies in the plane: enforce2d would zero nothing (templates/base.lmp.j2)
+    assert "enforce2d" not in text
     # areal density rho t and the KE scale N m50 g d50, computed independently
     assert f"set             type 1 density/disc {2650 * 0.01!r}" in text
     m50 = 2650 * 0.01 * math.pi * 0.003**2 / 4

@@ -15,7 +15,7 @@ import warnings
 
 import pytest
 
-from shearbox import deck, stability
+from shearbox import deck, diagnostics
 from shearbox.case import CaseError, TimeStepWarning, dt_stiffness, parse_case
 from shearbox.laws import pair_commands
 
@@ -84,6 +84,6 @@ def test_power15_reaches_the_decks_and_the_run_checks():
             "contact": {"normal_reading": "power15"}}
     force = 1e5 * 3e-3 * 1e-2
     k_tan = 1.5 * 1e9 ** (2 / 3) * force ** (1 / 3)
-    assert stability.dt_ratio(meta) == pytest.approx(4e-7 / math.sqrt(M_MIN / k_tan), rel=1e-12)
+    assert diagnostics.dt_ratio(meta) == pytest.approx(4e-7 / math.sqrt(M_MIN / k_tan), rel=1e-12)
     meta["contact"] = {"normal_reading": "linear"}
-    assert stability.dt_ratio(meta) == pytest.approx(4e-7 / math.sqrt(M_MIN / 1e9), rel=1e-12)
+    assert diagnostics.dt_ratio(meta) == pytest.approx(4e-7 / math.sqrt(M_MIN / 1e9), rel=1e-12)
