@@ -1,6 +1,6 @@
 """Where a full-size loaded specimen stops coming to rest (issue 5, part 3).
 
-The stability map (bench/stability_map.py, docs/diagnostics.md) was made on 300 discs and
+The stability map (bench/stability_map.py, docs/stability.md) was made on 300 discs and
 judges the shear stage. At full size a larger step shows a failure the map could not:
 under the constant plate load a specimen of a law *with* static friction keeps sinking
 (creep), which it must not. This script compacts the 1500-disc specimen of
@@ -11,7 +11,7 @@ whether the compaction criterion was met, and the verdict of every check.
 
     .venv/bin/python bench/creep_limit.py --out runs/creep_limit --specimens-from runs/maru2019_fast
 
-Resumable; ``--report`` only tabulates. Prints Markdown (docs/diagnostics.md quotes it).
+Resumable; ``--report`` only tabulates. Prints Markdown (docs/stability.md quotes it).
 """
 
 from __future__ import annotations

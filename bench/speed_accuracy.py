@@ -11,7 +11,7 @@ Resumable: finished variants are not rerun. ``--only NAME ...`` runs a subset;
 What varies: shear velocity (1, 3, 10, 30 mm/s), time step (as dt / sqrt(m_min/kn):
 1.1 = the paper's 1e-6 s, 0.8, 0.44), stiffness scaling (kn, ks x 0.1, dt x sqrt(10)),
 output frequency, compaction (settling) criteria. The paper-faithful protocol (dt 1e-6 s,
-1 mm/s, ``ref_paper``) failed the stability checks (docs/diagnostics.md), so the reference
+1 mm/s, ``ref_paper``) failed the stability checks (docs/stability.md), so the reference
 is 1 mm/s at the largest time step that passed them for both laws, dt ratio 0.8
 (``ref_fine``).
 """

@@ -141,7 +141,7 @@ def _pct(x, digits=1):
 
 
 def markdown(m: pd.DataFrame, b: pd.DataFrame) -> str:
-    """The tables of docs/diagnostics.md."""
+    """The tables of docs/stability.md."""
     from shearbox.report import markdown_table
     rows = []
     for _, r in m.iterrows():

@@ -397,7 +397,7 @@ RESULT_COLUMNS = [
     "coordination_end", "sliding_fraction_compacted", "sliding_fraction_end",
     "inertial_number", "velocity_mm_s", "shear_distance_mm", "disp_reached_mm", "complete",
     "incomplete_reason", "n_samples",
-    # stability diagnostics of the shear (shearbox.diagnostics, docs/diagnostics.md)
+    # stability diagnostics of the shear (shearbox.diagnostics, docs/stability.md)
     *diagnostics.RESULT_FIELDS,
 ]
 

@@ -10,7 +10,7 @@ non-positive values and impossible geometry are refused with one line naming the
 the field, the value and the reason (:class:`CaseError`); so is a contact key that acts
 under none of the study's laws (each law's record in shearbox.laws says which act under
 it). A time step beyond the largest stable ratio the stability map measured for a law of
-the study (its record's ``stable_dt_ratio``, docs/diagnostics.md), or beyond the damped
+the study (its record's ``stable_dt_ratio``, docs/stability.md), or beyond the damped
 stability limit, is a warning (:class:`TimeStepWarning`), and refused past
 ``HARD_DT_RATIO`` unless ``time.allow_unstable_dt = true``.
 """
@@ -36,7 +36,7 @@ from shearbox.laws import LAW_ORDER, MASS_OPTIONS, tangent_stiffness
 
 # --- time step limits -------------------------------------------------------------
 # A warning is given above the largest ratio at which a law of the study passed every
-# check of the stability map (its record's stable_dt_ratio, docs/diagnostics.md).
+# check of the stability map (its record's stable_dt_ratio, docs/stability.md).
 #: dt / sqrt(m_min / kn) above which the case is refused unless allow_unstable_dt.
 #: The paper's own setting (dt 1e-6 s, 1 cm thick discs of 2 mm) gives 1.1 and must be
 #: allowed. A lone grain on a heavy wall (m_eff = m) goes unstable under velocity Verlet
@@ -618,7 +618,7 @@ def _check_time_step(case: Case) -> list[str]:
                          f"{damped_limit(h):.3g}: expect a blow-up")
         elif beyond := _beyond_the_map(fig["dt_ratio"], names):
             found.append(f"{src}: {field} = {dt!r}: {text}: beyond the largest stable ratio "
-                         f"of the stability map for {beyond} (docs/diagnostics.md): expect "
+                         f"of the stability map for {beyond} (docs/stability.md): expect "
                          "grains that never come to rest and chattering contacts")
     return found
 

@@ -34,7 +34,7 @@ def contact_time_unit_s(m_min_kg: float, kn_n_per_m: float) -> float:
 
 def dt_ratio(dt_s: float, m_min_kg: float, kn_n_per_m: float) -> float:
     """dt / sqrt(m_min / kn): the one formula behind every time-step check and table
-    (docs/diagnostics.md; each law record's stable_dt_ratio in shearbox.laws holds the measured limit)."""
+    (docs/stability.md; each law record's stable_dt_ratio in shearbox.laws holds the measured limit)."""
     return dt_s / contact_time_unit_s(m_min_kg, kn_n_per_m)
 
 

@@ -266,7 +266,7 @@ def diagnostics_context(max_steps: int, windows: int = diagnostics.WINDOWS,
                         steps: int = diagnostics.WINDOW_STEPS) -> dict:
     """The numbers of templates/diagnostics.lmp.j2: ``steps`` consecutive steps of every
     pair dumped at ``windows`` evenly spaced points of a shear of ``max_steps`` (read back
-    by shearbox.diagnostics, docs/diagnostics.md). A window starts every ``diag_period`` steps;
+    by shearbox.diagnostics, docs/stability.md). A window starts every ``diag_period`` steps;
     the dump's next step after the last window is one beyond any run
     (``diag_beyond_run``), so a resumed shear writes no more."""
     period = max(steps + 1, max_steps // (windows + 1))

@@ -259,7 +259,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
             f"creep under load: the plate still moved at {1e3 * creep:+.2f} mm/s (downwards > 0) "
             f"at the end of the compaction, {abs(creep) / float(meta['velocity_m_s']):.0%} of the "
             f"shear velocity; {law} has static friction, so its specimen should stop: the time "
-            "step is too large for this specimen (docs/diagnostics.md)")
+            "step is too large for this specimen (docs/stability.md)")
     creep_note = None
     if (not static_friction and not settled and math.isfinite(creep)
             and abs(creep) > creep_limit):
@@ -274,7 +274,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     # 1 % slack: the map's time steps are rounded (7.3e-7 s is ratio 0.80006)
     if limit is not None and math.isfinite(ratio) and ratio > 1.01 * limit:
         warnings_.append(f"time step: dt/sqrt(m_min/kn) = {ratio:.2f} is beyond {limit:g}, the "
-                         f"largest at which {law} passed every check in docs/diagnostics.md")
+                         f"largest at which {law} passed every check in docs/stability.md")
     # a check that could not be made is a note, not a failure: "stable" judges only what
     # was measured (a run from before the diagnostics window existed has no diag file)
     notes = []

@@ -165,7 +165,7 @@ class Law:
         Coulomb cap (the series' sliding_fraction); otherwise contacts are counted with
         compute contact/atom and the sliding fraction is not known.
     stable_dt_ratio: the largest dt / sqrt(m_min/kn) at which it passed every check of the
-        stability map at every size tried (docs/diagnostics.md; the figures behind each
+        stability map at every size tried (docs/stability.md; the figures behind each
         are in the comment above :data:`LAWS`).
         A case or a run beyond it is warned about.
     paper_method: the paper's column (Maru & Yoshida 2019, Tables 3-4) it is set beside,
@@ -209,7 +209,7 @@ class Law:
         object.__setattr__(self, "engines", MappingProxyType(dict(self.engines)))
 
 
-# The stability map behind Law.stable_dt_ratio (docs/diagnostics.md). The map
+# The stability map behind Law.stable_dt_ratio (docs/stability.md). The map
 # (bench/stability_map.py: 300 discs at 200 kPa, 0.3 mm of shear at 10 mm/s) gave spring
 # 0.8, distance 0.8 (its default xi = 2 and neighbour mass; every xi / mass tried was
 # stable to 0.8 too), spring_literal 1.1, hertz_mindlin 0.5. At full size

@@ -370,7 +370,7 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
             lines.append(f"- `{r['test_id']}`: {what}: {r['strength_reason']}")
         for _, r in unstable.iterrows():
             lines.append(f"- **unstable region** `{r['test_id']}`: {r['warnings'] or 'shear not done'} "
-                         "(checks and limits: docs/diagnostics.md)")
+                         "(checks and limits: docs/stability.md)")
         lines += [f"- {message}" for message in result.skipped]
         lines += [f"- {message}" for message in notes if message not in result.skipped]
         lines.append("")
@@ -397,7 +397,7 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     lines += [f"Largest I: {results['inertial_number'].max():.2e} "
               "(I < 1e-3 is the usual quasi-static bound; docs/speed_accuracy.md gives the "
               "threshold measured for φ)." if len(results) else "", ""]
-    lines += ["Stability columns (docs/diagnostics.md): chatter = share of persistent contacts "
+    lines += ["Stability columns (docs/stability.md): chatter = share of persistent contacts "
               "whose tangential force flips sign every step in 4-step windows during the "
               "shear; overlap = largest overlap in those windows over the smaller diameter; "
               "KE ratio = median grain kinetic energy over the last quarter of the shear over "

@@ -23,13 +23,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-# Thresholds: the defaults used by every run's diagnostics (docs/diagnostics.md says why).
+# Thresholds: the defaults used by every run's diagnostics (docs/stability.md says why).
 OVERLAP_LIMIT_SHARE = 0.05  # largest overlap / diameter of the smaller disc
 CHATTER_LIMIT_SHARE = 0.05  # share of persistent contacts flipping sign every step
 # grain kinetic energy / kinetic energy of the driving motion. Every run's diagnostics
 # (shearbox.diagnostics) give it the sustained ratio (median over the last quarter of the
 # shear): the stable runs of the stability map measured 1.5-14, the paper's dt (whose
-# loaded packing never comes to rest, docs/method.md) 88-600 (docs/diagnostics.md).
+# loaded packing never comes to rest, docs/method.md) 88-600 (docs/stability.md).
 ENERGY_GROWTH_LIMIT = 20.0
 
 

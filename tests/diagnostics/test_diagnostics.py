@@ -255,7 +255,7 @@ def test_a_run_beyond_the_mapped_boundary_is_warned(tmp_path):
     # the paper's dt (ratio 1.10) for the distance law: beyond its mapped 0.8
     _test_folder(tmp_path, _status(), [1e-7] * 8)
     out = diagnostics.diagnose_folder(tmp_path)
-    assert any("beyond 0.8" in w and "docs/diagnostics.md" in w for w in out["warnings"])
+    assert any("beyond 0.8" in w and "docs/stability.md" in w for w in out["warnings"])
 
 
 def _compaction(tmp_path, law, plate_speed_m_s, settled):
