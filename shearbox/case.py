@@ -31,6 +31,7 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationE
                       model_validator)
 
 from shearbox import cost, laws, units
+from shearbox.errors import MissingFileError, ShearboxError
 from shearbox.untrusted import control_characters, shown
 from shearbox.laws import LAW_ORDER, MASS_OPTIONS, tangent_stiffness
 
@@ -54,7 +55,7 @@ PACKED_FRACTION_ESTIMATE = 0.84
 VISUAL_FRAMES = 250
 
 
-class CaseError(ValueError):
+class CaseError(ShearboxError, ValueError):
     """A bad case file: one line with file, field, value and reason."""
 
     def __init__(self, file: str | Path, field: str, value: Any, reason: str):
@@ -667,7 +668,7 @@ def load_case(path: str | Path, engine: str | None = None) -> Case:
     try:
         text = path.read_text()
     except FileNotFoundError:
-        raise FileNotFoundError(f"case file not found: {path}") from None
+        raise MissingFileError(f"case file not found: {path}") from None
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:

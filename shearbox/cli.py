@@ -7,6 +7,11 @@ import argparse
 import importlib
 import sys
 
+from shearbox.errors import ShearboxError, UserError
+
+#: UserError is importable from here as before (it lives in shearbox.errors)
+__all__ = ["COMMANDS", "UserError", "main", "make_parser"]
+
 COMMANDS = {
     "build": "write the LAMMPS decks of every test in a case file",
     "run": "build if needed and run every stage of every test with lmp_shearbox",
@@ -19,10 +24,6 @@ COMMANDS = {
     "cancel": "cancel the SLURM jobs submitted for a run folder",
     "stage": "(internal) run one stage of a run folder under its lock: what a SLURM job runs",
 }
-
-
-class UserError(Exception):
-    """A mistake the user can fix (bad case file, missing folder): one line, no stack."""
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -41,7 +42,9 @@ def main(argv: list[str] | None = None) -> int:
     module = importlib.import_module(f"shearbox.commands.{args.command}")
     try:
         return int(module.main(args) or 0)
-    except (UserError, ValueError, FileNotFoundError) as error:
+    except ShearboxError as error:
+        # only the project's own errors (shearbox.errors) are the user's to fix; anything
+        # else is a bug and keeps its stack
         if args.traceback:
             raise
         print(f"shearbox {args.command}: error: {error}", file=sys.stderr)

@@ -24,6 +24,7 @@ from typing import Any, Sequence
 import pandas as pd
 
 from shearbox import analysis, statistics
+from shearbox.errors import ShearboxError
 
 #: keys of the resolved case that may differ between pooled folders without being named:
 #: what tells the specimens and the tests apart (each test carries its law, size and seed)
@@ -37,7 +38,7 @@ POOLED_FREELY = ("study.name", "study.description", "study.seeds", "study.sizes"
 LAW = "law"
 
 
-class CompareError(ValueError):
+class CompareError(ShearboxError, ValueError):
     """Folders that cannot be pooled: one line per reason."""
 
 

@@ -44,6 +44,7 @@ import math
 from pathlib import Path
 
 from shearbox import geometry, laws, paths, units
+from shearbox.errors import MissingFileError
 from shearbox.laws import ContactSpec, hertz_material, tsuji_alpha, tsuji_input_for_alpha
 from shearbox.templating import render_lines
 
@@ -78,8 +79,8 @@ def executable() -> Path:
     found = paths.find_executable(ENGINE_ENV, EXECUTABLE)
     if found is not None:
         return found
-    raise FileNotFoundError(f"{EXECUTABLE} not found: run `make setup` (Debian package "
-                            f"liggghts) or set ${ENGINE_ENV} to the binary")
+    raise MissingFileError(f"{EXECUTABLE} not found: run `make setup` (Debian package "
+                           f"liggghts) or set ${ENGINE_ENV} to the binary")
 
 
 def _pair_table(values: dict[tuple[int, int], float]) -> list[float]:

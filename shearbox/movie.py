@@ -29,6 +29,7 @@ from matplotlib.colors import Normalize  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from shearbox import plots, runfolder, visual  # noqa: E402
+from shearbox.errors import MissingFileError, ShearboxError, UserError  # noqa: E402
 
 COLOURINGS = {
     "displacement": ("horizontal displacement (mm)", "coolwarm"),
@@ -58,7 +59,7 @@ def output_path(run_dir: Path, test_id: str, colour: str, out: Path | None) -> t
         out = Path(run_dir) / f"movie_{test_id}_{colour}.mp4"
     out = Path(out)
     if out.suffix.lower() not in (".mp4", ".gif"):
-        raise ValueError(f"{out}: the film is written as .mp4 or .gif")
+        raise UserError(f"{out}: the film is written as .mp4 or .gif")
     if out.suffix.lower() == ".mp4" and ffmpeg() is None:
         gif = out.with_suffix(".gif")
         return gif, f"ffmpeg not found (Debian package ffmpeg): writing a GIF, {gif}"
@@ -186,19 +187,22 @@ def write_movie(run_dir: Path, test_id: str, out: Path | None = None,
                 colour: str = "displacement", fps: int = 25,
                 max_frames: int | None = None) -> MovieResult:
     """Render the film of one test; NoFramesError (one line, how to get frames) when the
-    test has none."""
+    test has none. The command line's values are checked here (UserError), so that a bad
+    --colour, --fps or -o reads as one line, not as a stack."""
     if colour not in COLOURINGS:
-        raise ValueError(f"colour must be one of {', '.join(COLOURINGS)}, not {colour!r}")
+        raise UserError(f"colour must be one of {', '.join(COLOURINGS)}, not {colour!r}")
     if fps < 1:
-        raise ValueError(f"fps must be >= 1, not {fps}")
+        raise UserError(f"fps must be >= 1, not {fps}")
+    if max_frames is not None and max_frames < 1:
+        raise UserError(f"max_frames must be >= 1, not {max_frames}")
     run_dir = Path(run_dir)
     test_dir = run_dir / "tests" / test_id
     if not (test_dir / runfolder.TEST_FILE).exists():
         known = sorted(p.name for p in (run_dir / "tests").glob("*") if p.is_dir()) \
             if (run_dir / "tests").is_dir() else []
-        raise FileNotFoundError(f"no test {test_id!r} in {run_dir}"
-                                + (f" (tests: {', '.join(known[:6])}{', …' if len(known) > 6 else ''})"
-                                   if known else ""))
+        raise MissingFileError(f"no test {test_id!r} in {run_dir}"
+                               + (f" (tests: {', '.join(known[:6])}{', …' if len(known) > 6 else ''})"
+                                  if known else ""))
     steps = _even_subset(visual.usable_steps(test_dir), max_frames)
     if not steps:
         raise visual.NoFramesError(visual.no_frames_message(test_dir))
@@ -240,7 +244,7 @@ def write_movie(run_dir: Path, test_id: str, out: Path | None = None,
             pass
         error = encoder.stderr.read().decode(errors="replace")
         if encoder.wait() != 0:
-            raise RuntimeError(f"ffmpeg failed writing {path}: {error.strip()[-500:]}")
+            raise ShearboxError(f"ffmpeg failed writing {path}: {error.strip()[-500:]}")
     else:
         from PIL import Image
 

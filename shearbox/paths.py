@@ -8,6 +8,8 @@ import shutil
 import threading
 from pathlib import Path
 
+from shearbox.errors import MissingFileError
+
 PACKAGE_DIR = Path(__file__).resolve().parent
 REPO_DIR = PACKAGE_DIR.parent
 
@@ -18,7 +20,7 @@ def templates_dir() -> Path:
     for candidate in (PACKAGE_DIR / "templates", REPO_DIR / "templates"):
         if candidate.is_dir():
             return candidate
-    raise FileNotFoundError("shearbox templates not found next to the package or in the repository")
+    raise MissingFileError("shearbox templates not found next to the package or in the repository")
 
 
 ENGINE_ENV = "SHEARBOX_LMP"
@@ -43,7 +45,7 @@ def engine_path() -> Path:
     built = REPO_DIR / "build" / "custom_pair" / ENGINE_NAME
     if built.exists():
         return built
-    raise FileNotFoundError(
+    raise MissingFileError(
         f"{ENGINE_NAME} not found: run `make setup` (or set ${ENGINE_ENV} to the binary)"
     )
 

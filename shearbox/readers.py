@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from shearbox import runfolder
+from shearbox.errors import MissingFileError
 from shearbox.runfolder import RunFolderError
 
 #: the tidy series' columns, as the run-folder layer writes them
@@ -66,7 +67,7 @@ def read_series(path: str | Path, required: tuple[str, ...] = REQUIRED_SERIES_CO
     try:
         text = path.read_text()
     except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: series file not found") from None
+        raise MissingFileError(f"{path}: series file not found") from None
     lines = text.splitlines()
     if not lines or not lines[0].strip():
         raise RunFolderError(f"{path}: empty file, no header line")
@@ -136,7 +137,7 @@ def read_data_file(path: str | Path) -> DataFile:
     try:
         lines = path.read_text().splitlines()
     except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: data file not found") from None
+        raise MissingFileError(f"{path}: data file not found") from None
     box: dict[str, float] = {}
     n_atoms = None
     sections: dict[str, list[str]] = {}
@@ -217,13 +218,13 @@ def find_test_folders(run_dir: str | Path) -> list[Path]:
     """The test folders of a run folder, sorted; an error when there are none."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
-        raise FileNotFoundError(f"{run_dir}: run folder not found")
+        raise MissingFileError(f"{run_dir}: run folder not found")
     tests_dir = run_dir / "tests"
     if not tests_dir.is_dir():
-        raise FileNotFoundError(f"{tests_dir}: no tests/ folder (is {run_dir} a run folder?)")
+        raise MissingFileError(f"{tests_dir}: no tests/ folder (is {run_dir} a run folder?)")
     folders = sorted(path for path in tests_dir.iterdir() if path.is_dir())
     if not folders:
-        raise FileNotFoundError(f"{tests_dir}: no test folders")
+        raise MissingFileError(f"{tests_dir}: no test folders")
     return folders
 
 

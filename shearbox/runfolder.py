@@ -49,6 +49,7 @@ from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr,
                       StrictInt, ValidationError, model_validator)
 
 from shearbox import paths
+from shearbox.errors import MissingFileError, ShearboxError
 
 STUDY_FILE = "study.json"
 CASE_FILE = "case.json"
@@ -66,7 +67,7 @@ TEST_STAGES = ("compact", "shear")
 STAGES = SPECIMEN_STAGES + TEST_STAGES
 
 
-class RunFolderError(ValueError):
+class RunFolderError(ShearboxError, ValueError):
     """A run-folder file that cannot be used as it is (the message names file and field)."""
 
 
@@ -78,11 +79,11 @@ def _dump(data: Any) -> str:
 
 
 def _load(path: Path) -> Any:
-    """The JSON value of ``path``; FileNotFoundError or RunFolderError naming the file."""
+    """The JSON value of ``path``; MissingFileError or RunFolderError naming the file."""
     try:
         text = path.read_text()
     except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: {path.name} not found") from None
+        raise MissingFileError(f"{path}: {path.name} not found") from None
     except UnicodeDecodeError as error:
         raise RunFolderError(f"{path}: not valid text ({error.reason})") from None
     try:
@@ -583,7 +584,7 @@ def is_run_folder(run_dir: str | Path) -> bool:
 def read_study(run_dir: str | Path) -> StudyRecord:
     path = Path(run_dir) / STUDY_FILE
     if not path.exists():
-        raise FileNotFoundError(f"{run_dir} is not a shearbox run folder (no {STUDY_FILE})")
+        raise MissingFileError(f"{run_dir} is not a shearbox run folder (no {STUDY_FILE})")
     return _validate(StudyRecord, _load(path), path)
 
 
@@ -599,7 +600,7 @@ def read_case_data(run_dir: str | Path) -> dict:
     Case: the case module owns its validation)."""
     path = Path(run_dir) / CASE_FILE
     if not path.exists():
-        raise FileNotFoundError(f"{run_dir} is not a shearbox run folder (no {CASE_FILE})")
+        raise MissingFileError(f"{run_dir} is not a shearbox run folder (no {CASE_FILE})")
     data = _load(path)
     if not isinstance(data, dict):
         raise RunFolderError(f"{path}: expected a JSON object, found {type(data).__name__}")

@@ -18,6 +18,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from shearbox.errors import MissingFileError
 from shearbox.paths import engine_path
 
 LOG_TAIL_LINES = 30
@@ -141,12 +142,12 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
     ``engine``/``end_marker``: another engine (LIGGGHTS, shearbox.liggghts) and the line its
     finished log holds.
 
-    Raises RunError with a diagnosis and the log tail on failure; FileNotFoundError when
-    no engine is found."""
+    Raises RunError with a diagnosis and the log tail on failure; MissingFileError (a
+    FileNotFoundError) when no engine is found."""
     folder = Path(folder)
     cmd = command(deck, log, np, engine, variables)
     if not Path(cmd[0]).exists() and "/" in cmd[0]:
-        raise FileNotFoundError(f"LAMMPS engine not found: {cmd[0]}")
+        raise MissingFileError(f"LAMMPS engine not found: {cmd[0]}")
     bar = _progress_bar(total_steps, label, position, progress)
     start = time.monotonic()
     last_step = 0

@@ -32,6 +32,7 @@ import numpy as np
 from shearbox import __version__ as VERSION
 from shearbox import deck, geometry, laws, paths, runfolder, strength, units
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
+from shearbox.errors import ShearboxError
 from shearbox.runfolder import ErrorKind, ShearStop, StageError, StageState, Status
 from shearbox.runner import RunError, RunInterrupted, run_deck, engine_version
 
@@ -40,7 +41,7 @@ TEST_STAGES = runfolder.TEST_STAGES
 STAGE_OUTPUT = {"pack": "packed.data", "compact": "compacted.data", "shear": "shear.csv"}
 
 
-class StudyError(ValueError):
+class StudyError(ShearboxError, ValueError):
     """A run folder that cannot be used as asked (one line)."""
 
 

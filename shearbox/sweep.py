@@ -40,6 +40,7 @@ import pandas as pd
 
 from shearbox import analysis, cost, laws, runfolder, statistics
 from shearbox.case import Case, CaseModel, TimeStepWarning, parse_case
+from shearbox.errors import ShearboxError
 from shearbox.untrusted import control_characters, shown
 
 #: tables whose content decides the packed specimen (see :func:`packing_key`)
@@ -175,7 +176,7 @@ def packing_key(case: Case) -> str:
 
 
 # --------------------------------------------------------------------------- sweep files
-class SweepError(ValueError):
+class SweepError(ShearboxError, ValueError):
     """A bad sweep file: one line naming the file, the field, its value and why."""
 
     def __init__(self, file: str | Path, field: str, value: Any, reason: str,

@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from shearbox import runfolder
+from shearbox.errors import MissingFileError
 
 VISUAL_DIR = "visual"
 ATOMS_RE = re.compile(r"^atoms\.(\d+)\.dump$")
@@ -39,7 +40,7 @@ ROTATION_COLUMN = "f_visual_rot"
 PLATEAU_TOLERANCE = 0.05
 
 
-class NoFramesError(FileNotFoundError):
+class NoFramesError(MissingFileError):
     """A test without visual frames: the message is one line saying how to get them."""
 
 

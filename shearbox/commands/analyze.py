@@ -9,6 +9,7 @@ import sys
 import warnings
 
 from shearbox import analysis, report
+from shearbox.errors import UserError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,9 +30,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def settings_from(args: argparse.Namespace) -> analysis.Settings:
-    return analysis.Settings(peak_window_m=args.peak_window_mm * 1e-3,
-                             band_thickness_d50=args.band_thickness_d50,
-                             include_incomplete=args.include_incomplete)
+    """The analysis settings of the command line; a value Settings refuses is the user's to
+    fix (UserError, one line), while Settings itself keeps ValueError for library callers."""
+    try:
+        return analysis.Settings(peak_window_m=args.peak_window_mm * 1e-3,
+                                 band_thickness_d50=args.band_thickness_d50,
+                                 include_incomplete=args.include_incomplete)
+    except ValueError as error:
+        raise UserError(f"--peak-window-mm / --band-thickness-d50: {error}") from None
 
 
 def command_line(args: argparse.Namespace) -> str:

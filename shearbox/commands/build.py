@@ -20,10 +20,11 @@ def main(args: argparse.Namespace) -> int:
     import warnings
 
     from shearbox.case import TimeStepWarning
+    from shearbox.errors import UserError
     from shearbox.study import resolve
 
     if args.case.is_dir():
-        raise ValueError(f"{args.case} is a folder: `shearbox build` takes a case file")
+        raise UserError(f"{args.case} is a folder: `shearbox build` takes a case file")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)
         case, out = resolve(args.case, args.output, engine=args.engine)

@@ -17,19 +17,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     from shearbox import runfolder
+    from shearbox.errors import MissingFileError
     from shearbox.executors import jobs, slurm
 
     if not runfolder.is_run_folder(args.folder):
-        raise FileNotFoundError(f"{args.folder} is not a shearbox run folder "
-                                f"(no {runfolder.STUDY_FILE})")
+        raise MissingFileError(f"{args.folder} is not a shearbox run folder "
+                               f"(no {runfolder.STUDY_FILE})")
     if not jobs.read_jobs(args.folder)["jobs"]:
         print(f"nothing was submitted to SLURM from {args.folder} (a local run stops with "
               "Ctrl-C or SIGTERM to its shearbox process)")
         return 0
-    try:
-        cancelled = slurm.cancel_study(args.folder, args.tests)
-    except slurm.SlurmError as error:
-        raise ValueError(str(error)) from None
+    cancelled = slurm.cancel_study(args.folder, args.tests)   # SlurmError: one line
     if cancelled:
         print(f"cancelled {len(cancelled)} job(s): {' '.join(cancelled)}")
     else:

@@ -25,14 +25,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from shearbox import movie, visual
-    from shearbox.cli import UserError
+    from shearbox import movie
 
-    try:
-        result = movie.write_movie(args.run_dir, args.test, args.output, colour=args.colour,
-                                   fps=args.fps, max_frames=args.max_frames)
-    except visual.NoFramesError as error:
-        raise UserError(str(error)) from None
+    # bad values and a test without frames are shearbox.errors types: one line
+    result = movie.write_movie(args.run_dir, args.test, args.output, colour=args.colour,
+                               fps=args.fps, max_frames=args.max_frames)
     if result.note:
         print(result.note)
     print(f"wrote {result.path}: {result.frames} frames, {result.frames / result.fps:.1f} s at "

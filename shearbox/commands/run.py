@@ -70,6 +70,7 @@ def main(args: argparse.Namespace) -> int:
     import warnings
 
     from shearbox.case import TimeStepWarning
+    from shearbox.errors import MissingFileError, UserError
     from shearbox.executors.local import default_jobs, run_study
     from shearbox.study import adopt_specimens, resolve
 
@@ -78,24 +79,22 @@ def main(args: argparse.Namespace) -> int:
     if args.jobs is None:
         args.jobs = default_jobs(args.np)
     if args.jobs < 1 or args.np < 1 or (args.pack_np is not None and args.pack_np < 1):
-        raise ValueError(f"--jobs, --np and --pack-np must be >= 1 (got {args.jobs}, {args.np}, "
-                         f"{args.pack_np})")
+        raise UserError(f"--jobs, --np and --pack-np must be >= 1 (got {args.jobs}, {args.np}, "
+                        f"{args.pack_np})")
     settings = None
     if args.executor == "slurm":
         from shearbox.executors import slurm
-        try:
-            settings = slurm.load_settings(args.slurm_settings, partition=args.partition,
-                                           account=args.account, time=args.time,
-                                           setup=args.slurm_setup, sbatch_args=args.sbatch_arg)
-        except slurm.SlurmError as error:
-            raise ValueError(str(error)) from None
+        # SlurmError (a shearbox.errors type): one line
+        settings = slurm.load_settings(args.slurm_settings, partition=args.partition,
+                                       account=args.account, time=args.time,
+                                       setup=args.slurm_setup, sbatch_args=args.sbatch_arg)
     if (args.engine or _engine_name(args.source)) == "liggghts":   # [engine] or --engine
         from shearbox import liggghts
         engine = liggghts.executable()
     else:
-        engine = engine_path()   # FileNotFoundError (one line) before anything is built
+        engine = engine_path()   # MissingFileError (one line) before anything is built
     if not engine.exists():
-        raise FileNotFoundError(f"LAMMPS engine not found: {engine} (run `make setup` or set $SHEARBOX_LMP)")
+        raise MissingFileError(f"LAMMPS engine not found: {engine} (run `make setup` or set $SHEARBOX_LMP)")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)
         case, out = resolve(args.source, args.output, engine=args.engine)
@@ -133,11 +132,9 @@ def _submit(case, out, settings, args) -> int:
     """--executor slurm: submit what is neither done nor queued, print the job ids."""
     from shearbox.executors import slurm
 
-    try:
-        submitted = slurm.submit_study(case, out, settings, np_ranks=args.np,
-                                       patterns=args.tests, pack_np=args.pack_np)
-    except slurm.SlurmError as error:
-        raise ValueError(str(error)) from None
+    # SlurmError (a shearbox.errors type): one line
+    submitted = slurm.submit_study(case, out, settings, np_ranks=args.np,
+                                   patterns=args.tests, pack_np=args.pack_np)
     new = [s for s in submitted if s.new]
     kept = [s for s in submitted if not s.new]
     if kept:

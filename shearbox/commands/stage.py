@@ -24,15 +24,16 @@ def main(args: argparse.Namespace) -> int:
     import warnings
 
     from shearbox.case import TimeStepWarning
+    from shearbox.errors import UserError
     from shearbox.executors import stages
     from shearbox.study import load_run_folder
 
     if args.test and not args.stage:
-        raise ValueError("--test needs --stage compact|shear")
+        raise UserError("--test needs --stage compact|shear")
     if args.specimen and args.stage:
-        raise ValueError("--stage goes with --test (a specimen has one stage: pack)")
+        raise UserError("--stage goes with --test (a specimen has one stage: pack)")
     if args.np < 1:
-        raise ValueError(f"--np must be >= 1 (got {args.np})")
+        raise UserError(f"--np must be >= 1 (got {args.np})")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)
         case = load_run_folder(args.folder)
@@ -46,13 +47,13 @@ def main(args: argparse.Namespace) -> int:
         if args.specimen:
             spec = next((s for s in case.specimens() if s.specimen_id == args.specimen), None)
             if spec is None:
-                raise ValueError(f"{args.folder} has no specimen {args.specimen!r}")
+                raise UserError(f"{args.folder} has no specimen {args.specimen!r}")
             outcome = stages.pack(case, spec, args.folder, args.np, progress=False, log=log)
             what = f"pack {spec.specimen_id}"
         else:
             test = next((t for t in case.tests() if t.test_id == args.test), None)
             if test is None:
-                raise ValueError(f"{args.folder} has no test {args.test!r}")
+                raise UserError(f"{args.folder} has no test {args.test!r}")
             run = stages.compact if args.stage == "compact" else stages.shear
             outcome = run(case, test, args.folder, args.np, progress=False, log=log)
             what = f"{args.stage} {test.test_id}"
@@ -70,11 +71,13 @@ if __name__ == "__main__":
     # alone, without importing every other command (plots, reports) as shearbox.cli does
     import sys
 
+    from shearbox.errors import ShearboxError
+
     _parser = argparse.ArgumentParser(prog="shearbox stage", description=__doc__.splitlines()[0])
     add_arguments(_parser)
     _args = _parser.parse_args()
     try:
         sys.exit(main(_args))
-    except (ValueError, FileNotFoundError) as _error:
+    except ShearboxError as _error:   # as shearbox.cli: only the project's own errors
         print(f"shearbox stage: error: {_error}", file=sys.stderr)
         sys.exit(2)

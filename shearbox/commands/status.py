@@ -24,9 +24,12 @@ def main(args: argparse.Namespace) -> int:
     import time
 
     from shearbox import runfolder
+    from shearbox.errors import UserError
     from shearbox.executors.overview import finished, format_table, stage_rows
 
-    runfolder.read_study(args.folder)   # not a run folder: FileNotFoundError naming it
+    if args.watch is not None and not args.watch > 0:
+        raise UserError(f"--watch must be > 0 seconds (got {args.watch:g})")
+    runfolder.read_study(args.folder)   # not a run folder: MissingFileError naming it
     while True:
         rows = stage_rows(args.folder, full=args.full)
         if args.json:

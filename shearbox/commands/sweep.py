@@ -35,7 +35,10 @@ def _fmt(value, spec: str) -> str:
 
 def main(args: argparse.Namespace) -> int:
     from shearbox import sweep
+    from shearbox.errors import UserError
 
+    if args.jobs < 1:
+        raise UserError(f"--jobs must be >= 1 (got {args.jobs})")
     found = sweep.load_sweep(args.sweep_file)      # every variant checked before any runs
     names = [v.name for v in found.variants]
     if args.only:

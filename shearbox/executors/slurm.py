@@ -31,6 +31,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from shearbox import paths, runfolder, study
 from shearbox.case import Case
+from shearbox.errors import ShearboxError
 from shearbox.executors import jobs as jobfile
 from shearbox.executors.stages import specimen_folder, test_folder
 
@@ -44,7 +45,7 @@ MPIEXEC_ENV = "SHEARBOX_MPIEXEC"
 LAUNCHERS = {"mpirun": None, "srun": "srun --mpi=pmix -n {np}"}
 
 
-class SlurmError(RuntimeError):
+class SlurmError(ShearboxError, RuntimeError):
     """sbatch/squeue/scancel failed, or the settings are wrong (one line)."""
 
 
