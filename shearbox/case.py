@@ -586,6 +586,23 @@ def _check_engine(case: Case) -> None:
                 raise CaseError(src, field, h, why)
 
 
+def _check_damping(case: Case) -> None:
+    """pair granular's ``damping tsuji`` (the LAMMPS laws other than gran/distance) gives no
+    damping ratio between 0 and TSUJI_ALPHA_MIN / 2 (shearbox.laws.granular_damping): such
+    a ratio is refused here, in one line, not later by the deck writer."""
+    m, src = case.model, case.source
+    if m.engine.name != "lammps":
+        return     # LIGGGHTS: its own refusal in _check_engine
+    for field, names, h in (("packing.damping_ratio", [m.packing.law], m.packing.damping_ratio),
+                            ("shear.damping_ratio", m.study.laws, m.shear.damping_ratio)):
+        for name in names:
+            if not laws.law(name).gran_distance and 0 < 2 * h < laws.TSUJI_ALPHA_MIN:
+                raise CaseError(src, field, h,
+                                f"law {name!r} runs on pair granular, whose damping tsuji "
+                                f"gives no ratio between 0 and {laws.TSUJI_ALPHA_MIN / 2:.3g}: "
+                                "use 0 or a larger one")
+
+
 def _check_time_step(case: Case) -> list[str]:
     m, src = case.model, case.source
     m_min = case.grain_mass(m.particles.d_min_m)
@@ -653,6 +670,7 @@ def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Cas
     _check_visual(case)
     _check_normal_reading(case)
     _check_engine(case)
+    _check_damping(case)
     _check_side_walls(case)
     _check_contact_keys(case, resolved)
     found = _check_time_step(case)
