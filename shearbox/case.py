@@ -31,6 +31,7 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationE
                       model_validator)
 
 from shearbox import cost, laws, units
+from shearbox.errors import MissingFileError, ShearboxError
 from shearbox.untrusted import control_characters, shown
 from shearbox.laws import LAW_ORDER, MASS_OPTIONS, tangent_stiffness
 
@@ -54,7 +55,7 @@ PACKED_FRACTION_ESTIMATE = 0.84
 VISUAL_FRAMES = 250
 
 
-class CaseError(ValueError):
+class CaseError(ShearboxError, ValueError):
     """A bad case file: one line with file, field, value and reason."""
 
     def __init__(self, file: str | Path, field: str, value: Any, reason: str):
@@ -585,6 +586,23 @@ def _check_engine(case: Case) -> None:
                 raise CaseError(src, field, h, why)
 
 
+def _check_damping(case: Case) -> None:
+    """pair granular's ``damping tsuji`` (the LAMMPS laws other than gran/distance) gives no
+    damping ratio between 0 and TSUJI_ALPHA_MIN / 2 (shearbox.laws.granular_damping): such
+    a ratio is refused here, in one line, not later by the deck writer."""
+    m, src = case.model, case.source
+    if m.engine.name != "lammps":
+        return     # LIGGGHTS: its own refusal in _check_engine
+    for field, names, h in (("packing.damping_ratio", [m.packing.law], m.packing.damping_ratio),
+                            ("shear.damping_ratio", m.study.laws, m.shear.damping_ratio)):
+        for name in names:
+            if not laws.law(name).gran_distance and 0 < 2 * h < laws.TSUJI_ALPHA_MIN:
+                raise CaseError(src, field, h,
+                                f"law {name!r} runs on pair granular, whose damping tsuji "
+                                f"gives no ratio between 0 and {laws.TSUJI_ALPHA_MIN / 2:.3g}: "
+                                "use 0 or a larger one")
+
+
 def _check_time_step(case: Case) -> list[str]:
     m, src = case.model, case.source
     m_min = case.grain_mass(m.particles.d_min_m)
@@ -652,6 +670,7 @@ def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Cas
     _check_visual(case)
     _check_normal_reading(case)
     _check_engine(case)
+    _check_damping(case)
     _check_side_walls(case)
     _check_contact_keys(case, resolved)
     found = _check_time_step(case)
@@ -667,7 +686,7 @@ def load_case(path: str | Path, engine: str | None = None) -> Case:
     try:
         text = path.read_text()
     except FileNotFoundError:
-        raise FileNotFoundError(f"case file not found: {path}") from None
+        raise MissingFileError(f"case file not found: {path}") from None
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
