@@ -3,7 +3,7 @@
 Source: Maru, Y. and Yoshida, N. (2019), "Simulation for Compression Test of Sand by
 Distinct Element Method", Hosei University Research Center for Computing and Multimedia
 Studies, Research Report vol. 34, pp. 22-26, doi:10.15002/00022799 -- Tables 3 and 4, as
-transcribed in shared/paper/SUMMARY.md. Peak shear strength tau_f in kN/m² (= kPa) for the
+transcribed from the paper. Peak shear strength tau_f in kN/m² (= kPa) for the
 spring conversion and the distance conversion; discs 0.2-0.4 cm, box 20 cm wide, vertical
 loads 100-400 kPa; Table 3 for 1500 particles, Table 4 for 2000.
 

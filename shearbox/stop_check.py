@@ -19,7 +19,12 @@ STOP_FILE = "stop.lmp"
 
 
 def write_stop(folder: Path, met: bool) -> None:
-    (folder / STOP_FILE).write_text(f"variable        stop_met equal {1 if met else 0}\n")
+    """stop.lmp, the one line the shear deck includes after each segment
+    (templates/stop.lmp.j2)."""
+    from shearbox import templating
+
+    text = templating.environment().get_template("stop.lmp.j2").render(met=1 if met else 0)
+    (folder / STOP_FILE).write_text(text)
 
 
 def restart_files(folder: Path) -> list[tuple[int, Path]]:
