@@ -22,7 +22,7 @@ DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ mak
 # installed without their recommendations (liggghts recommends ParaView: ~170 packages)
 DEBIAN_PACKAGES_BARE := liggghts
 
-.PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 clean
+.PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 docs-maru2019-cs clean
 
 setup: system-deps engine venv
 
@@ -75,7 +75,7 @@ docs-quick: setup
 	$(VENV)/bin/shearbox report $(QUICK_DOCS) --run-command "make docs-quick  # = shearbox run cases/quick.toml -o $(QUICK_DOCS) --jobs 1"
 	rm -rf docs/quick && mkdir -p docs/quick && cp $(QUICK_DOCS)/report.md $(QUICK_DOCS)/*.png docs/quick/
 
-# docs/results/: the paper's study (docs/results/maru2019.md; several hours of one core
+# docs/results/: the paper's study (docs/results/maru2019_3mm.md; several hours of one core
 # on this machine; resumable: a finished test is never rerun). The first two cases pack
 # the seed-1 specimens; the others take them over where their packing is the same.
 MARU_CASES := maru2019_fast maru2019_fast_n2000 maru2019_fast_hertz maru2019_fast_hertz_n2000 \
@@ -93,6 +93,22 @@ docs-maru2019: setup
 	  rm -rf docs/results/$$c && mkdir -p docs/results/$$c && \
 	  cp runs/$$c/report.md runs/$$c/*.png runs/$$c/results.csv runs/$$c/phi.csv docs/results/$$c/ || exit 1; \
 	done
+
+# docs/results/maru2019.md: the study redone to the critical state (issue 11 §4; about half
+# an hour of one core a test, resumable). The Hertz/Mindlin and smooth-wall cases take the
+# specimens of maru2019_cs over; each folder's report goes to docs/results/<case>/, the
+# page's figures and tables to docs/results/maru2019_figures/.
+CS_CASES := maru2019_cs maru2019_cs_hertz maru2019_cs_smooth maru2019_power15
+docs-maru2019-cs: setup
+	for c in $(CS_CASES); do \
+	  specimens=""; [ "$$c" != maru2019_cs ] && [ -d runs/maru2019_cs/specimens ] && specimens="--specimens-from runs/maru2019_cs"; \
+	  $(VENV)/bin/shearbox run cases/$$c.toml -o runs/$$c --jobs $(JOBS) $$specimens && \
+	  $(VENV)/bin/shearbox analyze runs/$$c && \
+	  $(VENV)/bin/shearbox report runs/$$c && \
+	  rm -rf docs/results/$$c && mkdir -p docs/results/$$c && \
+	  cp runs/$$c/report.md runs/$$c/*.png runs/$$c/results.csv runs/$$c/phi.csv docs/results/$$c/ || exit 1; \
+	done
+	$(VENV)/bin/python bench/maru2019_page.py $(addprefix runs/,$(CS_CASES)) -o docs/results/maru2019_figures
 
 bench: setup
 	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" $(VENV)/bin/python bench/bench_laws.py

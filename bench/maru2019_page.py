@@ -1,4 +1,4 @@
-"""The figures and tables of docs/results/maru2019.md, from the run folders of the study
+"""The figures and tables of docs/results/maru2019.md (the study redone to the critical state), from the run folders of the study
 redone to the critical state (issue 11 §4).
 
     python bench/maru2019_page.py runs/maru2019_cs runs/maru2019_cs_hertz \

@@ -7,7 +7,7 @@ protocol): phi (eq. 10, c = 0) of every specimen
 (seed), their mean, standard deviation and 95 % t-interval, the paper's printed value and
 whether it lies inside the interval; then the size effect (phi at the larger count minus
 phi at the smaller) with a Welch t-test on the per-seed angles, and the per-load spread of
-tau_f against the paper's Tables 3-4. Prints Markdown (docs/results/maru2019.md quotes it).
+tau_f against the paper's Tables 3-4. Prints Markdown (docs/results/maru2019_3mm.md quotes it).
 Which tests and specimens count is shearbox.statistics' one rule, as in phi.csv
 (``--admit finished --strength tau_peak_kpa`` for the fixed-length 3 mm studies the
 document quotes); folders whose cases differ in more than their specimens are refused
@@ -109,7 +109,7 @@ def main(argv=None) -> int:
     ap.add_argument("--strength", default="tau_f_kpa",
                     choices=("tau_f_kpa", "tau_peak_kpa", "tau_cv_kpa"),
                     help="the strength phi is fitted on (default %(default)s; the 3 mm "
-                         "studies of docs/results/maru2019.md used tau_peak_kpa)")
+                         "studies of docs/results/maru2019_3mm.md used tau_peak_kpa)")
     args = ap.parse_args(argv)
     # pooled specimens must share one protocol, or their spread is not a seed spread:
     # shearbox.compare refuses folders whose cases differ in more than their specimens
