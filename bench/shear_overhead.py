@@ -79,6 +79,16 @@ def current_deck(test_folder: Path, scratch: Path) -> Path:
     return scratch / "in.shear"
 
 
+def section_times(log: Path) -> dict[str, float]:
+    """LAMMPS's timing breakdown of the loop (Pair, Neigh, Comm, Output, Modify, Other)."""
+    found = {}
+    for line in log.read_text().splitlines():
+        match = re.match(r"^(Pair|Neigh|Comm|Output|Modify|Other)\s*\|\s*(?:[0-9.eE+-]+\s*\|\s*)?([0-9.eE+-]+)", line)
+        if match:
+            found[match.group(1)] = float(match.group(2))
+    return found
+
+
 def loop_time(log: Path) -> float:
     match = re.search(r"Loop time of ([0-9.eE+-]+) on", log.read_text())
     if not match:
@@ -106,6 +116,7 @@ def main(argv=None) -> int:
              "baseline": physics_only(lines, BASELINE_FIXES)}
     engine = str(paths.engine_path())
     times: dict[str, list[float]] = {name: [] for name in decks}
+    sections: dict[str, list[dict[str, float]]] = {name: [] for name in decks}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         shutil.copy(source / "compacted.restart", work)
@@ -118,11 +129,24 @@ def main(argv=None) -> int:
                 subprocess.run([engine, "-in", f"in.{name}", "-log", f"log.{name}",
                                 "-screen", "none"], cwd=work, check=True)
                 times[name].append(loop_time(work / f"log.{name}"))
+                sections[name].append(section_times(work / f"log.{name}"))
     print(f"{source}: {args.steps} steps, {args.repeats} interleaved repeats, engine {engine}")
     for name, values in times.items():
         spread = ", ".join(f"{v:.3f}" for v in values)
         print(f"  {name:9s} loop time fastest {min(values):.3f} s, median "
               f"{statistics.median(values):.3f} s   ({spread})")
+    # The pair does the same work in all three decks (same specimen, same steps), but on a
+    # busy machine its time scatters more than the fixes cost; with the pair's median over
+    # every run put in for all three, what is left is the fixes' and outputs' own time.
+    pair = statistics.median(s["Pair"] for runs in sections.values() for s in runs)
+    rest = {name: statistics.median(sum(v for k, v in s.items() if k != "Pair") for s in runs)
+            for name, runs in sections.items()}
+    for name in decks:
+        print(f"  {name:9s} median time outside the pair {rest[name]:.3f} s "
+              f"(Modify {statistics.median(s.get('Modify', 0.0) for s in sections[name]):.3f} s)")
+    print(f"  the same pair time ({pair:.3f} s) in all: baseline / stage = "
+          f"{(pair + rest['baseline']) / (pair + rest['stage']):.3f}, loaded / stage = "
+          f"{(pair + rest['loaded']) / (pair + rest['stage']):.3f}")
     for label, pick in (("fastest", min), ("median", statistics.median)):
         stage = pick(times["stage"])
         print(f"  {label:7s}: baseline / stage = {pick(times['baseline']) / stage:.3f} "
