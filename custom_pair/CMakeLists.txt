@@ -1,4 +1,4 @@
-# lmp_shearbox: Debian's liblammps plus shearbox's pair style gran/distance.
+# lmp_shearbox: Debian's liblammps plus shearbox's pair style gran/distance and fix plate/load.
 #   cmake -S custom_pair -B build/custom_pair -DLAMMPS_SOURCE_DIR=<source folder>
 # LAMMPS_SOURCE_DIR is Debian's source package of the same LAMMPS version (printed by
 # custom_pair/fetch_lammps_source.sh): liblammps-dev lacks fmt/, neigh_request.h,
@@ -24,7 +24,7 @@ if(NOT EXISTS "${LAMMPS_SOURCE_DIR}/src/neigh_request.h" OR
     "pass -DLAMMPS_SOURCE_DIR=$(bash custom_pair/fetch_lammps_source.sh)")
 endif()
 
-add_executable(lmp_shearbox main.cpp pair_gran_distance.cpp)
+add_executable(lmp_shearbox main.cpp pair_gran_distance.cpp fix_plate_load.cpp)
 get_target_property(LAMMPS_INSTALLED_INCLUDES LAMMPS::lammps INTERFACE_INCLUDE_DIRECTORIES)
 # installed headers first, then the source package's for the ones Debian does not ship
 target_include_directories(lmp_shearbox PRIVATE ${LAMMPS_INSTALLED_INCLUDES}

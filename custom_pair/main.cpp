@@ -1,6 +1,6 @@
 /* ----------------------------------------------------------------------
    lmp_shearbox: the LAMMPS executable of Debian's liblammps with shearbox's
-   pair style gran/distance added. It takes exactly lmp's command line
+   pair style gran/distance and fix plate/load added. It takes exactly lmp's command line
    (-in, -var, -log, -screen, -echo, ... and MPI via mpirun).
 
    Debian's LAMMPS has no PLUGIN package, so the style is registered by
@@ -14,9 +14,11 @@
    pair_map of a help-less instance, which holds gran/distance too.
 ------------------------------------------------------------------------- */
 
+#include "fix_plate_load.h"
 #include "force.h"
 #include "input.h"
 #include "lammps.h"
+#include "modify.h"
 #include "pair_gran_distance.h"
 
 #include <mpi.h>
@@ -38,9 +40,15 @@ Pair *create_gran_distance(LAMMPS *lmp)
   return new PairGranDistance(lmp);
 }
 
+Fix *create_plate_load(LAMMPS *lmp, int narg, char **arg)
+{
+  return new FixPlateLoad(lmp, narg, arg);
+}
+
 void register_styles(LAMMPS *lammps)
 {
   (*lammps->force->pair_map)["gran/distance"] = &create_gran_distance;
+  (*lammps->modify->fix_map)["plate/load"] = &create_plate_load;
 }
 
 // ---- help ------------------------------------------------------------------
