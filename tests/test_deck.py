@@ -91,11 +91,13 @@ def test_compact_deck_loads_the_plate_with_sigma_w_t(case):
     n_plate = int(re.search(r"shared by\n# (\d+) discs", compact).group(1))
     per_disc = float(re.search(r"variable        plate_force equal (\S+?)\*", compact).group(1))
     assert per_disc * n_plate == pytest.approx(-1e5 * 0.04 * 0.01, rel=1e-12)
-    assert "fix             load plate aveforce NULL v_plate_force NULL" in compact
+    # fix plate/load: integrated, held in x, the ramped load shared (custom_pair/README.md)
+    assert "fix             plate plate plate/load v_plate_force" in compact
     assert "(time<0.005)*time/0.005+(time>=0.005)" in compact   # the ramp, default 5 ms
-    assert "fix             hold plate setforce 0.0 NULL 0.0" in compact
-    assert compact.index("fix             hold") < compact.index("fix             load")
-    assert "variable        fy_plate equal f_load[2]" in compact
+    commands = [line for line in compact.splitlines() if not line.startswith("#")]
+    assert not any("aveforce" in line or "setforce" in line for line in commands)
+    assert "variable        fy_plate equal f_plate[2]" in compact
+    assert "variable        fx_upper equal -(c_f_upper+f_plate[1])" in compact
     assert "variable        fx_box equal -c_f_lower" in compact
     assert "write_restart   compacted.restart.part" in compact
     assert "fix             gravity grains gravity 9.81" in compact
@@ -118,7 +120,8 @@ def test_shear_deck(case):
     assert "run             ${segment_end} upto pre no post no" in shear
     assert "variable        restart_in index compacted.restart" in shear
     assert "read_restart    ${restart_in}" in shear and "reset_timestep 0" in shear
-    assert "aveforce NULL" in shear
+    load = -2e5 * 0.04 * 0.01 / int(re.search(r"shared by\n# (\d+) discs", decks_of(case, "spring", 2e5)[0]).group(1))
+    assert f"fix             plate plate plate/load {load!r}" in shear
     assert "append shear.raw" in shear and "title \"# step time_s disp_m" in shear
     # the spring law runs on gran/distance: its contact and sliding counts
     assert "compute         pairout all pair gran/distance" in shear and "${sliding}" in shear
