@@ -168,8 +168,8 @@ def phi_figure(strict, flagged, colours, level=0.95):
     ax.set_xticks(range(len(laws)), laws, fontsize=7)
     ax.set_xlim(-0.5, len(laws) - 0.5)
     ax.set_ylabel("φ_cv per specimen [deg]")
-    ax.set_title("φ_cv per specimen, every load sheared to its end (filled: stop rule met; "
-                 "open: hard-limit tests included); black: mean ± t interval", fontsize=7)
+    ax.set_title("φ_cv per specimen, every load sheared to its end\n(filled: stop rule met; "
+                 "open: hard-limit tests included; black: mean ± 95 % t interval)", fontsize=8)
     figure.tight_layout()
     return figure
 

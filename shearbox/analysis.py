@@ -319,7 +319,11 @@ def usable_tests(group: pd.DataFrame, settings: Settings = Settings()) -> tuple[
     unfinished = state == strength.UNFINISHED
     incomplete = ~group["complete"].astype(bool)
     keep = statistics.usable(group, admitted(settings), "tau_f_kpa")
+    # tests that would enter but belong to a specimen without steady strength elsewhere
+    alone = statistics.usable(group.assign(strength_state=state.where(~no_strength, "")),
+                              admitted(settings), "tau_f_kpa")
     counts = {"no_steady_strength": int(no_strength.sum()),
+              "of_strengthless_specimens": int((alone & ~keep & ~no_strength).sum()),
               "unfinished": 0 if settings.include_incomplete else int((unfinished & ~incomplete).sum()),
               "incomplete": 0 if settings.include_incomplete else int(incomplete.sum())}
     return group[keep.to_numpy()], counts
@@ -336,6 +340,10 @@ def friction_angles(results: pd.DataFrame, settings: Settings = Settings()) -> p
         if counts["no_steady_strength"]:
             notes.append(f"{counts['no_steady_strength']} test(s) without steady strength "
                          "kept out")
+        if counts["of_strengthless_specimens"]:
+            notes.append(f"{counts['of_strengthless_specimens']} more test(s) of the same "
+                         "specimen(s) kept out (a specimen without steady strength at one "
+                         "load has no envelope)")
         if counts["unfinished"]:
             notes.append(f"{counts['unfinished']} test(s) that reached the hard limit before "
                          "the stop rule excluded")

@@ -182,13 +182,22 @@ def usable(results: pd.DataFrame, admit: str = "critical_state",
     - ``"any"``: incomplete tests too (``--include-incomplete``; a partial curve's peak
       is a lower bound).
     Whatever ``admit`` says, a test without steady strength never enters, nor one whose
-    ``value`` is not a finite number."""
+    ``value`` is not a finite number, nor any test of a specimen that has no steady
+    strength under the same law at some load: a specimen whose τ does not settle at one
+    load has no envelope, and the loads where it happened to settle would fit it one
+    (a single 400 kPa test of the distance law gave 31.6°)."""
     if admit not in ADMIT:
         raise ValueError(f"admit must be one of {', '.join(ADMIT)}, got {admit!r}")
     state = results["strength_state"].astype(str) if "strength_state" in results \
         else pd.Series("", index=results.index)
     finite = np.isfinite(pd.to_numeric(results[value], errors="coerce").to_numpy(float))
     keep = pd.Series(finite, index=results.index) & (state != strength.NO_STEADY_STRENGTH)
+    strengthless = state == strength.NO_STEADY_STRENGTH
+    if strengthless.any() and {"n_particles", "seed"} <= set(results.columns):
+        group = specimen_key(results)
+        if "law" in results.columns:
+            group = results["law"].astype(str) + "/" + group
+        keep &= ~group.isin(set(group[strengthless]))
     complete = results["complete"].astype(bool)
     if admit == "critical_state":
         keep &= complete & (state == strength.CRITICAL_STATE)

@@ -87,12 +87,21 @@ def _results(rows):
 def test_usable_tests_under_each_admission():
     results = _results([(1, 100.0, 40.0, "critical_state"), (1, 200.0, 80.0, "unfinished"),
                         (1, 300.0, 100.0, "incomplete"),
-                        (1, 400.0, math.nan, "no_steady_strength")])
+                        (2, 400.0, math.nan, "no_steady_strength")])
     assert list(statistics.usable(results)) == [True, False, False, False]
     assert list(statistics.usable(results, "finished")) == [True, True, False, False]
     assert list(statistics.usable(results, "any")) == [True, True, True, False]
     with pytest.raises(ValueError, match="admit"):
         statistics.usable(results, "all")
+
+
+def test_a_specimen_without_steady_strength_at_one_load_gives_no_test_to_a_fit():
+    results = _results([(1, 100.0, 16.0, "unfinished"), (1, 200.0, -5.0, "no_steady_strength"),
+                        (1, 400.0, 246.0, "critical_state"),     # would fit phi = 31.6 deg
+                        (2, 100.0, 38.0, "critical_state"), (2, 400.0, 139.0, "critical_state")])
+    other_law = results.iloc[[2]].assign(law="spring_builtin")   # same seed, another law
+    both = pd.concat([results, other_law], ignore_index=True)
+    assert list(statistics.usable(both, "any")) == [False, False, False, True, True, True]
 
 
 def test_a_specimen_counts_only_with_a_usable_test_at_every_load():
