@@ -56,8 +56,13 @@ def load(folders: list[Path]) -> tuple[pd.DataFrame, dict[tuple[str, str], pd.Da
     runs_of_law = results.groupby("law")["run"].nunique()
     results["series"] = [law if runs_of_law[law] == 1 else f"{law} [{run}]"
                          for law, run in zip(results["law"], results["run"])]
-    sheared = results["n_samples"].fillna(0).astype(int) > 0
-    return results[sheared].reset_index(drop=True), curves
+    return results, curves
+
+
+def sheared_only(results: pd.DataFrame) -> pd.DataFrame:
+    """The tests with a shear series (for the curves and the test table; the statistics
+    take every test, so that a load not yet sheared still counts as missing)."""
+    return results[results["n_samples"].fillna(0).astype(int) > 0].reset_index(drop=True)
 
 
 def specimen_phis(results: pd.DataFrame, admit: str) -> tuple[pd.DataFrame, list[str]]:
@@ -189,11 +194,12 @@ def main(argv=None) -> int:
     parser.add_argument("folders", nargs="+", type=Path)
     parser.add_argument("-o", "--output", type=Path, required=True)
     args = parser.parse_args(argv)
-    results, curves = load(args.folders)
+    every, curves = load(args.folders)
+    results = sheared_only(every)
     args.output.mkdir(parents=True, exist_ok=True)
     colours = plots.law_colours(sorted(results["series"].unique()))
-    strict, strict_out = specimen_phis(results, "critical_state")
-    flagged, flagged_out = specimen_phis(results, "finished")
+    strict, strict_out = specimen_phis(every, "critical_state")
+    flagged, flagged_out = specimen_phis(every, "finished")
     for name, figure in (("tau_displacement.png", tau_figure(results, curves, colours)),
                          ("envelopes.png", envelope_figure(results, colours)),
                          ("phi_per_specimen.png", phi_figure(strict, flagged, colours))):
