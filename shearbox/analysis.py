@@ -319,11 +319,13 @@ def usable_tests(group: pd.DataFrame, settings: Settings = Settings()) -> tuple[
     unfinished = state == strength.UNFINISHED
     incomplete = ~group["complete"].astype(bool)
     keep = statistics.usable(group, admitted(settings), "tau_f_kpa")
-    # tests that would enter but belong to a specimen without steady strength elsewhere
-    alone = statistics.usable(group.assign(strength_state=state.where(~no_strength, "")),
-                              admitted(settings), "tau_f_kpa")
+    # the other tests of a specimen without steady strength at some load, where nothing
+    # else keeps them out
+    companions = statistics.of_strengthless_specimen(group) & ~no_strength
+    if not settings.include_incomplete:
+        companions &= ~(unfinished | incomplete)
     counts = {"no_steady_strength": int(no_strength.sum()),
-              "of_strengthless_specimens": int((alone & ~keep & ~no_strength).sum()),
+              "of_strengthless_specimens": int(companions.sum()),
               "unfinished": 0 if settings.include_incomplete else int((unfinished & ~incomplete).sum()),
               "incomplete": 0 if settings.include_incomplete else int(incomplete.sum())}
     return group[keep.to_numpy()], counts

@@ -191,13 +191,7 @@ def usable(results: pd.DataFrame, admit: str = "critical_state",
     state = results["strength_state"].astype(str) if "strength_state" in results \
         else pd.Series("", index=results.index)
     finite = np.isfinite(pd.to_numeric(results[value], errors="coerce").to_numpy(float))
-    keep = pd.Series(finite, index=results.index) & (state != strength.NO_STEADY_STRENGTH)
-    strengthless = state == strength.NO_STEADY_STRENGTH
-    if strengthless.any() and {"n_particles", "seed"} <= set(results.columns):
-        group = specimen_key(results)
-        if "law" in results.columns:
-            group = results["law"].astype(str) + "/" + group
-        keep &= ~group.isin(set(group[strengthless]))
+    keep = pd.Series(finite, index=results.index) & ~of_strengthless_specimen(results)
     complete = results["complete"].astype(bool)
     if admit == "critical_state":
         keep &= complete & (state == strength.CRITICAL_STATE)
@@ -207,6 +201,20 @@ def usable(results: pd.DataFrame, admit: str = "critical_state",
 
 
 # --------------------------------------------------------------------------- per specimen
+
+
+def of_strengthless_specimen(results: pd.DataFrame) -> pd.Series:
+    """Whether each test is without steady strength or belongs to a specimen that, under
+    the same law, has no steady strength at some load (see :func:`usable`)."""
+    state = results["strength_state"].astype(str) if "strength_state" in results \
+        else pd.Series("", index=results.index)
+    strengthless = state == strength.NO_STEADY_STRENGTH
+    if not strengthless.any() or not {"n_particles", "seed"} <= set(results.columns):
+        return strengthless
+    group = specimen_key(results)
+    if "law" in results.columns:
+        group = results["law"].astype(str) + "/" + group
+    return group.isin(set(group[strengthless]))
 
 
 def specimen_key(results: pd.DataFrame) -> pd.Series:
