@@ -552,16 +552,23 @@ def resolve(source: Path, out_dir: Path | None, engine: str | None = None) -> tu
         return case, source
     case = load_case(source, engine=engine)
     default_name = case.model.study.name
-    if engine is not None and engine != _engine_in_file(source):
+    if engine is not None and engine != named_engine(source):
         default_name = f"{default_name}-{engine}"
     target = Path(out_dir) if out_dir is not None else Path("runs") / default_name
     build(case, target)
     return case, target
 
-
-def _engine_in_file(path: Path) -> str:
-    """The engine a case file names itself (lammps unless its [engine] table says otherwise)."""
+def named_engine(source: Path) -> str:
+    """The engine a case file or run folder names ("lammps" unless its [engine] table says
+    otherwise; an unreadable source is left to :func:`resolve` to report)."""
     import tomllib
 
-    table = tomllib.loads(Path(path).read_text()).get("engine", {})
-    return str(table.get("name", "lammps")) if isinstance(table, dict) else "lammps"
+    source = Path(source)
+    try:
+        if source.is_dir():
+            data = runfolder.read_case_data(source)
+        else:
+            data = tomllib.loads(source.read_text())
+        return str(data.get("engine", {}).get("name", "lammps"))
+    except (OSError, ValueError, AttributeError):
+        return "lammps"

@@ -47,24 +47,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "packing deck is this case's (repeatable)")
 
 
-def _engine_name(source) -> str:
-    """The engine a case file or run folder names ("lammps" unless its [engine] table says
-    otherwise; an unreadable source is left to resolve() to report)."""
-    import tomllib
-
-    from shearbox import runfolder
-
-    source = Path(source)
-    try:
-        if source.is_dir():
-            data = runfolder.read_case_data(source)
-        else:
-            data = tomllib.loads(source.read_text())
-        return str(data.get("engine", {}).get("name", "lammps"))
-    except (OSError, ValueError, AttributeError):
-        return "lammps"
-
-
 def main(args: argparse.Namespace) -> int:
     import time
     import warnings
@@ -72,7 +54,7 @@ def main(args: argparse.Namespace) -> int:
     from shearbox.case import TimeStepWarning
     from shearbox.errors import MissingFileError, UserError
     from shearbox.executors.local import default_jobs, run_study
-    from shearbox.study import adopt_specimens, resolve
+    from shearbox.study import adopt_specimens, named_engine, resolve
 
     from shearbox.paths import engine_path
 
@@ -88,7 +70,7 @@ def main(args: argparse.Namespace) -> int:
         settings = slurm.load_settings(args.slurm_settings, partition=args.partition,
                                        account=args.account, time=args.time,
                                        setup=args.slurm_setup, sbatch_args=args.sbatch_arg)
-    if (args.engine or _engine_name(args.source)) == "liggghts":   # [engine] or --engine
+    if (args.engine or named_engine(args.source)) == "liggghts":   # [engine] or --engine
         from shearbox import liggghts
         engine = liggghts.executable()
     else:
