@@ -35,7 +35,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from shearbox import analysis, paper, plots, statistics, strength  # noqa: E402
+from shearbox import analysis, paper, plots, report, statistics, strength  # noqa: E402
 
 LINE_STYLES = ["-", "--", ":", "-."]
 
@@ -179,14 +179,9 @@ def phi_figure(strict, flagged, colours, level=0.95):
     return figure
 
 
-def markdown(frame: pd.DataFrame, digits: int = 1) -> str:
-    def cell(value):
-        if isinstance(value, float):
-            return "–" if not math.isfinite(value) else f"{value:.{digits}f}"
-        return str(value)
-    lines = ["| " + " | ".join(frame.columns) + " |", "|" + "---|" * len(frame.columns)]
-    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
-    return "\n".join(lines)
+def markdown(frame: pd.DataFrame) -> str:
+    """A pipe table with one decimal (shearbox.report's cells and table)."""
+    return report.markdown_table(frame.map(report._fmt))
 
 
 def main(argv=None) -> int:
