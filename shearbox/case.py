@@ -190,6 +190,10 @@ class PackingTable(_Table):
     damping_ratio: Ratio = 1.0        # Table 1: h while pouring
     gravity_m_s2: Acceleration = 9.81
     dt_s: Time | None = None          # default: time.dt_s
+    # kn and ks while pouring, as a fraction of [contact]'s: gravity loads a contact by
+    # ~1e-9 of k_n d, so the pour is in the rigid-grain limit at either stiffness, and a
+    # softer contact takes a longer step (1/16: 4x; docs/method.md, bench/packing_speed.py)
+    stiffness_scale: PositiveRatio = 1.0
     fill_fraction: Fraction = 0.40    # area fraction of the random initial cloud
     ke_ratio: PositiveRatio = 1e-4    # settled: KE per grain / (m50 g d50) below this ...
     min_time_s: Time = 0.05           # ... after at least this long ...
@@ -372,11 +376,20 @@ class Case:
             # the default engine is left out, so that the resolved case (case.json) and
             # its digest of every LAMMPS study stay what they were before [engine] existed
             del data["engine"]
+        for (table, key), default in ADDED_LATER.items():
+            if data.get(table, {}).get(key) == default:
+                del data[table][key]
         return data
 
     def digest(self) -> str:
         text = json.dumps(self.to_dict(), sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()
+
+
+#: keys added after run folders existed, left out of the resolved case (case.json) and its
+#: digest while they hold their default (which is what the older folders ran), so that
+#: those folders stay the same study
+ADDED_LATER: dict[tuple[str, str], object] = {("packing", "stiffness_scale"): 1.0}
 
 
 def working_force_n(case: Case) -> float:
@@ -386,12 +399,13 @@ def working_force_n(case: Case) -> float:
     return max(m.study.normal_stresses_pa) * case.d50_m * m.particles.thickness_m
 
 
-def dt_stiffness(case: Case) -> float:
+def dt_stiffness(case: Case, scale: float = 1.0) -> float:
     """The normal stiffness the time-step checks use [N/m]: k_n (linear), or under
-    power15 the tangent stiffness 1.5 k_n^(2/3) F^(1/3) at :func:`working_force_n`."""
+    power15 the tangent stiffness 1.5 k_n^(2/3) F^(1/3) at :func:`working_force_n`;
+    ``scale`` multiplies k_n first (the pour's packing.stiffness_scale)."""
     c = case.model.contact
     force = working_force_n(case) if c.normal_reading == "power15" else None
-    return tangent_stiffness(c.kn_n_per_m, c.normal_reading, force)
+    return tangent_stiffness(scale * c.kn_n_per_m, c.normal_reading, force)
 
 
 def dt_figures(dt_s: float, m_min_kg: float, kn: float) -> dict[str, float]:
@@ -484,12 +498,13 @@ def damped_limit(h: float) -> float:
     return 2.0 * (math.sqrt(1.0 + h * h) - h)
 
 
-def _beyond_the_map(ratio: float, names: list[str]) -> str:
-    """The laws (with their limits) whose stability-map limit (their record's
-    stable_dt_ratio) the ratio passes; 1 % slack, the map's steps being rounded (7.3e-7 s
-    is ratio 0.80006)."""
-    return ", ".join(f"{name} ({laws.law(name).stable_dt_ratio:g})" for name in names
-                     if ratio > 1.01 * laws.law(name).stable_dt_ratio)
+def _beyond_the_map(ratio: float, names: list[str], reading: str) -> str:
+    """The laws (with their limits) whose stability-map limit under the normal reading
+    (their record's stable_ratio) the ratio passes; 1 % slack, the map's steps being
+    rounded (7.3e-7 s is ratio 0.80006)."""
+    limits = {name: laws.law(name).stable_ratio(reading) for name in names}
+    return ", ".join(f"{name} ({limit:g})" for name, limit in limits.items()
+                     if limit is not None and ratio > 1.01 * limit)
 
 
 def _check_normal_reading(case: Case) -> None:
@@ -609,17 +624,17 @@ def _check_time_step(case: Case) -> list[str]:
     found = []
     h_test = max(m.compaction.damping_ratio, m.shear.damping_ratio)
     # each step against the stability map of the laws it runs with
-    checks = [("time.dt_s", m.time.dt_s, h_test, "compaction and shear", m.study.laws),
+    checks = [("time.dt_s", m.time.dt_s, h_test, "compaction and shear", m.study.laws, 1.0),
               ("packing.dt_s", case.packing_dt_s, m.packing.damping_ratio, "packing",
-               [m.packing.law])]
-    stiffness = dt_stiffness(case)
-    if m.contact.normal_reading == "power15":
-        # the packing check uses the same (largest) working force: stiffer than its own
-        kn_text = (f"kn = tangent stiffness {stiffness:.3g} N/m of the power15 law at the "
-                   f"working force {working_force_n(case):.3g} N")
-    else:
-        kn_text = ""
-    for field, dt, h, stages, names in checks:
+               [m.packing.law], m.packing.stiffness_scale)]
+    for field, dt, h, stages, names, scale in checks:
+        stiffness = dt_stiffness(case, scale)
+        if m.contact.normal_reading == "power15":
+            # the packing check uses the same (largest) working force: stiffer than its own
+            kn_text = (f"kn = tangent stiffness {stiffness:.3g} N/m of the power15 law at the "
+                       f"working force {working_force_n(case):.3g} N")
+        else:
+            kn_text = f"kn = {stiffness:.3g} N/m, packing.stiffness_scale = {scale:g}" if scale != 1.0 else ""
         fig = dt_figures(dt, m_min, stiffness)
         text = (f"dt/sqrt(m_min/kn) = {fig['dt_ratio']:.3g}"
                 + (f" ({kn_text})" if kn_text else "")
@@ -634,7 +649,7 @@ def _check_time_step(case: Case) -> list[str]:
             found.append(f"{src}: {field} = {dt!r}: {text}; with damping ratio {h} ({stages}) "
                          f"omega dt = {omega_dt:.3g} exceeds the damped stability limit "
                          f"{damped_limit(h):.3g}: expect a blow-up")
-        elif beyond := _beyond_the_map(fig["dt_ratio"], names):
+        elif beyond := _beyond_the_map(fig["dt_ratio"], names, m.contact.normal_reading):
             found.append(f"{src}: {field} = {dt!r}: {text}: beyond the largest stable ratio "
                          f"of the stability map for {beyond} (docs/stability.md): expect "
                          "grains that never come to rest and chattering contacts")

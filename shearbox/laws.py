@@ -166,8 +166,11 @@ class Law:
         compute contact/atom and the sliding fraction is not known.
     stable_dt_ratio: the largest dt / sqrt(m_min/kn) at which it passed every check of the
         stability map at every size tried (docs/stability.md; the figures behind each
-        are in the comment above :data:`LAWS`).
+        are in the comment above :data:`LAWS`), under the linear reading.
         A case or a run beyond it is warned about.
+    stable_dt_ratio_power15: the same under normal_reading "power15", kn being the tangent
+        stiffness at the working force (None for the laws that refuse power15);
+        :meth:`stable_ratio` picks the one of a reading.
     paper_method: the paper's column (Maru & Yoshida 2019, Tables 3-4) it is set beside,
         "spring" or "distance"; None: no counterpart (shearbox.paper).
     options: the ContactSpec options that act under it; the others are refused, not
@@ -192,6 +195,11 @@ class Law:
     normal_readings: tuple[str, ...] = ("linear",)
     linear_only_because: str | None = None
     engines: Mapping[str, str] = field(default_factory=dict)
+    stable_dt_ratio_power15: float | None = None
+
+    def stable_ratio(self, normal_reading: str = "linear") -> float | None:
+        """The stability map's limit under a normal reading (None: not mapped)."""
+        return self.stable_dt_ratio_power15 if normal_reading == "power15" else self.stable_dt_ratio
 
     @property
     def gran_distance(self) -> bool:
@@ -218,9 +226,11 @@ class Law:
 # 0.4 and lost atoms at 0.44 (100 kPa, the plate's first impact). The spring figures were
 # measured on pair granular (now ``spring_builtin``); ``spring`` (gran/distance) has the
 # same normal law and the same tangential spring up to the differences in
-# custom_pair/README.md and keeps that limit until it is re-measured. Under
-# normal_reading "power15" the ratio uses the tangent stiffness at the working force
-# (:func:`tangent_stiffness`).
+# custom_pair/README.md; the map made again on it (2026-12-16) gave both 0.8, so it
+# keeps the full-size 0.75. Under normal_reading "power15" the ratio uses the tangent
+# stiffness at the working force (:func:`tangent_stiffness`), and the map gave spring
+# 0.65 and distance 0.2 (stable_dt_ratio_power15; not rerun at full size, where the
+# paper's own step, ratio 0.16-0.20, ran clean for the spring law).
 
 _GRAN_DISTANCE_OPTIONS = frozenset({"smooth_group", "cohesion_n"})
 _GRANULAR_OPTIONS = frozenset({"reference_mass_kg"})
@@ -237,6 +247,7 @@ LAWS: Mapping[str, Law] = MappingProxyType({law.name: law for law in (
         style="gran/distance", template="gran_distance.lmp.j2", tangential="spring",
         history=True, static_friction=True, pair_output=True, stable_dt_ratio=0.75,
         paper_method="spring", options=_GRAN_DISTANCE_OPTIONS, normal_readings=NORMAL_READINGS,
+        stable_dt_ratio_power15=0.65,
         engines={LAMMPS: "gran/distance tangential spring", "liggghts": _LIGGGHTS_SPRING}),
     Law(name="spring_builtin",
         note="incremental Cundall-Strack spring with a Coulomb cap, pair granular",
@@ -257,7 +268,7 @@ LAWS: Mapping[str, Law] = MappingProxyType({law.name: law for law in (
         history=False, static_friction=False, pair_output=True, stable_dt_ratio=0.8,
         paper_method="distance",
         options=_GRAN_DISTANCE_OPTIONS | {"mass", "xi", "wall_group"},
-        normal_readings=NORMAL_READINGS,
+        normal_readings=NORMAL_READINGS, stable_dt_ratio_power15=0.2,
         engines={LAMMPS: "gran/distance tangential distance"}),
     Law(name="hertz_mindlin",
         note="Hertz/Mindlin matched to kn, ks at the working force, pair granular",

@@ -92,6 +92,29 @@ def test_time_step_warning_follows_each_laws_stable_ratio():
             "damped stability limit" in " ".join(beyond.warnings), (name, beyond.warnings)
 
 
+def test_under_power15_the_warning_follows_the_power15_map():
+    """Under normal_reading power15 the limits are the records' stable_dt_ratio_power15,
+    on the ratio with the tangent stiffness at sigma_max d50 t, computed here by hand."""
+    from shearbox.laws import law
+    spring15, distance15 = (law("spring").stable_dt_ratio_power15,
+                            law("distance").stable_dt_ratio_power15)
+    assert distance15 < spring15 < law("spring").stable_dt_ratio
+    m_min = 2650 * 0.01 * math.pi * 0.001**2
+    force = 2e5 * 0.003 * 0.01                       # sigma_max d50 t (d50 of 2-4 mm)
+    k_tan = 1.5 * 1e9 ** (2 / 3) * force ** (1 / 3)  # dF/d(delta) of F = kn delta^1.5
+    ratio = 0.5 * (spring15 + distance15)            # inside spring's map, beyond distance's
+    raw = {"study": {"laws": ["spring", "distance"], "normal_stresses_pa": [1e5, 2e5]},
+           "contact": {"normal_reading": "power15", "kn_n_per_m": 1e9, "ks_n_per_m": 2.5e8},
+           "packing": {"dt_s": 2e-7},
+           "time": {"dt_s": ratio * math.sqrt(m_min / k_tan)}}
+    text = " ".join(quiet_parse(raw).warnings)
+    assert f"distance ({distance15:g})" in text and "spring (" not in text
+    assert f"{ratio:.3g}" in text
+    # the same ratio under the linear reading is inside both laws' maps
+    linear = {**raw, "contact": {}, "time": {"dt_s": ratio * math.sqrt(m_min / 1e8)}}
+    assert not quiet_parse(linear).warnings
+
+
 def test_packing_time_step_is_judged_by_the_packing_law():
     from shearbox.laws import law
     m_min = 2650 * 0.01 * math.pi * 0.001**2
