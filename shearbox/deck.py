@@ -157,7 +157,12 @@ def packing_contact_spec(case: Case, n: int) -> ContactSpec:
                                            * phi * m.box.width_m)
     stress = m.particles.density_kg_m3 * phi * m.packing.gravity_m_s2 * height / 2
     force = stress * case.d50_m * m.particles.thickness_m
-    return contact_spec(case, m.packing.law, m.packing.damping_ratio, force)
+    spec = contact_spec(case, m.packing.law, m.packing.damping_ratio, force)
+    scale = m.packing.stiffness_scale
+    if scale == 1.0:
+        return spec
+    return dataclasses.replace(spec, kn_n_per_m=scale * spec.kn_n_per_m,
+                               ks_n_per_m=scale * spec.ks_n_per_m)
 
 
 def _common(case: Case, spec: ContactSpec, dt: float, n: int, gravity: float) -> dict:

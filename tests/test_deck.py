@@ -85,6 +85,30 @@ def test_pack_deck(case):
     assert "dump" not in text
 
 
+def test_a_softer_pour_scales_only_the_packing_stiffnesses():
+    """packing.stiffness_scale: kn and ks of the pour's pair style times the scale; the
+    compaction and shear decks keep the contact's own; the packing's time-step check is
+    against the softer contact (a step 4x longer at 1/16 warns no more than the case's)."""
+    soft = {**SMALL, "study": {**SMALL["study"], "laws": ["spring"]},
+            "packing": {"dt_s": 8e-7, "stiffness_scale": 1 / 16}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TimeStepWarning)     # 8e-7 s at kn/16: no warning
+        case = parse_case(soft, "soft.toml")
+    pack = deck.render("pack.lmp.j2", deck.pack_context(case, case.specimens()[0]))
+    words = next(line for line in pack.splitlines() if line.startswith("pair_style")).split()
+    assert (float(words[2]), float(words[3])) == (1e8 / 16, 2.5e7 / 16)
+    assert "timestep        8e-07" in pack
+    compact, shear, _ = decks_of(case, "spring")
+    for text in (compact, shear):
+        words = next(line for line in text.splitlines() if line.startswith("pair_style")).split()
+        assert (float(words[2]), float(words[3])) == (1e8, 2.5e7)
+    # the same step at the full stiffness: omega dt = sqrt(2) x 8e-7 / sqrt(m_min/kn) = 1.6
+    # is beyond the damped limit at h = 1 (0.83), and the case is warned
+    stiff = {**soft, "packing": {"dt_s": 8e-7}}
+    with pytest.warns(TimeStepWarning, match="packing.dt_s"):
+        parse_case(stiff, "stiff.toml")
+
+
 def test_compact_deck_loads_the_plate_with_sigma_w_t(case):
     compact, _, test = decks_of(case, "spring")
     assert "{{" not in compact and "{%" not in compact

@@ -1,0 +1,166 @@
+"""Packing at a softer contact: the pour's wall time and the packed state, side by side.
+
+    python bench/packing_speed.py cases/maru2019_cs.toml --seeds 1 2 3 --scale 0.0625 --compact -o /tmp/packing_speed
+
+For each seed it pours the case's specimen twice, interleaved (the order alternates from
+seed to seed, so that a change in the machine's load falls on both): as the case says,
+and with packing.stiffness_scale = SCALE and packing.dt_s = the case's / sqrt(SCALE) (the
+same omega dt, so the same distance from the damped stability limit at h = 1). Then it
+prints the wall and loop times, their ratio, and the packed state of each pour: the
+area fraction of a band of the bed clear of its bottom and its surface, the coordination
+number (shearbox.microstructure), and their mean and spread over the seeds, with Welch's
+test of the difference. Why a softer pour does not change the packed state: gravity loads
+a contact by F ~ rho g H d t (~0.06 N at the bottom of a 7 cm bed), an overlap of
+F/k_n ~ 1e-9 m at k_n = 1e8 N/m and ~1e-8 m at k_n/16, both ~1e-6 of a diameter: the
+grains are rigid either way; in impacts the overlap is v sqrt(m/k) ~ 1e-6 m, 0.1 % of d."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import sys
+import time
+import tomllib
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from shearbox import microstructure, study  # noqa: E402
+from shearbox.case import parse_case  # noqa: E402
+from shearbox.readers import read_data_file  # noqa: E402
+from shearbox.report import markdown_table  # noqa: E402
+
+GRAIN = 1
+
+
+def disc_area_below(offset: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """Area of a disc below the line y = y_centre + offset (offset clipped to [-r, r])."""
+    t = np.clip(offset, -radius, radius)
+    return radius**2 * np.arccos(-t / radius) + t * np.sqrt(radius**2 - t**2)
+
+
+def band_area_fraction(atoms: pd.DataFrame, width_m: float, y_lo: float, y_hi: float) -> float:
+    """The grains' area inside the band y_lo < y < y_hi over the band's area W (y_hi - y_lo)."""
+    grains = atoms[atoms["type"].to_numpy(int) == GRAIN]
+    y = grains["y_m"].to_numpy(float)
+    r = grains["diameter_m"].to_numpy(float) / 2
+    inside = disc_area_below(y_hi - y, r) - disc_area_below(y_lo - y, r)
+    return float(inside.sum() / (width_m * (y_hi - y_lo)))
+
+
+def packed_state(path: Path, width_m: float, d_max_m: float) -> dict[str, float]:
+    """Area fraction of the band from 3 d_max above the bottom's face (y = 0) to 3 d_max
+    below the bed's highest grain top, and the coordination number of the whole bed."""
+    atoms = read_data_file(path).atoms
+    grains = atoms[atoms["type"].to_numpy(int) == GRAIN]
+    top = float((grains["y_m"] + grains["diameter_m"] / 2).max())
+    return {"area_fraction_band": band_area_fraction(atoms, width_m, 3 * d_max_m, top - 3 * d_max_m),
+            "coordination": microstructure.coordination_number(atoms),
+            "bed_top_m": top}
+
+
+def loop_time_s(log: Path) -> float:
+    found = re.findall(r"Loop time of ([0-9.eE+-]+) on", log.read_text()) if log.exists() else []
+    return float(found[-1]) if found else math.nan
+
+
+def pour(base: dict, source: str, seed: int, label: str, packing: dict, out: Path,
+         compact: bool) -> dict:
+    raw = {table: dict(values) if isinstance(values, dict) else values
+           for table, values in base.items()}
+    raw["study"] = {**raw["study"], "name": f"packing_{label}", "seeds": [seed],
+                    "sizes": raw["study"]["sizes"][:1],
+                    "normal_stresses_pa": raw["study"]["normal_stresses_pa"][:1]}
+    raw["packing"] = {**raw.get("packing", {}), **packing}
+    raw["output"] = {**raw.get("output", {}), "visual_tests": []}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        case = parse_case(raw, source)
+    folder = out / f"{label}-s{seed}"
+    study.build(case, folder)
+    (spec,) = case.specimens()
+    start = time.monotonic()
+    outcome = study.pack_specimen(case, spec, folder)
+    wall = time.monotonic() - start
+    row = {"variant": label, "seed": seed, "ok": outcome.ok, "wall_s": wall}
+    specimen = folder / "specimens" / spec.specimen_id
+    row["loop_s"] = loop_time_s(specimen / "log.pack")
+    if outcome.ok:
+        row.update(packed_state(specimen / "packed.data", case.model.box.width_m,
+                                case.model.particles.d_max_m))
+    else:
+        row["message"] = outcome.message.splitlines()[0]
+    print(f"  {label:>8} seed {seed}: {'settled' if outcome.ok else 'FAILED'}, wall {wall:.1f} s, "
+          f"loop {row['loop_s']:.1f} s", flush=True)
+    if outcome.ok and compact:
+        # the state a test starts from: the pour compacted under the study's first load, at
+        # the test's own (full) stiffness, exactly as `shearbox run` does it
+        test = case.tests()[0]
+        compacted = study.run_compaction(case, test, folder)
+        row["compacted"] = compacted.ok
+        if compacted.ok:
+            atoms = read_data_file(folder / "tests" / test.test_id / "compacted.data").atoms
+            state = microstructure.describe(atoms, case.model.box.width_m)
+            row["area_fraction_compacted"] = state["area_fraction"]
+            row["coordination_compacted"] = state["coordination"]
+    return row
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("case", type=Path)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--scale", type=float, default=1 / 16)
+    parser.add_argument("--compact", action="store_true",
+                        help="also compact each pour under the study's first load and "
+                             "compare the compacted states")
+    parser.add_argument("-o", "--output", type=Path, required=True)
+    args = parser.parse_args(argv)
+    base = tomllib.loads(args.case.read_text())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        dt0 = parse_case(base, str(args.case)).packing_dt_s
+    variants = {"case": {"stiffness_scale": 1.0, "dt_s": dt0},
+                "soft": {"stiffness_scale": args.scale, "dt_s": dt0 / math.sqrt(args.scale)}}
+    print(f"case: packing.dt_s = {dt0:g}; soft: stiffness_scale = {args.scale:g}, "
+          f"dt_s = {variants['soft']['dt_s']:g}")
+    rows = []
+    for k, seed in enumerate(args.seeds):
+        order = list(variants) if k % 2 == 0 else list(variants)[::-1]
+        for label in order:
+            rows.append(pour(base, str(args.case), seed, label, variants[label], args.output,
+                             args.compact))
+    table = pd.DataFrame(rows).sort_values(["seed", "variant"])
+    args.output.mkdir(parents=True, exist_ok=True)
+    table.to_csv(args.output / "packing_speed.csv", index=False)
+    shown = table[[c for c in ("variant", "seed", "ok", "wall_s", "loop_s", "area_fraction_band",
+                               "coordination", "bed_top_m", "area_fraction_compacted",
+                               "coordination_compacted") if c in table]]
+    print(markdown_table(shown.round(4)))
+    ok = table[table["ok"]]
+    case_rows, soft_rows = ok[ok["variant"] == "case"], ok[ok["variant"] == "soft"]
+    if len(case_rows) and len(soft_rows):
+        for what in ("wall_s", "loop_s"):
+            print(f"{what}: case {case_rows[what].sum():.1f} s, soft {soft_rows[what].sum():.1f} s "
+                  f"over {len(case_rows)}/{len(soft_rows)} pours: soft / case = "
+                  f"{soft_rows[what].sum() / case_rows[what].sum():.3f} "
+                  f"({case_rows[what].sum() / soft_rows[what].sum():.2f}x faster)")
+        for what in ("area_fraction_band", "coordination", "area_fraction_compacted",
+                     "coordination_compacted"):
+            if what not in ok:
+                continue
+            a, b = case_rows[what].dropna().to_numpy(), soft_rows[what].dropna().to_numpy()
+            p = stats.ttest_ind(a, b, equal_var=False).pvalue if len(a) > 1 and len(b) > 1 else math.nan
+            print(f"{what}: case {a.mean():.4f} (SD {a.std(ddof=1) if len(a) > 1 else math.nan:.4f}), "
+                  f"soft {b.mean():.4f} (SD {b.std(ddof=1) if len(b) > 1 else math.nan:.4f}), "
+                  f"difference {b.mean() - a.mean():+.4f}, Welch p = {p:.2f}")
+    return 0 if table["ok"].all() else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
