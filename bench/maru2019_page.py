@@ -181,7 +181,7 @@ def phi_figure(strict, flagged, colours, level=0.95):
 
 def markdown(frame: pd.DataFrame) -> str:
     """A pipe table with one decimal (shearbox.report's cells and table)."""
-    return report.markdown_table(frame.map(report._fmt))
+    return report.markdown_table(frame.map(report.format_value))
 
 
 def main(argv=None) -> int:

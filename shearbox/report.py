@@ -58,7 +58,8 @@ def run_command(run_dir: Path) -> str | None:
 
 
 # --------------------------------------------------------------------------- formatting
-def _fmt(value, digits: int = 1) -> str:
+def format_value(value, digits: int = 1) -> str:
+    """One cell of a report table: "–" for a missing number, yes/no, fixed decimals."""
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "–"
     if isinstance(value, (bool, np.bool_)):
@@ -120,7 +121,7 @@ def strength_table(results: pd.DataFrame) -> pd.DataFrame:
                 cell = "–"
             row[f"τ_f {law}"] = cell
         for method in paper.METHODS:
-            row[f"paper {method}"] = _fmt(paper.method_tau_peak(method, n, sigma))
+            row[f"paper {method}"] = format_value(paper.method_tau_peak(method, n, sigma))
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -143,7 +144,7 @@ def phi_report_table(phi: pd.DataFrame) -> pd.DataFrame:
             f"φ_f seed CI {level}% (°)": interval("phi_seed_ci_low_deg", "phi_seed_ci_high_deg"),
             "φ_cv, c=0 (°)": _pm(r["phi_cv_deg"], r["phi_cv_se_deg"], 2),
             f"φ_cv seed CI {level}% (°)": interval("phi_cv_seed_ci_low_deg", "phi_cv_seed_ci_high_deg"),
-            "paper φ (°)": _fmt(paper.paper_phi(r["law"], r["n_particles"])),
+            "paper φ (°)": format_value(paper.paper_phi(r["law"], r["n_particles"])),
         })
     return pd.DataFrame(rows)
 
@@ -155,24 +156,24 @@ def test_table(results: pd.DataFrame) -> pd.DataFrame:
             "test": r["test_id"], "law": r["law"], "particles": int(r["n_particles"]),
             "seed": int(r["seed"]), "σ (kPa)": f"{r['sigma_kpa']:g}",
             "state": str(r["strength_state"]).replace("_", " "),
-            "τ_f (kPa)": _fmt(r["tau_f_kpa"]) + (" (peak)" if bool(r["distinct_peak"]) else ""),
-            "max smoothed τ (kPa)": _fmt(r["tau_peak_kpa"]),
-            "at (mm)": _fmt(r["disp_at_peak_mm"], 2),
+            "τ_f (kPa)": format_value(r["tau_f_kpa"]) + (" (peak)" if bool(r["distinct_peak"]) else ""),
+            "max smoothed τ (kPa)": format_value(r["tau_peak_kpa"]),
+            "at (mm)": format_value(r["disp_at_peak_mm"], 2),
             "τ_cv (kPa)": _pm(r["tau_cv_kpa"], r["tau_cv_se_kpa"]),
             "window (mm)": (f"{r['cv_start_mm']:.1f}–{r['cv_end_mm']:.1f}"
                             if math.isfinite(r["cv_start_mm"]) else "–"),
-            "side walls (%)": _fmt(100 * float(r["side_wall_share_cv"]), 0),
-            "φ_A comp./end": f"{_fmt(r['area_fraction_compacted'], 3)} / {_fmt(r['area_fraction_end'], 3)}",
-            "Z comp./end": f"{_fmt(r['coordination_compacted'], 2)} / {_fmt(r['coordination_end'], 2)}",
-            "sliding (%) comp./end": (f"{_fmt(100 * float(r['sliding_fraction_compacted']), 1)} / "
-                                      f"{_fmt(100 * float(r['sliding_fraction_end']), 1)}"),
-            "ψ_max (°)": _fmt(r["dilation_angle_deg"]), "I": f"{r['inertial_number']:.2e}",
-            "reached (mm)": _fmt(r["disp_reached_mm"], 2),
-            "Δt/√(m/k)": _fmt(r.get("dt_ratio", math.nan), 2),
-            "chatter (%)": _fmt(100 * float(r.get("chatter_share", math.nan)), 1),
-            "overlap (% d)": _fmt(100 * float(r.get("max_overlap_share", math.nan)), 3),
-            "KE ratio": _fmt(r.get("energy_ratio", math.nan), 1),
-            "stable": _fmt(bool(r.get("stable", False))),
+            "side walls (%)": format_value(100 * float(r["side_wall_share_cv"]), 0),
+            "φ_A comp./end": f"{format_value(r['area_fraction_compacted'], 3)} / {format_value(r['area_fraction_end'], 3)}",
+            "Z comp./end": f"{format_value(r['coordination_compacted'], 2)} / {format_value(r['coordination_end'], 2)}",
+            "sliding (%) comp./end": (f"{format_value(100 * float(r['sliding_fraction_compacted']), 1)} / "
+                                      f"{format_value(100 * float(r['sliding_fraction_end']), 1)}"),
+            "ψ_max (°)": format_value(r["dilation_angle_deg"]), "I": f"{r['inertial_number']:.2e}",
+            "reached (mm)": format_value(r["disp_reached_mm"], 2),
+            "Δt/√(m/k)": format_value(r.get("dt_ratio", math.nan), 2),
+            "chatter (%)": format_value(100 * float(r.get("chatter_share", math.nan)), 1),
+            "overlap (% d)": format_value(100 * float(r.get("max_overlap_share", math.nan)), 3),
+            "KE ratio": format_value(r.get("energy_ratio", math.nan), 1),
+            "stable": format_value(bool(r.get("stable", False))),
         })
     return pd.DataFrame(rows)
 

@@ -22,6 +22,7 @@ import hashlib
 import json
 import os
 import platform
+import re
 import sys
 from concurrent.futures import TimeoutError as FutureTimeout
 from dataclasses import dataclass, field
@@ -244,10 +245,20 @@ def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path, np_ranks: int =
 _PACKED_FILES = ("packed.data", "log.pack")
 
 
+#: deck lines of earlier versions that are known to change nothing, so that a specimen
+#: packed by them is still this version's: ``fix ... enforce2d`` zeroed only components that
+#: are exactly zero (a 1.16-million-step pour with and without it wrote byte-identical
+#: packed.data; tests/golden/CHANGES.md)
+_NO_OP_LINES = (re.compile(r"^fix\s+\S+\s+all\s+enforce2d\s*$"),)
+
+
 def _without_comments(path: Path) -> list[str]:
     """The lines of a deck or data file that LAMMPS reads (its '#' comments name the
-    case file the deck came from, which may differ between equal decks)."""
-    return [line for line in path.read_text().splitlines() if not line.lstrip().startswith("#")]
+    case file the deck came from, which may differ between equal decks), less the
+    :data:`_NO_OP_LINES`."""
+    return [line for line in path.read_text().splitlines()
+            if not line.lstrip().startswith("#")
+            and not any(p.match(line.strip()) for p in _NO_OP_LINES)]
 
 
 def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:

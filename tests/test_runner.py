@@ -206,6 +206,30 @@ def test_packed_specimens_are_taken_over_only_from_an_equal_packing(tmp_path, mo
         study.adopt_specimens(other, third, tmp_path / "nowhere")
 
 
+def test_a_specimen_packed_by_a_deck_with_a_known_no_op_line_is_taken_over(tmp_path, monkeypatch):
+    """Earlier versions wrote ``fix flat all enforce2d`` into in.pack; it changed nothing
+    (byte-identical packed.data, tests/golden/CHANGES.md), so such a specimen is this
+    version's. Any other extra line still makes the packing another one."""
+    monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
+    old = study.build(small_case("old.toml", study={"name": "old"}), tmp_path / "old")
+    theirs = old / "specimens" / "n120-s1"
+    _mark_packed(theirs, "packed by the older deck")
+    deck = (theirs / "in.pack").read_text().splitlines()
+    at = next(i for i, line in enumerate(deck) if line.startswith("compute"))
+    (theirs / "in.pack").write_text("\n".join(deck[:at] + ["fix             flat all enforce2d"]
+                                              + deck[at:]) + "\n")
+    case = small_case("new.toml", study={"name": "new"})
+    new = study.build(case, tmp_path / "new")
+    assert "packed specimen taken" in " ".join(study.adopt_specimens(case, new, old))
+    # an extra line that does act: refused
+    _mark_packed(theirs, "packed with a viscous fix")
+    (theirs / "in.pack").write_text("\n".join(deck[:at] + ["fix             drag grains viscous 0.1"]
+                                              + deck[at:]) + "\n")
+    other = study.build(case, tmp_path / "other")
+    lines = study.adopt_specimens(case, other, old)
+    assert len(lines) == 1 and "in.pack" in lines[0] and "will pack" in lines[0]
+
+
 def test_a_stage_is_done_only_with_its_output(tmp_path):
     status = runfolder.Status(stages={"compact": "done", "shear": "done"})
     assert not study.stage_done(tmp_path, status, "compact")
