@@ -260,3 +260,16 @@ def test_study_is_the_product_of_its_choices(repo):
     assert {"spring", "distance"} <= set(q.study.laws)
     assert q.box.width_m >= 10 * q.particles.d_max_m
     assert q.time.dt_s <= 1e-6
+
+
+def test_a_key_added_later_leaves_the_digest_of_older_studies_alone():
+    """packing.stiffness_scale came after run folders existed: at its default (what those
+    folders ran) it is left out of case.json and the digest, so they stay the same study;
+    set, it is in both."""
+    plain = quiet_parse({})
+    assert "stiffness_scale" not in plain.to_dict()["packing"]
+    again = quiet_parse({"packing": {"stiffness_scale": 1.0}})
+    assert again.digest() == plain.digest()
+    soft = quiet_parse({"packing": {"stiffness_scale": 0.0625, "dt_s": 8e-7}})
+    assert soft.to_dict()["packing"]["stiffness_scale"] == 0.0625
+    assert soft.digest() != quiet_parse({"packing": {"dt_s": 8e-7}}).digest()
