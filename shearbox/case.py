@@ -370,26 +370,38 @@ class Case:
         """Whether the case asks for the visual frames of this test (output.visual_tests)."""
         return any(fnmatch.fnmatchcase(test_id, p) for p in self.model.output.visual_tests)
 
-    def to_dict(self) -> dict:
+    def to_dict(self, keep: frozenset = frozenset()) -> dict:
+        """The resolved case (case.json). The keys of :data:`ADDED_LATER` that hold their
+        default are left out, except those in ``keep``."""
         data = self.model.model_dump(mode="json")
         if data["engine"] == EngineTable().model_dump(mode="json"):
             # the default engine is left out, so that the resolved case (case.json) and
             # its digest of every LAMMPS study stay what they were before [engine] existed
             del data["engine"]
         for (table, key), default in ADDED_LATER.items():
-            if data.get(table, {}).get(key) == default:
+            if (table, key) not in keep and data.get(table, {}).get(key) == default:
                 del data[table][key]
         return data
 
-    def digest(self) -> str:
-        text = json.dumps(self.to_dict(), sort_keys=True)
+    def digest(self, keep: frozenset = frozenset()) -> str:
+        text = json.dumps(self.to_dict(keep), sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()
+
+    def accepted_digests(self) -> set[str]:
+        """The digests under which a run folder holds this study: with each key added later
+        left out or written at its default (a folder made while such a key was written
+        whatever its value has it in its case.json)."""
+        keys = list(ADDED_LATER)
+        return {self.digest(frozenset(k for i, k in enumerate(keys) if mask >> i & 1))
+                for mask in range(2 ** len(keys))}
 
 
 #: keys added after run folders existed, left out of the resolved case (case.json) and its
 #: digest while they hold their default (which is what the older folders ran), so that
-#: those folders stay the same study
-ADDED_LATER: dict[tuple[str, str], object] = {("packing", "stiffness_scale"): 1.0}
+#: those folders stay the same study (box.side_walls was written for a while: folders of
+#: that time are accepted too, Case.accepted_digests)
+ADDED_LATER: dict[tuple[str, str], object] = {("packing", "stiffness_scale"): 1.0,
+                                              ("box", "side_walls"): "rough"}
 
 
 def working_force_n(case: Case) -> float:

@@ -169,9 +169,17 @@ class StopCheck:
     missing: list[str] = field(default_factory=list)
     peak_mm: float = math.nan         # where the smoothed tau reached its maximum
     state: CriticalState | None = None
+    # the one criterion of precision (the window mean's standard error), when it is missing
+    imprecise: str | None = None
 
     def reason(self) -> str:
         return "stop rule met" if self.met else "; ".join(self.missing)
+
+    @property
+    def only_precision_missing(self) -> bool:
+        """Every criterion met but the precision of the window's mean: the critical state
+        is there (no peak ahead, no trend in tau or height), only its mean is noisier."""
+        return (not self.met) and self.imprecise is not None and self.missing == [self.imprecise]
 
 
 def check_stop(curve: pd.DataFrame, rule: StopRule) -> StopCheck:
@@ -184,6 +192,7 @@ def check_stop(curve: pd.DataFrame, rule: StopRule) -> StopCheck:
     peak_index = int(np.nanargmax(smooth))
     peak_mm = float(d[peak_index])
     missing = []
+    imprecise = None
     if reached < rule.min_distance_m * 1e3:
         missing.append(f"shear {reached:.3g} mm below min_distance {rule.min_distance_m * 1e3:.3g} mm")
     # the peak is passed when the last post_peak_m set no new maximum of the smoothed tau
@@ -209,16 +218,21 @@ def check_stop(curve: pd.DataFrame, rule: StopRule) -> StopCheck:
                            f"(limit {tau_limit:.3g} kPa)")
         se_limit = rule.tau_se_fraction * abs(state.tau_kpa)
         if not state.tau_se_kpa <= se_limit:
-            missing.append(f"the window's mean tau {state.tau_kpa:.3g} ± {state.tau_se_kpa:.2g} kPa "
-                           f"is not yet precise to {rule.tau_se_fraction:.0%}")
+            imprecise = (f"the window's mean tau {state.tau_kpa:.3g} ± {state.tau_se_kpa:.2g} kPa "
+                         f"is not yet precise to {rule.tau_se_fraction:.0%}")
+            missing.append(imprecise)
         h_limit = rule.height_trend_d50 * rule.d50_m * 1e3
         if not abs(state.height_change_mm) <= h_limit:
             missing.append(f"plate height changes by {state.height_change_mm:+.3g} mm over "
                            f"the window (limit {h_limit:.3g} mm)")
-    return StopCheck(not missing, missing, peak_mm, state)
+    return StopCheck(not missing, missing, peak_mm, state, imprecise)
 
 
 # --------------------------------------------------------------------------- strength
+#: a test at the hard limit that missed only the precision target is the critical state if
+#: its window mean's standard error is within this many times tau_se_fraction
+PRECISION_ADMIT_FACTOR = 2.0
+
 #: strength states of a test (results.csv column ``strength_state``)
 CRITICAL_STATE = "critical_state"       # the stop rule was met
 UNFINISHED = "unfinished"               # the hard limit came first: flagged
@@ -271,7 +285,13 @@ def strength(curve: pd.DataFrame, rule: StopRule) -> Strength:
     tau_f is the distinct peak where there is one: the largest smoothed tau, reached
     before the critical-state window, above every smoothed tau inside it and above the
     critical-state mean by more than PEAK_NOISE_FACTOR times the plateau's noise (the
-    SD of the smoothed tau in the window); otherwise tau_f is the critical-state mean. A test without steady strength has no tau_f."""
+    SD of the smoothed tau in the window); otherwise tau_f is the critical-state mean. A test without steady strength has no tau_f.
+
+    The curve is that of a finished shear: a shear that did not meet the stop rule ended at
+    the hard limit. It is in the critical state all the same when the only criterion it
+    missed is the precision of the window's mean (``tau_se_fraction``), which is a target
+    for when to stop, not a sign of bias, and its standard error is within
+    PRECISION_ADMIT_FACTOR times that target; otherwise it is unfinished."""
     check = check_stop(curve, rule)
     if len(curve) < 3:
         return Strength(UNFINISHED, "too few samples")
@@ -294,6 +314,14 @@ def strength(curve: pd.DataFrame, rule: StopRule) -> Strength:
     result.tau_f_kpa = peak if result.distinct_peak else state.tau_kpa
     if check.met:
         result.state, result.reason = CRITICAL_STATE, "stop rule met"
+    elif (check.only_precision_missing and state.tau_se_kpa
+          <= PRECISION_ADMIT_FACTOR * rule.tau_se_fraction * abs(state.tau_kpa)):
+        # a precision target, not a sign of bias: the window is the critical state and its
+        # mean enters the (unweighted) fits, if known to within twice the target
+        # (docs/analysis.md)
+        result.state = CRITICAL_STATE
+        result.reason = ("critical state at the hard limit, less precise than the stop rule "
+                         "asks: " + check.imprecise)
     else:
         result.state = UNFINISHED
         result.reason = "hard limit reached before the stop rule was met: " + check.reason()

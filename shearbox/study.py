@@ -112,7 +112,7 @@ def build(case: Case, out_dir: Path) -> Path:
     out_dir = Path(out_dir)
     if runfolder.is_run_folder(out_dir):
         old = runfolder.read_study(out_dir)
-        if old.case_sha256 != case.digest():
+        if old.case_sha256 not in case.accepted_digests():
             raise StudyError(f"{out_dir} holds another study (case hash differs): "
                              "use a new output folder")
     out_dir.mkdir(parents=True, exist_ok=True)

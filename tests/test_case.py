@@ -273,3 +273,16 @@ def test_a_key_added_later_leaves_the_digest_of_older_studies_alone():
     soft = quiet_parse({"packing": {"stiffness_scale": 0.0625, "dt_s": 8e-7}})
     assert soft.to_dict()["packing"]["stiffness_scale"] == 0.0625
     assert soft.digest() != quiet_parse({"packing": {"dt_s": 8e-7}}).digest()
+
+
+def test_a_folder_made_while_side_walls_was_written_is_the_same_study():
+    """box.side_walls was written into case.json whatever its value for a while; a folder
+    of that time, or one from before the key existed, holds the same study."""
+    case = quiet_parse({})
+    assert "side_walls" not in case.to_dict()["box"]
+    written = case.digest(frozenset({("box", "side_walls")}))
+    assert written != case.digest()
+    assert {written, case.digest()} <= case.accepted_digests()
+    smooth = quiet_parse({"box": {"side_walls": "smooth"}})
+    assert smooth.to_dict()["box"]["side_walls"] == "smooth"
+    assert not smooth.accepted_digests() & case.accepted_digests()

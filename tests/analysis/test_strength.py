@@ -3,6 +3,7 @@ correlated mean against the exact AR(1) value, trends, the stop rule, no steady 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -111,3 +112,32 @@ def test_a_sinking_plate_or_a_strength_at_zero_is_no_steady_strength():
     # a slightly contracting, finished specimen is only unfinished, not without strength
     slight = strength.strength(curve_of(d, tau, -0.1 * d), RULE)   # 0.4 mm over the window
     assert slight.state == strength.UNFINISHED and slight.tau_f_kpa == pytest.approx(40.0)
+
+
+def test_a_window_that_misses_only_the_precision_target_is_the_critical_state():
+    """At the hard limit, a window with no peak ahead and no trend in tau or height whose
+    mean is only less precise than tau_se_fraction asks is the critical state (admitted
+    with its standard error); a window that also trends stays unfinished."""
+    d = np.arange(0, 8.0001, 0.01)
+    # slow noise of SD 6 kPa; a seed whose window happens to have no trend (checked below)
+    rng = np.random.default_rng(7)
+    noise = 6.0 * ar1(len(d), 0.995, rng) * math.sqrt(1 - 0.995 ** 2)
+    tau = 50.0 * np.minimum(d / 1.0, 1.0) + noise
+    flat = curve_of(d, tau)
+    check = strength.check_stop(flat, RULE)
+    # the premise: here only the precision is missing (SE above 3 % of the mean)
+    assert check.missing == [check.imprecise], check.missing
+    assert check.state.tau_se_kpa > 0.03 * check.state.tau_kpa
+    found = strength.strength(flat, RULE)
+    assert found.state == strength.CRITICAL_STATE
+    assert "less precise" in found.reason and "not yet precise to 3%" in found.reason
+    assert found.tau_f_kpa == pytest.approx(check.state.tau_kpa) or found.distinct_peak
+    # the same noise on a rising plateau (1.5 kPa/mm): a trend as well, so unfinished
+    rising = strength.strength(curve_of(d, tau + 1.5 * d), RULE)
+    assert rising.state == strength.UNFINISHED
+    # a tighter target, so that the same window misses it by more than twice: unfinished
+    se_share = check.state.tau_se_kpa / check.state.tau_kpa
+    tight = dataclasses.replace(RULE, tau_se_fraction=0.45 * se_share)
+    too_noisy = strength.strength(flat, tight)
+    assert strength.check_stop(flat, tight).only_precision_missing
+    assert too_noisy.state == strength.UNFINISHED
