@@ -117,6 +117,7 @@ def main(argv=None) -> int:
     engine = str(paths.engine_path())
     times: dict[str, list[float]] = {name: [] for name in decks}
     sections: dict[str, list[dict[str, float]]] = {name: [] for name in decks}
+    neighbours: dict[str, int] = {}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         shutil.copy(source / "compacted.restart", work)
@@ -129,6 +130,8 @@ def main(argv=None) -> int:
                 subprocess.run([engine, "-in", f"in.{name}", "-log", f"log.{name}",
                                 "-screen", "none"], cwd=work, check=True)
                 times[name].append(loop_time(work / f"log.{name}"))
+                found = re.findall(r"Total # of neighbors = (\d+)", (work / f"log.{name}").read_text())
+                neighbours[name] = int(found[-1]) if found else 0
                 sections[name].append(section_times(work / f"log.{name}"))
     print(f"{source}: {args.steps} steps, {args.repeats} interleaved repeats, engine {engine}")
     for name, values in times.items():
@@ -143,7 +146,9 @@ def main(argv=None) -> int:
             for name, runs in sections.items()}
     for name in decks:
         print(f"  {name:9s} median time outside the pair {rest[name]:.3f} s "
-              f"(Modify {statistics.median(s.get('Modify', 0.0) for s in sections[name]):.3f} s)")
+              f"(Modify {statistics.median(s.get('Modify', 0.0) for s in sections[name]):.3f} s), "
+              f"in the pair {statistics.median(s['Pair'] for s in sections[name]):.3f} s, "
+              f"{neighbours[name]} neighbour pairs at the end")
     print(f"  the same pair time ({pair:.3f} s) in all: baseline / stage = "
           f"{(pair + rest['baseline']) / (pair + rest['stage']):.3f}, loaded / stage = "
           f"{(pair + rest['loaded']) / (pair + rest['stage']):.3f}")

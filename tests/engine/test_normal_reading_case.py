@@ -49,7 +49,12 @@ def test_power15_paper_step_uses_the_tangent_stiffness():
     assert dt_stiffness(case) == pytest.approx(k_tan_paper(), rel=1e-12)
     ratio = 1e-6 / math.sqrt(M_MIN / k_tan_paper())
     assert ratio == pytest.approx(0.203, abs=1e-3)
-    assert caught == []                                        # below every limit
+    # beyond the distance law's power15 map limit (0.2, docs/stability.md), not the spring's
+    text = " ".join(str(w.message) for w in caught)
+    assert len(caught) == 1 and "distance (0.2)" in text and "spring (" not in text
+    spring_only, caught = parse({**PAPER_DT, "contact": {"normal_reading": "power15"},
+                                 "study": {"laws": ["spring"]}})
+    assert caught == []                                        # below the spring's 0.65
     # a step beyond the map under power15 says which stiffness it used
     _, caught = parse({"time": {"dt_s": 4.5e-6}, "contact": {"normal_reading": "power15"},
                        "study": {"laws": ["spring"]}})

@@ -1,0 +1,132 @@
+"""LAMMPS against LIGGGHTS on the same specimen: atom-steps per second per engine and law
+(issue 13).
+
+    python bench/engine_speed.py cases/quick.toml --dt-s 2e-7 --shear-mm 0.25 --repeats 2 -o runs/engine_speed
+
+The case's first specimen is packed once, on LIGGGHTS (``--pack-on``), and the other
+engine's folder is given the same packed grains (positions and diameters: what the box is
+assembled from), so both engines compact and shear the same specimen under the study's
+first load. (Packed on LAMMPS instead, the quick case's specimen lost atoms on LIGGGHTS
+when the plate struck it in the compaction, where LAMMPS went on: a difference between
+the engines not yet explained, docs/engines.md.) The shear is a
+fixed ``--shear-mm`` (``shear.stop = "distance"``), in the case's segments. The tests run
+in turn, engine by engine for each law, ``--repeats`` times over (each repeat compacts and
+shears afresh). Printed per engine and law: the atoms, the steps, LAMMPS's or LIGGGHTS's
+own loop time (summed over the stage's runs: every segment of the shear is one) and the
+million atom-steps per second of the compaction and of the shear (the fastest repeat), and
+LIGGGHTS's ratio to LAMMPS for each law. Serial runs (one rank each)."""
+
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import sys
+import tomllib
+import warnings
+from pathlib import Path
+
+import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from shearbox import runfolder, study  # noqa: E402
+from shearbox.case import parse_case  # noqa: E402
+from shearbox.report import markdown_table  # noqa: E402
+
+LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs? for (\d+) steps with (\d+) atoms")
+
+
+def loop_totals(log: Path) -> tuple[float, int, int]:
+    """(seconds, steps, atom-steps) summed over every run of a log."""
+    seconds = steps = atom_steps = 0
+    for time_s, n_steps, n_atoms in LOOP.findall(log.read_text() if log.exists() else ""):
+        seconds += float(time_s)
+        steps += int(n_steps)
+        atom_steps += int(n_steps) * int(n_atoms)
+    return seconds, steps, atom_steps
+
+
+def case_for(base: dict, source: str, engine: str, laws: list[str], shear_mm: float,
+             dt_s: float | None):
+    raw = {table: dict(values) if isinstance(values, dict) else values
+           for table, values in base.items()}
+    raw["engine"] = {"name": engine}
+    raw["study"] = {**raw["study"], "name": f"engine_speed_{engine}", "laws": laws,
+                    "seeds": raw["study"]["seeds"][:1], "sizes": raw["study"]["sizes"][:1],
+                    "normal_stresses_pa": raw["study"]["normal_stresses_pa"][:1]}
+    raw["shear"] = {**raw.get("shear", {}), "stop": "distance", "distance_m": shear_mm / 1e3}
+    # contact keys that only the distance law takes would be refused for these laws
+    raw["contact"] = {k: v for k, v in raw.get("contact", {}).items() if k not in ("mass", "xi")}
+    raw["output"] = {**raw.get("output", {}), "visual_tests": []}
+    if dt_s is not None:
+        raw["time"] = {**raw.get("time", {}), "dt_s": dt_s}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return parse_case(raw, source)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("case", type=Path)
+    parser.add_argument("--laws", nargs="+", default=["spring", "hertz_mindlin"])
+    parser.add_argument("--shear-mm", type=float, default=0.5)
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--pack-on", choices=("liggghts", "lammps"), default="liggghts")
+    parser.add_argument("--dt-s", type=float, default=None,
+                        help="time.dt_s for both engines and every law (default: the case's)")
+    parser.add_argument("-o", "--output", type=Path, required=True)
+    args = parser.parse_args(argv)
+    base = tomllib.loads(args.case.read_text())
+    cases = {engine: case_for(base, str(args.case), engine, args.laws, args.shear_mm, args.dt_s)
+             for engine in ("lammps", "liggghts")}
+    folders = {engine: study.build(case, args.output / engine) for engine, case in cases.items()}
+    packer = args.pack_on
+    other = "lammps" if packer == "liggghts" else "liggghts"
+    (spec,) = cases[packer].specimens()
+    packed = study.pack_specimen(cases[packer], spec, folders[packer])
+    if not packed.ok:
+        raise SystemExit(f"packing failed: {packed.message}")
+    # the same specimen on the other engine: its packed grains, and the pack marked done
+    theirs = folders[packer] / "specimens" / spec.specimen_id
+    mine = folders[other] / "specimens" / spec.specimen_id
+    shutil.copy(theirs / "packed.data", mine / "packed.data")
+    status = runfolder.read_status(mine, study.SPECIMEN_STAGES)
+    status.mark_done("pack")
+    runfolder.write_status(mine, status)
+    rows = []
+    for repeat in range(args.repeats):
+        for law in args.laws:
+            for engine, case in cases.items():
+                test = next(t for t in case.tests() if t.law == law)
+                folder = folders[engine] / "tests" / test.test_id
+                # afresh: a new compaction voids the shear (study.run_compaction)
+                status = runfolder.read_status(folder, study.TEST_STAGES)
+                status.stages["compact"] = runfolder.StageState.pending
+                runfolder.write_status(folder, status)
+                for stage, run in (("compact", study.run_compaction), ("shear", study.run_shear)):
+                    outcome = run(case, test, folders[engine])
+                    if not outcome.ok:
+                        raise SystemExit(f"{engine} {law} {stage}: {outcome.message}")
+                    seconds, steps, atom_steps = loop_totals(folder / f"log.{stage}")
+                    rows.append({"engine": engine, "law": law, "stage": stage, "repeat": repeat,
+                                 "steps": steps, "atoms": atom_steps // max(steps, 1),
+                                 "loop_s": seconds, "Matom_steps_per_s": atom_steps / seconds / 1e6})
+                print(f"  repeat {repeat}: {engine} {law} done", flush=True)
+    table = pd.DataFrame(rows)
+    table.to_csv(args.output / "engine_speed.csv", index=False)
+    best = (table.sort_values("Matom_steps_per_s", ascending=False)
+            .groupby(["law", "stage", "engine"], sort=False).head(1)
+            .sort_values(["law", "stage", "engine"]))
+    shown = best[["law", "stage", "engine", "atoms", "steps", "loop_s", "Matom_steps_per_s"]].copy()
+    shown["loop_s"] = shown["loop_s"].round(2)
+    shown["Matom_steps_per_s"] = shown["Matom_steps_per_s"].round(2)
+    print(f"fastest of {args.repeats} repeats, one rank each")
+    print(markdown_table(shown))
+    for (law, stage), group in best.groupby(["law", "stage"]):
+        speed = group.set_index("engine")["Matom_steps_per_s"]
+        print(f"{law} {stage}: LIGGGHTS / LAMMPS = {speed['liggghts'] / speed['lammps']:.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
