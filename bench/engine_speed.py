@@ -22,15 +22,12 @@ import argparse
 import re
 import shutil
 import sys
-import tomllib
-import warnings
 from pathlib import Path
 
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import runfolder, study  # noqa: E402
-from shearbox.case import parse_case  # noqa: E402
+from shearbox import runfolder, study, sweep  # noqa: E402
 from shearbox.report import markdown_table  # noqa: E402
 
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs? for (\d+) steps with (\d+) atoms")
@@ -46,23 +43,17 @@ def loop_totals(log: Path) -> tuple[float, int, int]:
     return seconds, steps, atom_steps
 
 
-def case_for(base: dict, source: str, engine: str, laws: list[str], shear_mm: float,
-             dt_s: float | None):
-    raw = {table: dict(values) if isinstance(values, dict) else values
-           for table, values in base.items()}
-    raw["engine"] = {"name": engine}
-    raw["study"] = {**raw["study"], "name": f"engine_speed_{engine}", "laws": laws,
-                    "seeds": raw["study"]["seeds"][:1], "sizes": raw["study"]["sizes"][:1],
-                    "normal_stresses_pa": raw["study"]["normal_stresses_pa"][:1]}
-    raw["shear"] = {**raw.get("shear", {}), "stop": "distance", "distance_m": shear_mm / 1e3}
-    # contact keys that only the distance law takes would be refused for these laws
-    raw["contact"] = {k: v for k, v in raw.get("contact", {}).items() if k not in ("mass", "xi")}
-    raw["output"] = {**raw.get("output", {}), "visual_tests": []}
+def case_for(source: Path, engine: str, laws: list[str], shear_mm: float, dt_s: float | None):
+    base = sweep.variant_raw(source, {})
+    overrides = {"engine.name": engine, "study.name": f"engine_speed_{engine}",
+                 "study.laws": laws, "study.seeds": base["study"]["seeds"][:1],
+                 "study.sizes": base["study"]["sizes"][:1],
+                 "study.normal_stresses_pa": base["study"]["normal_stresses_pa"][:1],
+                 "shear.stop": "distance", "shear.distance_m": shear_mm / 1e3,
+                 "output.visual_tests": []}
     if dt_s is not None:
-        raw["time"] = {**raw.get("time", {}), "dt_s": dt_s}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return parse_case(raw, source)
+        overrides["time.dt_s"] = dt_s
+    return sweep.variant_case(source, sweep.Variant(engine, overrides))
 
 
 def main(argv=None) -> int:
@@ -76,8 +67,7 @@ def main(argv=None) -> int:
                         help="time.dt_s for both engines and every law (default: the case's)")
     parser.add_argument("-o", "--output", type=Path, required=True)
     args = parser.parse_args(argv)
-    base = tomllib.loads(args.case.read_text())
-    cases = {engine: case_for(base, str(args.case), engine, args.laws, args.shear_mm, args.dt_s)
+    cases = {engine: case_for(args.case, engine, args.laws, args.shear_mm, args.dt_s)
              for engine in ("lammps", "liggghts")}
     folders = {engine: study.build(case, args.output / engine) for engine, case in cases.items()}
     packer = args.pack_on

@@ -5,7 +5,8 @@
 For each seed it pours the case's specimen twice, interleaved (the order alternates from
 seed to seed, so that a change in the machine's load falls on both): as the case says,
 and with packing.stiffness_scale = SCALE and packing.dt_s = the case's / sqrt(SCALE) (the
-same omega dt, so the same distance from the damped stability limit at h = 1). Then it
+same omega dt, so the same distance from the damped stability limit at h = 1); a case that
+already pours softer is taken back to the full stiffness at dt x sqrt(its scale). Then it
 prints the wall and loop times, their ratio, and the packed state of each pour: the
 area fraction of a band of the bed clear of its bottom and its surface, the coordination
 number (shearbox.microstructure), and their mean and spread over the seeds, with Welch's
@@ -21,8 +22,6 @@ import math
 import re
 import sys
 import time
-import tomllib
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -30,8 +29,7 @@ import pandas as pd
 from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import microstructure, study  # noqa: E402
-from shearbox.case import parse_case  # noqa: E402
+from shearbox import microstructure, study, sweep  # noqa: E402
 from shearbox.readers import read_data_file  # noqa: E402
 from shearbox.report import markdown_table  # noqa: E402
 
@@ -69,18 +67,14 @@ def loop_time_s(log: Path) -> float:
     return float(found[-1]) if found else math.nan
 
 
-def pour(base: dict, source: str, seed: int, label: str, packing: dict, out: Path,
+def pour(source: Path, seed: int, label: str, packing: dict, out: Path,
          compact: bool) -> dict:
-    raw = {table: dict(values) if isinstance(values, dict) else values
-           for table, values in base.items()}
-    raw["study"] = {**raw["study"], "name": f"packing_{label}", "seeds": [seed],
-                    "sizes": raw["study"]["sizes"][:1],
-                    "normal_stresses_pa": raw["study"]["normal_stresses_pa"][:1]}
-    raw["packing"] = {**raw.get("packing", {}), **packing}
-    raw["output"] = {**raw.get("output", {}), "visual_tests": []}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        case = parse_case(raw, source)
+    base = sweep.variant_raw(source, {})
+    overrides = {"study.name": f"packing_{label}", "study.seeds": [seed],
+                 "study.sizes": base["study"]["sizes"][:1],
+                 "study.normal_stresses_pa": base["study"]["normal_stresses_pa"][:1],
+                 "output.visual_tests": [], **{f"packing.{k}": v for k, v in packing.items()}}
+    case = sweep.variant_case(source, sweep.Variant(label, overrides))
     folder = out / f"{label}-s{seed}"
     study.build(case, folder)
     (spec,) = case.specimens()
@@ -121,10 +115,10 @@ def main(argv=None) -> int:
                              "compare the compacted states")
     parser.add_argument("-o", "--output", type=Path, required=True)
     args = parser.parse_args(argv)
-    base = tomllib.loads(args.case.read_text())
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        dt0 = parse_case(base, str(args.case)).packing_dt_s
+    # the reference pour is at the full stiffness: a case that pours softer already
+    # (cases/quick.toml) is taken back to its full-stiffness step, dt x sqrt(its scale)
+    as_given = sweep.variant_case(args.case, sweep.Variant("case", {}))
+    dt0 = as_given.packing_dt_s * math.sqrt(as_given.model.packing.stiffness_scale)
     variants = {"case": {"stiffness_scale": 1.0, "dt_s": dt0},
                 "soft": {"stiffness_scale": args.scale, "dt_s": dt0 / math.sqrt(args.scale)}}
     print(f"case: packing.dt_s = {dt0:g}; soft: stiffness_scale = {args.scale:g}, "
@@ -133,8 +127,7 @@ def main(argv=None) -> int:
     for k, seed in enumerate(args.seeds):
         order = list(variants) if k % 2 == 0 else list(variants)[::-1]
         for label in order:
-            rows.append(pour(base, str(args.case), seed, label, variants[label], args.output,
-                             args.compact))
+            rows.append(pour(args.case, seed, label, variants[label], args.output, args.compact))
     table = pd.DataFrame(rows).sort_values(["seed", "variant"])
     args.output.mkdir(parents=True, exist_ok=True)
     table.to_csv(args.output / "packing_speed.csv", index=False)

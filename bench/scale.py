@@ -24,15 +24,12 @@ import re
 import shutil
 import subprocess
 import sys
-import tomllib
-import warnings
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import geometry, runfolder, runner, study, units  # noqa: E402
-from shearbox.case import parse_case  # noqa: E402
+from shearbox import geometry, runfolder, runner, study, sweep, units  # noqa: E402
 from shearbox.report import markdown_table  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -53,25 +50,18 @@ def tiled_grains(packed: Path, k: int, width_m: float, clearance_m: float) -> ge
                           x=np.concatenate(xs), y=np.concatenate(ys))
 
 
-def prepare(base: dict, source: str, packed: Path, k: int, compaction_s: float, out: Path):
+def prepare(source: Path, packed: Path, k: int, compaction_s: float, out: Path):
     """The k x k specimen's run folder, packed (tiled) and compacted; returns (case, test)."""
-    raw = {table: dict(values) if isinstance(values, dict) else values
-           for table, values in base.items()}
+    base = sweep.variant_raw(source, {})
     n1 = sum(1 for t in geometry.read_atoms(packed).type if t == geometry.GRAIN)
-    raw["study"] = {**raw["study"], "name": f"scale_k{k}", "sizes": [n1 * k * k], "seeds": [1],
-                    "laws": ["spring"], "normal_stresses_pa": raw["study"]["normal_stresses_pa"][:1]}
-    raw["box"] = {**raw["box"], "width_m": k * raw["box"]["width_m"],
-                  "height_m": k * raw["box"]["height_m"]}
-    # only the spring law: the contact keys of the other laws would be refused
-    raw["contact"] = {key: value for key, value in raw.get("contact", {}).items()
-                      if key not in ("mass", "xi")}
-    raw["compaction"] = {**raw.get("compaction", {}), "max_time_s": compaction_s,
-                         "min_time_s": 0.5 * compaction_s,
-                         "ramp_time_s": 0.25 * compaction_s}
-    raw["output"] = {**raw.get("output", {}), "visual_tests": []}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        case = parse_case(raw, source)
+    overrides = {"study.name": f"scale_k{k}", "study.sizes": [n1 * k * k], "study.seeds": [1],
+                 "study.laws": ["spring"],
+                 "study.normal_stresses_pa": base["study"]["normal_stresses_pa"][:1],
+                 "box.width_m": k * base["box"]["width_m"], "box.height_m": k * base["box"]["height_m"],
+                 # a fixed, short compaction: the plate has touched and the bed carries it
+                 "compaction.max_time_s": compaction_s, "compaction.min_time_s": 0.5 * compaction_s,
+                 "compaction.ramp_time_s": 0.25 * compaction_s, "output.visual_tests": []}
+    case = sweep.variant_case(source, sweep.Variant(f"k{k}", overrides))
     folder = out / f"k{k}"
     study.build(case, folder)
     (spec,) = case.specimens()
@@ -114,10 +104,9 @@ def main(argv=None) -> int:
     parser.add_argument("--prepare-only", action="store_true")
     parser.add_argument("-o", "--output", type=Path, required=True)
     args = parser.parse_args(argv)
-    base = tomllib.loads(args.case.read_text())
     tests = {}
     for k in args.tiles:
-        tests[k] = prepare(base, str(args.case), args.packed, k, args.compaction_s, args.output)
+        tests[k] = prepare(args.case, args.packed, k, args.compaction_s, args.output)
         print(f"k = {k}: {tests[k][1].specimen.n_particles} discs compacted "
               f"({tests[k][2]})", flush=True)
     if args.prepare_only:
