@@ -53,6 +53,12 @@ EXECUTABLE = "liggghts"
 ENGINE_ENV = "SHEARBOX_LIGGGHTS"
 TEMPLATE_DIR = "liggghts"          # templates/liggghts/*.lmp.j2
 END_MARKER = "shearbox: end of input"
+
+#: what a LIGGGHTS run does not measure, said in its report (shearbox.report)
+NOT_MEASURED = ("Engine: LIGGGHTS. It counts contacts but not the sliding ones (no sliding "
+                "share), its shear records no stability windows (chatter and overlap are not "
+                "measured; lost atoms, energy growth and creep under load are), and it writes "
+                "no visual frames (docs/engines.md).")
 N_TYPES = 4
 #: I of a disc (1/2 m r^2) over the I LIGGGHTS's compute erotate/sphere uses (2/5 m r^2)
 EROTATE_FACTOR = 0.5 / 0.4

@@ -344,7 +344,8 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     lines += [
         "Rules (docs/analysis.md). Each shear runs until its stop rule is met (the peak "
         "passed, then a critical-state window — the last half of the shear — without trend "
-        "in τ or plate height and with a precise mean) or its hard limit. τ_cv = mean τ over "
+        "in τ or plate height and with a precise mean) or its hard limit (where a window that "
+        "misses only the precision, by less than twice, still counts). τ_cv = mean τ over "
         "that window, ± its standard error from the integrated autocorrelation time. τ_f = "
         "the distinct peak where one stands above τ_cv by more than twice the plateau's noise "
         f"(the largest τ after a moving median over {s.peak_window_m * 1e3:g} mm, before the "
@@ -357,6 +358,8 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
         + ("included on request." if s.include_incomplete else "excluded from the fits."),
         "",
     ]
+    if (note := engine_note(run_dir)) is not None:
+        lines += [note, ""]
     incomplete = results[~results["complete"].astype(bool)]
     flagged = results[results["complete"].astype(bool)
                       & results["strength_state"].isin(["no_steady_strength", "unfinished"])]
@@ -426,6 +429,16 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     path = run_dir / "report.md"
     path.write_text("\n".join(lines).rstrip() + "\n")
     return path
+
+
+def engine_note(run_dir: Path) -> str | None:
+    """What the run's engine does not measure (LIGGGHTS), or None (LAMMPS)."""
+    from shearbox import liggghts
+    try:
+        engine = (runfolder.read_case_data(run_dir).get("engine") or {}).get("name", "lammps")
+    except FileNotFoundError:
+        return None
+    return liggghts.NOT_MEASURED if engine == liggghts.NAME else None
 
 
 def _conditions_note(run_dir: Path, results: pd.DataFrame) -> str:

@@ -54,3 +54,7 @@ def test_tiny_study_on_liggghts(liggghts_exe, tmp_path):
     # the plate carries the load it was given (sigma W t), and tau is finite
     assert row["sigma_plate_compacted_kpa"] == pytest.approx(100.0, rel=0.1)
     assert math.isfinite(row["tau_peak_kpa"])
+    # the report says what LIGGGHTS does not measure
+    from shearbox import liggghts, report
+    text = report.build_report(out, "shearbox report run").read_text()
+    assert liggghts.NOT_MEASURED in text
