@@ -13,7 +13,8 @@ number (shearbox.microstructure), and their mean and spread over the seeds, with
 test of the difference. Why a softer pour does not change the packed state: gravity loads
 a contact by F ~ rho g H d t (~0.06 N at the bottom of a 7 cm bed), an overlap of
 F/k_n ~ 1e-9 m at k_n = 1e8 N/m and ~1e-8 m at k_n/16, both ~1e-6 of a diameter: the
-grains are rigid either way; in impacts the overlap is v sqrt(m/k) ~ 1e-6 m, 0.1 % of d."""
+grains are rigid either way; in impacts at the fall's ~1 m/s the overlap is
+v sqrt(m_eff/k) ~ 1e-6 m at the full stiffness and 4e-6 m at 1/16, 0.04 and 0.14 % of d."""
 
 from __future__ import annotations
 
