@@ -190,9 +190,9 @@ class PackingTable(_Table):
     damping_ratio: Ratio = 1.0        # Table 1: h while pouring
     gravity_m_s2: Acceleration = 9.81
     dt_s: Time | None = None          # default: time.dt_s
-    # kn and ks while pouring, as a fraction of [contact]'s: gravity loads a contact by
-    # ~1e-9 of k_n d, so the pour is in the rigid-grain limit at either stiffness, and a
-    # softer contact takes a longer step (1/16: 4x; docs/method.md, bench/packing_speed.py)
+    # kn and ks while pouring, as a fraction of [contact]'s: gravity overlaps a contact by
+    # ~2e-7 d (1/16: ~3e-6 d), so the pour is in the rigid-grain limit at either stiffness,
+    # and a softer contact takes a longer step (1/16: 4x; docs/method.md, bench/packing_speed.py)
     stiffness_scale: PositiveRatio = 1.0
     fill_fraction: Fraction = 0.40    # area fraction of the random initial cloud
     ke_ratio: PositiveRatio = 1e-4    # settled: KE per grain / (m50 g d50) below this ...
