@@ -124,12 +124,17 @@ def envelope_figure(results, colours):
             part = group[mask]
             ax.errorbar(part["sigma_kpa"], part["tau_cv_kpa"], yerr=part["tau_cv_se_kpa"],
                         fmt="o", mfc=face, mec=colours[law], ecolor=colours[law], ms=5, capsize=2)
-        used = group[finished]
+        # the fit takes what every φ of the study takes (statistics.usable): a specimen
+        # without steady strength at one load gives no test to it
+        used = group[statistics.usable(group, "critical_state", value="tau_cv_kpa")]
         if len(used):
             fit = analysis.fit_through_origin(used["sigma_kpa"], used["tau_cv_kpa"])
             s = np.linspace(0, sigma_max * 1.05, 10)
             ax.plot(s, fit.slope * s, color=colours[law], lw=1,
                     label=f"{law}: φ_cv = {fit.phi_deg:.1f}° ({len(used)} finished tests)")
+        elif finished.any():
+            ax.plot([], [], "o", color=colours[law],
+                    label=f"{law}: no φ (a specimen without steady strength)")
     table = paper.tau_peak_table()
     for method, marker in (("spring", "s"), ("distance", "^")):
         rows = table[(table["paper_method"] == method) & (table["n_particles"] == 1500)]

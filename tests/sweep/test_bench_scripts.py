@@ -183,3 +183,23 @@ def test_scale_tiles_keep_every_grain_and_stack_without_overlap(tmp_path):
     # each tile's bottom sits a clearance above the highest top below (0.004 m)
     assert float(max(tiled.y)) == pytest.approx(0.002 + 2 * (0.004 + 1e-5))
     assert geometry.min_gap(tiled) > 0
+
+
+def test_the_study_page_fits_no_envelope_to_a_law_without_steady_strength():
+    """bench/maru2019_page.py's envelopes take what every φ takes (statistics.usable): one
+    test in the critical state of a specimen that has no steady strength at another load
+    gives no line (it drew φ = 31.5° through the distance law's one 400 kPa test)."""
+    page = _bench("maru2019_page")
+    rows = []
+    for law, states in (("spring", ["critical_state"] * 2),
+                        ("distance", ["no_steady_strength", "critical_state"])):
+        for sigma, state in zip((200.0, 400.0), states):
+            rows.append({"series": law, "law": law, "n_particles": 1500, "seed": 1,
+                         "sigma_kpa": sigma, "strength_state": state, "complete": True,
+                         "tau_cv_kpa": 0.36 * sigma if law == "spring" else 0.61 * sigma,
+                         "tau_cv_se_kpa": 1.0, "tau_f_kpa": 0.36 * sigma})
+    figure = page.envelope_figure(pd.DataFrame(rows), {"spring": "C0", "distance": "C1"})
+    labels = [line.get_label() for line in figure.axes[0].get_lines()]
+    assert any(label.startswith("spring: φ_cv = 19.8°") for label in labels), labels
+    assert not any(label.startswith("distance: φ_cv") for label in labels), labels
+    assert any(label.startswith("distance: no φ") for label in labels), labels
