@@ -86,9 +86,11 @@ void FixPlateLoad::setup(int vflag)
   post_force(vflag);
 }
 
-void FixPlateLoad::initial_integrate(int /*vflag*/)
+// half a step of velocity from the force, on the plate's atoms (velocity Verlet's kick,
+// the same arithmetic as fix nve); each atom's update is independent of the others', so
+// kicking all before drifting all gives the same numbers as doing both atom by atom
+void FixPlateLoad::kick()
 {
-  double **x = atom->x;
   double **v = atom->v;
   double **f = atom->f;
   const double *rmass = atom->rmass;
@@ -97,6 +99,15 @@ void FixPlateLoad::initial_integrate(int /*vflag*/)
     v[i][0] += dtfm * f[i][0];
     v[i][1] += dtfm * f[i][1];
     v[i][2] += dtfm * f[i][2];
+  }
+}
+
+void FixPlateLoad::initial_integrate(int /*vflag*/)
+{
+  kick();
+  double **x = atom->x;
+  double **v = atom->v;
+  for (const int i : plate_atoms) {
     x[i][0] += dtv * v[i][0];
     x[i][1] += dtv * v[i][1];
     x[i][2] += dtv * v[i][2];
@@ -135,15 +146,7 @@ void FixPlateLoad::post_force(int /*vflag*/)
 
 void FixPlateLoad::final_integrate()
 {
-  double **v = atom->v;
-  double **f = atom->f;
-  const double *rmass = atom->rmass;
-  for (const int i : plate_atoms) {
-    const double dtfm = dtf / rmass[i];
-    v[i][0] += dtfm * f[i][0];
-    v[i][1] += dtfm * f[i][1];
-    v[i][2] += dtfm * f[i][2];
-  }
+  kick();
 }
 
 double FixPlateLoad::compute_vector(int n)

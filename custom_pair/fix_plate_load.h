@@ -43,6 +43,7 @@ class FixPlateLoad : public Fix {
   double compute_vector(int) override;
 
  private:
+  void kick();
   double load_per_atom;        // N, constant or from the variable each step
   std::string variable_name;   // empty: constant load
   int variable_index;
