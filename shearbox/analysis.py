@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import diagnostics, microstructure, readers, statistics, strength
+from shearbox import diagnostics, microstructure, readers, runfolder, statistics, strength
 
 
 @dataclass(frozen=True)
@@ -108,12 +108,12 @@ def inertial_number(velocity_m_s: float, d50_m: float, density_kg_m3: float, sig
     return gamma_dot * d50_m * math.sqrt(density_kg_m3 / sigma_pa)
 
 
-def completion(meta: dict, status: dict | None, series: readers.Series | None,
+def completion(meta: dict, status: runfolder.Status | None, series: readers.Series | None,
                settings: Settings = Settings()) -> tuple[bool, str]:
     """Whether the shear stage ran to its end (its stop rule or its hard limit) with an
-    intact series, and why not when it did not."""
+    intact series, and why not when it did not (``status`` None: no readable status.json)."""
     reasons = []
-    state = readers.stage_state(status, "shear")
+    state = status.state("shear").value if status is not None else "unknown"
     if state != "done":
         reasons.append(f"status shear={state}")
     if series is None:
@@ -123,7 +123,8 @@ def completion(meta: dict, status: dict | None, series: readers.Series | None,
             reasons.append("shear.csv damaged: " + "; ".join(series.problems))
         frame = series.frame
         planned = float(meta["shear_distance_m"])
-        stopped_by_rule = bool(((status or {}).get("shear_stop") or {}).get("met"))
+        stopped_by_rule = bool(status is not None and status.shear_stop is not None
+                               and status.shear_stop.met)
         if len(frame) == 0:
             reasons.append("no shear samples")
         elif not stopped_by_rule:

@@ -35,17 +35,8 @@ ATOM_TYPE_UPPER_BOX = 3
 ATOM_TYPE_PLATE = 4
 
 
-# --------------------------------------------------------------------------- JSON files
 # test.json and status.json are the run-folder layer's (shearbox.runfolder); its error
 # type is the one every reader here raises
-def stage_state(status: dict | None, stage: str) -> str:
-    """The state of one stage ('done', 'failed', 'running', ...) or 'unknown'."""
-    if not status:
-        return "unknown"
-    stages = status.get("stages")
-    if not isinstance(stages, dict):
-        return "unknown"
-    return str(stages.get(stage, "unknown"))
 
 
 # --------------------------------------------------------------------------- CSV series
@@ -204,7 +195,7 @@ class TestOutput:
 
     folder: Path
     meta: dict
-    status: dict | None
+    status: runfolder.Status | None   # None: no readable status.json
     shear: Series | None          # None when shear.csv does not exist (yet)
     compact: Series | None = None  # compact.csv, when present
 
@@ -233,7 +224,7 @@ def read_test_output(folder: str | Path) -> TestOutput:
     folder = Path(folder)
     meta = runfolder.read_test(folder).as_dict()
     status = runfolder.read_status(folder)
-    status = status.as_dict() if status.known else None
+    status = status if status.known else None
     shear_path = folder / "shear.csv"
     shear = read_series(shear_path) if shear_path.exists() else None
     compact_path = folder / "compact.csv"

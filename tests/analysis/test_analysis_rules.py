@@ -61,13 +61,13 @@ def test_window_widens_for_sparse_samples_so_a_spike_still_cannot_win():
 
 
 def summary_of(d, tau, plate, shear_distance_m=5e-3):
-    from shearbox import readers
+    from shearbox import readers, runfolder
 
     meta = {"test_id": "t", "law": "spring", "n_particles": 10, "seed": 1, "sigma_pa": 1e5,
             "velocity_m_s": 1e-3, "d50_m": 3e-3, "grain_density_kg_m3": 2650.0,
             "shear_distance_m": shear_distance_m}
     series = readers.Series(frame=frame(d, tau, plate), path=None)
-    output = readers.TestOutput(folder=None, meta=meta, status={"stages": {"shear": "done"}},
+    output = readers.TestOutput(folder=None, meta=meta, status=runfolder.Status(stages={"shear": "done"}),
                                 shear=series)
     return analysis.summarize_test(output)
 
