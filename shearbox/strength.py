@@ -260,7 +260,9 @@ def no_steady_strength(check: StopCheck, rule: StopRule) -> str | None:
     - the plate keeps sinking: over the last window it fell by more than SINKING_FACTOR
       times the stop rule's height tolerance;
     - tau keeps falling: over the last window it fell by more than SINKING_FACTOR times
-      the stop rule's tolerance.
+      the stop rule's tolerance, to a fitted value at the window's end that is no longer
+      above twice the mean's standard error (a fall that leaves a clear strength is a
+      softening specimen that is unfinished).
     """
     state = check.state
     if state is None:
@@ -273,9 +275,16 @@ def no_steady_strength(check: StopCheck, rule: StopRule) -> str | None:
         reasons.append(f"the plate keeps sinking ({state.height_change_mm:+.3g} mm over "
                        f"{state.start_mm:.3g}-{state.end_mm:.3g} mm of shear)")
     tau_limit = max(rule.tau_trend * abs(state.tau_kpa), 2 * state.tau_change_se_kpa)
-    if state.tau_change_kpa < -SINKING_FACTOR * tau_limit and state.tau_kpa > 0:
+    # falling to nothing, not merely softening: the fitted tau at the window's end (mean +
+    # half the change) is no longer above twice the mean's error (a spring-law specimen
+    # whose tau fell from 127 to 88 kPa across one window is unfinished, not strengthless)
+    tau_at_end = state.tau_kpa + 0.5 * state.tau_change_kpa
+    error = state.tau_se_kpa if math.isfinite(state.tau_se_kpa) else 0.0
+    if (state.tau_change_kpa < -SINKING_FACTOR * tau_limit and state.tau_kpa > 0
+            and not tau_at_end > 2 * error):
         reasons.append(f"tau keeps falling ({state.tau_change_kpa:+.3g} kPa over "
-                       f"{state.start_mm:.3g}-{state.end_mm:.3g} mm)")
+                       f"{state.start_mm:.3g}-{state.end_mm:.3g} mm, to about "
+                       f"{tau_at_end:.3g} kPa at its end)")
     return "; ".join(reasons) or None
 
 

@@ -141,3 +141,22 @@ def test_a_window_that_misses_only_the_precision_target_is_the_critical_state():
     too_noisy = strength.strength(flat, tight)
     assert strength.check_stop(flat, tight).only_precision_missing
     assert too_noisy.state == strength.UNFINISHED
+
+
+def test_a_tau_that_falls_to_nothing_has_no_steady_strength_and_one_that_softens_is_unfinished():
+    """'tau keeps falling' means falling to nothing: a window whose fitted tau ends near
+    zero has no steady strength; one that falls by as much but ends well above zero (a
+    softening specimen) is unfinished."""
+    d = np.arange(0, 8.0001, 0.01)
+    window = d >= 4.0
+    collapse = np.where(window, 60.0 - 15.0 * (d - 4.0), 60.0)      # 60 -> 0 over 4 mm
+    collapse[:50] = np.linspace(0, 60, 50)
+    found = strength.strength(curve_of(d, collapse), RULE)
+    # its mean (30 kPa) is a positive plateau's; the fall to nothing is what decides
+    assert found.state == strength.NO_STEADY_STRENGTH
+    assert "keeps falling" in found.reason and "positive plateau" not in found.reason
+    softening = np.where(window, 130.0 - 10.0 * (d - 4.0), 130.0)   # 130 -> 90 over 4 mm
+    softening[:50] = np.linspace(0, 130, 50)
+    found = strength.strength(curve_of(d, softening), RULE)
+    assert found.state == strength.UNFINISHED, found.reason
+    assert "changes by" in found.reason
