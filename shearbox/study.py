@@ -261,15 +261,29 @@ def _without_comments(path: Path) -> list[str]:
             and not any(p.match(line.strip()) for p in _NO_OP_LINES)]
 
 
+def _pour_recipe(case: Case, spec: SpecimenSpec) -> dict:
+    """What a pour is, engine aside: the numbers the packing deck is rendered from (less
+    the version and the case file's name, which name where a deck came from)."""
+    return {key: value for key, value in deck.pack_context(case, spec).items()
+            if key not in ("version", "source")}
+
+
 def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:
     """Take over packed specimens from another run folder (built) instead of packing
-    them again. A specimen is taken only when its packing deck (in.pack) and its initial
-    state (initial.data) are, comments aside, the ones this case wrote, so the packed state
-    is the one this case would produce. Returns one line per specimen taken or refused
-(specimens already packed here, or not packed there, are passed over in silence)."""
+    them again. A specimen is taken only when its initial state (initial.data) and its
+    packing deck (in.pack) are, comments aside, the ones this case wrote, so the packed state
+    is the one this case would produce. From a folder of the other engine (the cross-engine
+    check, docs/engines.md) the decks cannot be equal: there the pour's numbers must be
+    (:func:`_pour_recipe`), and the line says which engine packed it. Returns one line per
+    specimen taken or refused (specimens already packed here, or not packed there, are
+    passed over in silence)."""
     out_dir, source_dir = Path(out_dir), Path(source_dir)
     if not (source_dir / "specimens").is_dir():
         raise StudyError(f"{source_dir} is not a run folder with specimens")
+    source_case = load_run_folder(source_dir)
+    packed_on = source_case.model.engine.name
+    cross_engine = packed_on != case.model.engine.name
+    their_specs = {s.specimen_id: s for s in source_case.specimens()}
     lines = []
     for spec in case.specimens():
         mine = out_dir / "specimens" / spec.specimen_id
@@ -277,9 +291,13 @@ def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:
         if (stage_done(mine, runfolder.read_status(mine, SPECIMEN_STAGES), "pack")
                 or not stage_done(theirs, runfolder.read_status(theirs, SPECIMEN_STAGES), "pack")):
             continue   # nothing to take, or nothing to take it from
-        differs = [name for name in ("in.pack", "initial.data")
+        compared = ("initial.data",) if cross_engine else ("in.pack", "initial.data")
+        differs = [name for name in compared
                    if not (theirs / name).is_file()
                    or _without_comments(theirs / name) != _without_comments(mine / name)]
+        if cross_engine and (spec.specimen_id not in their_specs or _pour_recipe(
+                source_case, their_specs[spec.specimen_id]) != _pour_recipe(case, spec)):
+            differs.insert(0, f"the pour's numbers (packed on {packed_on})")
         if differs:
             lines.append(f"{spec.specimen_id}: {' and '.join(differs)} differ from "
                          f"{source_dir}'s; will pack")
@@ -292,7 +310,8 @@ def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:
             tmp.replace(mine / name)
         # the status last: "done" only once the data is here
         runfolder.write_status(mine, runfolder.read_status(theirs, SPECIMEN_STAGES))
-        lines.append(f"{spec.specimen_id}: packed specimen taken from {theirs}")
+        engine_note = f" (packed on {packed_on})" if cross_engine else ""
+        lines.append(f"{spec.specimen_id}: packed specimen taken from {theirs}{engine_note}")
     return lines
 
 

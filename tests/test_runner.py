@@ -230,6 +230,31 @@ def test_a_specimen_packed_by_a_deck_with_a_known_no_op_line_is_taken_over(tmp_p
     assert len(lines) == 1 and "in.pack" in lines[0] and "will pack" in lines[0]
 
 
+def test_a_specimen_poured_on_the_other_engine_is_taken_over_when_the_pour_is_the_same(
+        tmp_path, monkeypatch):
+    """The cross-engine check shears LAMMPS's packed specimens on LIGGGHTS: the two
+    in.pack decks cannot be equal, so the pour's numbers (and initial.data) are compared,
+    and the line names the engine that packed it."""
+    monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
+    monkeypatch.setenv("SHEARBOX_LIGGGHTS", str(tmp_path / "no-liggghts"))
+    lammps = study.build(small_case("a.toml", study={"name": "a"}), tmp_path / "lammps")
+    _mark_packed(lammps / "specimens" / "n120-s1", "packed on LAMMPS")
+    on_liggghts = small_case("b.toml", study={"name": "b"}, engine={"name": "liggghts"})
+    target = study.build(on_liggghts, tmp_path / "liggghts")
+    mine = target / "specimens" / "n120-s1"
+    assert (mine / "in.pack").read_text() != (lammps / "specimens" / "n120-s1" / "in.pack").read_text()
+    (line,) = study.adopt_specimens(on_liggghts, target, lammps)
+    assert "taken" in line and "(packed on lammps)" in line
+    assert (mine / "packed.data").read_text() == "packed on LAMMPS"
+    # another pour (a longer settling time) on the other engine: refused, nothing copied
+    slower = small_case("c.toml", study={"name": "c"}, engine={"name": "liggghts"},
+                        packing={"min_time_s": 0.5})
+    refused = study.build(slower, tmp_path / "refused")
+    (line,) = study.adopt_specimens(slower, refused, lammps)
+    assert "the pour's numbers (packed on lammps)" in line and "will pack" in line
+    assert not (refused / "specimens" / "n120-s1" / "packed.data").exists()
+
+
 def test_a_stage_is_done_only_with_its_output(tmp_path):
     status = runfolder.Status(stages={"compact": "done", "shear": "done"})
     assert not study.stage_done(tmp_path, status, "compact")
