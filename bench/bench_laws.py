@@ -14,8 +14,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import re
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -23,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shearbox import laws
+from shearbox import laws, readers
 from shearbox.laws import ContactSpec, pair_commands
 from shearbox.paths import engine_path
 
@@ -164,10 +162,8 @@ def main(argv=None) -> int:
                     f"timestep {DT!r}", "thermo 5000", f"run {args.steps}"]) + "\n"
                 tag = f"{law.replace('/', '_').replace(':', '_')}_np{nprocs}_{rep}"
                 log = run_deck(engine, folder, tag, deck, nprocs)
-                m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps "
-                              r"with (\d+) atoms", log)
-                loop, steps, n = float(m.group(1)), int(m.group(3)), int(m.group(4))
-                rate = n * steps / loop / 1e6
+                (loop, *_) = readers.loop_times(log)
+                rate = loop.atom_steps_per_s / 1e6
                 results[(law, nprocs)] = max(results.get((law, nprocs), 0.0), rate)
                 print(f"  run {rep} np {nprocs} {law:26s} {rate:7.2f} M atom-steps/s", flush=True)
 

@@ -19,7 +19,6 @@ LIGGGHTS's ratio to LAMMPS for each law. Serial runs (one rank each)."""
 from __future__ import annotations
 
 import argparse
-import re
 import shutil
 import sys
 from pathlib import Path
@@ -27,20 +26,14 @@ from pathlib import Path
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import runfolder, study, sweep  # noqa: E402
+from shearbox import readers, runfolder, study, sweep  # noqa: E402
 from shearbox.report import markdown_table  # noqa: E402
-
-LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs? for (\d+) steps with (\d+) atoms")
-
 
 def loop_totals(log: Path) -> tuple[float, int, int]:
     """(seconds, steps, atom-steps) summed over every run of a log."""
-    seconds = steps = atom_steps = 0
-    for time_s, n_steps, n_atoms in LOOP.findall(log.read_text() if log.exists() else ""):
-        seconds += float(time_s)
-        steps += int(n_steps)
-        atom_steps += int(n_steps) * int(n_atoms)
-    return seconds, steps, atom_steps
+    loops = readers.loop_times(log.read_text() if log.exists() else "")
+    return (sum(loop.seconds for loop in loops), sum(loop.steps for loop in loops),
+            sum(loop.steps * loop.atoms for loop in loops))
 
 
 def case_for(source: Path, engine: str, laws: list[str], shear_mm: float, dt_s: float | None):

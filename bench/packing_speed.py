@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import re
 import sys
 import time
 from pathlib import Path
@@ -30,7 +29,7 @@ import pandas as pd
 from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import microstructure, study, sweep  # noqa: E402
+from shearbox import microstructure, readers, study, sweep  # noqa: E402
 from shearbox.readers import read_data_file  # noqa: E402
 from shearbox.report import markdown_table  # noqa: E402
 
@@ -64,8 +63,8 @@ def packed_state(path: Path, width_m: float, d_max_m: float) -> dict[str, float]
 
 
 def loop_time_s(log: Path) -> float:
-    found = re.findall(r"Loop time of ([0-9.eE+-]+) on", log.read_text()) if log.exists() else []
-    return float(found[-1]) if found else math.nan
+    loops = readers.loop_times(log.read_text()) if log.exists() else []
+    return loops[-1].seconds if loops else math.nan
 
 
 def pour(source: Path, seed: int, label: str, packing: dict, out: Path,

@@ -34,7 +34,7 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import paths  # noqa: E402
+from shearbox import paths, readers  # noqa: E402
 
 PHYSICS_FIXES = ("integrate", "shear_move", "flat", "gravity", "plate_nve", "hold", "load",
                  "plate")
@@ -90,10 +90,10 @@ def section_times(log: Path) -> dict[str, float]:
 
 
 def loop_time(log: Path) -> float:
-    match = re.search(r"Loop time of ([0-9.eE+-]+) on", log.read_text())
-    if not match:
+    loops = readers.loop_times(log.read_text())
+    if not loops:
         raise RuntimeError(f"{log}: no loop time (did the run fail?)")
-    return float(match.group(1))
+    return loops[0].seconds
 
 
 def main(argv=None) -> int:

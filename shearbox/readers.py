@@ -5,7 +5,8 @@ What is read, and with what:
   which checks them against their models;
 - the tidy series ``shear.csv`` / ``compact.csv`` with pandas, after a check of the text for
   a last line cut off by a killed run;
-- LAMMPS ``write_data`` files of ``atom_style sphere`` with the small parser below.
+- LAMMPS ``write_data`` files of ``atom_style sphere`` with the small parser below;
+- the "Loop time" lines of a LAMMPS or LIGGGHTS log (:func:`loop_times`, for benchmarks).
 
 Every problem names the file, the field and the value. A test whose run stopped early is
 not an error here: :func:`read_series` reports ``truncated`` and the analysis flags it.
@@ -13,6 +14,7 @@ not an error here: :func:`read_series` reports ``truncated`` and the analysis fl
 
 from __future__ import annotations
 
+import re
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -250,3 +252,27 @@ def read_run_folder(run_dir: str | Path, strict: bool = False) -> tuple[list[Tes
         raise RunFolderError(f"{Path(run_dir) / 'tests'}: no usable test folder "
                              f"({'; '.join(skipped)})")
     return outputs, skipped
+
+
+# --------------------------------------------------------------------------- engine logs
+@dataclass(frozen=True)
+class Loop:
+    """One ``run`` of a LAMMPS or LIGGGHTS log, from its "Loop time" line."""
+    seconds: float
+    procs: int
+    steps: int
+    atoms: int
+
+    @property
+    def atom_steps_per_s(self) -> float:
+        return self.atoms * self.steps / self.seconds if self.seconds > 0 else float("nan")
+
+
+# both engines print "Loop time of T on P procs for N steps with A atoms" (LAMMPS writes
+# "proc" for one rank in some versions)
+_LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs? for (\d+) steps with (\d+) atoms")
+
+
+def loop_times(log_text: str) -> list[Loop]:
+    """Every run of a log, in order (a segmented shear has one per segment)."""
+    return [Loop(float(t), int(p), int(n), int(a)) for t, p, n, a in _LOOP.findall(log_text)]

@@ -84,7 +84,10 @@ def failure(log_text: str, returncode: int | None,
     for line in log_text.splitlines():
         if "ERROR" in line and "Lost atoms" in line:
             numbers = re.findall(r"original (\d+) current (\d+)", line)
-            detail = f" ({numbers[0][0]} -> {numbers[0][1]} atoms)" if numbers else ""
+            # Debian's LIGGGHTS 3.8 prints its two counts in a wrong format (equal numbers
+            # that are neither count): quote them only when they can be counts
+            detail = (f" ({numbers[0][0]} -> {numbers[0][1]} atoms)"
+                      if numbers and numbers[0][0] != numbers[0][1] else "")
             return "lost_atoms", (f"lost atoms{detail}: grains left the simulation box "
                                   "(escaped the shear box, or the run blew up): " + line.strip())
     for line in log_text.splitlines():

@@ -30,6 +30,14 @@ def test_diagnose_lost_atoms():
     assert text.startswith("lost atoms (532 -> 473 atoms)")
 
 
+def test_lost_atoms_without_usable_counts_quotes_none():
+    """Debian's LIGGGHTS prints its counts in a wrong format (seen: 'original 222 current
+    222' for 563 atoms): equal counts cannot be a loss, so none is quoted."""
+    log = CLEAN.replace("Loop time", "ERROR: Lost atoms: original 222 current 222 (./src/thermo.cpp:445)\nLoop")
+    text = diagnose(log, 1)
+    assert text.startswith("lost atoms: grains left") and "222 ->" not in text
+
+
 def test_diagnose_error_line():
     log = "ERROR: Unrecognized pair style 'gran/distance' (src/force.cpp:270)\n"
     assert diagnose(log, 1) == "LAMMPS error: " + log.strip()

@@ -167,3 +167,18 @@ def test_data_file_without_image_flags_and_wrong_style(tmp_path):
     with pytest.raises(readers.RunFolderError, match="header says 2 atoms"):
         readers.read_data_file(path)
 
+
+
+def test_loop_times_reads_every_run_of_either_engine():
+    """The benchmarks' one reader of run times: LAMMPS's and LIGGGHTS's "Loop time"
+    lines as the two engines print them, one entry per run (a segmented shear has several)."""
+    from shearbox.readers import loop_times
+    log = ("Loop time of 42.4729 on 1 procs for 250000 steps with 2141 atoms\n"
+           "some thermo line 1 2 3\n"
+           "Loop time of 7.75832 on 2 procs for 167000 steps with 563 atoms, finish time "
+           "Wed Dec 16 23:43:39 2026\n")
+    first, second = loop_times(log)
+    assert (first.seconds, first.procs, first.steps, first.atoms) == (42.4729, 1, 250000, 2141)
+    assert (second.procs, second.steps, second.atoms) == (2, 167000, 563)
+    assert second.atom_steps_per_s == 563 * 167000 / 7.75832
+    assert loop_times("Step Time\n 0 0\n") == []
