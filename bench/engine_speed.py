@@ -2,19 +2,21 @@
 (issue 13).
 
     python bench/engine_speed.py cases/quick.toml --dt-s 2e-7 --shear-mm 0.25 --repeats 2 -o runs/engine_speed
+    python bench/engine_speed.py cases/maru2019_cs.toml --laws spring hertz_mindlin \
+        --specimen runs/maru2019_cs/specimens/n1500-s1 --dt-s 2e-7 --shear-mm 0.25 -o runs/engine_speed_full
 
-The case's first specimen is packed once, on LIGGGHTS (``--pack-on``), and the other
-engine's folder is given the same packed grains (positions and diameters: what the box is
-assembled from), so both engines compact and shear the same specimen under the study's
-first load. (Packed on LAMMPS instead, the quick case's specimen lost atoms on LIGGGHTS
-when the plate struck it in the compaction, where LAMMPS went on: a difference between
-the engines not yet explained, docs/engines.md.) The shear is a
-fixed ``--shear-mm`` (``shear.stop = "distance"``), in the case's segments. The tests run
-in turn, engine by engine for each law, ``--repeats`` times over (each repeat compacts and
-shears afresh). Printed per engine and law: the atoms, the steps, LAMMPS's or LIGGGHTS's
-own loop time (summed over the stage's runs: every segment of the shear is one) and the
-million atom-steps per second of the compaction and of the shear (the fastest repeat), and
-LIGGGHTS's ratio to LAMMPS for each law. Serial runs (one rank each)."""
+The case's first specimen is packed once, on LIGGGHTS (``--pack-on``), or taken from a
+packed specimen folder of a run folder (``--specimen``: its packed.data, which must be the
+case's first specimen), and both engines' folders are given the same packed grains
+(positions and diameters: what the box is assembled from), so both engines compact and
+shear the same specimen under the study's first load. The shear is a fixed ``--shear-mm``
+(``shear.stop = "distance"``), in the case's segments. The tests run in turn, each law on
+both engines, the engines' order alternating from repeat to repeat, ``--repeats`` times
+over (each repeat compacts and shears afresh). Printed per engine and law: the atoms, the
+steps, LAMMPS's or LIGGGHTS's own loop time (summed over the stage's runs: every segment
+of the shear is one) and the million atom-steps per second of the compaction and of the
+shear (the fastest repeat), and LIGGGHTS's ratio to LAMMPS for each law. Serial runs
+(one rank each)."""
 
 from __future__ import annotations
 
@@ -58,28 +60,34 @@ def main(argv=None) -> int:
     parser.add_argument("--pack-on", choices=("liggghts", "lammps"), default="liggghts")
     parser.add_argument("--dt-s", type=float, default=None,
                         help="time.dt_s for both engines and every law (default: the case's)")
+    parser.add_argument("--specimen", type=Path, default=None,
+                        help="a packed specimen folder (DIR/specimens/ID) to use instead of a pour")
     parser.add_argument("-o", "--output", type=Path, required=True)
     args = parser.parse_args(argv)
     cases = {engine: case_for(args.case, engine, args.laws, args.shear_mm, args.dt_s)
              for engine in ("lammps", "liggghts")}
     folders = {engine: study.build(case, args.output / engine) for engine, case in cases.items()}
-    packer = args.pack_on
-    other = "lammps" if packer == "liggghts" else "liggghts"
-    (spec,) = cases[packer].specimens()
-    packed = study.pack_specimen(cases[packer], spec, folders[packer])
-    if not packed.ok:
-        raise SystemExit(f"packing failed: {packed.message}")
-    # the same specimen on the other engine: its packed grains, and the pack marked done
-    theirs = folders[packer] / "specimens" / spec.specimen_id
-    mine = folders[other] / "specimens" / spec.specimen_id
-    shutil.copy(theirs / "packed.data", mine / "packed.data")
-    status = runfolder.read_status(mine, study.SPECIMEN_STAGES)
-    status.mark_done("pack")
-    runfolder.write_status(mine, status)
+    (spec,) = cases["lammps"].specimens()
+    if args.specimen is not None:
+        source = args.specimen / "packed.data"
+    else:
+        packed = study.pack_specimen(cases[args.pack_on], spec, folders[args.pack_on])
+        if not packed.ok:
+            raise SystemExit(f"packing failed: {packed.message}")
+        source = folders[args.pack_on] / "specimens" / spec.specimen_id / "packed.data"
+    # the same specimen on both engines: its packed grains, and the pack marked done
+    for folder in folders.values():
+        mine = folder / "specimens" / spec.specimen_id
+        if mine / "packed.data" != source:
+            shutil.copy(source, mine / "packed.data")
+        status = runfolder.read_status(mine, study.SPECIMEN_STAGES)
+        status.mark_done("pack")
+        runfolder.write_status(mine, status)
     rows = []
     for repeat in range(args.repeats):
         for law in args.laws:
-            for engine, case in cases.items():
+            order = list(cases) if repeat % 2 == 0 else list(cases)[::-1]
+            for engine, case in ((name, cases[name]) for name in order):
                 test = next(t for t in case.tests() if t.law == law)
                 folder = folders[engine] / "tests" / test.test_id
                 # afresh: a new compaction voids the shear (study.run_compaction)
