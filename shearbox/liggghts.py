@@ -43,7 +43,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from shearbox import geometry, laws, paths, units
+from shearbox import geometry, laws, paths, runfolder, units
 from shearbox.errors import MissingFileError
 from shearbox.laws import ContactSpec, hertz_material, tsuji_alpha, tsuji_input_for_alpha
 from shearbox.templating import render_lines
@@ -55,10 +55,15 @@ TEMPLATE_DIR = "liggghts"          # templates/liggghts/*.lmp.j2
 END_MARKER = "shearbox: end of input"
 
 #: what a LIGGGHTS run does not measure, said in its report (shearbox.report)
-NOT_MEASURED = ("Engine: LIGGGHTS. It counts contacts but not the sliding ones (no sliding "
-                "share), its shear records no stability windows (chatter and overlap are not "
-                "measured; lost atoms, energy growth and creep under load are), and it writes "
-                "no visual frames (docs/engines.md).")
+NOT_MEASURED = ("Engine: LIGGGHTS. Its sliding share is counted from contact-force dumps at "
+                "the end of the compaction and at every segment end of the shear (not at "
+                "every record), its shear records no stability windows (chatter and overlap "
+                "are not measured; lost atoms, energy growth and creep under load are), and it "
+                "writes no visual frames (docs/engines.md).")
+#: a contact is at the Coulomb limit when |f_t| >= (1 - SLIDING_TOLERANCE) mu |f_n|: while
+#: sliding LIGGGHTS scales the tangential force to mu |f_n| exactly, and the dumps carry 10
+#: significant digits (templates/liggghts/contacts.lmp.j2)
+SLIDING_TOLERANCE = 1e-6
 N_TYPES = 4
 #: I of a disc (1/2 m r^2) over the I LIGGGHTS's compute erotate/sphere uses (2/5 m r^2)
 EROTATE_FACTOR = 0.5 / 0.4
@@ -155,8 +160,9 @@ def contact_lines(spec: ContactSpec, grain_kg: float, type_masses: dict[int, flo
 
 def adapt_context(case, ctx: dict, spec: ContactSpec, stage: str) -> dict:
     """The LAMMPS context of a stage (shearbox.deck) made LIGGGHTS's: its contact lines,
-    contacts counted by contact/atom (no sliding count), the rotational energy of discs,
-    no stability windows or visual frames, and the criteria loops' counts."""
+    contacts counted by contact/atom and the contact-force dumps the sliding share is
+    counted from, the rotational energy of discs, no stability windows or visual frames,
+    and the criteria loops' counts."""
     from shearbox import deck
 
     d_w = case.wall_disc_diameter_m
@@ -174,10 +180,48 @@ def adapt_context(case, ctx: dict, spec: ContactSpec, stage: str) -> dict:
     if stage in ("pack", "compact"):
         # no fix halt: runs of check_every steps, the criterion checked after each
         ctx["n_checks"] = math.ceil(ctx["max_steps"] / ctx["check_every"])
+    if stage in ("compact", "shear"):
+        # the contact forces the sliding share is counted from (runfolder.sliding_source):
+        # once after the compaction (a run of no steps), at every segment end of the shear
+        ctx.update({"contacts_file": runfolder.CONTACT_DUMPS[stage],
+                    "contacts_every": 1 if stage == "compact" else ctx["segment_steps"]})
     if stage == "shear":
         # no stability windows (templates/liggghts/shear.lmp.j2 has none) nor visual frames
         ctx.update({"visual_every": 0})
     return ctx
+
+
+def sliding_shares(path: str | Path, mu: float) -> dict[int, float]:
+    """The share of contacts at the Coulomb limit in each frame of a contact dump
+    (templates/liggghts/contacts.lmp.j2: ``dump local`` of ``compute pair/gran/local
+    force_normal force_tangential``, the x and y components of each). Every pair with a
+    normal force is a contact (an overlapping pair has one, the others none), as
+    gran/distance counts them. A frame cut short (a killed run) is left out; a step dumped
+    twice (a resumed shear) keeps its last frame."""
+    shares: dict[int, float] = {}
+    lines = Path(path).read_text(errors="replace").splitlines()
+    i = 0
+    while i < len(lines):
+        if lines[i].strip() != "ITEM: TIMESTEP":
+            i += 1
+            continue
+        try:
+            step = int(lines[i + 1])
+            count = int(lines[i + 3])
+        except (IndexError, ValueError):
+            break
+        start = i + 9          # TIMESTEP, N, NUMBER OF ENTRIES, n, BOX BOUNDS + 3, ENTRIES
+        rows = [line.split() for line in lines[start:start + count]]
+        i = start + count
+        if len(rows) < count or any(len(row) != 4 for row in rows):
+            break
+        forces = [[float(x) for x in row] for row in rows]
+        normal = [math.hypot(fx, fy) for fx, fy, _, _ in forces]
+        tangential = [math.hypot(tx, ty) for _, _, tx, ty in forces]
+        touching = [(fn, ft) for fn, ft in zip(normal, tangential) if fn > 0.0]
+        at_cap = sum(ft >= (1.0 - SLIDING_TOLERANCE) * mu * fn for fn, ft in touching)
+        shares[step] = at_cap / len(touching) if touching else math.nan
+    return shares
 
 
 def damping_refusal(law: str, h: float) -> str | None:

@@ -690,10 +690,31 @@ SERIES_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "tau_pa"
                   "sliding_fraction")
 
 
+#: the contact-force dumps a LIGGGHTS stage writes (compute pair/gran/local; one frame at
+#: the end of the compaction, one at every segment end of the shear): its sliding fraction
+CONTACT_DUMPS = {"compact": "contacts_compact.local", "shear": "contacts_shear.local"}
+
+
+def sliding_source(folder: str | Path, record: TestRecord, stage: str) -> bool | dict[int, float]:
+    """Where a stage's sliding fraction comes from: the shares of contacts at the Coulomb
+    limit per step, counted from the stage's contact dump where the engine wrote one
+    (LIGGGHTS: shearbox.liggghts.sliding_shares), else whether the raw series' own column
+    holds it (the law's pair counts its contacts at the cap: ``pair_output``)."""
+    from shearbox import laws
+
+    dump = Path(folder) / CONTACT_DUMPS[stage]
+    if dump.exists() and record.mu is not None:
+        from shearbox import liggghts
+        return liggghts.sliding_shares(dump, float(record.mu))
+    return laws.law(record.law).pair_output
+
+
 def raw_to_series(raw_path: Path, test: TestRecord | dict,
-                  sliding_available: bool) -> tuple[list[list[float]], int]:
+                  sliding_available: bool | dict[int, float]) -> tuple[list[list[float]], int]:
     """Rows of the tidy series from a ``fix print`` file; lines cut short (a killed run)
-    are dropped and counted. Stresses are forces over the test's width x thickness."""
+    are dropped and counted. Stresses are forces over the test's width x thickness.
+    ``sliding_available`` (:func:`sliding_source`): True, the raw file's sliding column;
+    False, none (NaN); a mapping, the share at each step it has (NaN at the others)."""
     from shearbox import deck
 
     rows, dropped = [], 0
@@ -717,7 +738,10 @@ def raw_to_series(raw_path: Path, test: TestRecord | dict,
         if int(v["step"]) in seen:
             continue    # a segment's first record repeats the last of the one before
         seen.add(int(v["step"]))
-        sliding = v["sliding_fraction"] if sliding_available else math.nan
+        if isinstance(sliding_available, dict):
+            sliding = sliding_available.get(int(v["step"]), math.nan)
+        else:
+            sliding = v["sliding_fraction"] if sliding_available else math.nan
         rows.append([int(v["step"]), v["time_s"], v["disp_m"], v["fx_box_n"], v["fx_upper_n"],
                      v["fx_box_n"] / area, v["fy_plate_n"], v["fy_plate_n"] / area,
                      v["fy_bottom_n"], v["plate_y_m"], v["ke_j"], v["contacts"], sliding])

@@ -38,11 +38,11 @@ def restart_files(folder: Path) -> list[tuple[int, Path]]:
 
 
 def check(folder: Path) -> dict:
-    from shearbox import analysis, laws, runfolder, strength
+    from shearbox import analysis, runfolder, strength
 
     record = runfolder.read_test(folder)
-    sliding = laws.law(record.law).pair_output
-    rows, _ = runfolder.raw_to_series(folder / "shear.raw", record, sliding)
+    rows, _ = runfolder.raw_to_series(folder / "shear.raw", record,
+                                      runfolder.sliding_source(folder, record, "shear"))
     runfolder.write_series(rows, folder / "shear.csv")
     import pandas as pd
     frame = pd.DataFrame(rows, columns=list(runfolder.SERIES_COLUMNS))

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from shearbox import __version__ as VERSION
-from shearbox import deck, geometry, laws, paths, runfolder, strength, units
+from shearbox import deck, geometry, paths, runfolder, strength, units
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
 from shearbox.errors import ShearboxError
 from shearbox.runfolder import ErrorKind, ShearStop, StageError, StageState, Status
@@ -354,6 +354,16 @@ def _specimen_ready(test: TestSpec, out_dir: Path, folder: Path, status: Status)
     return text
 
 
+def _write_series(folder: Path, record: runfolder.TestRecord, stage: str) -> tuple[list, int]:
+    """A stage's raw series (compact.raw, shear.raw) -> its tidy series (compact.csv,
+    shear.csv), the sliding share from where the engine recorded it; returns the rows
+    and the count of lines cut short."""
+    rows, dropped = runfolder.raw_to_series(folder / f"{stage}.raw", record,
+                                            runfolder.sliding_source(folder, record, stage))
+    runfolder.write_series(rows, folder / f"{stage}.csv")
+    return rows, dropped
+
+
 def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
                    progress: bool | None = None, position: int = 0) -> Outcome:
     """The compaction stage of one test (assemble the box, load the plate until at rest);
@@ -365,7 +375,6 @@ def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     if (text := _specimen_ready(test, out_dir, folder, status)) is not None:
         return Outcome(test.test_id, False, text)
     record = runfolder.read_test(folder)
-    sliding = laws.law(test.law).pair_output
     notes = []
     status.stages["shear"] = StageState.pending
     status.compaction_settled = None
@@ -379,12 +388,10 @@ def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
         _fail(folder, status, "compact", ErrorKind.interrupted, "interrupted")
         return Outcome(test.test_id, False, "interrupted")
     except (RunError, FileNotFoundError, StudyError, ValueError) as error:
-        rows, _ = runfolder.raw_to_series(folder / "compact.raw", record, sliding)
-        runfolder.write_series(rows, folder / "compact.csv")
+        _write_series(folder, record, "compact")
         return Outcome(test.test_id, False,
                        _fail(folder, status, "compact", _kind(error), str(error)))
-    rows, dropped = runfolder.raw_to_series(folder / "compact.raw", record, sliding)
-    runfolder.write_series(rows, folder / "compact.csv")
+    _write_series(folder, record, "compact")
     status.compaction_settled = result.halted_at is not None
     if result.halted_at is None:
         c = case.model.compaction
@@ -421,7 +428,7 @@ def _truncate_raw(raw: Path, last_step: int) -> None:
 
 #: what a shear leaves in its folder while it runs (removed when it starts afresh)
 _SHEAR_FILES = ("shear.raw", "shear.csv", "sheared.data.part", "diag.local", "stop.lmp",
-                runfolder.STOP_CHECK_FILE)
+                runfolder.STOP_CHECK_FILE, runfolder.CONTACT_DUMPS["shear"])
 
 
 def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
@@ -438,7 +445,6 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     if not stage_done(folder, status, "compact"):
         return Outcome(test.test_id, False, f"test {test.test_id} is not compacted")
     record = runfolder.read_test(folder)
-    sliding = laws.law(test.law).pair_output
     plan = deck.shear_plan(case)
     variables: dict = {"python": sys.executable}
     restarts = stop_check.restart_files(folder)
@@ -464,15 +470,13 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
                           position=position, progress=progress, variables=variables,
                           **engine_arguments(case))
     except (KeyboardInterrupt, RunInterrupted):
-        rows, _ = runfolder.raw_to_series(folder / "shear.raw", record, sliding)
-        runfolder.write_series(rows, folder / "shear.csv")
+        rows, _ = _write_series(folder, record, "shear")
         _fail(folder, status, "shear", ErrorKind.interrupted,
               f"interrupted (shear.csv holds the {len(rows)} rows "
               "recorded so far; rerun to resume from the last segment)")
         return Outcome(test.test_id, False, "interrupted")
     except (RunError, FileNotFoundError) as error:
-        rows, _ = runfolder.raw_to_series(folder / "shear.raw", record, sliding)
-        runfolder.write_series(rows, folder / "shear.csv")
+        rows, _ = _write_series(folder, record, "shear")
         text = _fail(folder, status, "shear", _kind(error),
                      f"{error}\n(shear.csv holds the {len(rows)} "
                      "rows recorded before the failure)")
@@ -480,8 +484,7 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
         return Outcome(test.test_id, False, text)
     status.wall_s["shear"] = round(earlier + result.wall_s, 2)
     status.steps["shear"] = result.last_step
-    rows, _ = runfolder.raw_to_series(folder / "shear.raw", record, sliding)
-    runfolder.write_series(rows, folder / "shear.csv")
+    rows, _ = _write_series(folder, record, "shear")
     found = runfolder.read_stop_check(folder) or runfolder.StopCheck(
         met=False, reason="the stop rule was never checked")
     status.shear_stop = ShearStop(rule=record.shear_stop or "distance", met=bool(found.met),

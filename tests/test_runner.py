@@ -109,6 +109,46 @@ def test_run_refuses_a_missing_engine_in_one_line(tmp_path, monkeypatch, capsys)
     assert code == 2 and len(err.splitlines()) == 1 and "no-such-lmp" in err
 
 
+def _dump_frame(step: int, rows: list[str]) -> str:
+    return (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{len(rows)}\n"
+            "ITEM: BOX BOUNDS ff ff pp\n0 1\n0 1\n-0.002 0.002\n"
+            "ITEM: ENTRIES c_contact_forces[1] c_contact_forces[2] c_contact_forces[4] c_contact_forces[5]\n"
+            + "".join(row + "\n" for row in rows))
+
+
+def test_liggghts_sliding_shares_count_contacts_at_the_cap_from_the_contact_dump(tmp_path):
+    """A LIGGGHTS stage's sliding share comes from its contact dump: per frame, the
+    pairs with a normal force are the contacts, those with |f_t| = mu |f_n| slide. By hand:
+    frame 1000 has 3 contacts (|f_n| = 5, 10, 2; the fourth pair has no force), one of them
+    at the cap (|f_t| = 0.5 * 10 = 5 along x and y: 3, 4); step 2000 is dumped twice (a resumed
+    shear): the last counts; the frame cut short by a killed run is left out."""
+    from shearbox import liggghts
+    dump = tmp_path / runfolder.CONTACT_DUMPS["shear"]
+    dump.write_text(
+        _dump_frame(1000, ["3 4 0.1 0.2", "6 8 3 4", "0 2 0.5 0", "0 0 0 0"])
+        + _dump_frame(2000, ["5 0 2.5 0", "0 1 0 0.1"])        # 1 of 2 at the cap
+        + _dump_frame(2000, ["5 0 2.5 0", "0 1 0 0.5"])        # resumed: 2 of 2
+        + _dump_frame(3000, ["5 0 1 0", "5 0 1 0"])[:-12])     # cut short
+    shares = liggghts.sliding_shares(dump, mu=0.5)
+    assert shares == {1000: pytest.approx(1 / 3), 2000: 1.0}
+    # the series takes the share at the dumped steps, NaN between them
+    raw = tmp_path / "shear.raw"
+    raw.write_text("0 0 0 1 -1 60 61 0.05 1e-7 4 nan\n"
+                   "1000 4e-4 4e-6 12 -11 60 62 0.05 2e-7 3 nan\n"
+                   "1500 6e-4 6e-6 12 -11 60 62 0.05 2e-7 3 nan\n")
+    record = runfolder.TestRecord.model_validate({
+        "test_id": "t", "law": "spring", "n_particles": 10, "seed": 1, "sigma_pa": 1e5,
+        "width_m": 0.06, "thickness_m": 0.01, "velocity_m_s": 0.01, "shear_distance_m": 1e-3,
+        "d50_m": 0.003, "grain_density_kg_m3": 2650, "mu": 0.5})
+    source = runfolder.sliding_source(tmp_path, record, "shear")
+    rows, _ = runfolder.raw_to_series(raw, record.as_dict(), source)
+    shares_in_series = [row[-1] for row in rows]
+    assert math.isnan(shares_in_series[0]) and math.isnan(shares_in_series[2])
+    assert shares_in_series[1] == pytest.approx(1 / 3)
+    # without a dump (LAMMPS): the law's own pair count (gran/distance's spring has one)
+    assert runfolder.sliding_source(tmp_path, record, "compact") is True
+
+
 def test_raw_to_series_drops_a_cut_line_and_computes_stresses(tmp_path):
     raw = tmp_path / "shear.raw"
     raw.write_text("# step time_s disp_m fx_box_n fx_upper_n fy_plate_n fy_bottom_n plate_y_m ke_j contacts sliding_fraction\n"

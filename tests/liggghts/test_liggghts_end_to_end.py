@@ -54,6 +54,14 @@ def test_tiny_study_on_liggghts(liggghts_exe, tmp_path):
     # the plate carries the load it was given (sigma W t), and tau is finite
     assert row["sigma_plate_compacted_kpa"] == pytest.approx(100.0, rel=0.1)
     assert math.isfinite(row["tau_peak_kpa"])
+    # the sliding share, from the contact dumps: after the compaction, and at the segment
+    # ends of the shear (0.1 and 0.2 mm; this 0.2 mm shear has no critical-state window to
+    # average them over, so results.csv has none for the end)
+    assert 0.0 <= row["sliding_fraction_compacted"] <= 1.0
+    shear = analysis.readers.read_series(folder / "shear.csv").frame
+    dumped = shear.dropna(subset=["sliding_fraction"])
+    assert list(dumped["disp_m"].round(7)) == [1e-4, 2e-4]
+    assert ((dumped["sliding_fraction"] > 0) & (dumped["sliding_fraction"] < 1)).all()
     # the report says what LIGGGHTS does not measure
     from shearbox import liggghts, report
     text = report.build_report(out, "shearbox report run").read_text()

@@ -1,7 +1,9 @@
 """Sliding at the Coulomb limit on LIGGGHTS, with the contact lines shearbox writes for the
 ``spring`` law: one disc held still, the other pressed into it and moved tangentially at
 constant speed (fix move). Before the cap the tangential force is k_s times the slip; once
-k_s s exceeds mu F_n it stays at mu F_n (F_n the current normal force), to rounding."""
+k_s s exceeds mu F_n it stays at mu F_n (F_n the current normal force), to rounding. The
+contact dump shearbox writes on LIGGGHTS (templates/liggghts/contacts.lmp.j2) counts the
+contact as sliding exactly where k_s s passes mu F_n."""
 
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ import pytest
 
 from shearbox import liggghts
 from shearbox.laws import ContactSpec
+from shearbox.templating import render_lines
 
 pytestmark = pytest.mark.liggghts
 
@@ -44,6 +47,9 @@ def test_spring_slides_at_the_coulomb_limit(liggghts_exe, tmp_path):
         "variable s equal step",
         *[f"variable {n} equal {n[:-1]}[{n[-1]}]" for n in ("fx1", "fy1", "x1", "y1", "x2", "y2")],
         'fix out all print 100 "${s} ${fx1} ${fy1} ${x1} ${y1} ${x2} ${y2}" file series.txt screen no',
+        "compute contact_forces all pair/gran/local force_normal force_tangential",
+        *render_lines("liggghts/contacts.lmp.j2",
+                      {"contacts_every": 100, "contacts_file": "contacts.local"}),
         f"run {STEPS}", "",
     ])
     (tmp_path / "in.test").write_text(deck)
@@ -66,3 +72,11 @@ def test_spring_slides_at_the_coulomb_limit(liggghts_exe, tmp_path):
     # at the cap: mu F_n
     np.testing.assert_allclose(f_t[-10:], MU * f_n[-10:], rtol=1e-9)
     assert f_n[-1] == pytest.approx(KN * (2 * RADIUS - dist[-1]), rel=1e-6)
+    # the dump's count: no contact at the cap while k_s s < mu F_n, the one contact at it after
+    shares = liggghts.sliding_shares(tmp_path / "contacts.local", MU)
+    steps = step.astype(int)
+    assert set(steps) <= set(shares)       # (and step 0, which the print skips)
+    capped = KS * slip >= MU * f_n
+    clear = np.abs(KS * slip - MU * f_n) > 0.01 * MU * f_n     # not at the turning point itself
+    assert [shares[s] for s in steps[clear]] == [1.0 if c else 0.0 for c in capped[clear]]
+    assert capped.any() and (~capped).any()
