@@ -12,7 +12,9 @@ the laws the engines share). Writes
 
 * ``tau_displacement.png``: τ (moving median) against shear displacement, one panel per
   specimen and load, one line per engine and law, the critical-state window as a bar at τ_cv;
-* ``tests.csv``: one row per test (strength, the window, the compacted and final state);
+* ``tests.csv``: one row per test (strength, the window, the compacted and final state, and
+  over one stretch of shear that every test reaches, ``--stretch-mm``: the mean kinetic
+  energy and the standard deviation of τ, how agitated the specimen is);
 * ``pairs.csv``: per specimen and load, each engine or variant against its LAMMPS reference
   (the custom spring for the spring laws, pair granular's Hertz/Mindlin), Δτ_cv with the
   two windows' errors combined, and Δ of the compacted area fraction and coordination;
@@ -36,7 +38,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from shearbox import analysis, report, statistics, strength, study  # noqa: E402
+from shearbox import analysis, readers, report, statistics, strength, study  # noqa: E402
 
 #: each series against its reference on LAMMPS (the laws differ in how they are built, not in
 #: what they model: docs/engines.md)
@@ -89,6 +91,21 @@ def sheared(results: pd.DataFrame) -> pd.DataFrame:
     return results[results["n_samples"].fillna(0).astype(int) > 0].reset_index(drop=True)
 
 
+def agitation(results: pd.DataFrame, folders: dict[str, Path], stretch: tuple[float, float]) -> pd.DataFrame:
+    """Mean kinetic energy (µJ) and the standard deviation of τ (kPa) of each test over the
+    same stretch of shear displacement (from its shear.csv; NaN if it did not reach it)."""
+    low, high = stretch
+    ke, tau_sd = [], []
+    for _, test in results.iterrows():
+        series = readers.read_series(folders[test["run"]] / "tests" / test["test_id"] / "shear.csv").frame
+        disp_mm = (series["disp_m"] - series["disp_m"].iloc[0]).abs() * 1e3
+        part = series[(disp_mm >= low) & (disp_mm <= high)]
+        reached = len(part) > 0 and disp_mm.max() >= high
+        ke.append(part["ke_j"].mean() * 1e6 if reached else float("nan"))
+        tau_sd.append(part["tau_pa"].std() / 1e3 if reached else float("nan"))
+    return results.assign(ke_mean_uj=ke, tau_sd_kpa=tau_sd)
+
+
 def tau_figure(results: pd.DataFrame, curves: dict) -> plt.Figure:
     seeds = sorted(results["seed"].unique())
     loads = sorted(results["sigma_kpa"].unique())
@@ -138,6 +155,8 @@ def pairs(results: pd.DataFrame) -> pd.DataFrame:
                 "z": difference / error if error > 0 else float("nan"),
                 "d_area_fraction_compacted": test["area_fraction_compacted"] - ref["area_fraction_compacted"],
                 "d_coordination_compacted": test["coordination_compacted"] - ref["coordination_compacted"],
+                "ke_ratio": test["ke_mean_uj"] / ref["ke_mean_uj"],
+                "tau_sd_ratio": test["tau_sd_kpa"] / ref["tau_sd_kpa"],
             })
     return pd.DataFrame(rows)
 
@@ -160,7 +179,7 @@ def phis(every: pd.DataFrame, loads: set[float]) -> pd.DataFrame:
 #: cells that one decimal would erase (the engines' compacted states differ in the third)
 DIGITS = {"area_fraction_compacted": 4, "d_area_fraction_compacted": 4,
           "coordination_compacted": 2, "coordination_end": 2, "d_coordination_compacted": 2,
-          "sliding_fraction_end": 3, "dh_final_mm": 2, "z": 2}
+          "sliding_fraction_end": 3, "dh_final_mm": 2, "z": 2, "ke_ratio": 2, "tau_sd_ratio": 2}
 
 
 def markdown(frame: pd.DataFrame) -> str:
@@ -174,11 +193,13 @@ def main(argv=None) -> int:
     parser.add_argument("folders", nargs="+", type=Path)
     parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2])
     parser.add_argument("--loads", nargs="+", type=float, default=[200.0, 400.0], help="kPa")
+    parser.add_argument("--stretch-mm", nargs=2, type=float, default=[3.0, 7.5],
+                        help="the stretch of shear the agitation is measured over")
     parser.add_argument("-o", "--output", type=Path, required=True)
     args = parser.parse_args(argv)
     loads = {round(s, 6) for s in args.loads}
     every, curves = load(args.folders, set(args.seeds), loads)
-    results = sheared(every)
+    results = agitation(sheared(every), {f.name: f for f in args.folders}, tuple(args.stretch_mm))
     args.output.mkdir(parents=True, exist_ok=True)
     figure = tau_figure(results, curves)
     figure.savefig(args.output / "tau_displacement.png", dpi=130)
@@ -186,7 +207,7 @@ def main(argv=None) -> int:
     columns = ["series", "seed", "sigma_kpa", "strength_state", "disp_reached_mm", "tau_f_kpa",
                "distinct_peak", "tau_cv_kpa", "tau_cv_se_kpa", "cv_start_mm", "cv_end_mm",
                "area_fraction_compacted", "coordination_compacted", "coordination_end",
-               "sliding_fraction_end", "dh_final_mm"]
+               "sliding_fraction_end", "dh_final_mm", "ke_mean_uj", "tau_sd_kpa"]
     tests = results[columns].sort_values(["seed", "sigma_kpa", "series"])
     tests.to_csv(args.output / "tests.csv", index=False)
     paired = pairs(results)
