@@ -28,7 +28,6 @@ import copy
 import json
 import math
 import re
-import shutil
 import time
 import tomllib
 import warnings
@@ -321,24 +320,6 @@ def load_sweep(path: str | Path) -> SweepFile:
 
 
 # --------------------------------------------------------------------------- running
-def _share_specimens(source: Path, target: Path) -> None:
-    """Copy packed specimens (every file) from source/specimens into target/specimens,
-    where the target has none packed yet."""
-    for spec_dir in sorted((source / "specimens").glob("*")):
-        status = runfolder.read_status(spec_dir)
-        if not (spec_dir / "packed.data").exists() or not status.known:
-            continue
-        if status.state("pack") != runfolder.StageState.done:
-            continue
-        dest = target / "specimens" / spec_dir.name
-        if (dest / "packed.data").exists():
-            continue
-        dest.mkdir(parents=True, exist_ok=True)
-        for item in spec_dir.iterdir():
-            if item.is_file() and item.name not in (runfolder.MANIFEST_FILE,):
-                shutil.copy2(item, dest / item.name)
-
-
 def _data_atoms(path: Path) -> int | None:
     try:
         with path.open() as fh:
@@ -389,7 +370,11 @@ def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path |
     old = json.loads(record_path.read_text()) if record_path.exists() else {}
     study.build(case, folder)
     if shared is not None:
-        _share_specimens(shared, folder)
+        # the shared packing's specimens, where the variant's packing deck is the same
+        # (study.adopt_specimens: a variant whose pour differs packs its own)
+        for line in study.adopt_specimens(case, folder, shared):
+            if "will pack" in line:
+                log(f"{variant.name}: {line}")
     start = time.monotonic()
     outcomes = study.run_study(case, folder, jobs=jobs, progress=False, log=lambda *_: None)
     elapsed = time.monotonic() - start

@@ -133,3 +133,30 @@ def test_variant_rows_one_row_per_law_with_costs_and_flags():
     assert d["energy_ratio"] == pytest.approx(5.0)
     assert "tangential chatter" in d["warnings"] and "reached 1 of 2 mm" in d["warnings"]
     assert s["complete"] is True and d["complete"] is False
+
+
+def test_a_variant_takes_the_shared_packing_only_when_its_pour_is_the_same(tmp_path, monkeypatch):
+    """run_variant hands the shared packed specimens over through the run-folder layer
+    (study.adopt_specimens): a variant that changes only the shear takes them; one that
+    changes the pour keeps none and says it will pack. No engine: the runs themselves fail,
+    which is not what is checked here."""
+    from shearbox import runfolder, study
+    monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
+    base = sweep.variant_case(QUICK, sweep.Variant("base"))
+    shared = study.build(base, tmp_path / "_specimens")
+    for spec in base.specimens():
+        folder = shared / "specimens" / spec.specimen_id
+        (folder / "packed.data").write_text("the shared pour")
+        status = runfolder.read_status(folder, study.SPECIMEN_STAGES)
+        status.mark_done("pack")
+        runfolder.write_status(folder, status)
+    lines = []
+    faster = sweep.Variant("faster", {"shear.velocity_m_s": 0.02})
+    sweep.run_variant(QUICK, faster, tmp_path, shared, log=lines.append)
+    (spec,) = base.specimens()
+    assert (tmp_path / "faster" / "specimens" / spec.specimen_id / "packed.data").read_text() == "the shared pour"
+    looser = sweep.Variant("looser", {"packing.fill_fraction": 0.40})
+    sweep.run_variant(QUICK, looser, tmp_path, shared, log=lines.append)
+    assert not (tmp_path / "looser" / "specimens" / spec.specimen_id / "packed.data").exists()
+    assert any(line.startswith("looser:") and "will pack" in line for line in lines)
+    assert not any(line.startswith("faster:") for line in lines if "will pack" in line)
