@@ -17,7 +17,8 @@ the laws the engines share). Writes
   energy and the standard deviation of τ, how agitated the specimen is);
 * ``pairs.csv``: per specimen and load, each engine or variant against its LAMMPS reference
   (the custom spring for the spring laws, pair granular's Hertz/Mindlin), Δτ_cv with the
-  two windows' errors combined, and Δ of the compacted area fraction and coordination;
+  two windows' errors combined, Δ of the compacted area fraction and coordination, the
+  agitation ratios, and how far the two τ curves track each other (:func:`tracking_mm`);
 * ``phi.csv``: φ_cv and φ_f per series and specimen, through the origin on the check's
   loads (shearbox.statistics.specimen_phis: only with a usable test at each load),
 
@@ -36,6 +37,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from shearbox import analysis, readers, report, statistics, strength, study  # noqa: E402
@@ -135,7 +137,24 @@ def tau_figure(results: pd.DataFrame, curves: dict) -> plt.Figure:
     return figure
 
 
-def pairs(results: pd.DataFrame) -> pd.DataFrame:
+#: two τ curves of one specimen "track" each other until they first differ by more than
+#: this share of σ (moving medians: 0.1 σ is about a third of the critical-state τ)
+TRACKING_SHARE = 0.1
+
+
+def tracking_mm(curve, ref_curve, sigma_kpa: float) -> float:
+    """The shear displacement up to which two smoothed τ curves of the same specimen stay
+    within TRACKING_SHARE σ of each other (the end of the shorter one if they never part)."""
+    end = min(curve["disp_mm"].max(), ref_curve["disp_mm"].max())
+    grid = ref_curve["disp_mm"].to_numpy(float)
+    grid = grid[grid <= end]
+    apart = np.abs(np.interp(grid, curve["disp_mm"], curve["tau_smooth_kpa"])
+                   - np.interp(grid, ref_curve["disp_mm"], ref_curve["tau_smooth_kpa"]))
+    parted = np.nonzero(apart > TRACKING_SHARE * sigma_kpa)[0]
+    return float(grid[parted[0]]) if len(parted) else float(end)
+
+
+def pairs(results: pd.DataFrame, curves: dict) -> pd.DataFrame:
     """Each series against its LAMMPS reference on the same specimen and load."""
     keyed = results.set_index(["law", "engine", "seed", "sigma_kpa"])
     rows = []
@@ -157,6 +176,8 @@ def pairs(results: pd.DataFrame) -> pd.DataFrame:
                 "d_coordination_compacted": test["coordination_compacted"] - ref["coordination_compacted"],
                 "ke_ratio": test["ke_mean_uj"] / ref["ke_mean_uj"],
                 "tau_sd_ratio": test["tau_sd_kpa"] / ref["tau_sd_kpa"],
+                "tracking_mm": tracking_mm(curves[(test["run"], test["test_id"])],
+                                           curves[(ref["run"], ref["test_id"])], sigma),
             })
     return pd.DataFrame(rows)
 
@@ -210,7 +231,7 @@ def main(argv=None) -> int:
                "sliding_fraction_end", "dh_final_mm", "ke_mean_uj", "tau_sd_kpa"]
     tests = results[columns].sort_values(["seed", "sigma_kpa", "series"])
     tests.to_csv(args.output / "tests.csv", index=False)
-    paired = pairs(results)
+    paired = pairs(results, curves)
     paired.to_csv(args.output / "pairs.csv", index=False)
     phi = phis(every, loads)
     phi.to_csv(args.output / "phi.csv", index=False)
