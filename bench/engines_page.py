@@ -108,7 +108,7 @@ def agitation(results: pd.DataFrame, folders: dict[str, Path], stretch: tuple[fl
     return results.assign(ke_mean_uj=ke, tau_sd_kpa=tau_sd)
 
 
-def tau_figure(results: pd.DataFrame, curves: dict) -> plt.Figure:
+def tau_figure(results: pd.DataFrame, curves: dict, partial: str = "") -> plt.Figure:
     seeds = sorted(results["seed"].unique())
     loads = sorted(results["sigma_kpa"].unique())
     figure, axes = plt.subplots(len(seeds), len(loads), figsize=(5.5 * len(loads), 3.6 * len(seeds)),
@@ -131,8 +131,8 @@ def tau_figure(results: pd.DataFrame, curves: dict) -> plt.Figure:
             ax.set_xlabel("shear displacement [mm]")
             ax.set_ylabel("τ [kPa]")
             ax.legend(fontsize=6, loc="lower right")
-    figure.suptitle("The same packed specimens on LAMMPS and LIGGGHTS: τ (moving median 0.25 mm) "
-                    "to the stop rule; bars: critical-state window at τ_cv", fontsize=9)
+    figure.suptitle(partial + "The same packed specimens on LAMMPS and LIGGGHTS: τ (moving "
+                    "median 0.25 mm) to the stop rule; bars: critical-state window at τ_cv", fontsize=9)
     figure.tight_layout()
     return figure
 
@@ -222,7 +222,10 @@ def main(argv=None) -> int:
     every, curves = load(args.folders, set(args.seeds), loads)
     results = agitation(sheared(every), {f.name: f for f in args.folders}, tuple(args.stretch_mm))
     args.output.mkdir(parents=True, exist_ok=True)
-    figure = tau_figure(results, curves)
+    finished = results["complete"].fillna(False).astype(bool)
+    partial = (f"PARTIAL ({int(finished.sum())} of {len(every)} tests finished). "
+               if finished.sum() < len(every) else "")
+    figure = tau_figure(results, curves, partial)
     figure.savefig(args.output / "tau_displacement.png", dpi=130)
     plt.close(figure)
     columns = ["series", "seed", "sigma_kpa", "strength_state", "disp_reached_mm", "tau_f_kpa",
