@@ -22,7 +22,8 @@ the laws the engines share). Writes
 * ``phi.csv``: φ_cv and φ_f per series and specimen, through the origin on the check's
   loads (shearbox.statistics.specimen_phis: only with a usable test at each load),
 
-and prints the markdown tables docs/engines.md quotes. Nothing here is a new rule.
+and ``tables.md`` (the three tables as markdown, also printed), which docs/engines.md
+quotes. Nothing here is a new rule.
 """
 
 from __future__ import annotations
@@ -238,18 +239,24 @@ def main(argv=None) -> int:
     paired.to_csv(args.output / "pairs.csv", index=False)
     phi = phis(every, loads)
     phi.to_csv(args.output / "phi.csv", index=False)
-    missing = sorted(set(every["test_id"] + " [" + every["run"] + "]")
-                     - set(results["test_id"] + " [" + results["run"] + "]"))
-    print(f"## tests ({len(tests)} sheared; not yet: {', '.join(missing) or 'none'})\n")
-    print(markdown(tests))
-    print("\n## against the LAMMPS reference\n")
-    print(markdown(paired) if len(paired) else "(no pair yet)")
-    print("\n## φ per specimen, through the origin on the check's loads\n")
-    print(markdown(phi) if len(phi) else "(none yet)")
+    unfinished = sorted(set(every["test_id"] + " [" + every["run"] + "]")
+                        - set(results.loc[finished, "test_id"] + " [" + results.loc[finished, "run"] + "]"))
+    out = [f"# The cross-engine check: tables{' (PARTIAL)' if partial else ''}", "",
+           "Written by `python bench/engines_page.py " + " ".join(str(f) for f in args.folders)
+           + f" -o {args.output}` (docs/engines.md).", "",
+           f"## Tests ({int(finished.sum())} of {len(every)} finished; not yet: "
+           f"{', '.join(unfinished) or 'none'})", "", markdown(tests), "",
+           "## Against the LAMMPS reference (same specimen and load)", "",
+           markdown(paired) if len(paired) else "(no pair yet)", "",
+           "## φ per specimen, through the origin on the check's loads", "",
+           markdown(phi) if len(phi) else "(none yet)", ""]
     for (series, admit), part in phi.groupby(["series", "admit"]):
-        print(f"- {series} ({admit}): φ_cv {part['phi_cv_deg'].mean():.2f}° over "
-              f"{len(part)} specimen(s)")
-    print(f"\nwrote {args.output}/tau_displacement.png, tests.csv, pairs.csv, phi.csv")
+        out.append(f"- {series} ({admit}): φ_cv {part['phi_cv_deg'].mean():.2f}° over "
+                   f"{len(part)} specimen(s)")
+    text = "\n".join(out) + "\n"
+    (args.output / "tables.md").write_text(text)
+    print(text)
+    print(f"wrote {args.output}/tau_displacement.png, tables.md, tests.csv, pairs.csv, phi.csv")
     return 0
 
 

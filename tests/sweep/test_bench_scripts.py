@@ -203,3 +203,17 @@ def test_the_study_page_fits_no_envelope_to_a_law_without_steady_strength():
     assert any(label.startswith("spring: φ_cv = 19.8°") for label in labels), labels
     assert not any(label.startswith("distance: φ_cv") for label in labels), labels
     assert any(label.startswith("distance: no φ") for label in labels), labels
+
+
+def test_two_curves_track_each_other_until_they_part_by_a_tenth_of_sigma():
+    """bench/engines_page.tracking_mm on hand-made curves: equal up to 2 mm, then 30 kPa
+    apart at sigma = 200 kPa (more than 0.1 sigma = 20 kPa): they part at the first
+    displacement past 2 mm; curves that never part track to the end of the shorter one."""
+    engines_page = _bench("engines_page")
+    disp = [i * 0.25 for i in range(41)]                      # 0 to 10 mm
+    ref = pd.DataFrame({"disp_mm": disp, "tau_smooth_kpa": [60.0] * 41})
+    parted = pd.DataFrame({"disp_mm": disp,
+                           "tau_smooth_kpa": [60.0 if d <= 2.0 else 90.0 for d in disp]})
+    assert engines_page.tracking_mm(parted, ref, 200.0) == pytest.approx(2.25)
+    close = pd.DataFrame({"disp_mm": disp[:30], "tau_smooth_kpa": [75.0] * 30})   # 15 kPa
+    assert engines_page.tracking_mm(close, ref, 200.0) == pytest.approx(disp[29])
