@@ -215,7 +215,7 @@ def main(argv=None) -> int:
     parser.add_argument("folders", nargs="+", type=Path)
     parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2])
     parser.add_argument("--loads", nargs="+", type=float, default=[200.0, 400.0], help="kPa")
-    parser.add_argument("--stretch-mm", nargs=2, type=float, default=[3.0, 7.5],
+    parser.add_argument("--stretch-mm", nargs=2, type=float, default=[3.0, 6.5],
                         help="the stretch of shear the agitation is measured over")
     parser.add_argument("-o", "--output", type=Path, required=True)
     args = parser.parse_args(argv)
