@@ -22,7 +22,7 @@ DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ mak
 # installed without their recommendations (liggghts recommends ParaView: ~170 packages)
 DEBIAN_PACKAGES_BARE := liggghts
 
-.PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 docs-maru2019-cs clean
+.PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 docs-maru2019-cs docs-engines clean
 
 setup: system-deps engine venv
 
@@ -109,6 +109,19 @@ docs-maru2019-cs: setup
 	  cp runs/$$c/report.md runs/$$c/*.png runs/$$c/results.csv runs/$$c/phi.csv docs/results/$$c/ || exit 1; \
 	done
 	$(VENV)/bin/python bench/maru2019_page.py $(addprefix runs/,$(CS_CASES)) -o docs/results/maru2019_figures
+
+# docs/results/engines/: the cross-engine check (issue 13, docs/engines.md): specimens 1-2 of
+# maru2019_cs (run that first) at 200 and 400 kPa on LIGGGHTS and on LAMMPS's built-in
+# spring, and LAMMPS's Hertz/Mindlin on specimen 2 (resumable; about half an hour a test)
+ENGINE_CASES := maru2019_cs_liggghts maru2019_cs_hertz_liggghts maru2019_cs_builtin
+docs-engines: setup
+	for c in $(ENGINE_CASES); do \
+	  $(VENV)/bin/shearbox run cases/$$c.toml -o runs/$$c --jobs $(JOBS) --specimens-from runs/maru2019_cs || exit 1; \
+	done
+	$(VENV)/bin/shearbox run cases/maru2019_cs_hertz_s23.toml -o runs/maru2019_cs_hertz_s23 --jobs $(JOBS) \
+	  --specimens-from runs/maru2019_cs --tests 'n1500-s2-hertz_mindlin-200kpa' 'n1500-s2-hertz_mindlin-400kpa'
+	$(VENV)/bin/python bench/engines_page.py runs/maru2019_cs runs/maru2019_cs_builtin runs/maru2019_cs_liggghts \
+	  runs/maru2019_cs_hertz runs/maru2019_cs_hertz_s23 runs/maru2019_cs_hertz_liggghts -o docs/results/engines
 
 bench: setup
 	PATH="$(CURDIR)/$(VENV)/bin:$$PATH" $(VENV)/bin/python bench/bench_laws.py
