@@ -41,7 +41,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from shearbox import analysis, readers, report, statistics, strength, study  # noqa: E402
+from shearbox import analysis, readers, report, strength, study  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+# the study page's selection and φ per specimen (one rule: shearbox.statistics.specimen_phis)
+from maru2019_page import sheared_only, specimen_phis  # noqa: E402
 
 #: each series against its reference on LAMMPS (the laws differ in how they are built, not in
 #: what they model: docs/engines.md)
@@ -88,10 +92,6 @@ def load(folders: list[Path], seeds: set[int], loads: set[float]):
     if every.duplicated(["series", "seed", "sigma_kpa"]).any():
         raise SystemExit("two folders hold the same test of one series: name each once")
     return every, curves
-
-
-def sheared(results: pd.DataFrame) -> pd.DataFrame:
-    return results[results["n_samples"].fillna(0).astype(int) > 0].reset_index(drop=True)
 
 
 def agitation(results: pd.DataFrame, folders: dict[str, Path], stretch: tuple[float, float]) -> pd.DataFrame:
@@ -184,18 +184,9 @@ def pairs(results: pd.DataFrame, curves: dict) -> pd.DataFrame:
 
 
 def phis(every: pd.DataFrame, loads: set[float]) -> pd.DataFrame:
-    frames = []
-    for admit in ("critical_state", "finished"):
-        cv, _ = statistics.specimen_phis(every, by=("series",), value="tau_cv_kpa", admit=admit,
-                                         loads=loads)
-        peak, _ = statistics.specimen_phis(every, by=("series",), value="tau_f_kpa", admit=admit,
-                                           loads=loads)
-        merged = cv.rename(columns={"phi_deg": "phi_cv_deg", "phi_se_deg": "phi_cv_se_deg"}).merge(
-            peak[["series", "specimen", "phi_deg"]].rename(columns={"phi_deg": "phi_f_deg"}),
-            on=["series", "specimen"], how="left")
-        merged["admit"] = admit
-        frames.append(merged)
-    return pd.concat(frames, ignore_index=True)
+    """φ_cv and φ_f per series and specimen on the check's loads, under either admission."""
+    return pd.concat([specimen_phis(every, admit, loads)[0]
+                      for admit in ("critical_state", "finished")], ignore_index=True)
 
 
 #: cells that one decimal would erase (the engines' compacted states differ in the third)
@@ -221,7 +212,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     loads = {round(s, 6) for s in args.loads}
     every, curves = load(args.folders, set(args.seeds), loads)
-    results = agitation(sheared(every), {f.name: f for f in args.folders}, tuple(args.stretch_mm))
+    results = agitation(sheared_only(every), {f.name: f for f in args.folders}, tuple(args.stretch_mm))
     args.output.mkdir(parents=True, exist_ok=True)
     finished = results["complete"].fillna(False).astype(bool)
     partial = (f"PARTIAL ({int(finished.sum())} of {len(every)} tests finished). "

@@ -65,14 +65,17 @@ def sheared_only(results: pd.DataFrame) -> pd.DataFrame:
     return results[results["n_samples"].fillna(0).astype(int) > 0].reset_index(drop=True)
 
 
-def specimen_phis(results: pd.DataFrame, admit: str) -> tuple[pd.DataFrame, list[str]]:
+def specimen_phis(results: pd.DataFrame, admit: str,
+                  loads=None) -> tuple[pd.DataFrame, list[str]]:
     """φ_cv and φ_f per series and specimen under the library's one rule
     (shearbox.statistics.specimen_phis: a specimen counts only with a usable test at every
     load of its series); ``admit`` "critical_state" (the stop rule met) or "finished"
-    (flagged tests that reached the hard limit included)."""
+    (flagged tests that reached the hard limit included); ``loads``: the loads every
+    specimen must have (default: every load of its series)."""
     cv, left_out = statistics.specimen_phis(results, by=("series",), value="tau_cv_kpa",
-                                            admit=admit)
-    peak, _ = statistics.specimen_phis(results, by=("series",), value="tau_f_kpa", admit=admit)
+                                            admit=admit, loads=loads)
+    peak, _ = statistics.specimen_phis(results, by=("series",), value="tau_f_kpa", admit=admit,
+                                       loads=loads)
     merged = cv.rename(columns={"phi_deg": "phi_cv_deg", "phi_se_deg": "phi_cv_se_deg"}).merge(
         peak[["series", "specimen", "phi_deg", "phi_se_deg"]].rename(
             columns={"phi_deg": "phi_f_deg", "phi_se_deg": "phi_f_se_deg"}),
