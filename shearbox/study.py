@@ -24,6 +24,7 @@ import os
 import platform
 import re
 import sys
+import time
 from concurrent.futures import TimeoutError as FutureTimeout
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -464,18 +465,22 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     status.mark_running("shear")
     runfolder.write_status(folder, status)
     earlier = float(status.wall_s.get("shear", 0.0))
+    started = time.monotonic()
     try:
         result = run_deck(folder, "in.shear", "log.shear", np=np_ranks,
                           total_steps=plan.max_steps, label=f"shear {test.test_id}",
                           position=position, progress=progress, variables=variables,
                           **engine_arguments(case))
     except (KeyboardInterrupt, RunInterrupted):
+        # the segments run so far are kept (they resume), and so is the time they cost
+        status.wall_s["shear"] = round(earlier + time.monotonic() - started, 2)
         rows, _ = _write_series(folder, record, "shear")
         _fail(folder, status, "shear", ErrorKind.interrupted,
               f"interrupted (shear.csv holds the {len(rows)} rows "
               "recorded so far; rerun to resume from the last segment)")
         return Outcome(test.test_id, False, "interrupted")
     except (RunError, FileNotFoundError) as error:
+        status.wall_s["shear"] = round(earlier + time.monotonic() - started, 2)
         rows, _ = _write_series(folder, record, "shear")
         text = _fail(folder, status, "shear", _kind(error),
                      f"{error}\n(shear.csv holds the {len(rows)} "
