@@ -98,17 +98,21 @@ docs-maru2019: setup
 # an hour of one core a test, resumable). The Hertz/Mindlin and smooth-wall cases take the
 # specimens of maru2019_cs over; each folder's report goes to docs/results/<case>/, the
 # page's figures and tables to docs/results/maru2019_figures/.
+# The size cases (the paper's 2000 discs, the count series with the box scaled) pack their
+# own specimens and go to the page's size figure (--sizes).
 CS_CASES := maru2019_cs maru2019_cs_hertz maru2019_cs_smooth maru2019_power15
+SIZE_CASES := maru2019_cs_n2000 maru2019_cs_n3000 maru2019_cs_n6000
 docs-maru2019-cs: setup
-	for c in $(CS_CASES); do \
-	  specimens=""; [ "$$c" != maru2019_cs ] && [ -d runs/maru2019_cs/specimens ] && specimens="--specimens-from runs/maru2019_cs"; \
+	for c in $(CS_CASES) $(SIZE_CASES); do \
+	  specimens=""; case " $(CS_CASES) " in *" $$c "*) [ "$$c" != maru2019_cs ] && [ -d runs/maru2019_cs/specimens ] && specimens="--specimens-from runs/maru2019_cs";; esac; \
 	  $(VENV)/bin/shearbox run cases/$$c.toml -o runs/$$c --jobs $(JOBS) $$specimens && \
 	  $(VENV)/bin/shearbox analyze runs/$$c && \
 	  $(VENV)/bin/shearbox report runs/$$c && \
 	  rm -rf docs/results/$$c && mkdir -p docs/results/$$c && \
 	  cp runs/$$c/report.md runs/$$c/*.png runs/$$c/results.csv runs/$$c/phi.csv docs/results/$$c/ || exit 1; \
 	done
-	$(VENV)/bin/python bench/maru2019_page.py $(addprefix runs/,$(CS_CASES)) -o docs/results/maru2019_figures
+	$(VENV)/bin/python bench/maru2019_page.py $(addprefix runs/,$(CS_CASES)) -o docs/results/maru2019_figures \
+	  --sizes $(addprefix runs/,$(SIZE_CASES))
 
 # docs/results/engines/: the cross-engine check (issue 13, docs/engines.md): specimens 1-2 of
 # maru2019_cs (run that first) at 200 and 400 kPa on LIGGGHTS and on LAMMPS's built-in

@@ -2,7 +2,7 @@
 redone to the critical state (issue 11 §4).
 
     python bench/maru2019_page.py runs/maru2019_cs runs/maru2019_cs_hertz \
-        -o docs/results/maru2019_figures
+        -o docs/results/maru2019_figures [--sizes runs/maru2019_cs_n2000 runs/maru2019_cs_n3000]
 
 Each folder is analysed afresh (shearbox.analysis, the rules of docs/analysis.md); the
 tests of all folders are pooled by law. Writes
@@ -15,6 +15,8 @@ tests of all folders are pooled by law. Writes
 * ``phi_per_specimen.png``: φ_cv per specimen (fit through the origin of that specimen's
   finished tests, ± its SE where it has 3 loads or more) and the mean with its t interval;
 * ``tests.csv`` (one row per test) and ``specimens.csv`` (one row per law and specimen),
+* with ``--sizes``: ``size.png`` and ``sizes.csv``, φ_cv of the spring law per specimen
+  against the particle count (the first folder's 1500 discs beside the others),
 
 and prints the markdown tables the page quotes. Nothing here is a new rule: which tests
 enter φ is analysis.usable_tests; φ per specimen is analysis.fit_through_origin.
@@ -187,6 +189,72 @@ def phi_figure(strict, flagged, colours, level=0.95):
     return figure
 
 
+def size_series(folders: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """φ_cv of the spring law per specimen in each ``--sizes`` folder (the paper's box with
+    2000 discs, the box scaled with the count), and the tests they rest on. One row per
+    specimen: n_particles, box width, φ_cv ± SE, whether flagged tests entered it."""
+    from shearbox import study
+
+    rows, tests = [], []
+    for folder in folders:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            results = analysis.analyze_run(folder).results
+        results = results[results["law"] == "spring"].assign(series=folder.name)
+        if results.empty:
+            continue
+        width_cm = 100 * study.load_run_folder(folder).model.box.width_m
+        tests.append(sheared_only(results).assign(width_cm=width_cm))
+        for admit in ("critical_state", "finished"):
+            phis, _ = specimen_phis(results, admit)
+            for _, row in phis.iterrows():
+                rows.append({"series": folder.name, "n_particles": int(results["n_particles"].iloc[0]),
+                             "width_cm": width_cm, "seed": row["seed"], "admit": admit,
+                             "phi_cv_deg": row["phi_cv_deg"], "phi_cv_se_deg": row["phi_cv_se_deg"]})
+    columns = ["series", "n_particles", "width_cm", "seed", "admit", "phi_cv_deg", "phi_cv_se_deg"]
+    return (pd.DataFrame(rows, columns=columns),
+            pd.concat(tests, ignore_index=True) if tests else pd.DataFrame())
+
+
+def size_figure(phis: pd.DataFrame, level=0.95):
+    """φ_cv per specimen against the particle count (spring law): the paper's box (20 cm)
+    and the box scaled with the count told apart; the paper's spring φ of Tables 3-4 and
+    the interparticle 27° beside them."""
+    figure, ax = plt.subplots(figsize=(6.5, 4.2))
+    for (width, admit), part in phis.groupby(["width_cm", "admit"]):
+        marker = "o" if abs(width - 20.0) < 0.5 else "s"
+        face = None if admit == "critical_state" else "none"
+        shift = -0.012 if admit == "critical_state" else 0.012
+        x = part["n_particles"] * (1 + shift)
+        ax.errorbar(x, part["phi_cv_deg"], yerr=part["phi_cv_se_deg"], fmt=marker, ms=5,
+                    color="C0" if marker == "o" else "C1", mfc=face, capsize=2,
+                    label=f"box {width:.0f} cm, {'stop rule met' if face is None else 'flagged included'}")
+        for n, group in part.groupby("n_particles"):
+            interval = statistics.mean_interval(group["phi_cv_deg"], level)
+            if math.isfinite(interval.low):
+                ax.errorbar([n * (1 + 3 * shift)], [interval.mean],
+                            yerr=[[interval.mean - interval.low], [interval.high - interval.mean]],
+                            fmt="_", color="k", ms=12, capsize=3)
+    for n in sorted(paper.TABLE_OF):
+        ax.plot([n], [paper.paper_phi("spring", n)], "x", color="k", ms=7)
+        ax.annotate(f"paper ({paper.TABLE_OF[n]})", (n, paper.paper_phi("spring", n)),
+                    fontsize=6, xytext=(4, -8), textcoords="offset points")
+    ax.axhline(27.0, color="0.5", ls="--", lw=0.8)
+    ax.set_xscale("log")
+    counts = sorted(set(phis["n_particles"]) | set(paper.TABLE_OF))
+    ax.set_xticks(counts, [str(n) for n in counts])
+    ax.minorticks_off()
+    ax.set_xlim(min(counts) / 1.15, max(counts) * 1.15)
+    ax.annotate("interparticle 27°", (min(counts) / 1.1, 27.0), fontsize=6, va="bottom")
+    ax.set_xlabel("discs in the specimen")
+    ax.set_ylabel("φ_cv per specimen [deg]")
+    ax.set_title("Spring law: φ_cv against the particle count (black: mean ± 95 % t interval)",
+                 fontsize=8)
+    ax.legend(fontsize=6, loc="lower right")
+    figure.tight_layout()
+    return figure
+
+
 def markdown(frame: pd.DataFrame) -> str:
     """A pipe table with one decimal (shearbox.report's cells and table)."""
     return report.markdown_table(frame.map(report.format_value))
@@ -196,6 +264,10 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folders", nargs="+", type=Path)
     parser.add_argument("-o", "--output", type=Path, required=True)
+    parser.add_argument("--sizes", nargs="*", type=Path, default=[],
+                        help="run folders of the spring law at other particle counts (the "
+                             "paper's 2000 discs, the count series); the first folder "
+                             "(1500 discs) joins them in size.png and sizes.csv")
     args = parser.parse_args(argv)
     every, curves = load(args.folders)
     results = sheared_only(every)
@@ -227,8 +299,26 @@ def main(argv=None) -> int:
             interval = statistics.mean_interval(part["phi_cv_deg"])
             print(f"- {series}: φ_cv over {len(part)} specimen(s) {interval.mean:.2f}° "
                   f"(95 % interval {interval.low:.2f} to {interval.high:.2f})")
-    print(f"\nwrote {args.output}/tau_displacement.png, envelopes.png, phi_per_specimen.png, "
-          "tests.csv, specimens.csv")
+    written = "tau_displacement.png, envelopes.png, phi_per_specimen.png, tests.csv, specimens.csv"
+    if args.sizes:
+        sizes, size_tests = size_series([args.folders[0], *args.sizes])
+        figure = size_figure(sizes)
+        figure.savefig(args.output / "size.png", dpi=130)
+        plt.close(figure)
+        sizes.to_csv(args.output / "sizes.csv", index=False)
+        print("\n## the spring law against the particle count (φ_cv per specimen)\n")
+        print(markdown(sizes) if len(sizes) else "(none yet)")
+        for (series, admit), part in sizes.groupby(["series", "admit"]):
+            interval = statistics.mean_interval(part["phi_cv_deg"])
+            print(f"- {series} ({admit}): {len(part)} specimen(s), φ_cv {interval.mean:.2f}° "
+                  f"(95 % interval {interval.low:.2f} to {interval.high:.2f})")
+        if len(size_tests):
+            print("\n### their tests\n")
+            print(markdown(size_tests[["series", "seed", "sigma_kpa", "strength_state",
+                                       "disp_reached_mm", "tau_cv_kpa", "tau_cv_se_kpa"]]
+                           .sort_values(["series", "seed", "sigma_kpa"])))
+        written += ", size.png, sizes.csv"
+    print(f"\nwrote {args.output}/{written}")
     return 0
 
 
