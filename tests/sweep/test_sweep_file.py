@@ -185,3 +185,21 @@ def test_a_variant_narrowing_the_laws_leaves_out_the_base_keys_only_the_others_u
     """, name="own.toml")
     with pytest.raises(sweep.SweepError, match="contact.xi"):   # set by the variant: refused
         sweep.load_sweep(own)
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "sweeps").glob("*.toml")), ids=lambda p: p.name)
+def test_every_shipped_sweep_file_and_its_variants_load(path):
+    """What `shearbox sweep FILE --check` does for a user: the file and every variant's
+    case are valid (a variant that the case checks refuse would fail only when its turn
+    comes, hours into a sweep)."""
+    import warnings as _warnings
+
+    from shearbox.case import TimeStepWarning
+
+    found = sweep.load_sweep(path)
+    assert found.variants
+    with _warnings.catch_warnings():
+        _warnings.simplefilter("ignore", TimeStepWarning)
+        for variant in found.variants:
+            case = sweep.variant_case(found.base, variant)
+            assert case.tests(), variant.name
