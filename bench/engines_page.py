@@ -41,7 +41,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from shearbox import analysis, readers, report, strength, study  # noqa: E402
+from shearbox import analysis, readers, report, statistics, strength, study  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 # the study page's selection and φ per specimen (one rule: shearbox.statistics.specimen_phis)
@@ -183,6 +183,27 @@ def pairs(results: pd.DataFrame, curves: dict) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def pair_summary(paired: pd.DataFrame) -> pd.DataFrame:
+    """Each series against its reference over all its paired tests (flagged ones
+    included): the mean difference of τ_cv with its t interval and the paired t-test's p
+    (shearbox.statistics.paired_difference), the mean relative difference, and how many
+    of the tests lie above the reference. Tests of one specimen are not independent
+    repeats of the engine's effect, so p is a guide, not a verdict."""
+    rows = []
+    for (series, reference), part in paired.groupby(["series", "reference"], sort=True):
+        part = part[np.isfinite(part["tau_cv_kpa"]) & np.isfinite(part["tau_cv_ref_kpa"])]
+        if part.empty:
+            continue
+        found = statistics.paired_difference(part["tau_cv_kpa"], part["tau_cv_ref_kpa"])
+        relative = 100 * (part["tau_cv_kpa"] / part["tau_cv_ref_kpa"] - 1)
+        rows.append({"series": series, "reference": reference, "n_tests": found.n,
+                     "n_above": int((part["d_tau_cv_kpa"] > 0).sum()),
+                     "d_tau_cv_mean_kpa": found.mean, "d_low_kpa": found.low,
+                     "d_high_kpa": found.high, "p": found.p,
+                     "d_relative_mean_pct": float(relative.mean())})
+    return pd.DataFrame(rows)
+
+
 def phis(every: pd.DataFrame, loads: set[float]) -> pd.DataFrame:
     """φ_cv and φ_f per series and specimen on the check's loads, under either admission."""
     return pd.concat([specimen_phis(every, admit, loads)[0]
@@ -192,7 +213,8 @@ def phis(every: pd.DataFrame, loads: set[float]) -> pd.DataFrame:
 #: cells that one decimal would erase (the engines' compacted states differ in the third)
 DIGITS = {"area_fraction_compacted": 4, "d_area_fraction_compacted": 4,
           "coordination_compacted": 2, "coordination_end": 2, "d_coordination_compacted": 2,
-          "sliding_fraction_end": 3, "dh_final_mm": 2, "z": 2, "ke_ratio": 2, "tau_sd_ratio": 2}
+          "sliding_fraction_end": 3, "dh_final_mm": 2, "z": 2, "ke_ratio": 2, "tau_sd_ratio": 2,
+          "p": 3}
 
 
 def markdown(frame: pd.DataFrame) -> str:
@@ -239,6 +261,9 @@ def main(argv=None) -> int:
            f"{', '.join(unfinished) or 'none'})", "", markdown(tests), "",
            "## Against the LAMMPS reference (same specimen and load)", "",
            markdown(paired) if len(paired) else "(no pair yet)", "",
+           "Over each series' paired tests (flagged included; 95 % t interval of the mean "
+           "difference, paired t-test):", "",
+           markdown(pair_summary(paired)) if len(paired) else "(no pair yet)", "",
            "## φ per specimen, through the origin on the check's loads", "",
            markdown(phi) if len(phi) else "(none yet)", ""]
     for (series, admit), part in phi.groupby(["series", "admit"]):
