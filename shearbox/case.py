@@ -510,12 +510,17 @@ def damped_limit(h: float) -> float:
     return 2.0 * (math.sqrt(1.0 + h * h) - h)
 
 
-def _beyond_the_map(ratio: float, names: list[str], reading: str) -> str:
-    """The laws (with their limits) whose stability-map limit under the normal reading
-    (their record's stable_ratio) the ratio passes; 1 % slack, the map's steps being
-    rounded (7.3e-7 s is ratio 0.80006)."""
-    limits = {name: laws.law(name).stable_ratio(reading) for name in names}
-    return ", ".join(f"{name} ({limit:g})" for name, limit in limits.items()
+def _beyond_the_map(ratio: float, names: list[str], reading: str, engine: str) -> str:
+    """The laws (with their limits) whose stability-map limit under the normal reading on
+    the engine (their record's stable_ratio) the ratio passes; 1 % slack, the map's steps
+    being rounded (7.3e-7 s is ratio 0.80006)."""
+    limits = {name: laws.law(name).stable_ratio(reading, engine) for name in names}
+
+    def named(name: str, limit: float) -> str:
+        own = reading == "linear" and engine in laws.law(name).stable_dt_ratio_on
+        return f"{name} ({limit:g}{f' on {engine}, docs/engines.md' if own else ''})"
+
+    return ", ".join(named(name, limit) for name, limit in limits.items()
                      if limit is not None and ratio > 1.01 * limit)
 
 
@@ -661,7 +666,8 @@ def _check_time_step(case: Case) -> list[str]:
             found.append(f"{src}: {field} = {dt!r}: {text}; with damping ratio {h} ({stages}) "
                          f"omega dt = {omega_dt:.3g} exceeds the damped stability limit "
                          f"{damped_limit(h):.3g}: expect a blow-up")
-        elif beyond := _beyond_the_map(fig["dt_ratio"], names, m.contact.normal_reading):
+        elif beyond := _beyond_the_map(fig["dt_ratio"], names, m.contact.normal_reading,
+                                       m.engine.name):
             found.append(f"{src}: {field} = {dt!r}: {text}: beyond the largest stable ratio "
                          f"of the stability map for {beyond} (docs/stability.md): expect "
                          "grains that never come to rest and chattering contacts")

@@ -270,7 +270,8 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     ratio = dt_ratio(meta)
     # the stability map's limit (the law's record): a run above it is warned about even
     # if its own checks pass (its windows may have missed the failure)
-    limit = laws.law(law).stable_ratio((meta.get("contact") or {}).get("normal_reading", "linear"))
+    limit = laws.law(law).stable_ratio((meta.get("contact") or {}).get("normal_reading", "linear"),
+                                       runfolder.engine_of_test(folder))
     # 1 % slack: the map's time steps are rounded (7.3e-7 s is ratio 0.80006)
     if limit is not None and math.isfinite(ratio) and ratio > 1.01 * limit:
         warnings_.append(f"time step: dt/sqrt(m_min/kn) = {ratio:.2f} is beyond {limit:g}, the "

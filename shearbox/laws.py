@@ -171,6 +171,8 @@ class Law:
     stable_dt_ratio_power15: the same under normal_reading "power15", kn being the tangent
         stiffness at the working force (None for the laws that refuse power15);
         :meth:`stable_ratio` picks the one of a reading.
+    stable_dt_ratio_on: engine -> its own limit under the linear reading, where the law as
+        that engine builds it needs a smaller step than the LAMMPS map's (docs/engines.md).
     paper_method: the paper's column (Maru & Yoshida 2019, Tables 3-4) it is set beside,
         "spring" or "distance"; None: no counterpart (shearbox.paper).
     options: the ContactSpec options that act under it; the others are refused, not
@@ -196,10 +198,15 @@ class Law:
     linear_only_because: str | None = None
     engines: Mapping[str, str] = field(default_factory=dict)
     stable_dt_ratio_power15: float | None = None
+    stable_dt_ratio_on: Mapping[str, float] = field(default_factory=dict)
 
-    def stable_ratio(self, normal_reading: str = "linear") -> float | None:
-        """The stability map's limit under a normal reading (None: not mapped)."""
-        return self.stable_dt_ratio_power15 if normal_reading == "power15" else self.stable_dt_ratio
+    def stable_ratio(self, normal_reading: str = "linear", engine: str = LAMMPS) -> float | None:
+        """The stability map's limit under a normal reading on an engine (None: not
+        mapped). The map was made on LAMMPS; ``stable_dt_ratio_on`` holds an engine's own
+        limit where its version of the law is measured to need a smaller step."""
+        if normal_reading == "power15":
+            return self.stable_dt_ratio_power15
+        return self.stable_dt_ratio_on.get(engine, self.stable_dt_ratio)
 
     @property
     def gran_distance(self) -> bool:
@@ -215,6 +222,7 @@ class Law:
     def __post_init__(self) -> None:
         # a record is a constant: its engines table cannot be changed through it
         object.__setattr__(self, "engines", MappingProxyType(dict(self.engines)))
+        object.__setattr__(self, "stable_dt_ratio_on", MappingProxyType(dict(self.stable_dt_ratio_on)))
 
 
 # The stability map behind Law.stable_dt_ratio (docs/stability.md). The map
@@ -231,6 +239,9 @@ class Law:
 # stiffness at the working force (:func:`tangent_stiffness`), and the map gave spring
 # 0.65 and distance 0.2 (stable_dt_ratio_power15; not rerun at full size, where the
 # paper's own step, ratio 0.16-0.20, ran clean for the spring law).
+# On LIGGGHTS hertz_mindlin's Mindlin spring is 3.4 x stiffer (k_t from E and nu): on the
+# demo's 300 discs it lost atoms at 0.44 and ran clean at 0.33 (docs/engines.md), hence
+# stable_dt_ratio_on["liggghts"] = 0.33 (not mapped between; the full-size check used 0.22).
 
 _GRAN_DISTANCE_OPTIONS = frozenset({"smooth_group", "cohesion_n"})
 _GRANULAR_OPTIONS = frozenset({"reference_mass_kg"})
@@ -278,7 +289,8 @@ LAWS: Mapping[str, Law] = MappingProxyType({law.name: law for law in (
         options=_GRANULAR_OPTIONS | {"hertz_working_force_n", "hertz_reference_radius_m"},
         linear_only_because=("hertz_mindlin is its own Hertzian reading of kn, ks (matched "
                              "at the working force)"),
-        engines={LAMMPS: "pair granular hertz/material + mindlin", "liggghts": _LIGGGHTS_HERTZ}),
+        engines={LAMMPS: "pair granular hertz/material + mindlin", "liggghts": _LIGGGHTS_HERTZ},
+        stable_dt_ratio_on={"liggghts": 0.33}),
 )})
 
 #: the law names, in the registry's order

@@ -435,7 +435,7 @@ def engine_note(run_dir: Path) -> str | None:
     """What the run's engine does not measure (LIGGGHTS), or None (LAMMPS)."""
     from shearbox import liggghts
     try:
-        engine = (runfolder.read_case_data(run_dir).get("engine") or {}).get("name", "lammps")
+        engine = runfolder.engine_name(run_dir)
     except FileNotFoundError:
         return None
     return liggghts.NOT_MEASURED if engine == liggghts.NAME else None

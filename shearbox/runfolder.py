@@ -611,6 +611,22 @@ def write_case(run_dir: str | Path, case_data: dict) -> None:
     paths.write_atomically(Path(run_dir) / CASE_FILE, _dump(case_data))
 
 
+def engine_name(run_dir: str | Path) -> str:
+    """The engine a run folder was built for ("lammps" unless its resolved case names
+    another: a case left at the default engine records no [engine] table)."""
+    engine = read_case_data(run_dir).get("engine") or {}
+    return str(engine.get("name", "lammps")) if isinstance(engine, dict) else "lammps"
+
+
+def engine_of_test(test_dir: str | Path) -> str:
+    """The engine of the run folder a test folder lies in (``DIR/tests/<id>``); "lammps"
+    for a lone test folder."""
+    try:
+        return engine_name(Path(test_dir).resolve().parent.parent)
+    except (FileNotFoundError, RunFolderError):
+        return "lammps"
+
+
 def compaction_criteria(test_dir: str | Path) -> dict:
     """The compaction criterion a test was held to (its case's ``compaction`` table:
     ke_ratio, plate_speed_m_s, ...), from the resolved case of the run folder the test

@@ -92,6 +92,23 @@ def test_time_step_warning_follows_each_laws_stable_ratio():
             "damped stability limit" in " ".join(beyond.warnings), (name, beyond.warnings)
 
 
+def test_on_liggghts_hertz_mindlin_is_warned_about_at_its_own_smaller_limit():
+    """LIGGGHTS's Mindlin spring is 3.4 x stiffer (docs/engines.md): its Hertz/Mindlin lost
+    atoms at ratio 0.44 where LAMMPS's ran, and its limit is the 0.33 at which it ran
+    clean. A ratio between that and LAMMPS's 0.4 is warned about on LIGGGHTS only."""
+    from shearbox.laws import law
+    on_liggghts = law("hertz_mindlin").stable_ratio("linear", "liggghts")
+    assert on_liggghts == 0.33 < law("hertz_mindlin").stable_ratio("linear", "lammps") == 0.4
+    m_min = 2650 * 0.01 * math.pi * 0.001**2
+    raw = {"study": {"laws": ["hertz_mindlin"]}, "packing": {"dt_s": 2e-7},
+           "time": {"dt_s": 0.37 * math.sqrt(m_min / 1e8)}}
+    assert not quiet_parse(raw).warnings
+    text = " ".join(quiet_parse({**raw, "engine": {"name": "liggghts"}}).warnings)
+    assert "hertz_mindlin (0.33 on liggghts, docs/engines.md)" in text, text
+    # the spring law has no limit of its own there: the LAMMPS map's
+    assert law("spring").stable_ratio("linear", "liggghts") == law("spring").stable_dt_ratio
+
+
 def test_under_power15_the_warning_follows_the_power15_map():
     """Under normal_reading power15 the limits are the records' stable_dt_ratio_power15,
     on the ratio with the tangent stiffness at sigma_max d50 t, computed here by hand."""

@@ -257,3 +257,18 @@ def test_analysis_record_round_trip_and_a_bad_one(tmp_path):
     with pytest.raises(RunFolderError, match=r"analysis\.json: missing key\(s\) settings"):
         runfolder.read_analysis(tmp_path)
 
+
+
+def test_a_test_folder_knows_its_run_folders_engine(tmp_path):
+    """The diagnostics judge a time step by the law's limit on the engine that ran it
+    (shearbox.laws.Law.stable_ratio): the engine comes from the run folder's case."""
+    run = tmp_path / "run"
+    (run / "tests" / "t1").mkdir(parents=True)
+    runfolder.write_case(run, {"engine": {"name": "liggghts"}, "study": {}})
+    assert runfolder.engine_name(run) == "liggghts"
+    assert runfolder.engine_of_test(run / "tests" / "t1") == "liggghts"
+    runfolder.write_case(run, {"study": {}})          # the default engine writes no table
+    assert runfolder.engine_of_test(run / "tests" / "t1") == "lammps"
+    lone = tmp_path / "lone"
+    lone.mkdir()
+    assert runfolder.engine_of_test(lone) == "lammps"
