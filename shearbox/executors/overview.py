@@ -64,6 +64,36 @@ def _tail(path: str | None, n: int = 3) -> str:
     return " | ".join(lines[-n:])
 
 
+def shear_progress(folder: Path, status: runfolder.Status, running: bool) -> str:
+    """How far a shear has got, for a run that lasts hours: a running shear's displacement
+    at its last stop check and what the rule still misses; a finished one's length and
+    whether it stopped on the rule or at the hard limit. "" where the records say nothing
+    (no check yet, a folder from before the stop rule)."""
+    try:
+        record = runfolder.read_test(folder)
+        mm_per_step = float(record.dt_s) * float(record.velocity_m_s) * 1e3
+        limit_mm = float(record.shear_distance_m) * 1e3
+    except (FileNotFoundError, runfolder.RunFolderError, TypeError, ValueError):
+        return ""
+    if running:
+        check = runfolder.read_stop_check(folder)
+        if check is None or check.step is None:
+            return ""
+        at = f"at {check.step * mm_per_step:.1f} of {limit_mm:g} mm"
+        if record.shear_stop != "critical_state":
+            return at
+        return f"{at}; stop rule {'met' if check.met else 'not yet: ' + check.reason}"
+    steps = status.steps.get("shear")
+    if steps is None:
+        return ""
+    at = f"{int(steps) * mm_per_step:.1f} mm"
+    stop = status.shear_stop
+    if record.shear_stop != "critical_state" or stop is None:
+        return f"sheared {at}"
+    return (f"stopped at {at}: stop rule met" if stop.met
+            else f"{at}: the hard limit, stop rule not met")
+
+
 def _running_stage(folder: Path, holder: dict | None, status: runfolder.Status, stages) -> str | None:
     """The stage the holder of the folder's lock is running (None: the lock is free)."""
     if holder is None:
@@ -111,8 +141,12 @@ def stage_rows(out_dir: Path, use_slurm: bool | None = None, full: bool = False)
             diagnosis = ""
             if study.stage_done(folder, status, stage):
                 state = "done"
+                if stage == "shear":
+                    diagnosis = shear_progress(folder, status, running=False)
             elif stage == running:
                 state = "running"
+                if stage == "shear":
+                    diagnosis = shear_progress(folder, status, running=True)
                 if holder.get("slurm_job_id"):
                     job = str(holder["slurm_job_id"])
                 elif holder.get("pid"):

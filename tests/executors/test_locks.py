@@ -119,3 +119,27 @@ def test_watch_returns_once_nothing_is_queued_or_running(built, capsys):
     assert "5 stages: 5 pending" in capsys.readouterr().out
     assert cli.main(["cancel", str(out)]) == 0
     assert "nothing was submitted" in capsys.readouterr().out
+
+
+def test_status_says_how_far_a_shear_got_and_how_it_ended(built):
+    """A running shear's row gives its displacement at the last stop check (step x dt x V)
+    and what the rule still misses; a finished one its length and how it stopped."""
+    case, out = built
+    test = case.tests()[0]
+    folder = out / "tests" / test.test_id
+    record = runfolder.read_test(folder)
+    runfolder.write_test(folder, record.model_copy(update={"shear_stop": "critical_state"}))
+    record = runfolder.read_test(folder)
+    mm_per_step = record.dt_s * record.velocity_m_s * 1e3
+    step = int(round(2.5 / mm_per_step))                       # 2.5 mm
+    runfolder.write_stop_check(folder, {"step": step, "rule": "critical_state", "met": False,
+                                        "reason": "no complete critical-state window yet"})
+    status = runfolder.read_status(folder, study.TEST_STAGES)
+    text = overview.shear_progress(folder, status, running=True)
+    assert text == (f"at 2.5 of {record.shear_distance_m * 1e3:g} mm; stop rule not yet: "
+                    "no complete critical-state window yet"), text
+    status.steps["shear"] = 4 * step                           # 10 mm
+    status.shear_stop = runfolder.ShearStop(rule="critical_state", met=True, reason="stop rule met")
+    assert overview.shear_progress(folder, status, running=False) == "stopped at 10.0 mm: stop rule met"
+    status.shear_stop = runfolder.ShearStop(rule="critical_state", met=False, reason="a new maximum")
+    assert overview.shear_progress(folder, status, running=False).endswith("the hard limit, stop rule not met")
