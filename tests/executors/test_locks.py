@@ -8,7 +8,12 @@ import sys
 import threading
 import time
 
+import warnings
+from pathlib import Path
+
+from executor_helpers import small_case_dict
 from shearbox import runfolder, study
+from shearbox.case import TimeStepWarning, parse_case
 from shearbox.executors import locks, overview, stages
 
 
@@ -143,3 +148,49 @@ def test_status_says_how_far_a_shear_got_and_how_it_ended(built):
     assert overview.shear_progress(folder, status, running=False) == "stopped at 10.0 mm: stop rule met"
     status.shear_stop = runfolder.ShearStop(rule="critical_state", met=False, reason="a new maximum")
     assert overview.shear_progress(folder, status, running=False).endswith("the hard limit, stop rule not met")
+
+
+def test_a_second_process_takes_a_stage_nobody_holds_instead_of_waiting(tmp_path, fake_engine,
+                                                                        monkeypatch):
+    """Two `shearbox run` processes on one folder spread over its stages: the second one,
+    started while the first holds specimen 1's packing, packs specimen 2 (and says no
+    "wait") rather than queueing behind the first one's lock, and each is packed once. The tests use the same
+    work list (shearbox.executors.local.WorkList); the fake engine only packs."""
+    raw = small_case_dict()
+    raw["study"]["seeds"] = [1, 2]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        case = parse_case(raw, str(tmp_path / "two.toml"))
+    out = study.build(case, tmp_path / "run")
+    first_pack, second_pack = (out / "specimens" / s.specimen_id for s in case.specimens())
+    monkeypatch.setenv("FAKE_ENGINE_SECONDS", "3")
+    cmd = [sys.executable, "-m", "shearbox.cli", "run", str(out), "--jobs", "1", "--no-progress"]
+    first = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 60
+    while locks.is_held(first_pack) is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert locks.is_held(first_pack) is not None, "the first process never took specimen 1"
+    second = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    texts = [p.communicate(timeout=120)[0] for p in (first, second)]
+    # the second did not queue behind the first; the first, done with specimen 1 while
+    # the second still packs specimen 2, has nothing free left and may wait for it
+    assert "wait pack" not in texts[1], texts
+    runs = [line.split() for line in fake_engine.read_text().splitlines()]
+    packed_by = {Path(folder).name: pid for folder, deck, pid in runs if deck == "in.pack"}
+    assert set(packed_by) == {first_pack.name, second_pack.name}, runs   # each packed once
+    assert len([r for r in runs if r[1] == "in.pack"]) == 2, runs
+    assert packed_by[first_pack.name] != packed_by[second_pack.name], runs
+
+
+def test_the_work_list_gives_free_items_first_and_a_held_one_last(tmp_path):
+    from shearbox.executors.local import WorkList
+
+    folders = [tmp_path / name for name in ("a", "b", "c")]
+    for folder in folders:
+        folder.mkdir()
+    work = WorkList(folders, lambda folder: folder)
+    with locks.stage_lock(folders[0], "pack"):          # held by someone else
+        assert work.take() == (1, folders[1])
+        assert work.take() == (2, folders[2])
+        assert work.take() == (0, folders[0])            # only held ones left: wait for it
+    assert work.take() is None
