@@ -282,38 +282,51 @@ def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:
     if not (source_dir / "specimens").is_dir():
         raise StudyError(f"{source_dir} is not a run folder with specimens")
     source_case = load_run_folder(source_dir)
-    packed_on = source_case.model.engine.name
-    cross_engine = packed_on != case.model.engine.name
     their_specs = {s.specimen_id: s for s in source_case.specimens()}
+    from shearbox.executors import locks
+
     lines = []
     for spec in case.specimens():
         mine = out_dir / "specimens" / spec.specimen_id
         theirs = source_dir / "specimens" / spec.specimen_id
-        if (stage_done(mine, runfolder.read_status(mine, SPECIMEN_STAGES), "pack")
-                or not stage_done(theirs, runfolder.read_status(theirs, SPECIMEN_STAGES), "pack")):
-            continue   # nothing to take, or nothing to take it from
-        compared = ("initial.data",) if cross_engine else ("in.pack", "initial.data")
-        differs = [name for name in compared
-                   if not (theirs / name).is_file()
-                   or _without_comments(theirs / name) != _without_comments(mine / name)]
-        if cross_engine and (spec.specimen_id not in their_specs or _pour_recipe(
-                source_case, their_specs[spec.specimen_id]) != _pour_recipe(case, spec)):
-            differs.insert(0, f"the pour's numbers (packed on {packed_on})")
-        if differs:
-            lines.append(f"{spec.specimen_id}: {' and '.join(differs)} differ from "
-                         f"{source_dir}'s; will pack")
-            continue
-        for name in _PACKED_FILES:
-            if not (theirs / name).is_file():
-                continue
-            tmp = mine / (name + ".adopt")
-            tmp.write_bytes((theirs / name).read_bytes())
-            tmp.replace(mine / name)
-        # the status last: "done" only once the data is here
-        runfolder.write_status(mine, runfolder.read_status(theirs, SPECIMEN_STAGES))
-        engine_note = f" (packed on {packed_on})" if cross_engine else ""
-        lines.append(f"{spec.specimen_id}: packed specimen taken from {theirs}{engine_note}")
+        # under the specimen's stage lock: a second process adopting (or packing) the same
+        # specimen waits, then finds it done
+        with locks.stage_lock(mine, "adopt"):
+            line = _adopt_one(case, spec, mine, theirs, source_dir, source_case, their_specs)
+        if line:
+            lines.append(line)
     return lines
+
+
+def _adopt_one(case: Case, spec, mine: Path, theirs: Path, source_dir: Path,
+               source_case: Case, their_specs: dict) -> str | None:
+    """Take one packed specimen over (adopt_specimens); its line, or None when there is
+    nothing to take (packed here already, or not packed there)."""
+    packed_on = source_case.model.engine.name
+    cross_engine = packed_on != case.model.engine.name
+    if (stage_done(mine, runfolder.read_status(mine, SPECIMEN_STAGES), "pack")
+            or not stage_done(theirs, runfolder.read_status(theirs, SPECIMEN_STAGES), "pack")):
+        return None   # nothing to take, or nothing to take it from
+    compared = ("initial.data",) if cross_engine else ("in.pack", "initial.data")
+    differs = [name for name in compared
+               if not (theirs / name).is_file()
+               or _without_comments(theirs / name) != _without_comments(mine / name)]
+    if cross_engine and (spec.specimen_id not in their_specs or _pour_recipe(
+            source_case, their_specs[spec.specimen_id]) != _pour_recipe(case, spec)):
+        differs.insert(0, f"the pour's numbers (packed on {packed_on})")
+    if differs:
+        return (f"{spec.specimen_id}: {' and '.join(differs)} differ from "
+                f"{source_dir}'s; will pack")
+    for name in _PACKED_FILES:
+        if not (theirs / name).is_file():
+            continue
+        tmp = mine / (name + ".adopt")
+        tmp.write_bytes((theirs / name).read_bytes())
+        tmp.replace(mine / name)
+    # the status last: "done" only once the data is here
+    runfolder.write_status(mine, runfolder.read_status(theirs, SPECIMEN_STAGES))
+    engine_note = f" (packed on {packed_on})" if cross_engine else ""
+    return f"{spec.specimen_id}: packed specimen taken from {theirs}{engine_note}"
 
 
 def assemble(case: Case, test: TestSpec, out_dir: Path) -> geometry.BoxLayout:

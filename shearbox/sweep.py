@@ -503,8 +503,9 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
         if specimens_from is not None:
             for line in study.adopt_specimens(pack_case, shared, Path(specimens_from)):
                 log(line)
-        for spec in pack_case.specimens():
-            study.pack_specimen(pack_case, spec, shared, progress=False)
+        from shearbox.executors import stages
+        for spec in pack_case.specimens():   # under its lock: sweeps may share the folder
+            stages.pack(pack_case, spec, shared, progress=False)
     for variant in variants:
         case = variant_case(base_path, variant)
         use = shared if shared is not None and packing_key(case) == key else None

@@ -254,6 +254,34 @@ def test_packed_specimens_are_taken_over_only_from_an_equal_packing(tmp_path, mo
         study.adopt_specimens(other, third, tmp_path / "nowhere")
 
 
+def test_two_processes_taking_the_same_specimen_over_copy_it_once(tmp_path, monkeypatch):
+    """Two sweeps or runs started on one folder with --specimens-from adopt under the
+    specimen's lock: one takes it over, the other finds it packed and says nothing."""
+    import threading
+
+    monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
+    first = study.build(small_case("first.toml", study={"name": "first"}), tmp_path / "first")
+    _mark_packed(first / "specimens" / "n120-s1", "the packed state " * 100000)   # 1.7 MB
+    case = small_case("second.toml", study={"name": "second"})
+    second = study.build(case, tmp_path / "second")
+    found, errors = [], []
+
+    def adopt():
+        try:
+            found.append(study.adopt_specimens(case, second, first))
+        except Exception as error:          # noqa: BLE001 - the test reports it
+            errors.append(error)
+
+    threads = [threading.Thread(target=adopt) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert not errors, errors
+    assert sorted(len(lines) for lines in found) == [0, 0, 0, 1], found
+    assert (second / "specimens" / "n120-s1" / "packed.data").read_text().startswith("the packed state")
+
+
 def test_a_specimen_packed_by_a_deck_with_a_known_no_op_line_is_taken_over(tmp_path, monkeypatch):
     """Earlier versions wrote ``fix flat all enforce2d`` into in.pack; it changed nothing
     (byte-identical packed.data, tests/golden/CHANGES.md), so such a specimen is this
