@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A stand-in for lmp_shearbox in the executor tests: it 'runs' a packing deck in a second
 (the halt line, 'Total wall time' and packed.data.part, which is all shearbox.study reads
-of it), and appends one line per run to $FAKE_ENGINE_RUNS so the tests count the runs."""
+of it; with $FAKE_ENGINE_RELEASE, not before that file exists), and appends one line per run to $FAKE_ENGINE_RUNS so the tests count the runs."""
 import os
 import sys
 import time
@@ -15,6 +15,11 @@ log = args[args.index("-log") + 1]
 with open(os.environ["FAKE_ENGINE_RUNS"], "a") as fh:
     fh.write(f"{os.getcwd()} {deck} {os.getpid()}\n")
 time.sleep(float(os.environ.get("FAKE_ENGINE_SECONDS", "1")))
+# a run that lasts until the test lets it end (the file $FAKE_ENGINE_RELEASE appears)
+release = os.environ.get("FAKE_ENGINE_RELEASE")
+deadline = time.monotonic() + 120
+while release and not os.path.exists(release) and time.monotonic() < deadline:
+    time.sleep(0.05)
 if os.environ.get("FAKE_ENGINE_FAIL"):
     with open(log, "w") as fh:
         fh.write("ERROR: fake failure for the test\n")

@@ -163,14 +163,26 @@ def test_a_second_process_takes_a_stage_nobody_holds_instead_of_waiting(tmp_path
         case = parse_case(raw, str(tmp_path / "two.toml"))
     out = study.build(case, tmp_path / "run")
     first_pack, second_pack = (out / "specimens" / s.specimen_id for s in case.specimens())
-    monkeypatch.setenv("FAKE_ENGINE_SECONDS", "3")
+    release = tmp_path / "release"          # every packing lasts until this file exists
+    monkeypatch.setenv("FAKE_ENGINE_SECONDS", "0")
+    monkeypatch.setenv("FAKE_ENGINE_RELEASE", str(release))
     cmd = [sys.executable, "-m", "shearbox.cli", "run", str(out), "--jobs", "1", "--no-progress"]
+
+    def until_held(folder):
+        deadline = time.monotonic() + 90
+        while locks.is_held(folder) is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        return locks.is_held(folder) is not None
+
     first = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    deadline = time.monotonic() + 60
-    while locks.is_held(first_pack) is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert locks.is_held(first_pack) is not None, "the first process never took specimen 1"
-    second = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    second = None
+    try:
+        assert until_held(first_pack), "the first process never took specimen 1"
+        second = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        # while the first still holds specimen 1, the second must take specimen 2
+        assert until_held(second_pack), "the second process did not take specimen 2"
+    finally:
+        release.touch()
     texts = [p.communicate(timeout=120)[0] for p in (first, second)]
     # the second did not queue behind the first; the first, done with specimen 1 while
     # the second still packs specimen 2, has nothing free left and may wait for it
