@@ -100,7 +100,7 @@ docs-maru2019: setup
 # page's figures and tables to docs/results/maru2019_figures/.
 # The size cases (the paper's 2000 discs, the count series with the box scaled) pack their
 # own specimens and go to the page's size figure (--sizes).
-CS_CASES := maru2019_cs maru2019_cs_hertz maru2019_cs_smooth maru2019_power15
+CS_CASES := maru2019_cs maru2019_cs_hertz maru2019_cs_hertz_s23 maru2019_cs_smooth maru2019_power15
 SIZE_CASES := maru2019_cs_n2000 maru2019_cs_n3000 maru2019_cs_n6000
 docs-maru2019-cs: setup
 	for c in $(CS_CASES) $(SIZE_CASES); do \

@@ -25,6 +25,7 @@ enter φ is analysis.usable_tests; φ per specimen is analysis.fit_through_origi
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 import warnings
@@ -37,27 +38,41 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from shearbox import analysis, paper, plots, report, statistics, strength  # noqa: E402
+from shearbox import analysis, compare, paper, plots, report, statistics, strength  # noqa: E402
 
 LINE_STYLES = ["-", "--", ":", "-."]
+
+
+def protocol(folder: Path) -> str:
+    """A folder's resolved case less what may differ between pooled folders
+    (shearbox.compare.POOLED_FREELY: the names, seeds, laws and films): two folders with the
+    same protocol are more specimens of one series (cases/maru2019_cs_hertz.toml's
+    specimen 1 and _hertz_s23.toml's 2-3)."""
+    flat = compare.flatten(compare.resolved_case(folder))
+    kept = {key: value for key, value in flat.items()
+            if not compare.is_named(key, compare.POOLED_FREELY)}
+    return json.dumps(kept, sort_keys=True, default=str)
 
 
 def load(folders: list[Path]) -> tuple[pd.DataFrame, dict[tuple[str, str], pd.DataFrame]]:
     """Pooled results and curves of every sheared test (tests not yet sheared dropped)."""
     frames, curves = [], {}
+    first_of_protocol: dict[str, str] = {}
     for folder in folders:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             result = analysis.analyze_run(folder)
         results = result.results.copy()
         results["run"] = folder.name
+        results["protocol"] = first_of_protocol.setdefault(protocol(folder), folder.name)
         frames.append(results)
         curves.update({(folder.name, test_id): curve for test_id, curve in result.curves.items()})
     results = pd.concat(frames, ignore_index=True)
-    # a law run under two protocols (two folders) is two series: label them by folder
-    runs_of_law = results.groupby("law")["run"].nunique()
-    results["series"] = [law if runs_of_law[law] == 1 else f"{law} [{run}]"
-                         for law, run in zip(results["law"], results["run"])]
+    # a law run under two protocols is two series, labelled by the protocol's first folder;
+    # folders of one protocol (other specimens) pool into one series
+    protocols_of_law = results.groupby("law")["protocol"].nunique()
+    results["series"] = [law if protocols_of_law[law] == 1 else f"{law} [{run}]"
+                         for law, run in zip(results["law"], results["protocol"])]
     return results, curves
 
 

@@ -55,7 +55,7 @@ def flatten(table: dict, prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def _named(key: str, names: Sequence[str]) -> bool:
+def is_named(key: str, names: Sequence[str]) -> bool:
     """Whether a dotted key is one of ``names`` or lies under one (``shear`` names every
     ``shear.*`` key)."""
     return any(key == n or key.startswith(n + ".") for n in names)
@@ -79,9 +79,9 @@ def differences(cases: dict[str, dict], compared: Sequence[str]) -> tuple[list[s
         values = {name: json.dumps(f.get(key), sort_keys=True) for name, f in flat.items()}
         if len(set(values.values())) < 2:
             continue
-        if _named(key, compared):
+        if is_named(key, compared):
             varied.append(key)
-        elif not _named(key, POOLED_FREELY):
+        elif not is_named(key, POOLED_FREELY):
             refused.append(f"{key}: " + "; ".join(f"{name} = {value}"
                                                    for name, value in values.items()))
     return refused, varied
@@ -113,7 +113,7 @@ def pool(run_dirs: Sequence[str | Path], compared: Sequence[str] = (),
     for key in compared:
         if key == LAW:
             continue
-        if not any(_named(k, [key]) for k in known):
+        if not any(is_named(k, [key]) for k in known):
             raise CompareError(f"--compare {key}: no such setting in the folders' case.json "
                                "(a dotted key such as shear.velocity_m_s or time.dt_s)")
     refused, varied = differences(cases, [k for k in compared if k != LAW])
@@ -133,7 +133,7 @@ def pool(run_dirs: Sequence[str | Path], compared: Sequence[str] = (),
         for key in compared:
             if key == LAW:
                 continue          # each test carries its own law
-            values = {k: v for k, v in flat.items() if _named(k, [key])}
+            values = {k: v for k, v in flat.items() if is_named(k, [key])}
             frame[key] = (json.dumps(next(iter(values.values())))
                           if len(values) == 1 else json.dumps(values, sort_keys=True)) \
                 if values else "null"
@@ -177,7 +177,7 @@ def compare(pooled: Pool, value: str = "tau_f_kpa", admit: str = "critical_state
     # the law is a group unless it is what is compared; then it is part of the setting
     group = ["n_particles"] if LAW in pooled.compared else ["law", "n_particles"]
     by = group + ["setting"]
-    loads_by = by if _named("study.normal_stresses_pa", pooled.compared) else group
+    loads_by = by if is_named("study.normal_stresses_pa", pooled.compared) else group
     phis, left_out = statistics.specimen_phis(results, by=by, value=value, admit=admit,
                                               loads_by=loads_by)
     intervals = statistics.specimen_intervals(phis, by=by, level=level)
