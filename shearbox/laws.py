@@ -222,7 +222,8 @@ class Law:
     def __post_init__(self) -> None:
         # a record is a constant: its engines table cannot be changed through it
         object.__setattr__(self, "engines", MappingProxyType(dict(self.engines)))
-        object.__setattr__(self, "stable_dt_ratio_on", MappingProxyType(dict(self.stable_dt_ratio_on)))
+        object.__setattr__(self, "stable_dt_ratio_on",
+                           MappingProxyType(dict(self.stable_dt_ratio_on)))
 
 
 # The stability map behind Law.stable_dt_ratio (docs/stability.md). The map
