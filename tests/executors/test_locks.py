@@ -153,8 +153,8 @@ def test_status_says_how_far_a_shear_got_and_how_it_ended(built):
 def test_a_second_process_takes_a_stage_nobody_holds_instead_of_waiting(tmp_path, fake_engine,
                                                                         monkeypatch):
     """Two `shearbox run` processes on one folder spread over its stages: the second one,
-    started while the first holds specimen 1's packing, packs specimen 2 (and says no
-    "wait") rather than queueing behind the first one's lock, and each is packed once. The tests use the same
+    started while the first holds specimen 1's packing, packs specimen 2 rather than
+    queueing behind the first one's lock, and each is packed once. The tests use the same
     work list (shearbox.executors.local.WorkList); the fake engine only packs."""
     raw = small_case_dict()
     raw["study"]["seeds"] = [1, 2]
@@ -184,9 +184,9 @@ def test_a_second_process_takes_a_stage_nobody_holds_instead_of_waiting(tmp_path
     finally:
         release.touch()
     texts = [p.communicate(timeout=120)[0] for p in (first, second)]
-    # the second did not queue behind the first; the first, done with specimen 1 while
-    # the second still packs specimen 2, has nothing free left and may wait for it
-    assert "wait pack" not in texts[1], texts
+    # (after the release either may still wait for the other's specimen: nothing free is
+    # left to it then; what shows the scheduling is that the second held specimen 2 while
+    # the first could not yet have let specimen 1 go)
     runs = [line.split() for line in fake_engine.read_text().splitlines()]
     packed_by = {Path(folder).name: pid for folder, deck, pid in runs if deck == "in.pack"}
     assert set(packed_by) == {first_pack.name, second_pack.name}, runs   # each packed once
