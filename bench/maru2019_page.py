@@ -204,17 +204,22 @@ def phi_figure(strict, flagged, colours, level=0.95):
     return figure
 
 
-def size_series(folders: list[Path]) -> tuple[pd.DataFrame, pd.DataFrame]:
+def size_series(folders: list[Path], analysed: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
     """φ_cv of the spring law per specimen in each ``--sizes`` folder (the paper's box with
     2000 discs, the box scaled with the count), and the tests they rest on. One row per
-    specimen: n_particles, box width, φ_cv ± SE, whether flagged tests entered it."""
+    specimen: n_particles, box width, φ_cv ± SE, whether flagged tests entered it.
+    ``analysed``: the pooled results :func:`load` made (a folder among them is not
+    analysed again)."""
     from shearbox import study
 
     rows, tests = [], []
     for folder in folders:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            results = analysis.analyze_run(folder).results
+        if folder.name in set(analysed["run"]):
+            results = analysed[analysed["run"] == folder.name]
+        else:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                results = analysis.analyze_run(folder).results
         results = results[results["law"] == "spring"].assign(series=folder.name)
         if results.empty:
             continue
@@ -316,7 +321,7 @@ def main(argv=None) -> int:
                   f"(95 % interval {interval.low:.2f} to {interval.high:.2f})")
     written = "tau_displacement.png, envelopes.png, phi_per_specimen.png, tests.csv, specimens.csv"
     if args.sizes:
-        sizes, size_tests = size_series([args.folders[0], *args.sizes])
+        sizes, size_tests = size_series([args.folders[0], *args.sizes], every)
         figure = size_figure(sizes)
         figure.savefig(args.output / "size.png", dpi=130)
         plt.close(figure)

@@ -517,7 +517,8 @@ def _beyond_the_map(ratio: float, names: list[str], reading: str, engine: str) -
     limits = {name: laws.law(name).stable_ratio(reading, engine) for name in names}
 
     def named(name: str, limit: float) -> str:
-        own = reading == "linear" and engine in laws.law(name).stable_dt_ratio_on
+        # a limit other than the (LAMMPS) map's is the engine's own (Law.stable_dt_ratio_on)
+        own = limit != laws.law(name).stable_ratio(reading)
         return f"{name} ({limit:g}{f' on {engine}, docs/engines.md' if own else ''})"
 
     return ", ".join(named(name, limit) for name, limit in limits.items()

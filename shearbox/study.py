@@ -617,9 +617,7 @@ def named_engine(source: Path) -> str:
     source = Path(source)
     try:
         if source.is_dir():
-            data = runfolder.read_case_data(source)
-        else:
-            data = tomllib.loads(source.read_text())
-        return str(data.get("engine", {}).get("name", "lammps"))
+            return runfolder.engine_name(source)
+        return str(tomllib.loads(source.read_text()).get("engine", {}).get("name", "lammps"))
     except (OSError, ValueError, AttributeError):
         return "lammps"
