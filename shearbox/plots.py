@@ -15,7 +15,7 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from shearbox import laws  # noqa: E402
+from shearbox import laws, strength  # noqa: E402
 
 DPI = 100
 CURVE_SIZE = (8.0, 5.0)         # inches: tau-displacement, Mohr-Coulomb
@@ -69,8 +69,12 @@ def tau_displacement_figure(curves: pd.DataFrame, peaks: pd.DataFrame, title: st
                     mfc="none")
         start, end = peak.get("cv_start_mm", np.nan), peak.get("cv_end_mm", np.nan)
         if np.isfinite(peak.get("tau_cv_kpa", np.nan)) and np.isfinite(start):
-            ax.plot([start, end], [peak["tau_cv_kpa"]] * 2, color=colour, lw=3, alpha=0.6,
-                    solid_capstyle="butt")
+            # a window mean without steady strength is no critical state: drawn thin and
+            # dotted, so that it is not read as one
+            steady = peak.get("strength_state") != strength.NO_STEADY_STRENGTH
+            ax.plot([start, end], [peak["tau_cv_kpa"]] * 2, color=colour,
+                    lw=3 if steady else 1.2, ls="-" if steady else ":",
+                    alpha=0.6 if steady else 0.9, solid_capstyle="butt")
         elif not peak["complete"] and np.isfinite(peak["tau_peak_kpa"]):
             ax.plot(peak["disp_at_peak_mm"], peak["tau_peak_kpa"], "x", color=colour, ms=7)
     ax.set_xlabel("horizontal displacement (mm)")
@@ -80,7 +84,8 @@ def tau_displacement_figure(curves: pd.DataFrame, peaks: pd.DataFrame, title: st
     ax.set_xlim(left=0)
     if labelled:
         ax.legend(title="thin: raw; thick: moving median; o: distinct peak; bar: critical "
-                        "state τ_cv over its window; dashed, x: incomplete",
+                        "state τ_cv over its window;\ndotted bar: the window's mean, no "
+                        "steady strength; dashed, x: incomplete",
                   fontsize=8, title_fontsize=8)
     figure.tight_layout()
     return figure

@@ -43,6 +43,29 @@ def test_every_figure_saves_a_non_empty_png_of_its_size(tmp_path, synthetic_run)
             check_png(path, (round(height * plots.DPI), round(width * plots.DPI)))
 
 
+def test_a_window_without_steady_strength_is_not_drawn_as_a_critical_state():
+    """The τ_cv bar marks a critical state; a test with no steady strength has a window mean
+    too, which must not look like one (thin and dotted instead of the thick solid bar)."""
+    disp = np.linspace(0.0, 15.0, 31)
+    curves = pd.concat([
+        pd.DataFrame({"test_id": test_id, "law": law, "disp_mm": disp, "tau_kpa": tau,
+                      "tau_smooth_kpa": tau, "complete": True})
+        for test_id, law, tau in (("a", "spring", np.full_like(disp, 40.0)),
+                                  ("b", "distance", np.linspace(60.0, -20.0, disp.size)))])
+    peaks = pd.DataFrame({
+        "test_id": ["a", "b"], "law": ["spring", "distance"], "complete": [True, True],
+        "distinct_peak": [False, False], "disp_at_peak_mm": [8.0, 0.0],
+        "tau_peak_kpa": [40.0, 60.0], "tau_cv_kpa": [40.0, 5.0],
+        "cv_start_mm": [7.5, 7.5], "cv_end_mm": [15.0, 15.0],
+        "strength_state": ["critical_state", "no_steady_strength"]})
+    figure = plots.tau_displacement_figure(curves, peaks, "bars")
+    bars = {round(float(line.get_ydata()[0]), 6): line for line in figure.axes[0].lines
+            if len(line.get_xdata()) == 2 and list(line.get_xdata()) == [7.5, 15.0]}
+    assert set(bars) == {40.0, 5.0}
+    assert bars[40.0].get_linestyle() == "-" and bars[40.0].get_linewidth() == 3
+    assert bars[5.0].get_linestyle() == ":" and bars[5.0].get_linewidth() < 3
+
+
 @pytest.mark.parametrize("top_mm", [100.0, 300.0])      # a square and a tall box
 def test_discs_are_drawn_to_scale(top_mm):
     """Render one 10 mm grain and measure it in pixels against the axes' own scale."""
