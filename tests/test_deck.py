@@ -223,7 +223,10 @@ def test_smooth_side_walls_group_their_columns_and_reach_the_pair_style():
     assert "group           sides region side_left" in compact
     assert " smooth sides " in compact and " smooth sides " in shear
     assert "region          side_left" not in shear          # the restart carries the group
-    rough = deck.render("compact.lmp.j2", deck.compact_context(parse_case(json.loads(json.dumps(SMALL)), "r.toml"), test))
+    with warnings.catch_warnings():       # SMALL's laws include hertz_mindlin at its dt
+        warnings.simplefilter("ignore", TimeStepWarning)
+        rough_case = parse_case(json.loads(json.dumps(SMALL)), "r.toml")
+    rough = deck.render("compact.lmp.j2", deck.compact_context(rough_case, test))
     assert "smooth" not in rough.split("pair_style", 1)[1].splitlines()[0] and "side_left" not in rough
     raw["study"]["laws"] = ["hertz_mindlin"]
     with pytest.raises(CaseError, match="box.side_walls = 'smooth'.*cannot make the side walls frictionless"):
