@@ -241,6 +241,30 @@ def size_series(folders: list[Path], analysed: pd.DataFrame) -> tuple[pd.DataFra
             pd.concat(tests, ignore_index=True) if tests else pd.DataFrame())
 
 
+def size_differences(phis: pd.DataFrame) -> list[str]:
+    """Each --sizes series against the first folder's (1500 discs), per admit rule: the
+    difference of the mean φ_cv over specimens and Welch's p (different specimens, so not
+    paired). Two or more specimens a side, else the line says so."""
+    lines = []
+    if not len(phis):
+        return lines
+    reference = phis["series"].iloc[0]
+    for admit, rule in phis.groupby("admit", sort=False):
+        base = rule.loc[rule["series"] == reference, "phi_cv_deg"]
+        for series, group in rule.groupby("series", sort=False):
+            if series == reference:
+                continue
+            part = group["phi_cv_deg"]
+            if len(base) < 2 or len(part) < 2:
+                lines.append(f"- {series} − {reference} ({admit}): too few specimens for a test "
+                             f"({len(part)} against {len(base)})")
+                continue
+            _, p_value = statistics.welch(part, base)
+            lines.append(f"- {series} − {reference} ({admit}): {part.mean() - base.mean():+.2f}° "
+                         f"(Welch p = {p_value:.2f}; {len(part)} against {len(base)} specimens)")
+    return lines
+
+
 def size_figure(phis: pd.DataFrame, level=0.95):
     """φ_cv per specimen against the particle count (spring law): the paper's box (20 cm)
     and the box scaled with the count told apart; the paper's spring φ of Tables 3-4 and
@@ -337,6 +361,8 @@ def main(argv=None) -> int:
             interval = statistics.mean_interval(part["phi_cv_deg"])
             print(f"- {series} ({admit}): {len(part)} specimen(s), φ_cv {interval.mean:.2f}° "
                   f"(95 % interval {interval.low:.2f} to {interval.high:.2f})")
+        for line in size_differences(sizes):
+            print(line)
         if len(size_tests):
             print("\n### their tests\n")
             print(markdown(size_tests[["series", "seed", "sigma_kpa", "strength_state",

@@ -205,6 +205,21 @@ def test_the_study_page_fits_no_envelope_to_a_law_without_steady_strength():
     assert any(label.startswith("distance: no φ") for label in labels), labels
 
 
+def test_the_size_series_is_compared_with_the_first_folder_by_welch():
+    """The count series' difference of mean φ_cv and its Welch p, against a hand calculation:
+    a = (19, 20, 21), b = (18, 19): difference -1.5, s² 1 and 0.5, so t = -1.5 / sqrt(1/3 +
+    0.5/2) = -1.964 with Welch-Satterthwaite df = 0.583² / ((1/3)²/2 + 0.25²/1) = 2.88,
+    two-sided p = 0.148 (0.144 at 3 df, 0.188 at 2). One specimen a side gives no test."""
+    page = _bench("maru2019_page")
+    phis = pd.DataFrame({"series": ["a"] * 3 + ["b"] * 2 + ["c"],
+                         "admit": ["finished"] * 6,
+                         "phi_cv_deg": [19.0, 20.0, 21.0, 18.0, 19.0, 25.0]})
+    lines = page.size_differences(phis)
+    assert len(lines) == 2
+    assert lines[0].startswith("- b − a (finished): -1.50° (Welch p = 0.15;"), lines
+    assert lines[1].startswith("- c − a (finished): too few specimens"), lines
+
+
 def test_two_curves_track_each_other_until_they_part_by_a_tenth_of_sigma():
     """bench/engines_page.tracking_mm on hand-made curves: equal up to 2 mm, then 30 kPa
     apart at sigma = 200 kPa (more than 0.1 sigma = 20 kPa): they part at the first
