@@ -115,12 +115,9 @@ def tau_figure(results, curves, colours):
             ax.plot(curve["disp_mm"], curve["tau_smooth_kpa"], style, lw=0.9,
                     color=colours[test["series"]], label=f"{test['series']} s{test['seed']}{flag}")
             if math.isfinite(test["tau_cv_kpa"]):
-                # the window of a test without steady strength is no critical state
-                steady = test["strength_state"] != strength.NO_STEADY_STRENGTH
                 ax.plot([test["cv_start_mm"], test["cv_end_mm"]], [test["tau_cv_kpa"]] * 2,
-                        color=colours[test["series"]], lw=4 if steady else 1.2,
-                        ls="-" if steady else ":", alpha=0.45 if steady else 0.9,
-                        solid_capstyle="butt")
+                        color=colours[test["series"]],
+                        **plots.window_bar_style(test["strength_state"], width=4, alpha=0.45))
         for method, ls in (("spring", (0, (1, 1))), ("distance", (0, (3, 1, 1, 1)))):
             value = paper.paper_tau_peak(method, 1500, sigma)
             if value is not None:

@@ -46,6 +46,15 @@ def _new_figure(size) -> tuple[Figure, object]:
     return figure, figure.add_subplot()
 
 
+def window_bar_style(strength_state: str, width: float, alpha: float) -> dict:
+    """Line keywords for the bar at τ_cv over a test's critical-state window: ``width`` and
+    ``alpha`` as the figure asks; a test without steady strength has a window mean too,
+    but it is no critical state, so its bar is thin and dotted, so as not to be read as one."""
+    if strength_state == strength.NO_STEADY_STRENGTH:
+        return {"lw": 1.2, "ls": ":", "alpha": 0.9}
+    return {"lw": width, "ls": "-", "alpha": alpha, "solid_capstyle": "butt"}
+
+
 def tau_displacement_figure(curves: pd.DataFrame, peaks: pd.DataFrame, title: str) -> Figure:
     """tau against shear displacement for one load and particle count, laws overlaid
     (the paper's Figs. 5-12). ``curves``: long form with test_id, law, disp_mm, tau_kpa,
@@ -69,12 +78,8 @@ def tau_displacement_figure(curves: pd.DataFrame, peaks: pd.DataFrame, title: st
                     mfc="none")
         start, end = peak.get("cv_start_mm", np.nan), peak.get("cv_end_mm", np.nan)
         if np.isfinite(peak.get("tau_cv_kpa", np.nan)) and np.isfinite(start):
-            # a window mean without steady strength is no critical state: drawn thin and
-            # dotted, so that it is not read as one
-            steady = peak.get("strength_state") != strength.NO_STEADY_STRENGTH
             ax.plot([start, end], [peak["tau_cv_kpa"]] * 2, color=colour,
-                    lw=3 if steady else 1.2, ls="-" if steady else ":",
-                    alpha=0.6 if steady else 0.9, solid_capstyle="butt")
+                    **window_bar_style(peak.get("strength_state"), width=3, alpha=0.6))
         elif not peak["complete"] and np.isfinite(peak["tau_peak_kpa"]):
             ax.plot(peak["disp_at_peak_mm"], peak["tau_peak_kpa"], "x", color=colour, ms=7)
     ax.set_xlabel("horizontal displacement (mm)")
