@@ -213,10 +213,12 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
 
 
 def engine_version(engine: Path | None = None) -> str | None:
-    """The engine's LAMMPS version line (from ``-h``), or None when it cannot be run."""
+    """The engine's LAMMPS version line (from ``-h``), or None when it cannot be run.
+    ``-log none``: LIGGGHTS opens its log (log.liggghts) even for ``-h``, in the caller's
+    working directory."""
     try:
         exe = str(engine or engine_path())
-        out = subprocess.run([exe, "-h"], capture_output=True, text=True, timeout=30,
+        out = subprocess.run([exe, "-h", "-log", "none"], capture_output=True, text=True, timeout=30,
                              stdin=subprocess.DEVNULL).stdout
     except (OSError, subprocess.SubprocessError, FileNotFoundError):
         return None

@@ -18,7 +18,7 @@ def engine_styles() -> tuple[str | None, str]:
     if not exe.exists():
         return None, ""
     try:
-        out = subprocess.run([str(exe), "-h"], capture_output=True, text=True, timeout=60,
+        out = subprocess.run([str(exe), "-h", "-log", "none"], capture_output=True, text=True, timeout=60,
                              stdin=subprocess.DEVNULL).stdout
     except (OSError, subprocess.SubprocessError):
         return None, ""

@@ -78,7 +78,7 @@ def test_good_options_run(engine, tmp_path, extra):
 
 def test_help_lists_gran_distance(engine):
     import subprocess
-    out = subprocess.run([str(engine), "-h"], capture_output=True, text=True, timeout=60)
+    out = subprocess.run([str(engine), "-h", "-log", "none"], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0
     section = out.stdout.split("* Pair styles:")[1].split("* Bond styles:")[0]
     names = section.split()

@@ -66,3 +66,21 @@ def test_tiny_study_on_liggghts(liggghts_exe, tmp_path):
     from shearbox import liggghts, report
     text = report.build_report(out, "shearbox report run").read_text()
     assert liggghts.NOT_MEASURED in text
+
+
+def test_the_engine_writes_no_log_into_the_working_directory(liggghts_exe, tmp_path,
+                                                              monkeypatch):
+    """LIGGGHTS opens log.liggghts in its working directory unless told `-log`, even for
+    `-h`: the version probe and a whole study (building it probes the version) leave
+    the working directory as it was; every stage's log is its own file in its folder."""
+    from shearbox.runner import engine_version
+
+    work = tmp_path / "cwd"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    assert engine_version(liggghts_exe).startswith("LIGGGHTS (Version")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        case = parse_case(TINY, "tiny.toml")
+    study.build(case, tmp_path / "run")
+    assert list(work.iterdir()) == []
