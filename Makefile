@@ -22,7 +22,7 @@ DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ mak
 # installed without their recommendations (liggghts recommends ParaView: ~170 packages)
 DEBIAN_PACKAGES_BARE := liggghts
 
-.PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 docs-maru2019-cs docs-engines clean
+.PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019-cs docs-engines clean
 
 setup: system-deps engine venv
 
@@ -74,25 +74,6 @@ docs-quick: setup
 	$(VENV)/bin/shearbox analyze $(QUICK_DOCS)
 	$(VENV)/bin/shearbox report $(QUICK_DOCS) --run-command "make docs-quick  # = shearbox run cases/quick.toml -o $(QUICK_DOCS) --jobs 1"
 	rm -rf docs/quick && mkdir -p docs/quick && cp $(QUICK_DOCS)/report.md $(QUICK_DOCS)/*.png docs/quick/
-
-# docs/results/: the paper's study (docs/results/maru2019_3mm.md; several hours of one core
-# on this machine; resumable: a finished test is never rerun). The first two cases pack
-# the seed-1 specimens; the others take them over where their packing is the same.
-MARU_CASES := maru2019_fast maru2019_fast_n2000 maru2019_fast_hertz maru2019_fast_hertz_n2000 \
-              maru2019_fast_reduced maru2019_seeds maru2019_seeds_v5 maru2019_seed4 maru2019_seed4_v5 \
-              maru2019_seeds_v30 maru2019_seeds56_v5 maru2019_seeds56_v30 maru2019_seed1_v2p5
-# the run folders that pack specimens the later cases take over
-MARU_PACKERS := maru2019_fast maru2019_fast_n2000 maru2019_seeds maru2019_seed4 maru2019_seeds56_v5
-docs-maru2019: setup
-	for c in $(MARU_CASES); do \
-	  specimens=""; for s in $(MARU_PACKERS); do \
-	    [ -d runs/$$s/specimens ] && specimens="$$specimens --specimens-from runs/$$s"; done; \
-	  $(VENV)/bin/shearbox run cases/$$c.toml -o runs/$$c --jobs 1 $$specimens && \
-	  $(VENV)/bin/shearbox analyze runs/$$c && \
-	  $(VENV)/bin/shearbox report runs/$$c && \
-	  rm -rf docs/results/$$c && mkdir -p docs/results/$$c && \
-	  cp runs/$$c/report.md runs/$$c/*.png runs/$$c/results.csv runs/$$c/phi.csv docs/results/$$c/ || exit 1; \
-	done
 
 # docs/results/maru2019.md: the study redone to the critical state (issue 11 §4; about half
 # an hour of one core a test, resumable). The Hertz/Mindlin and smooth-wall cases take the

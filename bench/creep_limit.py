@@ -4,12 +4,12 @@ The stability map (bench/stability_map.py, docs/stability.md) was made on 300 di
 judges the shear stage. At full size a larger step shows a failure the map could not:
 under the constant plate load a specimen of a law *with* static friction keeps sinking
 (creep), which it must not. This script compacts the 1500-disc specimen of
-cases/maru2019_fast.toml (seed 1) under 400 kPa, the worst load, at several time steps per
-law, shears it 0.2 mm only (so that every stage and check runs), and reports the plate's
+cases/maru2019_cs.toml (seed 1) under 400 kPa, the worst load, at several time steps per
+law, shears it a fixed 0.2 mm only (so that every stage and check runs), and reports the plate's
 sinking speed over the last 5 ms of the compaction (shearbox.diagnostics.compaction_creep),
 whether the compaction criterion was met, and the verdict of every check.
 
-    .venv/bin/python bench/creep_limit.py --out runs/creep_limit --specimens-from runs/maru2019_fast
+    .venv/bin/python bench/creep_limit.py --out runs/creep_limit --specimens-from runs/maru2019_cs
 
 Resumable; ``--report`` only tabulates. Prints Markdown (docs/stability.md quotes it).
 """
@@ -26,7 +26,7 @@ from shearbox.report import markdown_table
 from shearbox.sweep import Variant
 
 ROOT = Path(__file__).resolve().parent.parent
-BASE = ROOT / "cases" / "maru2019_fast.toml"
+BASE = ROOT / "cases" / "maru2019_cs.toml"
 #: sqrt(m_min / kn) of the case: 2 mm discs, 1 cm thick, 2650 kg/m3, kn 1e8 N/m (9.12e-7 s),
 #: computed where every dt ratio is (shearbox.cost)
 UNIT_S = cost.case_contact_time_unit_s(sweep.variant_case(BASE, Variant("base")))
@@ -39,7 +39,7 @@ def variants() -> list[Variant]:
         for ratio in ratios:
             out.append(Variant(f"{law}_r{ratio:g}", {
                 "study.laws": [law], "study.normal_stresses_pa": ["400 kPa"],
-                "shear.distance_m": 0.0002, "time.dt_s": float(f"{ratio * UNIT_S:.3g}")},
+                "shear.distance_m": 0.0002, "shear.stop": "distance", "time.dt_s": float(f"{ratio * UNIT_S:.3g}")},
                 f"{law}, dt ratio {ratio:g}, 400 kPa"))
     return out
 

@@ -399,8 +399,8 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     lines += ["## Every test (with its inertial number I, the quasi-static check)", "",
               markdown_table(test_table(results)), ""]
     lines += [f"Largest I: {results['inertial_number'].max():.2e} "
-              "(I < 1e-3 is the usual quasi-static bound; docs/speed_accuracy.md gives the "
-              "threshold measured for φ)." if len(results) else "", ""]
+              "(I < 1e-3 is the usual quasi-static bound; docs/speed_accuracy.md measures how "
+              "much φ moves with the velocity)." if len(results) else "", ""]
     lines += ["Stability columns (docs/stability.md): chatter = share of persistent contacts "
               "whose tangential force flips sign every step in 4-step windows during the "
               "shear; overlap = largest overlap in those windows over the smaller diameter; "

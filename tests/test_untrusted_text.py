@@ -188,7 +188,7 @@ def test_study_name_must_be_one_printable_folder_name(name):
 
 def test_plain_study_names_pass():
     raw = tomllib.loads(CASE_TOML)
-    for name in ("quick", "maru2019_seeds56_v30", "run-2.5+x"):
+    for name in ("quick", "maru2019_cs_hertz_s23", "run-2.5+x"):
         raw["study"]["name"] = name
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", TimeStepWarning)

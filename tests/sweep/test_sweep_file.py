@@ -1,8 +1,8 @@
 """Sweep files (shearbox.sweep.load_sweep, `shearbox sweep`): the format, its errors, and
-the shipped files against the bench scripts they replace."""
+the shipped sweep files."""
 
-import importlib.util
 import textwrap
+import warnings
 from pathlib import Path
 
 import pytest
@@ -123,21 +123,15 @@ def test_a_sweep_file_name_with_a_line_break_is_refused(tmp_path):
         sweep.load_sweep(path)
 
 
-def _bench(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "bench" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-@pytest.mark.parametrize("name, base", [("speed_accuracy", "quick.toml"),
-                                        ("protocol_check", "maru2019_fast.toml")])
-def test_the_shipped_sweep_files_are_the_bench_scripts_variants(name, base):
-    found = sweep.load_sweep(ROOT / "sweeps" / f"{name}.toml")
-    assert found.base == (ROOT / "cases" / base).resolve()
-    bench = _bench(name)
-    assert [v.name for v in found.variants] == [v.name for v in bench.variants()]
-    assert bench.BASE == found.base
+@pytest.mark.parametrize("path", sorted((ROOT / "sweeps").glob("*.toml")), ids=lambda p: p.stem)
+def test_the_shipped_sweep_files_load_and_every_variant_is_a_valid_case(path):
+    found = sweep.load_sweep(path)
+    assert found.base.is_file() and found.base.parent == (ROOT / "cases").resolve()
+    assert found.variants
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for variant in found.variants:
+            sweep.variant_case(found.base, variant)
 
 
 def test_the_sweep_command_checks_and_lists(tmp_path, capsys):
