@@ -240,7 +240,7 @@ def main(argv=None) -> int:
     partial = (f"PARTIAL ({int(finished.sum())} of {len(every)} tests finished). "
                if finished.sum() < len(every) else "")
     figure = tau_figure(results, curves, partial)
-    figure.savefig(args.output / "tau_displacement.png", dpi=130)
+    report.save_png(figure, args.output / "tau_displacement.png", dpi=130)
     plt.close(figure)
     columns = ["series", "seed", "sigma_kpa", "strength_state", "disp_reached_mm", "tau_f_kpa",
                "distinct_peak", "tau_cv_kpa", "tau_cv_se_kpa", "cv_start_mm", "cv_end_mm",

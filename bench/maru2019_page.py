@@ -324,7 +324,7 @@ def main(argv=None) -> int:
     for name, figure in (("tau_displacement.png", tau_figure(results, curves, colours)),
                          ("envelopes.png", envelope_figure(results, colours)),
                          ("phi_per_specimen.png", phi_figure(strict, flagged, colours))):
-        figure.savefig(args.output / name, dpi=130)
+        report.save_png(figure, args.output / name, dpi=130)
         plt.close(figure)
     columns = ["test_id", "series", "seed", "sigma_kpa", "strength_state", "disp_reached_mm",
                "tau_f_kpa", "distinct_peak", "tau_cv_kpa", "tau_cv_se_kpa", "cv_start_mm",
@@ -349,7 +349,7 @@ def main(argv=None) -> int:
     if args.sizes:
         sizes, size_tests = size_series([args.folders[0], *args.sizes], every)
         figure = size_figure(sizes)
-        figure.savefig(args.output / "size.png", dpi=130)
+        report.save_png(figure, args.output / "size.png", dpi=130)
         plt.close(figure)
         sizes.to_csv(args.output / "sizes.csv", index=False)
         print("\n## the spring law against the particle count (φ_cv per specimen)\n")

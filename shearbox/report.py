@@ -192,9 +192,31 @@ def _long_curves(result: analysis.RunAnalysis, tests: pd.DataFrame) -> pd.DataFr
     return pd.concat(parts, ignore_index=True)
 
 
+#: the largest PNG a figure may be, in bytes: the committed reports hold dozens of them
+#: (tests/packaging/test_docs_size.py checks docs/ against the same figure)
+FIGURE_BUDGET_BYTES = 300_000
+
+
+def save_png(figure, path: Path, dpi: float | None = None) -> Path:
+    """Save ``figure`` as a PNG of 256 colours at its own dpi (or ``dpi``), no tight bbox
+    (so the pixel size stays known). Line art, text and the colour maps of these figures
+    need no more than 256 colours, and the palette makes a PNG about a third as large as
+    matplotlib's RGBA one (a 2000-disc force network: 508 kB against 165 kB), which keeps
+    a figure under FIGURE_BUDGET_BYTES at the sizes shearbox.plots draws."""
+    import io
+
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=dpi or figure.dpi)
+    buffer.seek(0)
+    with Image.open(buffer) as image:
+        image.convert("RGB").quantize(256).save(path, format="PNG", optimize=True)
+    return Path(path)
+
+
 def _save(figure, path: Path) -> Path:
-    figure.savefig(path, dpi=figure.dpi)   # no tight bbox: the pixel size stays known
-    return path
+    return save_png(figure, path)
 
 
 def _matched(current: readers.DataFile, reference: readers.DataFile) -> pd.DataFrame:

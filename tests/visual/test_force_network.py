@@ -104,3 +104,49 @@ def test_report_draws_forces_and_rotation_for_tests_with_frames(tmp_path):
     names = sorted(path.name for _, path in found)
     assert names == [f"forces_{test_id}.png", f"rotation_{test_id}.png"]
     assert all(path.stat().st_size > 0 for _, path in found)
+
+
+def _dense_network(n_x=75, n_y=40, d=0.003, seed=1):
+    """A triangular lattice of n_x x n_y grains (3000 by default: the largest specimens of
+    the committed studies) with every lattice bond loaded by an exponentially distributed
+    force: denser line art than a real force network, which loads fewer bonds."""
+    rng = np.random.default_rng(seed)
+    ids, xs, ys = [], [], []
+    for j in range(n_y):
+        for i in range(n_x):
+            ids.append(len(ids) + 1)
+            xs.append((i + 0.5 * (j % 2)) * d)
+            ys.append(j * d * np.sqrt(3) / 2)
+    atoms = pd.DataFrame({"id": ids, "type": 1, "x_m": xs, "y_m": ys,
+                          "diameter_m": rng.uniform(0.9, 1.0, len(ids)) * d, "rot_rad": 0.0})
+    index = {(i, j): i + j * n_x + 1 for j in range(n_y) for i in range(n_x)}
+    pairs = []
+    for (i, j), a in index.items():
+        shift = j % 2
+        for other in ((i + 1, j), (i - 1 + shift, j + 1), (i + shift, j + 1)):
+            if other in index:
+                pairs.append((a, index[other]))
+    ids_i, ids_j = zip(*pairs)
+    contacts = pd.DataFrame({"id_i": ids_i, "id_j": ids_j,
+                             "fn_n": rng.exponential(10.0, len(pairs))})
+    return atoms, contacts
+
+
+def test_a_dense_force_network_is_saved_under_the_figure_budget(tmp_path):
+    """report.save_png writes a 256-colour PNG of the figure's own pixel size, and a force
+    network of 3000 grains with every bond loaded (two panels, as in a report) stays under
+    report.FIGURE_BUDGET_BYTES, which docs/ is held to (tests/packaging/test_docs_size.py)."""
+    from PIL import Image
+
+    from shearbox import report
+
+    atoms, contacts = _dense_network()
+    frame = visual.Frame(step=0, disp_m=0.0, atoms=atoms, contacts=contacts)
+    with_positions = visual.with_positions(frame)
+    figure = plots.force_network_figure([("peak", atoms, with_positions),
+                                         ("end", atoms, with_positions)], "dense")
+    path = report.save_png(figure, tmp_path / "forces.png")
+    with Image.open(path) as image:
+        assert image.mode == "P"
+        assert (image.height, image.width) == plots.pixel_size(figure)
+    assert path.stat().st_size < report.FIGURE_BUDGET_BYTES, path.stat().st_size
