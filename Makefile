@@ -75,8 +75,8 @@ docs-quick: setup
 	$(VENV)/bin/shearbox report $(QUICK_DOCS) --run-command "make docs-quick  # = shearbox run cases/quick.toml -o $(QUICK_DOCS) --jobs 1"
 	rm -rf docs/quick && mkdir -p docs/quick && cp $(QUICK_DOCS)/report.md $(QUICK_DOCS)/*.png docs/quick/
 
-# docs/results/maru2019.md: the study redone to the critical state (issue 11 §4; about half
-# an hour of one core a test, resumable). The Hertz/Mindlin and smooth-wall cases take the
+# docs/results/maru2019.md: the study redone to the critical state (about half an hour
+# of one core a test, resumable). The Hertz/Mindlin and smooth-wall cases take the
 # specimens of maru2019_cs over; each folder's report goes to docs/results/<case>/, the
 # page's figures and tables to docs/results/maru2019_figures/.
 # The size cases (the paper's 2000 discs, the count series with the box scaled) pack their
@@ -95,7 +95,7 @@ docs-maru2019-cs: setup
 	$(VENV)/bin/python bench/maru2019_page.py $(addprefix runs/,$(CS_CASES)) -o docs/results/maru2019_figures \
 	  --sizes $(addprefix runs/,$(SIZE_CASES))
 
-# docs/results/engines/: the cross-engine check (issue 13, docs/engines.md): specimens 1-2 of
+# docs/results/engines/: the cross-engine check (docs/engines.md): specimens 1-2 of
 # maru2019_cs (run that first) at 200 and 400 kPa on LIGGGHTS and on LAMMPS's built-in
 # spring, and LAMMPS's Hertz/Mindlin on specimen 2 (resumable; about half an hour a test)
 ENGINE_CASES := maru2019_cs_liggghts maru2019_cs_hertz_liggghts maru2019_cs_builtin

@@ -1,4 +1,4 @@
-"""Where a full-size loaded specimen stops coming to rest (issue 5, part 3).
+"""Where a full-size loaded specimen stops coming to rest (docs/stability.md, "At full size").
 
 The stability map (bench/stability_map.py, docs/stability.md) was made on 300 discs and
 judges the shear stage. At full size a larger step shows a failure the map could not:

@@ -1,5 +1,5 @@
 """LAMMPS against LIGGGHTS on the same specimen: atom-steps per second per engine and law
-(issue 13).
+(docs/engines.md).
 
     python bench/engine_speed.py cases/quick.toml --dt-s 2e-7 --shear-mm 0.25 --repeats 2 -o runs/engine_speed
     python bench/engine_speed.py cases/maru2019_cs.toml --laws spring hertz_mindlin \

@@ -1,4 +1,4 @@
-"""The cross-engine check of docs/engines.md (issue 13): the same packed specimens sheared by
+"""The cross-engine check of docs/engines.md: the same packed specimens sheared by
 LAMMPS and LIGGGHTS, the spring law (LAMMPS's custom gran/distance and built-in pair
 granular, LIGGGHTS's hooke/stiffness) and Hertz/Mindlin, side by side.
 

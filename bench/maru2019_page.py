@@ -1,5 +1,5 @@
-"""The figures and tables of docs/results/maru2019.md (the study redone to the critical state), from the run folders of the study
-redone to the critical state (issue 11 §4).
+"""The figures and tables of docs/results/maru2019.md, from the run folders of the study
+redone to the critical state.
 
     python bench/maru2019_page.py runs/maru2019_cs runs/maru2019_cs_hertz \
         -o docs/results/maru2019_figures [--sizes runs/maru2019_cs_n2000 runs/maru2019_cs_n3000]

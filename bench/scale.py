@@ -1,4 +1,4 @@
-"""Cost per step against particle count, and MPI scaling, of a shear segment (issue 12 §2).
+"""Cost per step against particle count, and MPI scaling, of a shear segment (docs/performance.md).
 
     python bench/scale.py cases/maru2019_cs.toml --packed runs/maru2019_cs/specimens/n1500-s1/packed.data \\
         --tiles 1 2 3 4 --np 1 2 --steps 2000 --repeats 3 -o runs/scale

@@ -13,7 +13,7 @@ compacted state:
   the segment loop (its stop checks come every 0.5 mm, outside a short timing);
 * ``loaded``: the physics only — pair style, integrator, moving box, gravity, the plate's
   load and guide — with no compute, record, dump or thermo output;
-* ``baseline``: the pair style, the integrator and the moving box alone (issue 12 §2).
+* ``baseline``: the pair style, the integrator and the moving box alone.
 
 The three run interleaved ``--repeats`` times (the machine may be busy: interleaving
 spreads its load over all three); the fastest and the median of LAMMPS's loop times and

@@ -1,11 +1,11 @@
-"""Stability map (issue 5, part 3): where each contact law fails as the time step grows.
+"""Stability map (docs/stability.md): where each contact law fails as the time step grows.
 
     .venv/bin/python bench/stability_map.py --out runs/stability_map --jobs 1
 
 For each law (spring, spring_builtin, spring_literal, hertz_mindlin, distance) and, for
 the distance law, each coefficient xi and mass option, the time step dt = ratio x
 sqrt(m_min/kn) is swept; the spring and distance laws also under the paper's stiffness read
-as f_n = k_n delta^1.5 (normal_reading "power15", issue 11 section 3), where kn on the axis is
+as f_n = k_n delta^1.5 (normal_reading "power15", docs/stability.md), where kn on the axis is
 the tangent stiffness at the working force sigma d50 t (shearbox.cost), and the paper's own
 dt = 1e-6 s is added to their sweep. Every run is one short test on cases/quick.toml's specimen (300 discs, packed once
 and shared): compaction to 200 kPa at that dt, then 0.3 mm of shear at 10 mm/s.

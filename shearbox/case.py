@@ -263,7 +263,7 @@ class OutputTable(_Table):
 
 
 class EngineTable(_Table):
-    """The DEM engine (issue 13; shearbox/liggghts.py): "lammps" (lmp_shearbox, every law)
+    """The DEM engine (docs/engines.md; shearbox/liggghts.py): "lammps" (lmp_shearbox, every law)
     or "liggghts" (Debian's liggghts: spring as its hooke/stiffness + tangential history,
     and hertz_mindlin as its hertz + tangential history)."""
 

@@ -146,7 +146,8 @@ OPTION_ROLES = {
 
 @dataclass(frozen=True)
 class Law:
-    """Everything shearbox knows about one contact law, in one place (issue 14).
+    """Everything shearbox knows about one contact law, in one place, so that adding a law
+    or changing one touches this record only.
 
     Adding a law means one record in :data:`LAWS` and its templates; adding an engine
     means an entry in the ``engines`` of the laws it runs, its template folder (with
@@ -233,10 +234,10 @@ class Law:
 # (bench/creep_limit.py: 1500 discs compacted under 400 kPa) the spring law's specimen
 # creeps under the plate at 0.8 and comes to rest at 0.75; hertz_mindlin comes to rest at
 # 0.4 and lost atoms at 0.44 (100 kPa, the plate's first impact). The spring figures were
-# measured on pair granular (now ``spring_builtin``); ``spring`` (gran/distance) has the
+# measured on pair granular (``spring_builtin``); ``spring`` (gran/distance) has the
 # same normal law and the same tangential spring up to the differences in
-# custom_pair/README.md; the map made again on it (2026-12-16) gave both 0.8, so it
-# keeps the full-size 0.75. Under normal_reading "power15" the ratio uses the tangent
+# custom_pair/README.md; the map made again on it gave both 0.8, so it keeps the
+# full-size 0.75. Under normal_reading "power15" the ratio uses the tangent
 # stiffness at the working force (:func:`tangent_stiffness`), and the map gave spring
 # 0.65 and distance 0.2 (stable_dt_ratio_power15; not rerun at full size, where the
 # paper's own step, ratio 0.16-0.20, ran clean for the spring law).

@@ -1,5 +1,5 @@
 """LIGGGHTS (Debian's ``liggghts``, LIGGGHTS-PUBLIC 3.8) as a second engine for the laws
-it has built in (issue 13; docs/engines.md).
+it has built in (docs/engines.md).
 
 A case picks it with ``[engine] name = "liggghts"``. Everything engine-specific lives here:
 

@@ -1,4 +1,4 @@
-"""The command line prints only shearbox's own errors as one line (issue 14, section 4).
+"""The command line prints only shearbox's own errors as one line.
 
 A bad case file, a missing input or a bad option is a ShearboxError (shearbox.errors) and
 reads as ``shearbox <command>: error: <message>`` with exit status 2; any other exception

@@ -1,4 +1,4 @@
-"""The one record per contact law (shearbox.laws.LAWS, issue 14): every law has one, it is
+"""The one record per contact law (shearbox.laws.LAWS): every law has one, it is
 consistent with itself and its templates, and the case validation, the option refusals,
 the engines' refusals, the time-step warning and the paper's columns all read it (checked
 by changing a record and seeing them follow)."""

@@ -1,4 +1,4 @@
-"""Nothing from outside reaches a deck unchecked (issue 14, section 5).
+"""Nothing from outside reaches a deck unchecked.
 
 A case file named ``a<newline>shell touch x<newline>#.toml`` used to put ``shell touch x``
 on a line of its own in every deck written from it, so LAMMPS would have run it. Now the

@@ -3,7 +3,7 @@ packages) for the test suite and bench/slurm_overhead.py; not used by shearbox i
 
 Follows the recipe measured on this kind of machine (root, no systemd, no cgroups):
 ``slurm.conf`` in a scratch folder with its own ports, a munged of its own on a private
-socket (``AuthInfo=socket=...``, so that clusters of concurrent test sessions never share
+socket (``AuthInfo=socket=...``, so that clusters of concurrent test runs never share
 or stop one another's munged), then slurmctld and slurmd; the node is up within a
 second. ``stop()`` cancels this cluster's jobs, shuts it down and waits for the daemons
 it started (by their recorded PIDs; nothing is killed by name).

@@ -34,8 +34,8 @@ def built(tmp_path, fake_engine):
 
 @pytest.fixture(scope="session")
 def slurm_cluster(tmp_path_factory):
-    """A single-node SLURM cluster of Debian's slurmctld, slurmd and munge, for the whole
-    session; stopped at its end (only the daemons it started)."""
+    """A single-node SLURM cluster of Debian's slurmctld, slurmd and munge, started once
+    for the whole test run; stopped at its end (only the daemons it started)."""
     from shearbox.executors import testcluster
 
     reason = testcluster.missing()

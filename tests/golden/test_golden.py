@@ -1,4 +1,4 @@
-"""The golden tests of the redesign (issue 14): the decks, initial data and test records of
+"""The golden tests: the decks, initial data and test records of
 every shipped case, and the quick case's shear series, stay what they were unless a change
 regenerates them on purpose (tests/golden/regenerate.py, which records why)."""
 

@@ -1,4 +1,4 @@
-"""Fixtures of the LIGGGHTS engine tests (issue 13): Debian's ``liggghts`` binary, which
+"""Fixtures of the LIGGGHTS engine tests: Debian's ``liggghts`` binary, which
 the set-up installs (Makefile DEBIAN_PACKAGES); skipped with the reason where it is absent."""
 
 from __future__ import annotations
