@@ -5,14 +5,14 @@ the local executor (``shearbox run CASE --jobs J --np N``) and the SLURM executo
 (``shearbox run CASE --executor slurm --np N``, one job per stage, chained with
 afterok) on a single-node cluster with J x N CPUs started here from Debian's slurmctld,
 slurmd and munge (shearbox.executors.testcluster; or a running SLURM with --use-cluster).
-Both pack the specimen on the same ranks (--pack-np, default J x N as the local executor
-does with one specimen), and every run is timed from the command's start until the last
+Both pack the specimen on the rank count the case names (model.packing.np_ranks), and
+every run is timed from the command's start until the last
 stage is done. Prints each wall time, the LAMMPS time inside it (status.json wall_s),
 the ratio SLURM / local (goal: within 1.15) and whether the shear series are
 byte-identical. Usage (as root, with the SLURM packages of `make setup`):
 
     PATH=.venv/bin:$PATH .venv/bin/python bench/slurm_overhead.py [--case cases/quick.toml]
-        [--jobs 2] [--np 1] [--pack-np N] [--first local|slurm] [--workdir DIR] [--use-cluster]
+        [--jobs 2] [--np 1] [--first local|slurm] [--workdir DIR] [--use-cluster]
         [--mode sequential|simultaneous] [--distance-m X] [--specimens-from DIR]
 
 --mode simultaneous runs both at once (each with its own slots), for a machine shared
@@ -79,21 +79,21 @@ def adopt(source: Path | None) -> list[str]:
     return ["--specimens-from", str(source)] if source else []
 
 
-def run_local(case: Path, out: Path, jobs: int, np_ranks: int, pack_np: int,
+def run_local(case: Path, out: Path, jobs: int, np_ranks: int,
               source: Path | None = None) -> float:
     start = time.monotonic()
     subprocess.run(shearbox("run", str(case), "-o", str(out), "--jobs", str(jobs), "--np",
-                            str(np_ranks), "--pack-np", str(pack_np), "--no-progress",
+                            str(np_ranks), "--no-progress",
                             *adopt(source)),
                    check=True, stdout=subprocess.DEVNULL)
     return time.monotonic() - start
 
 
-def run_slurm(case: Path, out: Path, np_ranks: int, pack_np: int, source: Path | None = None,
+def run_slurm(case: Path, out: Path, np_ranks: int, source: Path | None = None,
               poll_s: float = 0.25) -> float:
     start = time.monotonic()
     subprocess.run(shearbox("run", str(case), "-o", str(out), "--executor", "slurm", "--np",
-                            str(np_ranks), "--pack-np", str(pack_np), *adopt(source)),
+                            str(np_ranks), *adopt(source)),
                    check=True, stdout=subprocess.DEVNULL)
     ids = [e["job_id"] for e in jobs.read_jobs(out)["jobs"].values()]
     while True:   # until every job has ended (a stage is "done" before its job exits)
@@ -119,7 +119,6 @@ def main() -> int:
     p.add_argument("--case", type=Path, default=REPO / "cases" / "quick.toml")
     p.add_argument("--jobs", type=int, default=2, help="local --jobs; the cluster has jobs x np CPUs")
     p.add_argument("--np", type=int, default=1)
-    p.add_argument("--pack-np", type=int, default=None)
     p.add_argument("--first", choices=("local", "slurm"), default="local")
     p.add_argument("--workdir", type=Path, default=None)
     p.add_argument("--mode", choices=("sequential", "simultaneous"), default="sequential")
@@ -129,7 +128,6 @@ def main() -> int:
                    help="submit to the SLURM that $SLURM_CONF / the system names instead of "
                         "starting one")
     a = p.parse_args()
-    pack_np = a.pack_np or a.jobs * a.np
     work = a.workdir or Path(tempfile.mkdtemp(prefix="shearbox-slurm-bench-"))
     for name in ("local", "slurm"):
         if (work / name).exists():
@@ -146,8 +144,8 @@ def main() -> int:
 
     def one(name: str) -> None:
         out = work / name
-        walls[name] = (run_local(case_file, out, a.jobs, a.np, pack_np, a.specimens_from)
-                       if name == "local" else run_slurm(case_file, out, a.np, pack_np, a.specimens_from))
+        walls[name] = (run_local(case_file, out, a.jobs, a.np, a.specimens_from)
+                       if name == "local" else run_slurm(case_file, out, a.np, a.specimens_from))
         print(f"{name}: {walls[name]:.1f} s", flush=True)
 
     try:
@@ -167,6 +165,7 @@ def main() -> int:
         if cluster is not None:
             cluster.stop()
     case = study.load_run_folder(work / "local")
+    pack_np = case.model.packing.np_ranks
     n_tests, n_spec = len(case.tests()), len(case.specimens())
     print(f"\n{case_file.name}: {n_spec} specimen(s), {n_tests} test(s); concurrency {a.jobs} x "
           f"{a.np} rank(s) (packing on {pack_np}{', adopted' if a.specimens_from else ''}); "
@@ -190,7 +189,7 @@ def main() -> int:
     print(f"wall / (LAMMPS s / {slots} slots): local {per['local']:.3f}, slurm {per['slurm']:.3f}; "
           f"ratio {per['slurm'] / per['local']:.3f} (engine-speed drift removed)")
     print(f"shear.csv byte-identical: {same_series(work / 'local', work / 'slurm')}"
-          + ("" if a.jobs * a.np == 1 and pack_np == 1 else " (parallel packing may differ)"))
+          + ("" if a.np == 1 else " (tests on several ranks may differ)"))
     print(f"run folders: {work}")
     return 0
 

@@ -5,4 +5,8 @@ lmp_shearbox (runner.py) -> raw output -> tidy tables (readers.py, analysis.py) 
 figures and report (plots.py, report.py).
 """
 
-__version__ = "0.1.0"
+from shearbox.provenance import version as _version
+
+#: from the package's metadata (pyproject.toml): bumped whenever a law's or a deck's numbers
+#: change, and recorded in every manifest.json
+__version__ = _version()

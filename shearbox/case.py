@@ -199,6 +199,10 @@ class PackingTable(_Table):
     min_time_s: Time = 0.05           # ... after at least this long ...
     max_time_s: Time = 2.0            # ... or give up (stage fails) after this long
     check_every_steps: Steps = 1000
+    # MPI ranks the pour runs on: part of the specimen, since another domain decomposition
+    # sums the forces in another order and so pours another (equally valid) packing; one
+    # rank by default, the pour being cheap (docs/performance.md)
+    np_ranks: Annotated[int, Field(ge=1, le=64)] = 1
 
 
 class CompactionTable(_Table):

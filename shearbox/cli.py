@@ -7,6 +7,7 @@ import argparse
 import importlib
 import sys
 
+from shearbox import __version__
 from shearbox.errors import ShearboxError, UserError
 
 #: UserError is importable from here as before (it lives in shearbox.errors)
@@ -29,6 +30,7 @@ COMMANDS = {
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="shearbox", description=__doc__.splitlines()[0])
     parser.add_argument("--traceback", action="store_true", help="show the full stack on errors")
+    parser.add_argument("--version", action="version", version=f"shearbox {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     for name, help_text in COMMANDS.items():
         module = importlib.import_module(f"shearbox.commands.{name}")

@@ -23,7 +23,7 @@ from typing import Any, Sequence
 
 import pandas as pd
 
-from shearbox import analysis, statistics
+from shearbox import analysis, runfolder, statistics
 from shearbox.errors import ShearboxError
 
 #: keys of the resolved case that may differ between pooled folders without being named:
@@ -122,6 +122,7 @@ def pool(run_dirs: Sequence[str | Path], compared: Sequence[str] = (),
                            + (", ".join(compared) or "none named") + "): "
                            + " | ".join(refused)
                            + " (name a key with --compare to compare it)")
+    _same_specimens(run_dirs)
     frames, skipped = [], []
     for label, run_dir in zip(labels, run_dirs):
         with warnings.catch_warnings():
@@ -149,6 +150,22 @@ def pool(run_dirs: Sequence[str | Path], compared: Sequence[str] = (),
                            + ") is in more than one folder: "
                            + ", ".join(sorted(set(twice["test_id"] + " in " + twice["run"]))))
     return Pool(results=results, compared=list(compared), varied=varied, skipped=skipped)
+
+
+def _same_specimens(run_dirs: Sequence[Path]) -> None:
+    """Refuse to pair specimens of one id that were packed on different MPI rank counts:
+    another domain decomposition pours another packing, so they are not the same specimen
+    (a paired difference between them would be a difference between specimens)."""
+    packed: dict[str, dict[str, int | None]] = {}
+    for run_dir in run_dirs:
+        for folder in sorted((Path(run_dir) / "specimens").glob("*")):
+            if (folder / "packed.data").is_file():
+                packed.setdefault(folder.name, {})[str(run_dir)] = runfolder.packed_ranks(folder)
+    for specimen, ranks in packed.items():
+        if len(set(ranks.values())) > 1:
+            shown = ", ".join(f"{r or 'unknown'} in {d}" for d, r in ranks.items())
+            raise CompareError(f"specimen {specimen} was packed on different MPI rank counts "
+                               f"({shown}): not the same specimen, so not paired")
 
 
 def setting_label(pooled: Pool) -> pd.Series:

@@ -248,12 +248,14 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
         ctx.update({
             "title": f"shearbox shear of test {test.test_id}",
             "data_in": "compacted.data",
-            # the shear in segments, the stop rule checked between them (run_shear)
-            "restart_in": "compacted.restart",
-            "segment_ends": plan.segment_ends(),
+            # the shear in segments, one process each, the stop rule checked between them
+            # (run_shear): each segment writes its outputs afresh (SEGMENT_FILES)
+            "restart_in": "compacted.restart", "segment_restart": SEGMENT_RESTART,
+            "first_segment_end": plan.segment_ends()[0],
             "check_stop": s.stop == "critical_state",
             "data_out": "sheared.data.part" if m.output.keep_final_data else "",
-            "raw_file": "shear.raw", "series_csv": "shear.csv", "print_mode": "append",
+            "raw_file": SEGMENT_FILES["shear.raw"], "series_csv": "shear.csv",
+            "print_mode": "file",
             "velocity": s.velocity_m_s, "shear_distance": s.distance_m,
             "segment_steps": plan.segment_steps, "max_steps": plan.max_steps,
             "thermo_every": _thermo_every(plan.max_steps),
@@ -277,7 +279,7 @@ def diagnostics_context(max_steps: int, windows: int = diagnostics.WINDOWS,
     period = max(steps + 1, max_steps // (windows + 1))
     return {"diag_period": period, "diag_steps": steps, "diag_windows": windows,
             "diag_last_in_window": steps - 1, "diag_beyond_run": 2 * max_steps + 1,
-            "diag_file": diagnostics.DIAG_FILE}
+            "diag_file": SEGMENT_FILES[diagnostics.DIAG_FILE]}
 
 
 VISUAL_DIR = "visual"    # tests/<id>/visual/: atoms.<step>.dump, contacts.<step>.dump
@@ -313,6 +315,15 @@ def compact_context(case: Case, test: TestSpec) -> dict:
 
 def shear_context(case: Case, test: TestSpec) -> dict:
     return _test_context(case, test, "shear")
+
+
+#: what one shear segment writes afresh -> the test's file that run_shear appends it to once
+#: the segment has finished (so that a killed segment leaves nothing half-appended)
+SEGMENT_FILES = {"shear.raw": "shear.segment.raw",
+                 diagnostics.DIAG_FILE: "diag.segment.local",
+                 "contacts_shear.local": "contacts_shear.segment.local"}
+#: the restart a segment ends with (run_shear renames it to shear.restart.<step>)
+SEGMENT_RESTART = "shear.restart.part"
 
 
 @dataclass(frozen=True)

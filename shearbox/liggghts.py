@@ -183,7 +183,8 @@ def adapt_context(case, ctx: dict, spec: ContactSpec, stage: str) -> dict:
     if stage in ("compact", "shear"):
         # the contact forces the sliding share is counted from (runfolder.sliding_source):
         # once after the compaction (a run of no steps), at every segment end of the shear
-        ctx.update({"contacts_file": runfolder.CONTACT_DUMPS[stage],
+        dump = runfolder.CONTACT_DUMPS[stage]
+        ctx.update({"contacts_file": deck.SEGMENT_FILES.get(dump, dump) if stage == "shear" else dump,
                     "contacts_every": 1 if stage == "compact" else ctx["segment_steps"]})
     if stage == "shear":
         # no stability windows (templates/liggghts/shear.lmp.j2 has none) nor visual frames

@@ -16,6 +16,9 @@ and one writer:
 - ``manifest.json``: :class:`Manifest`, :func:`read_manifest` / :func:`write_manifest`;
 - ``layout.json``: the box layout's dict (shearbox.geometry), :func:`write_layout`;
 - ``stop_check.json``: :class:`StopCheck`, :func:`read_stop_check` / :func:`write_stop_check`;
+- ``segments.json``: :class:`SegmentLedger`, the shear's finished segments (the restart each
+  ended with, its checksum, the sizes of the files appended to), :func:`read_segments` /
+  :func:`write_segments`;
 - ``analysis.json``: :class:`AnalysisRecord`, :func:`read_analysis` / :func:`write_analysis`;
 - ``shear.csv`` / ``compact.csv`` from the raw ``fix print`` files: :func:`raw_to_series`,
   :func:`write_series` (read back by shearbox.readers.read_series).
@@ -40,6 +43,7 @@ from __future__ import annotations
 import enum
 import json
 import math
+import re
 import warnings
 from contextlib import contextmanager
 from pathlib import Path
@@ -59,6 +63,7 @@ DIAGNOSTICS_FILE = "diagnostics.json"
 MANIFEST_FILE = "manifest.json"
 LAYOUT_FILE = "layout.json"
 STOP_CHECK_FILE = "stop_check.json"
+SEGMENTS_FILE = "segments.json"
 ANALYSIS_FILE = "analysis.json"
 RECORD_LOCK = "record.lock"
 
@@ -90,6 +95,15 @@ def _load(path: Path) -> Any:
         return json.loads(text)
     except json.JSONDecodeError as error:
         raise RunFolderError(f"{path}: not valid JSON ({error.msg} at line {error.lineno})") from None
+
+
+def _read_optional(model, path: Path):
+    """The record in ``path`` as ``model``, or None where the file was never written."""
+    try:
+        data = _load(path)
+    except FileNotFoundError:
+        return None
+    return _validate(model, data, path)
 
 
 def _validate(model: type[BaseModel], data: Any, path: Path) -> Any:
@@ -359,6 +373,8 @@ class Status(_Record):
     warnings: list[str] = Field(default_factory=list)
     wall_s: dict[str, float] = Field(default_factory=dict)
     steps: dict[str, int | None] = Field(default_factory=dict)
+    #: the MPI ranks each stage ran on (a packing's is part of its specimen: packed_ranks)
+    np_ranks: dict[str, int] = Field(default_factory=dict)
     shear_stop: ShearStop | None = None
     #: whether the compaction met its criterion (None: not compacted, or not recorded)
     compaction_settled: bool | None = None
@@ -502,12 +518,7 @@ class Diagnostics(_Record):
 
 def read_diagnostics(folder: str | Path) -> Diagnostics | None:
     """``folder``/diagnostics.json, or None where there is none."""
-    path = Path(folder) / DIAGNOSTICS_FILE
-    try:
-        data = _load(path)
-    except FileNotFoundError:
-        return None
-    return _validate(Diagnostics, data, path)
+    return _read_optional(Diagnostics, Path(folder) / DIAGNOSTICS_FILE)
 
 
 def write_diagnostics(folder: str | Path, diagnostics: Diagnostics | dict) -> None:
@@ -533,6 +544,12 @@ class Manifest(_Record):
     case_sha256: str | None = None
     parameters_sha256: str | None = None
     created: str | None = None
+    #: the code that wrote the folder: its git revision and whether the tree had changes
+    #: (None where shearbox is not run from a git checkout)
+    git_revision: str | None = None
+    git_dirty: bool | None = None
+    #: a specimen's: the MPI ranks it was (or is to be) packed on
+    pack_np_ranks: int | None = None
 
 
 def write_manifest(folder: str | Path, manifest: Manifest | dict) -> None:
@@ -654,12 +671,7 @@ class AnalysisRecord(_Record):
 
 def read_analysis(run_dir: str | Path) -> AnalysisRecord | None:
     """``DIR/analysis.json``, or None where the folder was never analysed."""
-    path = Path(run_dir) / ANALYSIS_FILE
-    try:
-        data = _load(path)
-    except FileNotFoundError:
-        return None
-    return _validate(AnalysisRecord, data, path)
+    return _read_optional(AnalysisRecord, Path(run_dir) / ANALYSIS_FILE)
 
 
 def write_analysis(run_dir: str | Path, record: AnalysisRecord | dict) -> Path:
@@ -685,18 +697,62 @@ class StopCheck(_Record):
 
 
 def read_stop_check(folder: str | Path) -> StopCheck | None:
-    path = Path(folder) / STOP_CHECK_FILE
-    try:
-        data = _load(path)
-    except FileNotFoundError:
-        return None
-    return _validate(StopCheck, data, path)
+    return _read_optional(StopCheck, Path(folder) / STOP_CHECK_FILE)
 
 
 def write_stop_check(folder: str | Path, found: StopCheck | dict) -> None:
     if not isinstance(found, StopCheck):
         found = StopCheck.model_validate(found)
     paths.write_atomically(Path(folder) / STOP_CHECK_FILE, _dump(found.model_dump()))
+
+
+_PROCESSOR_GRID = re.compile(r"^\s*(\d+) by (\d+) by (\d+) MPI processor grid", re.M)
+
+
+def packed_ranks(specimen_folder: str | Path) -> int | None:
+    """The MPI ranks a specimen was packed on: as its status records them, else (a folder
+    packed before they were recorded) from log.pack's processor grid; None if unknown."""
+    folder = Path(specimen_folder)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        status = read_status(folder)
+    if "pack" in status.np_ranks:
+        return status.np_ranks["pack"]
+    log = folder / "log.pack"
+    if log.is_file():
+        found = _PROCESSOR_GRID.search(log.read_text(errors="replace"))
+        if found:
+            return int(found.group(1)) * int(found.group(2)) * int(found.group(3))
+    return None
+
+
+# --------------------------------------------------------------------------- segments.json
+class Segment(_Record):
+    """One finished segment of a shear: the step it ended on, the restart it ended with
+    (``shear.restart.<step>``) and that file's sha256, and the byte size of every file the
+    segments are appended to once it was appended (a resume cuts them back to it)."""
+
+    end_step: int
+    restart: str
+    restart_sha256: str
+    sizes: dict[str, int] = Field(default_factory=dict)
+    wall_s: float = 0.0
+
+
+class SegmentLedger(_Record):
+    """The finished segments of a shear, in order, and the rank count they ran on (a
+    restart resumes exactly only on the ranks that wrote it)."""
+
+    np_ranks: int
+    segments: list[Segment] = Field(default_factory=list)
+
+
+def read_segments(folder: str | Path) -> SegmentLedger | None:
+    return _read_optional(SegmentLedger, Path(folder) / SEGMENTS_FILE)
+
+
+def write_segments(folder: str | Path, ledger: SegmentLedger) -> None:
+    paths.write_atomically(Path(folder) / SEGMENTS_FILE, _dump(ledger.model_dump(mode="json")))
 
 
 # --------------------------------------------------------------------------- series
@@ -738,7 +794,6 @@ def raw_to_series(raw_path: Path, test: TestRecord | dict,
         return rows, 0
     record = test.as_dict() if isinstance(test, TestRecord) else test
     area = record["width_m"] * record["thickness_m"]
-    seen: set[int] = set()
     for line in Path(raw_path).read_text(errors="replace").splitlines():
         if not line.strip() or line.startswith("#"):
             continue
@@ -751,9 +806,10 @@ def raw_to_series(raw_path: Path, test: TestRecord | dict,
         except ValueError:
             dropped += 1
             continue
-        if int(v["step"]) in seen:
-            continue    # a segment's first record repeats the last of the one before
-        seen.add(int(v["step"]))
+        if rows and int(v["step"]) <= rows[-1][0]:
+            raise RunFolderError(
+                f"{raw_path}: damaged series: step {int(v['step'])} after step {rows[-1][0]} "
+                "(a step repeated or out of order); rerun the stage")
         if isinstance(sliding_available, dict):
             sliding = sliding_available.get(int(v["step"]), math.nan)
         else:

@@ -139,14 +139,18 @@ def test_shear_deck(case):
     # one run in segments up to the hard limit, from the compacted state (a restart)
     # segments of shear.segment_m = 0.5 mm, the last ending at the hard limit (1 mm)
     steps = math.ceil(0.001 / (0.01 * 4e-7))
-    assert f"variable        segment_end index {steps // 2} {steps}\n" in shear
+    # one segment a process (run_shear gives the others with -var): by hand, the first
+    assert f"variable        segment_end index {steps // 2}\n" in shear
+    assert "read_restart    ${restart_in}\n" in shear and "write_restart   ${restart_out}\n" in shear
     assert "run             ${segment_end} upto" in shear
-    assert "run             ${segment_end} upto pre no post no" in shear
+    # every segment is a full set-up from its restart: no run continues another ("pre no")
+    assert "pre no" not in shear and "shell" not in shear
     assert "variable        restart_in index compacted.restart" in shear
     assert "read_restart    ${restart_in}" in shear and "reset_timestep 0" in shear
     load = -2e5 * 0.04 * 0.01 / int(re.search(r"shared by\n# (\d+) discs", decks_of(case, "spring", 2e5)[0]).group(1))
     assert f"fix             plate plate plate/load {load!r}" in shear
-    assert "append shear.raw" in shear and "title \"# step time_s disp_m" in shear
+    # each segment writes its own raw file; run_shear appends it to shear.raw when it is done
+    assert "file shear.segment.raw" in shear and "title \"# step time_s disp_m" in shear
     # the spring law runs on gran/distance: its contact and sliding counts
     assert "compute         pairout all pair gran/distance" in shear and "${sliding}" in shear
     _, builtin, _ = decks_of(case, "spring_builtin", 2e5)

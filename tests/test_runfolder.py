@@ -217,7 +217,8 @@ def test_manifest_study_case_and_stop_check_round_trip(tmp_path):
                 "numpy": "1", "jinja2": "3", "pydantic": "2", "engine": "lmp_shearbox",
                 "engine_version": None, "case_file": "cases/quick.toml",
                 "case_file_sha256": None, "case_sha256": "ab", "parameters_sha256": None,
-                "created": "2026-01-01T00:00:00+00:00"}
+                "created": "2026-01-01T00:00:00+00:00", "git_revision": "0" * 40,
+                "git_dirty": False, "pack_np_ranks": 1}
     runfolder.write_manifest(tmp_path, manifest)
     assert runfolder.read_manifest(tmp_path).model_dump() == manifest
     with pytest.raises(FileNotFoundError, match="no study.json"):

@@ -224,11 +224,33 @@ def test_rebuild_keeps_results_and_other_study_is_refused(tmp_path, monkeypatch)
         study.build(small_case(shear={"distance_m": 0.001}), out)
 
 
-def _mark_packed(folder: Path, text: str) -> None:
+def _mark_packed(folder: Path, text: str, np_ranks: int | None = 1) -> None:
+    """A specimen packed (as pack_specimen records it: done, on ``np_ranks`` ranks)."""
     (folder / "packed.data").write_text(text)
     status = runfolder.read_status(folder, study.SPECIMEN_STAGES)
     status.mark_done("pack")
+    if np_ranks is None:
+        status.np_ranks.pop("pack", None)
+    else:
+        status.np_ranks["pack"] = np_ranks
     runfolder.write_status(folder, status)
+
+
+def test_a_specimen_packed_on_another_rank_count_is_not_taken_over(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
+    first = study.build(small_case("first.toml", study={"name": "first"}), tmp_path / "first")
+    _mark_packed(first / "specimens" / "n120-s1", "packed on two ranks", np_ranks=2)
+    case = small_case("second.toml", study={"name": "second"})
+    second = study.build(case, tmp_path / "second")
+    lines = study.adopt_specimens(case, second, first)
+    assert len(lines) == 1 and "rank count" in lines[0] and "(2, this case packs on 1)" in lines[0]
+    assert not (second / "specimens" / "n120-s1" / "packed.data").exists()
+    # a specimen packed before the ranks were recorded: read from log.pack's processor grid
+    _mark_packed(first / "specimens" / "n120-s1", "packed on one rank", np_ranks=None)
+    (first / "specimens" / "n120-s1" / "log.pack").write_text(
+        "  1 by 1 by 1 MPI processor grid\n")
+    assert runfolder.packed_ranks(first / "specimens" / "n120-s1") == 1
+    assert "packed specimen taken" in " ".join(study.adopt_specimens(case, second, first))
 
 
 def test_packed_specimens_are_taken_over_only_from_an_equal_packing(tmp_path, monkeypatch):

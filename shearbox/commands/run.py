@@ -17,9 +17,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="tests run at the same time (local; default: cores // --np)")
     parser.add_argument("--np", type=int, default=1,
                         help="MPI ranks per LAMMPS run (slurm: tasks of each job)")
-    parser.add_argument("--pack-np", type=int, default=None, metavar="N",
-                        help="MPI ranks of the packing runs (default: local, the spare job "
-                             "slots; slurm, --np)")
     parser.add_argument("--executor", choices=("local", "slurm"), default="local",
                         help="local: run here, --jobs at a time; slurm: submit one sbatch job "
                              "per stage and return (see `shearbox status`, `shearbox cancel`)")
@@ -60,9 +57,8 @@ def main(args: argparse.Namespace) -> int:
 
     if args.jobs is None:
         args.jobs = default_jobs(args.np)
-    if args.jobs < 1 or args.np < 1 or (args.pack_np is not None and args.pack_np < 1):
-        raise UserError(f"--jobs, --np and --pack-np must be >= 1 (got {args.jobs}, {args.np}, "
-                        f"{args.pack_np})")
+    if args.jobs < 1 or args.np < 1:
+        raise UserError(f"--jobs and --np must be >= 1 (got {args.jobs}, {args.np})")
     settings = None
     if args.executor == "slurm":
         from shearbox.executors import slurm
@@ -97,7 +93,7 @@ def main(args: argparse.Namespace) -> int:
     try:
         outcomes = run_study(case, out, jobs=args.jobs, np_ranks=args.np,
                              progress=False if args.no_progress else None,
-                             patterns=args.tests, pack_np=args.pack_np)
+                             patterns=args.tests)
     except KeyboardInterrupt:
         print(f"interrupted after {time.monotonic() - start:.0f} s: finished stages are kept in "
               f"{out}; run `shearbox run {out}` to continue")
@@ -116,7 +112,7 @@ def _submit(case, out, settings, args) -> int:
 
     # SlurmError (a shearbox.errors type): one line
     submitted = slurm.submit_study(case, out, settings, np_ranks=args.np,
-                                   patterns=args.tests, pack_np=args.pack_np)
+                                   patterns=args.tests)
     new = [s for s in submitted if s.new]
     kept = [s for s in submitted if not s.new]
     if kept:

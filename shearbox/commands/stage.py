@@ -48,7 +48,7 @@ def main(args: argparse.Namespace) -> int:
             spec = next((s for s in case.specimens() if s.specimen_id == args.specimen), None)
             if spec is None:
                 raise UserError(f"{args.folder} has no specimen {args.specimen!r}")
-            outcome = stages.pack(case, spec, args.folder, args.np, progress=False, log=log)
+            outcome = stages.pack(case, spec, args.folder, progress=False, log=log)
             what = f"pack {spec.specimen_id}"
         else:
             test = next((t for t in case.tests() if t.test_id == args.test), None)

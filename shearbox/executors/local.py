@@ -9,7 +9,7 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from shearbox import runfolder, study
+from shearbox import study
 from shearbox.case import Case
 from shearbox.executors import locks, stages
 from shearbox.runner import STOP
@@ -68,22 +68,15 @@ def _run_all(pool: ThreadPoolExecutor, jobs: int, items, folder_of, run, report)
 
 
 def run_study(case: Case, out_dir: Path, jobs: int | None = None, np_ranks: int = 1,
-              progress: bool | None = None, log=print, patterns: list[str] | None = None,
-              pack_np: int | None = None) -> list[study.Outcome]:
-    """Pack every specimen, then run every test, ``jobs`` at a time (default: cores //
-    np_ranks). With fewer specimens to pack than job slots each packing run gets the spare
-    cores, unless ``pack_np`` fixes its ranks. Returns one Outcome per specimen and test;
-    never raises for a failed test."""
+              progress: bool | None = None, log=print,
+              patterns: list[str] | None = None) -> list[study.Outcome]:
+    """Pack every specimen (each on the case's packing.np_ranks, whatever cores are free),
+    then run every test, ``jobs`` at a time (default: cores // np_ranks). Returns one
+    Outcome per specimen and test; never raises for a failed test."""
     out_dir = Path(out_dir)
     jobs = default_jobs(np_ranks) if jobs is None else max(1, jobs)
     outcomes: list[study.Outcome] = []
     specimens, tests = study.select_tests(case, patterns)
-    pending = [s for s in specimens
-               if not study.stage_done(stages.specimen_folder(out_dir, s.specimen_id),
-                                       runfolder.read_status(stages.specimen_folder(out_dir, s.specimen_id),
-                                                         study.SPECIMEN_STAGES), "pack")]
-    if pack_np is None:
-        pack_np = np_ranks * max(1, jobs // max(1, len(pending))) if pending else np_ranks
     STOP.clear()
     pool = ThreadPoolExecutor(max_workers=jobs)
 
@@ -96,7 +89,7 @@ def run_study(case: Case, out_dir: Path, jobs: int | None = None, np_ranks: int 
     try:
         outcomes += _run_all(
             pool, jobs, specimens, lambda s: stages.specimen_folder(out_dir, s.specimen_id),
-            lambda s, slot: stages.pack(case, s, out_dir, pack_np, progress, slot, log),
+            lambda s, slot: stages.pack(case, s, out_dir, progress, slot, log),
             said("specimen"))
         if STOP.is_set():
             raise KeyboardInterrupt

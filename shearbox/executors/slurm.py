@@ -218,8 +218,7 @@ class Submitted:
 
 
 def submit_study(case: Case, out_dir: Path, settings: Settings, np_ranks: int = 1,
-                 patterns: list[str] | None = None, pack_np: int | None = None,
-                 log=print) -> list[Submitted]:
+                 patterns: list[str] | None = None, log=print) -> list[Submitted]:
     """Submit every stage of the (selected) study that is not done and not already queued
     or running; returns what each not-done stage now waits on."""
     out_dir = Path(out_dir).resolve()
@@ -229,7 +228,7 @@ def submit_study(case: Case, out_dir: Path, settings: Settings, np_ranks: int = 
     scripts = out_dir / "slurm"
     scripts.mkdir(exist_ok=True)
     result: list[Submitted] = []
-    pack_np = np_ranks if pack_np is None else pack_np
+    pack_np = case.model.packing.np_ranks   # part of the specimen, whatever --np says
 
     def stage_job(key: str, folder: Path, stage: str, done: bool, ident: str,
                   stage_args: list[str], ranks: int, depends_on: list[str]) -> str | None:

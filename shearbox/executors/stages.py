@@ -38,11 +38,11 @@ def _locked(folder: Path, stage: str, name: str, call, log=None) -> study.Outcom
         return study.Outcome(name, False, "interrupted (while waiting for the folder's lock)")
 
 
-def pack(case: Case, spec: SpecimenSpec, out_dir: Path, np_ranks: int = 1,
+def pack(case: Case, spec: SpecimenSpec, out_dir: Path,
          progress: bool | None = None, position: int = 0, log=None) -> study.Outcome:
     folder = specimen_folder(out_dir, spec.specimen_id)
     return _locked(folder, "pack", spec.specimen_id,
-                   lambda: study.pack_specimen(case, spec, Path(out_dir), np_ranks, progress, position),
+                   lambda: study.pack_specimen(case, spec, Path(out_dir), progress, position),
                    log)
 
 

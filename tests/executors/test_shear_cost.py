@@ -36,9 +36,14 @@ def test_a_resumed_shear_adds_its_seconds_to_the_earlier_ones(built, fake_engine
     monkeypatch.setenv("FAKE_ENGINE_FAIL", "1")
     study.run_shear(case, test, out, progress=False)
     first = runfolder.read_status(folder, study.TEST_STAGES).wall_s["shear"]
-    # a segment restart and the raw series it belongs to: the next run resumes from it
-    (folder / "shear.restart.100").write_text("fake restart\n")
+    # a finished segment as run_shear records it: its restart, checksum and appended files
+    restart = folder / "shear.restart.100"
+    restart.write_text("fake restart\n")
     (folder / "shear.raw").write_text("# header\n")
+    runfolder.write_segments(folder, runfolder.SegmentLedger(np_ranks=1, segments=[
+        runfolder.Segment(end_step=100, restart=restart.name,
+                          restart_sha256=study._sha256(restart),
+                          sizes={"shear.raw": (folder / "shear.raw").stat().st_size})]))
     study.run_shear(case, test, out, progress=False)
     status = runfolder.read_status(folder, study.TEST_STAGES)
     assert any("resumed from shear.restart.100" in w for w in status.warnings)

@@ -76,7 +76,7 @@ def test_liggghts_decks(tmp_path):
         deck.write_test_decks(case, test, folder)
         shear = (folder / "in.shear").read_text()
         assert "comm_modify" not in shear and "communicate     single vel yes" in shear
-        assert "shearbox.stop_check" in shear
+        assert "read_restart    ${restart_in}" in shear and "write_restart   ${restart_out}" in shear
         if test.law == "hertz_mindlin":
             hm = laws.hertz_material(deck.test_contact_spec(case, test))
             assert "pair_style      gran model hertz tangential history" in shear
