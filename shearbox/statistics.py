@@ -170,7 +170,7 @@ ADMIT = ("critical_state", "finished", "any")
 
 
 def usable(results: pd.DataFrame, admit: str = "critical_state",
-           value: str = "tau_f_kpa") -> pd.Series:
+           value: str = "tau_f_kpa", by: Sequence[str] = ()) -> pd.Series:
     """Whether each test (row of results.csv) may enter a friction angle.
 
     ``admit``:
@@ -185,13 +185,15 @@ def usable(results: pd.DataFrame, admit: str = "critical_state",
     ``value`` is not a finite number, nor any test of a specimen that has no steady
     strength under the same law at some load: a specimen whose τ does not settle at one
     load has no envelope, and the loads where it happened to settle would fit it one
-    (a single 400 kPa test of the distance law gave 31.6°)."""
+    (a single 400 kPa test of the distance law gave 31.6°). ``by``: the columns that tell
+    the pooled series apart (the compared settings, a series label); a specimen without
+    steady strength in one series says nothing of it in another."""
     if admit not in ADMIT:
         raise ValueError(f"admit must be one of {', '.join(ADMIT)}, got {admit!r}")
     state = results["strength_state"].astype(str) if "strength_state" in results \
         else pd.Series("", index=results.index)
     finite = np.isfinite(pd.to_numeric(results[value], errors="coerce").to_numpy(float))
-    keep = pd.Series(finite, index=results.index) & ~of_strengthless_specimen(results)
+    keep = pd.Series(finite, index=results.index) & ~of_strengthless_specimen(results, by)
     complete = results["complete"].astype(bool)
     if admit == "critical_state":
         keep &= complete & (state == strength.CRITICAL_STATE)
@@ -203,17 +205,21 @@ def usable(results: pd.DataFrame, admit: str = "critical_state",
 # --------------------------------------------------------------------------- per specimen
 
 
-def of_strengthless_specimen(results: pd.DataFrame) -> pd.Series:
+def of_strengthless_specimen(results: pd.DataFrame, by: Sequence[str] = ()) -> pd.Series:
     """Whether each test is without steady strength or belongs to a specimen that, under
-    the same law, has no steady strength at some load (see :func:`usable`)."""
+    the same law and in the same series, has no steady strength at some load (see
+    :func:`usable`). A series is a value of every column of ``by`` (for pooled folders:
+    each case key in which they differ), so a test at 15 mm/s without steady strength
+    removes its specimen from the 15 mm/s envelope only, not from the 5 mm/s one."""
     state = results["strength_state"].astype(str) if "strength_state" in results \
         else pd.Series("", index=results.index)
     strengthless = state == strength.NO_STEADY_STRENGTH
     if not strengthless.any() or not {"n_particles", "seed"} <= set(results.columns):
         return strengthless
     group = specimen_key(results)
-    if "law" in results.columns:
-        group = results["law"].astype(str) + "/" + group
+    for column in ["law", *by]:
+        if column in results.columns and column not in ("n_particles", "seed"):
+            group = results[column].astype(str) + "/" + group
     return group.isin(set(group[strengthless]))
 
 
@@ -248,7 +254,7 @@ def specimen_phis(results: pd.DataFrame, by: Sequence[str] = ("law", "n_particle
         return pd.DataFrame(columns=columns), []
     frame = results.assign(specimen=specimen_key(results),
                            _sigma=results["sigma_kpa"].astype(float).round(6),
-                           _usable=usable(results, admit, value))
+                           _usable=usable(results, admit, value, by))
     wanted_loads = None if loads is None else {round(float(s), 6) for s in loads}
     coarse = list(loads_by) if loads_by is not None else by
     if not set(coarse) <= set(by):

@@ -104,6 +104,21 @@ def test_a_specimen_without_steady_strength_at_one_load_gives_no_test_to_a_fit()
     assert list(statistics.usable(both, "any")) == [False, False, False, True, True, True]
 
 
+def test_a_strengthless_test_removes_its_specimen_from_its_own_series_only():
+    """Two pooled series of one specimen (5 and 15 mm/s): the specimen has no steady
+    strength at 400 kPa at 15 mm/s only, so the 5 mm/s envelope keeps it."""
+    slow = _results([(1, s, 0.4 * s, "critical_state") for s in SIGMA])
+    fast = _results([(1, s, 0.38 * s, "critical_state") for s in SIGMA[:3]]
+                    + [(1, 400.0, math.nan, "no_steady_strength")]).assign(velocity_mm_s=15.0)
+    pooled = pd.concat([slow, fast], ignore_index=True)
+    keep = statistics.usable(pooled, by=["velocity_mm_s"])
+    assert list(keep) == [True] * 4 + [False] * 4
+    phis, left_out = statistics.specimen_phis(pooled, by=("law", "n_particles", "velocity_mm_s"))
+    assert list(phis["velocity_mm_s"]) == [5.0]
+    assert phis["phi_deg"].iloc[0] == pytest.approx(math.degrees(math.atan(0.4)))
+    assert len(left_out) == 1 and "velocity_mm_s=15.0" in left_out[0]
+
+
 def test_a_specimen_counts_only_with_a_usable_test_at_every_load():
     slope1, slope2 = math.tan(math.radians(20)), math.tan(math.radians(22))
     rows = [(1, s, slope1 * s, "critical_state") for s in SIGMA]
