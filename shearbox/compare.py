@@ -185,7 +185,7 @@ class Comparison:
 
 
 def compare(pooled: Pool, value: str = "tau_f_kpa", admit: str = "critical_state",
-            level: float = 0.95) -> Comparison:
+            level: float = 0.95, margin: float = statistics.MARGIN_SETTINGS_DEG) -> Comparison:
     """Per-specimen φ under each combination of the compared settings (the one rule of
     statistics.specimen_phis, with the loads taken over every setting of a law and size,
     so that each φ rests on the same loads), their intervals, and for every two settings
@@ -200,7 +200,8 @@ def compare(pooled: Pool, value: str = "tau_f_kpa", admit: str = "critical_state
     intervals = statistics.specimen_intervals(phis, by=by, level=level)
     pair_tables = []
     for a, b in itertools.combinations(sorted(phis["setting"].unique()), 2):
-        _, table = statistics.paired_specimens(phis, "setting", a, b, by=group, level=level)
+        _, table = statistics.paired_specimens(phis, "setting", a, b, by=group, level=level,
+                                               margin=margin)
         pair_tables.append(table)
     pairs = pd.concat(pair_tables, ignore_index=True) if pair_tables else pd.DataFrame()
     if LAW in pooled.compared:            # the tables keep a law column: "compared"

@@ -155,6 +155,38 @@ def paired_difference(a: Sequence[float], b: Sequence[float],
                             interval.high, p, level)
 
 
+#: equivalence margins, stated before any number they judge: two laws, two engines or two
+#: wall settings are "the same" only within 1 degree of phi (a fifth of the spread of the
+#: paper's two laws); a cheaper protocol stands for its reference only within 0.5 degree
+#: (the precision the study asks of phi_cv)
+MARGIN_SETTINGS_DEG = 1.0
+MARGIN_PROTOCOL_DEG = 0.5
+
+
+def equivalence_p(diff: PairedDifference, margin: float) -> float:
+    """Two one-sided t-tests (TOST) of |a − b| < ``margin``: the larger of the two p; NaN
+    where the differences do not vary or n < 2."""
+    if diff.n < 2 or not diff.sd > 0:
+        return math.nan
+    se = diff.sd / math.sqrt(diff.n)
+    df = diff.n - 1
+    above_lower = stats.t.sf((diff.mean + margin) / se, df)   # H0: mean <= -margin
+    below_upper = stats.t.cdf((diff.mean - margin) / se, df)  # H0: mean >= +margin
+    return float(max(above_lower, below_upper))
+
+
+def verdict(diff: PairedDifference, margin: float) -> str:
+    """The one wording of a difference: "resolved" when its interval (at its level)
+    excludes zero; "the same" when the equivalence test against ``margin`` passes at
+    1 − level; otherwise "not resolved"."""
+    if math.isfinite(diff.low) and math.isfinite(diff.high) and (diff.low > 0 or diff.high < 0):
+        return "resolved"
+    p = equivalence_p(diff, margin)
+    if math.isfinite(p) and p < 1 - diff.level:
+        return "the same"
+    return "not resolved"
+
+
 def welch(a: Sequence[float], b: Sequence[float]) -> tuple[float, float]:
     """Welch's t statistic and two-sided p of mean(a) − mean(b) (unequal variances):
     for groups that are not the same specimens (two particle counts)."""
@@ -306,12 +338,14 @@ def specimen_intervals(phis: pd.DataFrame, by: Sequence[str] = ("law", "n_partic
 
 def paired_specimens(phis: pd.DataFrame, setting: str, a, b,
                      by: Sequence[str] = ("law", "n_particles"),
-                     level: float = 0.95) -> tuple[pd.DataFrame, pd.DataFrame]:
+                     level: float = 0.95,
+                     margin: float = MARGIN_SETTINGS_DEG) -> tuple[pd.DataFrame, pd.DataFrame]:
     """φ at ``setting == a`` minus φ at ``setting == b``, specimen by specimen.
 
     ``phis``: :func:`specimen_phis` with ``setting`` among its ``by`` columns. Returns the
     pairs (one row per specimen seen at both) and, per group of ``by``, the paired
-    difference (:func:`paired_difference`)."""
+    difference (:func:`paired_difference`) with its equivalence test against ``margin``
+    and its :func:`verdict`."""
     by = list(by)
     left = phis[phis[setting] == a][by + ["specimen", "phi_deg"]]
     right = phis[phis[setting] == b][by + ["specimen", "phi_deg"]]
@@ -323,7 +357,9 @@ def paired_specimens(phis: pd.DataFrame, setting: str, a, b,
         d = paired_difference(group["phi_deg_a"], group["phi_deg_b"], level)
         rows.append({**dict(zip(by, key)), setting + "_a": a, setting + "_b": b,
                      **{f"{k}_deg" if k in ("mean", "sd", "low", "high") else k: v
-                        for k, v in d.to_dict().items()}})
+                        for k, v in d.to_dict().items()},
+                     "margin_deg": margin, "equivalence_p": equivalence_p(d, margin),
+                     "verdict": verdict(d, margin)})
     return pairs, pd.DataFrame(rows)
 
 

@@ -30,6 +30,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "fixed-length 3 mm studies; any: incomplete ones too)")
     parser.add_argument("--level", type=float, default=0.95,
                         help="confidence level of the intervals (default %(default)g)")
+    parser.add_argument("--margin", type=float, default=statistics.MARGIN_SETTINGS_DEG,
+                        metavar="DEG",
+                        help="equivalence margin: two settings are called the same only when "
+                             "the two one-sided tests put |Δφ| below it (default %(default)g°, "
+                             "between laws, engines or wall settings; "
+                             f"{statistics.MARGIN_PROTOCOL_DEG:g}° for a protocol against its "
+                             "reference); state it before looking at the numbers")
     parser.add_argument("--protocol", type=float, default=5.0, metavar="MM_S",
                         help="with --compare shear.velocity_m_s alone: the rate-law fits "
                              "predict phi at this velocity (mm/s, default %(default)g) ...")
@@ -54,7 +61,10 @@ def main(args: argparse.Namespace) -> int:
     if not 0 < args.level < 1:
         raise compare.CompareError(f"--level {args.level}: must lie in (0, 1)")
     pooled = compare.pool(args.run_dirs, args.compare, laws=args.laws)
-    found = compare.compare(pooled, value=args.strength, admit=args.admit, level=args.level)
+    if not args.margin > 0:
+        raise compare.CompareError(f"--margin {args.margin}: must be a positive angle in degrees")
+    found = compare.compare(pooled, value=args.strength, admit=args.admit, level=args.level,
+                            margin=args.margin)
     names = ", ".join(str(d) for d in args.run_dirs)
     print(f"pooled {len(pooled.results)} test(s) of {names}")
     if args.compare:
@@ -91,7 +101,12 @@ def main(args: argparse.Namespace) -> int:
             "SD (°)": t["sd_deg"].map(lambda x: _f(x, ".2f")),
             f"{level} interval (°)": [f"{_f(a, '+.2f')} to {_f(b, '+.2f')}"
                                       for a, b in zip(t["low_deg"], t["high_deg"])],
-            "paired t-test p": t["p"].map(lambda x: _f(x, ".3f"))})))
+            "paired t-test p": t["p"].map(lambda x: _f(x, ".3f")),
+            f"TOST p (±{args.margin:g}°)": t["equivalence_p"].map(lambda x: _f(x, ".3f")),
+            "verdict": t["verdict"]})))
+        print(f"\nresolved: the {level} interval excludes zero; the same: |Δφ| < "
+              f"{args.margin:g}° by two one-sided tests at {100 * (1 - args.level):g} %; "
+              "otherwise not resolved")
     fits = compare.rate_fits(found, args.protocol, args.target, level=args.level) \
         if args.compare == ["shear.velocity_m_s"] else pd.DataFrame()
     if len(fits):

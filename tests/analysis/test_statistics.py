@@ -218,3 +218,23 @@ def test_measured_rate_difference_of_exact_levels():
     found = statistics.measured_rate_difference(_rate_phis(values), 5.0, 1.0)
     assert found["dphi"] == pytest.approx(-0.3) and found["specimens_at_both"] == 2
     assert statistics.measured_rate_difference(_rate_phis(values), 5.0, 2.0) is None
+
+
+def test_the_equivalence_test_is_the_ninety_percent_interval_inside_the_margin():
+    """TOST at 5 % on each side passes exactly when the 90 % t-interval of the mean
+    difference lies inside (-margin, +margin): checked against that interval computed here
+    from the t quantile, on differences whose mean and spread are known."""
+    for shift, spread, n in [(0.1, 0.3, 6), (0.4, 0.3, 6), (0.0, 1.2, 4), (0.9, 0.2, 8)]:
+        d = shift + spread * np.array([(-1) ** i * (1 + i % 3) / 2 for i in range(n)])
+        d = d - d.mean() + shift
+        diff = statistics.paired_difference(d, np.zeros(n))
+        half = scipy_stats.t.ppf(0.95, n - 1) * d.std(ddof=1) / math.sqrt(n)
+        inside = (shift - half > -1.0) and (shift + half < 1.0)
+        assert (statistics.equivalence_p(diff, 1.0) < 0.05) == inside
+    # the three words
+    same = statistics.paired_difference([0.1, -0.1, 0.05, -0.05, 0.0, 0.02], np.zeros(6))
+    assert statistics.verdict(same, 1.0) == "the same"
+    wide = statistics.paired_difference([3.0, -2.0, 1.0], np.zeros(3))
+    assert statistics.verdict(wide, 1.0) == "not resolved"
+    shifted = statistics.paired_difference([2.0, 2.2, 1.9, 2.1], np.zeros(4))
+    assert statistics.verdict(shifted, 1.0) == "resolved"
