@@ -303,3 +303,30 @@ def test_a_folder_made_while_side_walls_was_written_is_the_same_study():
     smooth = quiet_parse({"box": {"side_walls": "smooth"}})
     assert smooth.to_dict()["box"]["side_walls"] == "smooth"
     assert not smooth.accepted_digests() & case.accepted_digests()
+
+
+# --------------------------------------------------------------------------- units as SI writes them
+@pytest.mark.parametrize("text, kind, si", [
+    ("100 mPa", "stress", 0.1), ("100 MPa", "stress", 1e8), ("100 kPa", "stress", 1e5),
+    ("2 mm", "length", 2e-3), ("2 Mm", "length", 2e6), ("3 ms", "time", 3e-3),
+    ("3 Ms", "time", 3e6), ("2 µm", "length", 2e-6), ("2 um", "length", 2e-6),
+    ("2.65 g/cm3", "density", 2650.0), ("1 kN/m^2", "stress", 1e3),
+    ("9.81 m/s2", "acceleration", 9.81), ("1e6 N/cm", "stiffness", 1e8), ("5 g", "mass", 5e-3),
+])
+def test_units_are_read_exactly_as_si_writes_them(text, kind, si):
+    assert parse_quantity(text, kind) == pytest.approx(si, rel=1e-15)
+
+
+@pytest.mark.parametrize("text, kind, meant", [
+    ("100 kpa", "stress", "'kPa'"), ("2 MM", "length", "'Mm' or 'mm'"), ("1 S", "time", "'s'"),
+    ("100 KPA", "stress", "'kPa'"),
+])
+def test_a_unit_in_the_wrong_case_is_refused_with_what_it_may_mean(text, kind, meant):
+    with pytest.raises(ValueError, match="case-sensitive") as info:
+        parse_quantity(text, kind)
+    assert meant in str(info.value)
+
+
+def test_an_overflowing_number_is_refused():
+    refused({"study": {"normal_stresses_pa": ["1e400 Pa"]}}, "study.normal_stresses_pa.0",
+            "1e400", "finite")
