@@ -55,6 +55,69 @@ PACKED_FRACTION_ESTIMATE = 0.84
 VISUAL_FRAMES = 250
 
 
+# --- plausibility bounds ----------------------------------------------------------
+# Every physical quantity of a case has a range outside which it is a slip (of unit, of
+# decimal point, of key) rather than a study; each bound and its reason is in
+# docs/CONTRACTS.md ("Plausibility bounds"). Relative bounds are computed from the case.
+#: grain diameters [m]: from fine sand (below 10 um adhesion, not modelled, dominates) to
+#: boulders
+GRAIN_DIAMETER_M = (1e-5, 1.0)
+#: largest d_max / d_min of the uniform distribution
+MAX_DIAMETER_SPREAD = 10.0
+#: discs per specimen
+GRAINS = (10, 1_000_000)
+#: solid density [kg/m^3]: from light polymers to the densest metals (osmium 22 590)
+DENSITY_KG_M3 = (100.0, 25_000.0)
+#: disc thickness in largest diameters
+THICKNESS_D_MAX = (0.01, 100.0)
+#: box width in largest diameters (the box is also at least 10 d_max wide)
+MAX_WIDTH_D_MAX = 10_000.0
+#: box height over the height the largest specimen needs (see _check_geometry)
+MAX_HEIGHT_ROOM = 10.0
+#: the wall discs' diameter, at least this share of d_min (at most d_min)
+MIN_WALL_DISC_D_MIN = 0.05
+#: the plate's end gap, at least this share of d_min (below d_min / 2)
+MIN_PLATE_GAP_D_MIN = 0.01
+#: wall disc mass over the largest grain's
+WALL_MASS_FACTOR = (1.0, 1e6)
+#: the mean contact overlap, at most this share of d_min
+MAX_OVERLAP_D_MIN = 0.05
+#: ks / kn
+STIFFNESS_RATIO = (1e-3, 1.0)
+#: Coulomb coefficient (tan 84 deg)
+MAX_FRICTION = 10.0
+#: the distance law's xi (ten times the paper's 2)
+MAX_XI = 20.0
+#: every damping ratio
+MAX_DAMPING_RATIO = 10.0
+#: gravity [m/s^2]
+GRAVITY_M_S2 = (0.1, 100.0)
+#: the initial cloud's area fraction (random sequential placement of discs jams at 0.547)
+FILL_FRACTION = (0.05, 0.5)
+#: a settling criterion's KE per grain / (m50 g d50)
+KE_RATIO = (1e-9, 0.1)
+#: dt / sqrt(m_min / kn), at least this
+MIN_DT_RATIO = 1e-3
+#: steps of one stage, and any step interval: LAMMPS's `run N` and `every` take a 32-bit int
+MAX_RUN_STEPS = 2**31 - 1
+#: segments of a shear (the stop rule runs between two)
+MAX_SEGMENTS = 10_000
+#: frames of snapshots or visual output of one shear
+MAX_FRAMES = 10_000
+#: the inertial number at the largest velocity and smallest stress (GDR MiDi: quasi-static
+#: below 1e-3, dense flow up to 0.1), shear band BAND_D50 d50 thick
+MAX_INERTIAL_NUMBER = 0.1
+BAND_D50 = 10.0
+#: the compaction's load ramp, at least this many steps
+MIN_RAMP_STEPS = 100
+#: the compaction's averaging window, at least this many steps
+MIN_WINDOW_STEPS = 10
+#: the stop rule's relative tolerances (tau_trend, tau_se_fraction), at most
+MAX_TAU_TOLERANCE = 1.0
+#: the stop rule's height_trend_d50, at most
+MAX_HEIGHT_TREND_D50 = 10.0
+
+
 class CaseError(ShearboxError, ValueError):
     """A bad case file: one line with file, field, value and reason."""
 
@@ -126,7 +189,7 @@ class BoxTable(_Table):
     # (their contacts carry no tangential force; bottom, flanges and plate stay rough);
     # gran/distance laws only (spring, distance, spring_literal)
     side_walls: Literal["rough", "smooth"] = "rough"
-    plate_mass_kg: Annotated[float, _quantity("mass"), Field(gt=0)] | None = None
+    plate_mass_kg: Annotated[float, _quantity("mass"), Field(gt=0, allow_inf_nan=False)] | None = None
     # total plate mass; default: one layer of grains across the width, (W/d50) m(d50)
 
 
@@ -449,6 +512,294 @@ class _PydanticCaseError(CaseError):
         ValueError.__init__(self, message)
 
 
+def _given(raw: Any, dotted: str, index: int | None = None, default: Any = None) -> Any:
+    """The value as the case file wrote it ("100 mPa"), for messages; ``default`` (the SI
+    value) where the file did not give it."""
+    value = raw
+    for key in dotted.split("."):
+        if not isinstance(value, dict) or key not in value:
+            return default
+        value = value[key]
+    if index is not None:
+        return value[index] if isinstance(value, list) and index < len(value) else default
+    return value
+
+
+def contact_overlap_m(case: Case, force_n: float, scale: float = 1.0) -> float:
+    """The overlap of one contact carrying ``force_n`` [m] under the case's normal law:
+    f / k_n (linear; also hertz_mindlin, whose stiffness is matched to k_n at the working
+    force), (f / k_n)^(2/3) under power15; ``scale`` multiplies k_n (the pour's)."""
+    c = case.model.contact
+    ratio = force_n / (scale * c.kn_n_per_m)
+    return ratio ** (2.0 / 3.0) if c.normal_reading == "power15" else ratio
+
+
+def self_weight_stress_pa(case: Case, n_grains: int) -> float:
+    """The weight of a specimen of ``n_grains`` per unit of the box's width and the discs'
+    thickness, rho g A / W [Pa]: what the grains alone press on the bottom."""
+    p, b = case.model.particles, case.model.box
+    mean_d2 = (p.d_min_m * p.d_min_m + p.d_min_m * p.d_max_m + p.d_max_m * p.d_max_m) / 3.0
+    area = n_grains * math.pi * mean_d2 / 4.0
+    return p.density_kg_m3 * case.model.packing.gravity_m_s2 * area / b.width_m
+
+
+def _outside(value: float, low: float, high: float) -> bool:
+    return not low <= value <= high
+
+
+def _check_ranges(case: Case, raw: Any) -> None:
+    """The absolute plausibility ranges (docs/CONTRACTS.md, "Plausibility bounds"), before
+    any figure is computed from the case (a power of 1e300 would overflow)."""
+    m, src = case.model, case.source
+    p, b, c = m.particles, m.box, m.contact
+    s, st, out = m.study, m.shear, m.output
+
+    def refuse(field: str, value: Any, reason: str, index: int | None = None):
+        name = field if index is None else f"{field}.{index}"
+        raise CaseError(src, name, _given(raw, field, index, value), reason)
+
+    # --- absolute ranges
+    for i, n in enumerate(s.sizes):
+        if _outside(n, *GRAINS):
+            refuse("study.sizes", n, f"outside {GRAINS[0]}-{GRAINS[1]:,} discs: fewer is no "
+                   "granular specimen; more takes minutes to set up in Python and thousands "
+                   "of core-hours to shear", i)
+    for field in ("d_min_m", "d_max_m"):
+        if _outside(getattr(p, field), *GRAIN_DIAMETER_M):
+            refuse(f"particles.{field}", getattr(p, field),
+                   f"outside {GRAIN_DIAMETER_M[0]:g}-{GRAIN_DIAMETER_M[1]:g} m: grains from "
+                   "fine sand to boulders (a unit slip? a plain number is read in metres)")
+    if p.d_max_m > MAX_DIAMETER_SPREAD * p.d_min_m:
+        refuse("particles.d_max_m", p.d_max_m,
+               f"more than {MAX_DIAMETER_SPREAD:g} x particles.d_min_m = {p.d_min_m:g} m: the "
+               "smallest grains, which set the time step, would pass through the gaps "
+               "between the largest")
+    if _outside(p.density_kg_m3, *DENSITY_KG_M3):
+        refuse("particles.density_kg_m3", p.density_kg_m3,
+               f"outside {DENSITY_KG_M3[0]:g}-{DENSITY_KG_M3[1]:g} kg/m^3, the densities of "
+               "solids (a unit slip? 2.65 g/cm3 is 2650 kg/m^3)")
+    if _outside(b.wall_mass_factor, *WALL_MASS_FACTOR):
+        refuse("box.wall_mass_factor", b.wall_mass_factor,
+               f"outside {WALL_MASS_FACTOR[0]:g}-{WALL_MASS_FACTOR[1]:g}: lighter wall discs "
+               "than the grains fall outside the time-step checks (made on the grains); "
+               "heavier than 1e6 changes nothing")
+    if c.ks_n_per_m < STIFFNESS_RATIO[0] * c.kn_n_per_m or c.ks_n_per_m > STIFFNESS_RATIO[1] * c.kn_n_per_m:
+        refuse("contact.ks_n_per_m", c.ks_n_per_m,
+               f"ks / kn = {c.ks_n_per_m / c.kn_n_per_m:.3g} is outside "
+               f"{STIFFNESS_RATIO[0]:g}-{STIFFNESS_RATIO[1]:g}: a tangential spring stiffer "
+               "than the normal one has no elastic counterpart and escapes the time-step "
+               "checks (made on kn); a thousand times softer carries no load")
+    if c.mu > MAX_FRICTION:
+        refuse("contact.mu", c.mu, f"above {MAX_FRICTION:g} (tan 84 deg): the Coulomb limit "
+               "would never act (a percentage? 0.51 is tan 27 deg)")
+    if c.xi > MAX_XI:
+        refuse("contact.xi", c.xi, f"above {MAX_XI:g}, ten times the paper's 2")
+    for field, h in (("packing.damping_ratio", m.packing.damping_ratio),
+                     ("compaction.damping_ratio", m.compaction.damping_ratio),
+                     ("shear.damping_ratio", st.damping_ratio)):
+        if h > MAX_DAMPING_RATIO:
+            refuse(field, h, f"above {MAX_DAMPING_RATIO:g}: ten times critical damping "
+                   "(a percentage? the paper's h is 0.215)")
+    if _outside(m.packing.gravity_m_s2, *GRAVITY_M_S2):
+        refuse("packing.gravity_m_s2", m.packing.gravity_m_s2,
+               f"outside {GRAVITY_M_S2[0]:g}-{GRAVITY_M_S2[1]:g} m/s^2, a hundredth of g to "
+               "ten g (a unit slip? 981 is g in cm/s^2)")
+    if _outside(m.packing.fill_fraction, *FILL_FRACTION):
+        refuse("packing.fill_fraction", m.packing.fill_fraction,
+               f"outside {FILL_FRACTION[0]:g}-{FILL_FRACTION[1]:g}: random placement of "
+               "discs jams near 0.55 (the cloud then grows by retries), and a sparser cloud "
+               "falls many times its packed height")
+    for field, value in (("packing.ke_ratio", m.packing.ke_ratio),
+                         ("compaction.ke_ratio", m.compaction.ke_ratio)):
+        if _outside(value, *KE_RATIO):
+            refuse(field, value, f"outside {KE_RATIO[0]:g}-{KE_RATIO[1]:g}: a grain at rest "
+                   "keeps ~1e-4 m50 g d50 of kinetic energy (rattlers), and 0.1 is a grain "
+                   "that can still hop a tenth of its diameter")
+    for field, value, limit in (("shear.tau_trend", st.tau_trend, MAX_TAU_TOLERANCE),
+                                ("shear.tau_se_fraction", st.tau_se_fraction, MAX_TAU_TOLERANCE),
+                                ("shear.height_trend_d50", st.height_trend_d50, MAX_HEIGHT_TREND_D50)):
+        if value > limit:
+            refuse(field, value, f"above {limit:g}: a tolerance this wide accepts any series "
+                   "as a critical state")
+    for field, value in (("output.record_every_steps", out.record_every_steps),
+                         ("output.snapshot_every_steps", out.snapshot_every_steps),
+                         ("packing.check_every_steps", m.packing.check_every_steps)):
+        if value > MAX_RUN_STEPS:
+            refuse(field, value, f"above {MAX_RUN_STEPS} steps, the largest interval LAMMPS "
+                   "takes (a 32-bit integer)")
+
+
+def _check_bounds(case: Case, raw: Any) -> None:
+    """The plausibility bounds computed from the case (docs/CONTRACTS.md), once every value
+    is inside its absolute range (:func:`_check_ranges`) and the time step below the hard
+    limit: every figure formed here is finite."""
+    m, src = case.model, case.source
+    p, b, c = m.particles, m.box, m.contact
+    s, st, out = m.study, m.shear, m.output
+
+    def refuse(field: str, value: Any, reason: str, index: int | None = None):
+        name = field if index is None else f"{field}.{index}"
+        raise CaseError(src, name, _given(raw, field, index, value), reason)
+
+    d_min, d_max, d50 = p.d_min_m, p.d_max_m, case.d50_m
+    if _outside(p.thickness_m, THICKNESS_D_MAX[0] * d_max, THICKNESS_D_MAX[1] * d_max):
+        refuse("particles.thickness_m", p.thickness_m,
+               f"outside {THICKNESS_D_MAX[0]:g}-{THICKNESS_D_MAX[1]:g} x d_max = "
+               f"{THICKNESS_D_MAX[0] * d_max:g}-{THICKNESS_D_MAX[1] * d_max:g} m (a unit slip?)")
+    if b.width_m > MAX_WIDTH_D_MAX * d_max:
+        refuse("box.width_m", b.width_m, f"wider than {MAX_WIDTH_D_MAX:g} largest diameters "
+               f"({MAX_WIDTH_D_MAX * d_max:g} m; a unit slip?)")
+    split = min(b.split_fraction, 1.0 - b.split_fraction)
+    for i, n in enumerate(s.sizes):
+        height = cost.specimen_height_m(case, n)
+        if split * height < d_max:
+            refuse("study.sizes", n,
+                   f"{n} discs make a specimen about {height:.3g} m high in the "
+                   f"{b.width_m:g} m wide box; the box half on each side of the split "
+                   f"(box.split_fraction = {b.split_fraction:g}) must hold at least one "
+                   f"largest grain ({d_max:g} m)", i)
+    n_max = max(s.sizes)
+    mean_d2 = (d_min * d_min + d_min * d_max + d_max * d_max) / 3.0
+    room = (n_max * math.pi * mean_d2 / 4.0 / (PACKED_FRACTION_ESTIMATE * b.width_m)
+            + d_max + case.wall_disc_diameter_m)
+    if b.height_m > MAX_HEIGHT_ROOM * room:
+        refuse("box.height_m", b.height_m,
+               f"more than {MAX_HEIGHT_ROOM:g} x the {room:.3g} m that {n_max} discs and the "
+               "plate need: its walls would cost more atoms than the specimen (a unit slip?)")
+    if b.wall_disc_diameter_m is not None and b.wall_disc_diameter_m < MIN_WALL_DISC_D_MIN * d_min:
+        refuse("box.wall_disc_diameter_m", b.wall_disc_diameter_m,
+               f"below {MIN_WALL_DISC_D_MIN:g} d_min = {MIN_WALL_DISC_D_MIN * d_min:g} m: the "
+               "walls' atoms grow as 1/diameter and a wall of such discs is a smooth plane")
+    if b.plate_gap_m is not None and b.plate_gap_m < MIN_PLATE_GAP_D_MIN * d_min:
+        refuse("box.plate_gap_m", b.plate_gap_m,
+               f"below {MIN_PLATE_GAP_D_MIN:g} d_min = {MIN_PLATE_GAP_D_MIN * d_min:g} m: the "
+               "plate's end discs would touch the side walls at the slightest tilt")
+    if b.flange_margin_m is not None and _outside(b.flange_margin_m, 0.5 * d_min, b.width_m):
+        refuse("box.flange_margin_m", b.flange_margin_m,
+               f"outside d_min / 2 = {0.5 * d_min:g} m to the box width {b.width_m:g} m: at "
+               "the hard limit a shorter flange lets a small grain out; a longer one adds "
+               "atoms and no containment")
+    force_min = min(s.normal_stresses_pa) * d50 * p.thickness_m
+    overlap_limit = MAX_OVERLAP_D_MIN * d_min
+    weight = self_weight_stress_pa(case, n_max)
+    for i, sigma in enumerate(s.normal_stresses_pa):
+        if sigma < weight:
+            refuse("study.normal_stresses_pa", sigma,
+                   f"{sigma:g} Pa is below the specimen's own weight per width, "
+                   f"rho g A / W = {weight:.3g} Pa ({n_max} discs): the shear plane would "
+                   "carry the grains' weight, not sigma (units are case-sensitive: mPa is "
+                   "1e-3 Pa, MPa 1e6 Pa)", i)
+        overlap = contact_overlap_m(case, sigma * d50 * p.thickness_m)
+        if overlap > overlap_limit:
+            refuse("study.normal_stresses_pa", sigma,
+                   f"at {sigma:g} Pa a contact carries sigma d50 t = "
+                   f"{sigma * d50 * p.thickness_m:.3g} N and overlaps {overlap / d_min:.3g} "
+                   f"d_min under kn = {c.kn_n_per_m:g}, above {MAX_OVERLAP_D_MIN:g} d_min: "
+                   "soft-contact DEM needs small overlaps (raise contact.kn_n_per_m or lower "
+                   "the stress)", i)
+    for field, force in (("contact.cohesion_n", c.cohesion_n),
+                         ("contact.hertz_working_force_n", c.hertz_working_force_n)):
+        if force is not None and contact_overlap_m(case, force) > overlap_limit:
+            refuse(field, force, f"a contact carrying it overlaps "
+                   f"{contact_overlap_m(case, force) / d_min:.3g} d_min, above "
+                   f"{MAX_OVERLAP_D_MIN:g} d_min")
+    if c.hertz_working_force_n is not None and c.hertz_working_force_n < 1e-3 * force_min:
+        refuse("contact.hertz_working_force_n", c.hertz_working_force_n,
+               f"below 1e-3 of the smallest working force sigma_min d50 t = {force_min:.3g} N: "
+               "the stiffness matched there describes another test")
+    if c.hertz_reference_radius_m is not None and _outside(c.hertz_reference_radius_m,
+                                                           0.5 * d_min, 0.5 * d_max):
+        refuse("contact.hertz_reference_radius_m", c.hertz_reference_radius_m,
+               f"outside the grains' radii {0.5 * d_min:g}-{0.5 * d_max:g} m")
+    gravity_force = weight * d50 * p.thickness_m
+    scale = m.packing.stiffness_scale
+    if contact_overlap_m(case, gravity_force, scale) > overlap_limit:
+        refuse("packing.stiffness_scale", scale,
+               f"the specimen's weight on its bottom contacts ({gravity_force:.3g} N) would "
+               f"overlap them {contact_overlap_m(case, gravity_force, scale) / d_min:.3g} "
+               f"d_min under the scaled stiffness, above {MAX_OVERLAP_D_MIN:g} d_min")
+    m_min = case.grain_mass(d_min)
+    stiffness = dt_stiffness(case)
+    for field, dt, k in (("time.dt_s", m.time.dt_s, stiffness),
+                         ("packing.dt_s", case.packing_dt_s, dt_stiffness(case, scale))):
+        ratio = cost.dt_ratio(dt, m_min, k)
+        if ratio < MIN_DT_RATIO:
+            refuse(field, dt, f"dt / sqrt(m_min / kn) = {ratio:.3g}, below {MIN_DT_RATIO:g}: "
+                   f"a thousand steps and more per unit of the contact's time "
+                   f"({cost.contact_time_unit_s(m_min, k):.3g} s) buy no accuracy (a unit slip?)")
+    if b.plate_mass_kg is not None:
+        height = cost.specimen_height_m(case, n_max)
+        # the plate on the specimen: a mass on a spring of k W / h (W/d50 columns of h/d50
+        # contacts); it must follow the dilation faster than the box moves one d50
+        reach = d50 / (2.0 * math.pi * st.velocity_m_s)
+        heaviest = reach * reach * stiffness * b.width_m / height
+        if _outside(b.plate_mass_kg, m_min, heaviest):
+            refuse("box.plate_mass_kg", b.plate_mass_kg,
+                   f"outside {m_min:.3g}-{heaviest:.3g} kg: lighter than the smallest grain, "
+                   "its contacts escape the time-step checks; heavier, its period on the "
+                   "specimen is longer than the shear takes to move one d50")
+    dt = m.time.dt_s
+    step_m = st.velocity_m_s * dt
+    stages = (("packing.max_time_s", m.packing.max_time_s, m.packing.max_time_s / case.packing_dt_s),
+              ("compaction.max_time_s", m.compaction.max_time_s, m.compaction.max_time_s / dt),
+              ("shear.velocity_m_s", st.velocity_m_s, st.distance_m / step_m))
+    for field, value, steps in stages:
+        if steps > MAX_RUN_STEPS:
+            refuse(field, value, f"the stage would run {steps:.3g} steps (at dt = "
+                   f"{dt if field != 'packing.max_time_s' else case.packing_dt_s:g} s), more "
+                   f"than LAMMPS's largest run of {MAX_RUN_STEPS} (a unit slip?)")
+    inertial = st.velocity_m_s / BAND_D50 * math.sqrt(p.density_kg_m3 / min(s.normal_stresses_pa))
+    if inertial > MAX_INERTIAL_NUMBER:
+        refuse("shear.velocity_m_s", st.velocity_m_s,
+               f"inertial number I = V / ({BAND_D50:g} d50) d50 sqrt(rho / sigma_min) = "
+               f"{inertial:.3g}, above {MAX_INERTIAL_NUMBER:g}: a granular flow, not a "
+               "quasi-static shear test")
+    if m.packing.check_every_steps > m.packing.max_time_s / case.packing_dt_s:
+        refuse("packing.check_every_steps", m.packing.check_every_steps,
+               f"more than the {m.packing.max_time_s / case.packing_dt_s:.3g} steps of the "
+               "whole pour (packing.max_time_s / dt): the criterion would never be checked")
+    c_steps = m.compaction.max_time_s / dt
+    if m.compaction.ramp_time_s < MIN_RAMP_STEPS * dt:
+        refuse("compaction.ramp_time_s", m.compaction.ramp_time_s,
+               f"shorter than {MIN_RAMP_STEPS} steps ({MIN_RAMP_STEPS * dt:g} s): the load "
+               "would strike the plate at once")
+    if _outside(m.compaction.window_s, MIN_WINDOW_STEPS * dt, m.compaction.max_time_s):
+        refuse("compaction.window_s", m.compaction.window_s,
+               f"outside {MIN_WINDOW_STEPS} steps ({MIN_WINDOW_STEPS * dt:g} s) to "
+               f"compaction.max_time_s = {m.compaction.max_time_s:g} s: the criteria are "
+               "means over it")
+    if m.compaction.plate_speed_m_s > st.velocity_m_s:
+        refuse("compaction.plate_speed_m_s", m.compaction.plate_speed_m_s,
+               f"above the shear velocity {st.velocity_m_s:g} m/s: a plate still moving that "
+               "fast is not at rest")
+    segment_m = min(st.segment_m, st.distance_m)
+    if st.distance_m / segment_m > MAX_SEGMENTS:
+        refuse("shear.segment_m", st.segment_m,
+               f"{st.distance_m / segment_m:.3g} segments to shear.distance_m, more than "
+               f"{MAX_SEGMENTS:,}: the stop rule runs between two")
+    segment_steps = segment_m / step_m
+    if out.record_every_steps > segment_steps:
+        refuse("output.record_every_steps", out.record_every_steps,
+               f"more than the {segment_steps:.3g} steps of a shear segment "
+               f"(min(shear.segment_m, shear.distance_m) / (V dt)): the stop rule would "
+               "see no new record")
+    if out.record_every_steps > c_steps:
+        refuse("output.record_every_steps", out.record_every_steps,
+               f"more than the {c_steps:.3g} steps of the compaction (compaction.max_time_s / "
+               "dt): compact.csv would hold no record")
+    shear_steps = st.distance_m / step_m
+    if out.snapshots and shear_steps / out.snapshot_every_steps > MAX_FRAMES:
+        refuse("output.snapshot_every_steps", out.snapshot_every_steps,
+               f"{shear_steps / out.snapshot_every_steps:.3g} snapshots of the shear, more "
+               f"than {MAX_FRAMES:,} (each a file of every atom)")
+    if out.visual_every_m is not None and _outside(out.visual_every_m,
+                                                   st.distance_m / MAX_FRAMES, st.distance_m):
+        refuse("output.visual_every_m", out.visual_every_m,
+               f"outside shear.distance_m / {MAX_FRAMES:,} to shear.distance_m "
+               f"({st.distance_m / MAX_FRAMES:g}-{st.distance_m:g} m): more frames than "
+               f"{MAX_FRAMES:,}, or none")
+
+
 def _check_geometry(case: Case) -> None:
     m, src = case.model, case.source
     p, b = m.particles, m.box
@@ -700,14 +1051,16 @@ def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Cas
     except ValidationError as error:
         raise _PydanticCaseError(_format_pydantic(error, source, raw)) from None
     case = Case(model=model, source=source)
+    _check_ranges(case, raw)
+    found = _check_time_step(case)      # beyond the hard limit: refused here
     _check_geometry(case)
+    _check_bounds(case, raw)
     _check_visual(case)
     _check_normal_reading(case)
     _check_engine(case)
     _check_damping(case)
     _check_side_walls(case)
     _check_contact_keys(case, resolved)
-    found = _check_time_step(case)
     for text in found:
         warnings.warn(text, TimeStepWarning, stacklevel=2)
     return Case(model=model, source=source, warnings=tuple(found))

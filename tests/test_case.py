@@ -327,6 +327,78 @@ def test_a_unit_in_the_wrong_case_is_refused_with_what_it_may_mean(text, kind, m
     assert meant in str(info.value)
 
 
+def test_milli_pascal_is_never_mega_pascal_and_is_refused_as_implausible():
+    """A case at "100 mPa" was built at 100 MPa when units were read case-insensitively:
+    it is 0.1 Pa, far below the specimen's own weight per width, and refused."""
+    message = refused({"study": {"normal_stresses_pa": ["100 mPa"]}},
+                      "study.normal_stresses_pa.0", "'100 mPa'", "own weight")
+    assert "0.1 Pa" in message
+
+
 def test_an_overflowing_number_is_refused():
     refused({"study": {"normal_stresses_pa": ["1e400 Pa"]}}, "study.normal_stresses_pa.0",
             "1e400", "finite")
+
+
+# --------------------------------------------------------------------------- plausibility bounds
+@pytest.mark.parametrize("raw, field, value, reason", [
+    ({"study": {"normal_stresses_pa": [1e300]}}, "study.normal_stresses_pa.0", "1e+300", "overlaps"),
+    ({"study": {"normal_stresses_pa": [1e5, 5e8]}}, "study.normal_stresses_pa.1", "500000000.0", "overlaps"),
+    ({"study": {"normal_stresses_pa": [10.0]}}, "study.normal_stresses_pa.0", "10.0", "own weight"),
+    ({"time": {"dt_s": 1e-30}}, "time.dt_s", "1e-30", "below 0.001"),
+    ({"packing": {"dt_s": 1e-12}}, "packing.dt_s", "1e-12", "below 0.001"),
+    ({"shear": {"velocity_m_s": 1e-300}}, "shear.velocity_m_s", "1e-300", "2147483647"),
+    ({"shear": {"velocity_m_s": 100.0}}, "shear.velocity_m_s", "100.0", "inertial number"),
+    ({"output": {"record_every_steps": 10**15}}, "output.record_every_steps", "1000000000000000", "32-bit"),
+    ({"output": {"record_every_steps": 10**6}}, "output.record_every_steps", "1000000", "segment"),
+    ({"study": {"sizes": [2_000_000]}}, "study.sizes.0", "2000000", "1,000,000"),
+    ({"study": {"sizes": [5]}}, "study.sizes.0", "5", "discs"),
+    ({"study": {"sizes": [20]}}, "study.sizes.0", "20", "split"),
+    ({"box": {"plate_mass_kg": float("inf")}}, "box.plate_mass_kg", "inf", "finite"),
+    ({"box": {"plate_mass_kg": 1e300}}, "box.plate_mass_kg", "1e+300", "period"),
+    ({"box": {"plate_mass_kg": 1e-9}}, "box.plate_mass_kg", "1e-09", "smallest grain"),
+    ({"box": {"width_m": "0.2 Mm"}}, "box.width_m", "'0.2 Mm'", "10000 largest diameters"),
+    ({"box": {"height_m": 5.0}}, "box.height_m", "5.0", "need"),
+    ({"box": {"wall_disc_diameter_m": 1e-5}}, "box.wall_disc_diameter_m", "1e-05", "smooth plane"),
+    ({"box": {"plate_gap_m": 1e-7}}, "box.plate_gap_m", "1e-07", "side walls"),
+    ({"box": {"flange_margin_m": 1e-6}}, "box.flange_margin_m", "1e-06", "flange"),
+    ({"box": {"wall_mass_factor": 0.01}}, "box.wall_mass_factor", "0.01", "time-step"),
+    ({"particles": {"d_min_m": 2.0, "d_max_m": 4.0}}, "particles.d_min_m", "2.0", "metres"),
+    ({"particles": {"d_min_m": 2e-4}}, "particles.d_max_m", "0.004", "10 x"),
+    ({"particles": {"density_kg_m3": 2.65}}, "particles.density_kg_m3", "2.65", "g/cm3"),
+    ({"particles": {"thickness_m": 10.0}}, "particles.thickness_m", "10.0", "d_max"),
+    ({"contact": {"ks_n_per_m": 1e9}}, "contact.ks_n_per_m", "1000000000.0", "ks / kn"),
+    ({"contact": {"mu": 51.0}}, "contact.mu", "51.0", "tan 84"),
+    ({"contact": {"xi": 200.0}, "study": {"laws": ["distance"]}}, "contact.xi", "200.0", "paper"),
+    ({"contact": {"cohesion_n": 1e6}}, "contact.cohesion_n", "1000000.0", "overlaps"),
+    ({"shear": {"damping_ratio": 21.5}}, "shear.damping_ratio", "21.5", "percentage"),
+    ({"packing": {"gravity_m_s2": 981.0}}, "packing.gravity_m_s2", "981.0", "cm/s^2"),
+    ({"packing": {"fill_fraction": 0.9}}, "packing.fill_fraction", "0.9", "jams"),
+    ({"packing": {"ke_ratio": 0.5}}, "packing.ke_ratio", "0.5", "hop"),
+    ({"packing": {"max_time_s": 1e6}}, "packing.max_time_s", "1000000.0", "largest run"),
+    ({"packing": {"check_every_steps": 10**8}}, "packing.check_every_steps", "100000000", "never"),
+    ({"packing": {"stiffness_scale": 1e-9}}, "packing.stiffness_scale", "1e-09", "overlap"),
+    ({"compaction": {"ramp_time_s": 1e-5}}, "compaction.ramp_time_s", "1e-05", "at once"),
+    ({"compaction": {"window_s": 5.0}}, "compaction.window_s", "5.0", "means"),
+    ({"compaction": {"plate_speed_m_s": 0.1}}, "compaction.plate_speed_m_s", "0.1", "at rest"),
+    ({"shear": {"segment_m": 1e-9}}, "shear.segment_m", "1e-09", "segments"),
+    ({"shear": {"tau_trend": 5.0}}, "shear.tau_trend", "5.0", "any series"),
+    ({"output": {"snapshots": True, "snapshot_every_steps": 10}}, "output.snapshot_every_steps", "10", "snapshots"),
+    ({"output": {"visual_every_m": 1e-9}}, "output.visual_every_m", "1e-09", "frames"),
+    ({"contact": {"hertz_reference_radius_m": 0.1}, "study": {"laws": ["hertz_mindlin"]}},
+     "contact.hertz_reference_radius_m", "0.1", "radii"),
+])
+def test_implausible_values_are_refused_with_their_reason(raw, field, value, reason):
+    refused(raw, field, value, reason)
+
+
+def test_every_shipped_case_and_sweep_variant_is_inside_the_bounds(repo):
+    """The bounds are set around the shipped studies: a shipped case that failed one would
+    mean the bound is wrong."""
+    from shearbox import sweep
+    for path in sorted((repo / "cases").glob("*.toml")):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", TimeStepWarning)
+            load_case(path)
+    for path in sorted((repo / "sweeps").glob("*.toml")):
+        assert sweep.load_sweep(path).variants
