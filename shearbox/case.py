@@ -30,7 +30,7 @@ from typing import Annotated, Any, Literal
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
                       model_validator)
 
-from shearbox import cost, laws, units
+from shearbox import cost, laws, paths, units
 from shearbox.errors import MissingFileError, ShearboxError
 from shearbox.untrusted import control_characters, shown
 from shearbox.laws import LAW_ORDER, MASS_OPTIONS, tangent_stiffness
@@ -1071,9 +1071,14 @@ def load_case(path: str | Path, engine: str | None = None) -> Case:
     ``[engine] name``."""
     path = Path(path)
     try:
-        text = path.read_text()
+        text = paths.read_text(path, "case file")      # TextFileError: not UTF-8, one line
     except FileNotFoundError:
         raise MissingFileError(f"case file not found: {path}") from None
+    except IsADirectoryError:
+        raise CaseError(path, "<file>", str(path), "is a folder, not a case file (TOML)") from None
+    except OSError as error:
+        raise CaseError(path, "<file>", str(path),
+                        f"cannot be read: {error.strerror or error}") from None
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:

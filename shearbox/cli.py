@@ -7,7 +7,7 @@ import argparse
 import importlib
 import sys
 
-from shearbox.errors import ShearboxError, UserError
+from shearbox.errors import ENVIRONMENT_ERRNOS, ShearboxError, UserError, os_error_line
 
 #: UserError is importable from here as before (it lives in shearbox.errors)
 __all__ = ["COMMANDS", "UserError", "main", "make_parser"]
@@ -48,6 +48,13 @@ def main(argv: list[str] | None = None) -> int:
         if args.traceback:
             raise
         print(f"shearbox {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        # a full or read-only disk, a file where a folder must go, no permission: the
+        # machine's state, said in one line with the path; any other OSError keeps its stack
+        if args.traceback or error.errno not in ENVIRONMENT_ERRNOS:
+            raise
+        print(f"shearbox {args.command}: error: {os_error_line(error)}", file=sys.stderr)
         return 2
 
 

@@ -85,13 +85,23 @@ def refusal(law: str) -> str | None:
             f"{where}); LIGGGHTS runs {laws_text()}")
 
 
+#: what to do when LIGGGHTS cannot be found or run
+FIX = (f"install the Debian package liggghts (`make setup`), or set ${ENGINE_ENV} to the "
+       f"{EXECUTABLE} binary")
+
+
 def executable() -> Path:
     """$SHEARBOX_LIGGGHTS, else ``liggghts`` on PATH."""
     found = paths.find_executable(ENGINE_ENV, EXECUTABLE)
     if found is not None:
         return found
-    raise MissingFileError(f"{EXECUTABLE} not found: run `make setup` (Debian package "
-                           f"liggghts) or set ${ENGINE_ENV} to the binary")
+    raise MissingFileError(f"LIGGGHTS engine ({EXECUTABLE}) not found on PATH ({FIX})")
+
+
+def checked_executable() -> Path:
+    """:func:`executable`, checked to be an executable file (paths.check_executable): a
+    LIGGGHTS case never hears about the LAMMPS engine."""
+    return paths.check_executable(executable(), f"LIGGGHTS engine ({EXECUTABLE})", FIX)
 
 
 def _pair_table(values: dict[tuple[int, int], float]) -> list[float]:

@@ -14,6 +14,7 @@ not an error here: :func:`read_series` reports ``truncated`` and the analysis fl
 
 from __future__ import annotations
 
+import math
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -22,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import runfolder
-from shearbox.errors import MissingFileError
+from shearbox import paths, runfolder
+from shearbox.errors import MissingFileError, TextFileError
 from shearbox.runfolder import RunFolderError
 
 #: the tidy series' columns, as the run-folder layer writes them
@@ -52,15 +53,31 @@ class Series:
     problems: list[str] = field(default_factory=list)
 
 
+def _text(path: Path, what: str) -> str:
+    """A run folder file's text; a byte that is not UTF-8 (a damaged file) is a
+    RunFolderError naming the file and where."""
+    try:
+        return paths.read_text(path, what)
+    except TextFileError as error:
+        raise RunFolderError(f"{error} (the file is damaged)") from None
+    except FileNotFoundError:
+        raise MissingFileError(f"{path}: {what} not found") from None
+    except OSError as error:
+        raise RunFolderError(f"{path}: cannot be read: {error.strerror or error}") from None
+
+
+#: the columns whose values must increase strictly from row to row (the first one found)
+ORDER_COLUMNS = ("step", "time_s")
+
+
 def read_series(path: str | Path, required: tuple[str, ...] = REQUIRED_SERIES_COLUMNS) -> Series:
     """A ``shear.csv`` / ``compact.csv``. A last line cut off (no newline at the end, or the
     wrong number of fields) and rows that are not numbers are dropped and reported in
-    ``problems``, with ``truncated`` set; a missing header column is an error."""
+    ``problems``, with ``truncated`` set; a missing or repeated header column is an error,
+    and so is a series whose steps repeat or go back (rows copied or out of order: the run
+    folder layer writes each step once, in order), named by its first bad line."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise MissingFileError(f"{path}: series file not found") from None
+    text = _text(path, "series file")
     lines = text.splitlines()
     if not lines or not lines[0].strip():
         raise RunFolderError(f"{path}: empty file, no header line")
@@ -68,26 +85,46 @@ def read_series(path: str | Path, required: tuple[str, ...] = REQUIRED_SERIES_CO
     missing = [name for name in required if name not in header]
     if missing:
         raise RunFolderError(
-            f"{path}: missing column(s) {', '.join(missing)} (header: {','.join(header)})")
+            f"{path}: missing column(s) {', '.join(missing)} (header: {','.join(header)[:200]})")
+    repeated = sorted({name for name in header if header.count(name) > 1})
+    if repeated:
+        raise RunFolderError(f"{path}: the header repeats column(s) {', '.join(repeated)[:200]} "
+                             "(the file is damaged)")
     problems: list[str] = []
-    body = [line for line in lines[1:] if line.strip()]
+    body = [(number, line) for number, line in enumerate(lines[1:], start=2) if line.strip()]
     if body and not text.endswith("\n"):
-        problems.append(f"last line has no newline (cut off): {body[-1][:60]!r}")
+        problems.append(f"last line has no newline (cut off): {body[-1][1][:60]!r}")
         body = body[:-1]
-    kept = []
-    for number, line in enumerate(body, start=2):
+    kept, numbers = [], []
+    for number, line in body:
         fields = line.split(",")
         if len(fields) != len(header):
             problems.append(f"line {number}: {len(fields)} fields, header has {len(header)}")
             continue
         kept.append(fields)
+        numbers.append(number)
     frame = pd.DataFrame(kept, columns=header)
     frame = frame.apply(pd.to_numeric, errors="coerce").astype(float) if kept else \
         pd.DataFrame({name: pd.Series(dtype=float) for name in header})
-    bad = frame[list(required)].isna().any(axis=1) if len(frame) else pd.Series(dtype=bool)
+    lines_of = np.array(numbers, dtype=int)
+    order = next((name for name in ORDER_COLUMNS if name in header), None)
+    checked = list(required) + ([order] if order else [])
+    values = frame[checked].to_numpy(dtype=float) if len(frame) else np.empty((0, len(checked)))
+    bad = ~np.isfinite(values).all(axis=1)
     if bad.any():
-        problems.append(f"{int(bad.sum())} row(s) with non-numeric {'/'.join(required)} dropped")
+        problems.append(f"{int(bad.sum())} row(s) with non-numeric or non-finite "
+                        f"{'/'.join(checked)} dropped (first: line {int(lines_of[bad][0])})")
         frame = frame[~bad].reset_index(drop=True)
+        lines_of = lines_of[~bad]
+    if order and len(frame) > 1:
+        column = frame[order].to_numpy()
+        back = np.flatnonzero(np.diff(column) <= 0)
+        if len(back):
+            i = int(back[0]) + 1
+            raise RunFolderError(
+                f"{path}: line {int(lines_of[i])}: {order} {column[i]:g} does not follow "
+                f"{column[i - 1]:g} on line {int(lines_of[i - 1])} (rows repeated or out of "
+                "order): the series is damaged; rerun the stage, or restore the file")
     return Series(frame=frame, path=path, truncated=bool(problems), problems=problems)
 
 
@@ -127,10 +164,7 @@ def read_data_file(path: str | Path) -> DataFile:
     """Atoms (and Velocities, when present) of a ``write_data`` file of atom_style sphere:
     ``id type diameter density x y z [ix iy iz]``; ``vx vy vz wx wy wz``."""
     path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except FileNotFoundError:
-        raise MissingFileError(f"{path}: data file not found") from None
+    lines = _text(path, "data file").splitlines()
     box: dict[str, float] = {}
     n_atoms = None
     sections: dict[str, list[str]] = {}
@@ -149,13 +183,22 @@ def read_data_file(path: str | Path) -> DataFile:
             continue
         if current is None:
             words = line.split("#", 1)[0].split()
-            if len(words) == 2 and words[1] == "atoms":
-                n_atoms = int(words[0])
-            for axis in "xyz":
-                if len(words) == 4 and words[2:] == [f"{axis}lo", f"{axis}hi"]:
-                    box[f"{axis}lo"], box[f"{axis}hi"] = float(words[0]), float(words[1])
+            try:
+                if len(words) == 2 and words[1] == "atoms":
+                    n_atoms = int(words[0])
+                for axis in "xyz":
+                    if len(words) == 4 and words[2:] == [f"{axis}lo", f"{axis}hi"]:
+                        lo, hi = float(words[0]), float(words[1])
+                        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                            raise ValueError
+                        box[f"{axis}lo"], box[f"{axis}hi"] = lo, hi
+            except ValueError:
+                raise RunFolderError(f"{path}: line {number}: cannot read {line[:60]!r} (an "
+                                     "atom count or finite box bounds lo < hi)") from None
         else:
-            sections[current].append(line.split("#", 1)[0])
+            row = line.split("#", 1)[0]
+            if row.strip():
+                sections[current].append(row)
     if style_note is not None and style_note != "sphere":
         raise RunFolderError(f"{path}: Atoms section is '# {style_note}', expected '# sphere'")
     if "Atoms" not in sections:
@@ -172,18 +215,31 @@ def read_data_file(path: str | Path) -> DataFile:
                              f"(id type diameter density x y z [ix iy iz]), found {sorted(widths)}")
     atoms = pd.DataFrame([row + ["0", "0", "0"] if len(row) == 7 else row for row in rows],
                          columns=[*ATOM_COLUMNS, "ix", "iy", "iz"])
-    atoms = atoms.apply(pd.to_numeric, errors="coerce")
-    if atoms.isna().any().any():
-        raise RunFolderError(f"{path}: non-numeric value in the Atoms section")
+    atoms = atoms.apply(pd.to_numeric, errors="coerce").astype(float)
+    if not np.isfinite(atoms.to_numpy()).all():
+        raise RunFolderError(f"{path}: non-numeric or non-finite value in the Atoms section")
+    whole = atoms[["id", "type", "ix", "iy", "iz"]].to_numpy()
+    if (whole != np.round(whole)).any() or (np.abs(whole) > 2**31).any():
+        raise RunFolderError(f"{path}: an id, type or image flag in the Atoms section is not "
+                             "a (32-bit) whole number")
     for name in ("id", "type", "ix", "iy", "iz"):
         atoms[name] = atoms[name].astype(int)
+    if atoms["id"].duplicated().any():
+        raise RunFolderError(f"{path}: atom id {int(atoms['id'][atoms['id'].duplicated()].iloc[0])} "
+                             "appears twice in the Atoms section")
     if n_atoms is not None and n_atoms != len(atoms):
         raise RunFolderError(f"{path}: header says {n_atoms} atoms, Atoms section has {len(atoms)}")
     if "Velocities" in sections and sections["Velocities"]:
         velocity_rows = [line.split() for line in sections["Velocities"]]
         if {len(row) for row in velocity_rows} != {7}:
             raise RunFolderError(f"{path}: Velocities lines must have 7 fields (id vx vy vz wx wy wz)")
-        velocities = pd.DataFrame(velocity_rows, columns=VELOCITY_COLUMNS).apply(pd.to_numeric)
+        velocities = pd.DataFrame(velocity_rows, columns=VELOCITY_COLUMNS).apply(
+            pd.to_numeric, errors="coerce").astype(float)
+        ids = velocities["id"].to_numpy()
+        if (not np.isfinite(velocities.to_numpy()).all() or (ids != np.round(ids)).any()
+                or (np.abs(ids) > 2**31).any() or velocities["id"].duplicated().any()):
+            raise RunFolderError(f"{path}: a non-numeric or non-finite value, or a repeated "
+                                 "or fractional id, in the Velocities section")
         velocities["id"] = velocities["id"].astype(int)
         atoms = atoms.merge(velocities, on="id", how="left")
     atoms = atoms.sort_values("id").reset_index(drop=True)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from shearbox.errors import MissingFileError
-from shearbox.paths import engine_path
+from shearbox.paths import check_executable, engine_path, lammps_engine
 
 LOG_TAIL_LINES = 30
 _THERMO = re.compile(r"^\s*(\d+)(\s+[-+]?(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|nan|inf|-nan|-inf))+\s*$",
@@ -148,9 +148,12 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
     Raises RunError with a diagnosis and the log tail on failure; MissingFileError (a
     FileNotFoundError) when no engine is found."""
     folder = Path(folder)
+    if engine is None:
+        engine = lammps_engine()    # MissingFileError: missing, a folder, not executable
+    else:
+        check_executable(engine, f"engine {Path(engine).name}",
+                         "check the engine's path ($SHEARBOX_LMP, $SHEARBOX_LIGGGHTS)")
     cmd = command(deck, log, np, engine, variables)
-    if not Path(cmd[0]).exists() and "/" in cmd[0]:
-        raise MissingFileError(f"LAMMPS engine not found: {cmd[0]}")
     bar = _progress_bar(total_steps, label, position, progress)
     start = time.monotonic()
     last_step = 0
@@ -158,8 +161,16 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
     # its own process group, so that stopping it stops every process it started (mpirun's
     # ranks, or a wrapper script's child) and a terminal's Ctrl-C reaches only shearbox,
     # which then stops it through STOP
-    proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, errors="replace", env=env, start_new_session=True)
+    try:
+        proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, errors="replace", env=env,
+                                start_new_session=True)
+    except OSError as error:     # not a program (no #! line, another machine's binary)
+        if bar is not None:
+            bar.close()
+        raise MissingFileError(f"{cmd[0]} cannot be started: {error.strerror or error} "
+                               "(is it the engine's binary? check $SHEARBOX_LMP, "
+                               "$SHEARBOX_LIGGGHTS, or mpirun for --np)") from None
 
     def terminate() -> None:
         try:

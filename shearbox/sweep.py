@@ -37,7 +37,7 @@ from typing import Any, Iterable
 
 import pandas as pd
 
-from shearbox import analysis, cost, laws, runfolder, statistics
+from shearbox import analysis, cost, laws, paths, runfolder, statistics
 from shearbox.case import Case, CaseModel, TimeStepWarning, parse_case
 from shearbox.errors import ShearboxError
 from shearbox.untrusted import control_characters, shown
@@ -90,7 +90,7 @@ def merge_overrides(raw: dict, overrides: dict[str, Any]) -> dict:
 
 
 def variant_raw(base_path: str | Path, overrides: dict[str, Any]) -> dict:
-    raw = tomllib.loads(Path(base_path).read_text())
+    raw = tomllib.loads(paths.read_text(Path(base_path), "case file"))
     return _without_unused_contact_keys(merge_overrides(raw, overrides), overrides)
 
 
@@ -239,10 +239,15 @@ def load_sweep(path: str | Path) -> SweepFile:
     if found := control_characters(str(path)):
         raise SweepError("<sweep file>", "path", str(path), f"holds {', '.join(found)}: "
                          "the name is written into every deck; rename the file")
+    if path.is_dir():
+        raise SweepError(path, "file", str(path), "is a folder, not a sweep file (TOML: [sweep] "
+                         "base = CASE.toml, [variants.NAME])")
     try:
-        raw = tomllib.loads(path.read_text())
+        raw = tomllib.loads(paths.read_text(path, "sweep file"))  # TextFileError: one line
     except FileNotFoundError:
         raise SweepError(path, "file", str(path), "no such file") from None
+    except OSError as error:
+        raise SweepError(path, "file", str(path), f"cannot be read: {error.strerror or error}") from None
     except tomllib.TOMLDecodeError as error:
         raise SweepError(path, "file", str(path), f"not valid TOML: {error}") from None
     for key in raw:
@@ -273,7 +278,10 @@ def load_sweep(path: str | Path) -> SweepFile:
     if not tables:
         raise SweepError(path, "variants", {}, "no variant: add a [variants.NAME] table")
     try:
-        base_raw = tomllib.loads(base.read_text())
+        base_raw = tomllib.loads(paths.read_text(base, "case file"))
+    except OSError as error:
+        raise SweepError(path, "sweep.base", base_text,
+                         f"cannot be read: {error.strerror or error}") from None
     except tomllib.TOMLDecodeError as error:
         raise SweepError(path, "sweep.base", base_text, f"not valid TOML: {error}") from None
     variants = []

@@ -91,10 +91,14 @@ def load_settings(path: Path | None = None, **overrides) -> Settings:
     raw: dict = {}
     source = settings_path(path)
     if source is not None:
+        from shearbox import paths
         try:
-            raw = tomllib.loads(Path(source).read_text())
+            raw = tomllib.loads(paths.read_text(Path(source), "settings file"))
         except FileNotFoundError:
             raise SlurmError(f"SLURM settings file not found: {source}") from None
+        except OSError as error:
+            raise SlurmError(f"SLURM settings file {source} cannot be read: "
+                             f"{error.strerror or error}") from None
         except tomllib.TOMLDecodeError as error:
             raise SlurmError(f"{source}: {error}") from None
     for key, value in overrides.items():
