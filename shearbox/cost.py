@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from shearbox import geometry, laws, units
+from shearbox.errors import ShearboxError
+from shearbox.untrusted import shown
 
 if TYPE_CHECKING:      # case imports this module: no import of case at run time here
     from shearbox.case import Case
@@ -158,3 +160,84 @@ def study_atom_steps(case: "Case", dt_s: float | None = None,
     repeats = len(m.study.laws) * len(m.study.seeds) * len(m.study.normal_stresses_pa)
     return float(sum(repeats * test_cost(atoms, dt, velocity, shear, compact).atom_steps
                      for atoms in per_size.values()))
+
+
+# --------------------------------------------------------------------------- estimate
+
+#: atom-steps per second of one core for the estimate: the slowest law's measured at full
+#: size on LAMMPS (the spring law's 5.0 M/s; distance 9.2, hertz_mindlin 5.4 M/s;
+#: docs/performance.md), and half of it on LIGGGHTS, which runs the spring law at about
+#: half of LAMMPS's speed (docs/engines.md)
+ATOM_STEPS_PER_CORE_S = {"lammps": 5.0e6, "liggghts": 2.5e6}
+
+#: a study estimated above this many core-hours is refused unless the user accepts its
+#: cost (--accept-cost): 2.6 x the largest shipped case (maru2019_cs_n6000, 76 core-hours
+#: by this estimate; the paper's own protocol, maru2019, 53), so that every shipped case
+#: and sweep runs as it is and a slip that makes a study a hundred times dearer does not
+#: (docs/CONTRACTS.md, "Cost")
+COST_LIMIT_CORE_HOURS = 200.0
+
+
+class CostError(ShearboxError, ValueError):
+    """A study above the cost limit that the user has not accepted (one line)."""
+
+
+@dataclass(frozen=True)
+class StudyEstimate:
+    """The most a study can cost: every specimen poured to packing.max_time_s, every test
+    compacted to compaction.max_time_s and sheared to the hard limit shear.distance_m (the
+    criteria and the stop rule usually end them earlier)."""
+
+    pack_atom_steps: float
+    test_atom_steps: float
+    atom_steps_per_s: float
+    specimens: int
+    tests: int
+
+    @property
+    def atom_steps(self) -> float:
+        return self.pack_atom_steps + self.test_atom_steps
+
+    @property
+    def core_hours(self) -> float:
+        return self.atom_steps / self.atom_steps_per_s / 3600
+
+    def line(self) -> str:
+        return (f"estimated cost: at most {self.core_hours:.3g} core-hours "
+                f"({self.atom_steps:.3g} atom-steps: {self.specimens} specimen(s) poured to "
+                f"packing.max_time_s, {self.tests} test(s) compacted to compaction.max_time_s "
+                f"and sheared to shear.distance_m, at {self.atom_steps_per_s / 1e6:g} M "
+                f"atom-steps/s per core); limit {COST_LIMIT_CORE_HOURS:g} core-hours")
+
+
+def pack_atoms(case: "Case", n_grains: int) -> int:
+    """Atoms of a pour: the grains and the container around their initial cloud (of
+    packing.fill_fraction, as shearbox.deck builds it)."""
+    m = case.model
+    p = m.particles
+    cloud = specimen_height_m(case, n_grains, m.packing.fill_fraction)
+    walls = geometry.packing_container(m.box.width_m, cloud + 2 * p.d_max_m,
+                                       case.wall_disc_diameter_m)
+    return n_grains + len(walls)
+
+
+def study_estimate(case: "Case") -> StudyEstimate:
+    """The estimate of a whole study (:class:`StudyEstimate`), from its case alone: nothing
+    is written or run."""
+    m = case.model
+    pack_steps = m.packing.max_time_s / case.packing_dt_s
+    pack = sum(pack_atoms(case, s.n_particles) * pack_steps for s in case.specimens())
+    return StudyEstimate(pack_atom_steps=float(pack), test_atom_steps=study_atom_steps(case),
+                         atom_steps_per_s=ATOM_STEPS_PER_CORE_S[m.engine.name],
+                         specimens=len(case.specimens()), tests=len(case.tests()))
+
+
+def check_cost(estimate: StudyEstimate, source: str, accept: bool) -> None:
+    """Refuse (CostError) a study whose estimate is above :data:`COST_LIMIT_CORE_HOURS`
+    unless ``accept`` (--accept-cost)."""
+    if estimate.core_hours > COST_LIMIT_CORE_HOURS and not accept:
+        raise CostError(
+            f"{shown(source)}: the study may cost {estimate.core_hours:.3g} core-hours "
+            f"({estimate.atom_steps:.3g} atom-steps), above the limit of "
+            f"{COST_LIMIT_CORE_HOURS:g}: pass --accept-cost to run it anyway, or make it "
+            "smaller (study.sizes, study.seeds, shear.velocity_m_s, shear.distance_m)")

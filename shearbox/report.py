@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+import shlex
 import warnings
 from pathlib import Path
 
@@ -53,7 +54,8 @@ def run_command(run_dir: Path) -> str | None:
     for key in ("case_file", "case_path", "case"):
         value = study.get(key)
         if isinstance(value, str):
-            return f"shearbox run {value} -o {run_dir}"
+            # quoted: the line is pasted into a shell, and a folder may have a space in it
+            return f"shearbox run {shlex.quote(value)} -o {shlex.quote(str(run_dir))}"
     return None
 
 

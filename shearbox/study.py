@@ -16,6 +16,7 @@ Rules:
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
 import fnmatch
 import hashlib
@@ -23,6 +24,8 @@ import json
 import os
 import platform
 import re
+import shlex
+import shutil
 import sys
 import time
 from concurrent.futures import TimeoutError as FutureTimeout
@@ -32,9 +35,9 @@ from pathlib import Path
 import numpy as np
 
 from shearbox import __version__ as VERSION
-from shearbox import deck, geometry, paths, runfolder, strength, units
+from shearbox import cost, deck, geometry, paths, runfolder, strength, units
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
-from shearbox.errors import ShearboxError
+from shearbox.errors import OutputError, ShearboxError, os_error_line
 from shearbox.runfolder import ErrorKind, ShearStop, StageError, StageState, Status
 from shearbox.runner import RunError, RunInterrupted, run_deck, engine_version
 
@@ -106,29 +109,87 @@ def manifest(case: Case, record: runfolder.TestRecord | None,
 
 
 # --------------------------------------------------------------------------- build
-def build(case: Case, out_dir: Path) -> Path:
-    """Write the run folder of a study (decks, resolved case, manifests). Building again
-    into a folder of the same study rewrites the decks and keeps every result; a folder
-    of another study is refused."""
+def _folders_and_files(case: Case, out_dir: Path) -> tuple[list[Path], list[Path]]:
+    """The folders a build creates and the records it writes in them."""
+    folders = [out_dir / "specimens", out_dir / "tests"]
+    files = [out_dir / runfolder.CASE_FILE, out_dir / runfolder.STUDY_FILE]
+    for spec in case.specimens():
+        folder = out_dir / "specimens" / spec.specimen_id
+        folders.append(folder)
+        files += [folder / name for name in ("in.pack", "initial.data", runfolder.MANIFEST_FILE,
+                                             runfolder.STATUS_FILE)]
+    for test in case.tests():
+        folder = out_dir / "tests" / test.test_id
+        folders.append(folder)
+        files += [folder / name for name in ("in.compact", "in.shear", runfolder.TEST_FILE,
+                                             runfolder.MANIFEST_FILE, runfolder.STATUS_FILE)]
+    return folders, files
+
+
+def check_output_folder(case: Case, out_dir: Path) -> None:
+    """Everything :func:`build` can know about its folder before it writes anything: the
+    folder is a folder (or does not exist yet) of no other study, nothing stands where a
+    folder or record of the study must go, and the nearest existing folder can be written.
+    One line (StudyError) naming the path and what to do otherwise."""
     out_dir = Path(out_dir)
+    quoted = shlex.quote(str(out_dir))
+    if out_dir.exists() and not out_dir.is_dir():
+        raise StudyError(f"{quoted} is a file, not a folder: give -o a new folder or a run "
+                         "folder of this study")
     if runfolder.is_run_folder(out_dir):
         old = runfolder.read_study(out_dir)
         if old.case_sha256 not in case.accepted_digests():
-            raise StudyError(f"{out_dir} holds another study (case hash differs): "
+            raise StudyError(f"{quoted} holds another study (case hash differs): "
                              "use a new output folder")
-    out_dir.mkdir(parents=True, exist_ok=True)
+    folders, files = _folders_and_files(case, out_dir)
+    for folder in folders:
+        if folder.exists() and not folder.is_dir():
+            raise StudyError(f"{shlex.quote(str(folder))} is a file where the study's folder "
+                             "must go: move it away or choose another -o")
+    for path in files:
+        if path.is_dir():
+            raise StudyError(f"{shlex.quote(str(path))} is a folder where the study writes a "
+                             "file: move it away or choose another -o")
+    paths.check_writable(out_dir)
+
+
+def build(case: Case, out_dir: Path) -> Path:
+    """Write the run folder of a study (decks, resolved case, manifests). Building again
+    into a folder of the same study rewrites the decks and keeps every result; a folder
+    of another study is refused.
+
+    Everything that can be checked is checked before the first write
+    (:func:`check_output_folder`; the case itself was checked when it was read), so a
+    refused build leaves the folder as it was. The study's records (case.json, then
+    study.json, which makes the folder a run folder) are written last: a build that fails
+    half-way (a full disk) leaves no folder that a corrected case is refused from as
+    "another study". A failed write is one line naming the path (OutputError)."""
+    out_dir = Path(out_dir)
+    check_output_folder(case, out_dir)
     try:
         engine_line = engine_version(engine_arguments(case).get("engine"))
     except FileNotFoundError:   # LIGGGHTS absent: the decks can still be built
         engine_line = None
-    runfolder.write_case(out_dir, case.to_dict())
-    runfolder.write_study(out_dir, {
-        "name": case.model.study.name, "case_file": case.source, "case_sha256": case.digest(),
-        "specimens": [s.specimen_id for s in case.specimens()],
-        "tests": [{"test_id": t.test_id, "specimen_id": t.specimen.specimen_id, "law": t.law,
-                   "sigma_pa": t.sigma_pa} for t in case.tests()],
-        "warnings": list(case.warnings),
-    })
+    # the first folder of out_dir's path that this build creates: a build that fails in
+    # spite of the checks (a full disk, a specimen the random cloud cannot place) takes it
+    # away again, so that a new folder is left as it was: absent
+    created = out_dir
+    while not created.parent.exists() and created.parent != created:
+        created = created.parent
+    created = None if created.exists() else created
+    try:
+        _write_run_folder(case, out_dir, engine_line)
+    except BaseException as error:
+        if created is not None:
+            shutil.rmtree(created, ignore_errors=True)
+        if isinstance(error, OSError) and not isinstance(error, ShearboxError):
+            raise OutputError(os_error_line(error, out_dir, "cannot write")) from None
+        raise
+    return out_dir
+
+
+def _write_run_folder(case: Case, out_dir: Path, engine_line: str | None) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
     for spec in case.specimens():
         folder = out_dir / "specimens" / spec.specimen_id
         folder.mkdir(parents=True, exist_ok=True)
@@ -149,7 +210,14 @@ def build(case: Case, out_dir: Path) -> Path:
         runfolder.write_test_keeping_split(folder, record)
         runfolder.write_manifest(folder, manifest(case, record, engine_line))
         runfolder.ensure_status(folder, TEST_STAGES)
-    return out_dir
+    runfolder.write_case(out_dir, case.to_dict())
+    runfolder.write_study(out_dir, {
+        "name": case.model.study.name, "case_file": case.source, "case_sha256": case.digest(),
+        "specimens": [s.specimen_id for s in case.specimens()],
+        "tests": [{"test_id": t.test_id, "specimen_id": t.specimen.specimen_id, "law": t.law,
+                   "sigma_pa": t.sigma_pa} for t in case.tests()],
+        "warnings": list(case.warnings),
+    })
 
 
 def load_run_folder(out_dir: Path) -> Case:
@@ -159,7 +227,11 @@ def load_run_folder(out_dir: Path) -> Case:
     except FileNotFoundError as error:
         raise StudyError(str(error)) from None
     study = runfolder.read_study(out_dir)
-    return case_from_dict(data, study.case_file or str(out_dir / runfolder.CASE_FILE))
+    # checked as what it is, the folder's case.json (a message naming the case file it was
+    # once built from would send the user to a file that may have changed since); the
+    # Case keeps that file as its source, which the decks and manifests name
+    case = case_from_dict(data, str(out_dir / runfolder.CASE_FILE))
+    return dataclasses.replace(case, source=study.case_file) if study.case_file else case
 
 
 # --------------------------------------------------------------------------- stages
@@ -267,6 +339,16 @@ def _pour_recipe(case: Case, spec: SpecimenSpec) -> dict:
     the version and the case file's name, which name where a deck came from)."""
     return {key: value for key, value in deck.pack_context(case, spec).items()
             if key not in ("version", "source")}
+
+
+def check_specimen_source(source_dir: Path) -> None:
+    """Refuse (StudyError, one line) a --specimens-from folder that is no run folder with
+    specimens, before the command builds anything."""
+    source_dir = Path(source_dir)
+    if not (source_dir / "specimens").is_dir():
+        raise StudyError(f"--specimens-from {shlex.quote(str(source_dir))} is not a run folder "
+                         "with specimens: name a folder that `shearbox run` packed specimens in")
+    load_run_folder(source_dir)
 
 
 def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:
@@ -585,8 +667,20 @@ def run_study(case: Case, out_dir: Path, jobs: int = 1, np_ranks: int = 1,
     return local.run_study(case, out_dir, jobs, np_ranks, progress, log, patterns)
 
 
-def resolve(source: Path, out_dir: Path | None, engine: str | None = None) -> tuple[Case, Path]:
-    """A case file (built into out_dir, default runs/<study name>) or a run folder.
+@dataclass(frozen=True)
+class Target:
+    """What a command was asked to run, read and checked, before anything is written: the
+    case, its run folder, and whether that is a folder built before (else the case comes
+    from a case file and is built)."""
+
+    case: Case
+    out_dir: Path
+    built: bool
+
+
+def target(source: Path, out_dir: Path | None, engine: str | None = None) -> Target:
+    """A case file (to be built into out_dir, default runs/<study name>) or a run folder,
+    read and checked; nothing is written.
 
     ``engine`` (--engine) runs a case file on another engine than its ``[engine]`` table
     names; its default folder is then runs/<study name>-<engine>, beside the other
@@ -594,20 +688,43 @@ def resolve(source: Path, out_dir: Path | None, engine: str | None = None) -> tu
     source = Path(source)
     if source.is_dir():
         if out_dir is not None and Path(out_dir).resolve() != source.resolve():
-            raise StudyError(f"-o {out_dir} given with a run folder {source}: run the folder itself")
+            raise StudyError(f"-o {shlex.quote(str(out_dir))} given with a run folder "
+                             f"{shlex.quote(str(source))}: run the folder itself")
         case = load_run_folder(source)
         if engine is not None and engine != case.model.engine.name:
             raise StudyError(f"--engine {engine} given with the run folder {source}, built for "
                              f"{case.model.engine.name}: run the case file with --engine "
                              "into a new folder")
-        return case, source
+        return Target(case, source, built=True)
     case = load_case(source, engine=engine)
     default_name = case.model.study.name
     if engine is not None and engine != named_engine(source):
         default_name = f"{default_name}-{engine}"
-    target = Path(out_dir) if out_dir is not None else Path("runs") / default_name
-    build(case, target)
-    return case, target
+    out = Path(out_dir) if out_dir is not None else Path("runs") / default_name
+    check_output_folder(case, out)
+    return Target(case, out, built=False)
+
+
+def prepare(found: Target, accept_cost: bool = False, log=print) -> None:
+    """Build a case file's target after its cost is estimated (``log`` gets the line) and
+    found within the limit or accepted (cost.CostError otherwise, nothing written); a run
+    folder was built and accepted before."""
+    if found.built:
+        return
+    estimate = cost.study_estimate(found.case)
+    log(estimate.line())
+    cost.check_cost(estimate, found.case.source, accept_cost)
+    build(found.case, found.out_dir)
+
+
+def resolve(source: Path, out_dir: Path | None, engine: str | None = None,
+            accept_cost: bool = False, log=print) -> tuple[Case, Path]:
+    """:func:`target`, then :func:`prepare`: a case file built (within the cost limit, or
+    accepted) or a run folder, and its folder."""
+    found = target(source, out_dir, engine)
+    prepare(found, accept_cost, log)
+    return found.case, found.out_dir
+
 
 def named_engine(source: Path) -> str:
     """The engine a case file or run folder names ("lammps" unless its [engine] table says

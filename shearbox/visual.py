@@ -22,6 +22,7 @@ from __future__ import annotations
 import io
 import math
 import re
+import shlex
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,7 +75,8 @@ def no_frames_message(test_dir: Path) -> str:
     return (f"test {test_id} has no visual frames ({test_dir / VISUAL_DIR}/ is empty or "
             f"missing): its case did not ask for them; add visual_tests = [\"{test_id}\"] to "
             f"the [output] table of the case file and shear it again into a new folder, e.g. "
-            f"`shearbox run CASE.toml -o NEW_DIR --tests {test_id} --specimens-from {run_dir}`")
+            f"`shearbox run CASE.toml -o NEW_DIR --tests {shlex.quote(test_id)} "
+            f"--specimens-from {shlex.quote(str(run_dir))}`")
 
 
 def read_dump(path: Path) -> tuple[int, pd.DataFrame] | None:

@@ -53,6 +53,9 @@ def main(args: argparse.Namespace) -> int:
 
     if not 0 < args.level < 1:
         raise compare.CompareError(f"--level {args.level}: must lie in (0, 1)")
+    if args.output is not None and args.output.exists() and not args.output.is_dir():
+        raise compare.CompareError(f"-o {args.output} is a file, not a folder: give -o the "
+                                   "folder to write the comparison's tables into")
     pooled = compare.pool(args.run_dirs, args.compare, laws=args.laws)
     found = compare.compare(pooled, value=args.strength, admit=args.admit, level=args.level)
     names = ", ".join(str(d) for d in args.run_dirs)

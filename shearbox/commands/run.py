@@ -6,6 +6,7 @@ stage that is not done (shearbox.executors.slurm) and return."""
 from __future__ import annotations
 
 import argparse
+import shlex
 from pathlib import Path
 
 
@@ -38,6 +39,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="run a case file on this engine instead of the one its [engine] "
                              "table names (default folder runs/<study name>-<engine>)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
+    from shearbox.commands.build import add_accept_cost
+    add_accept_cost(parser)
     parser.add_argument("--tests", nargs="+", metavar="GLOB", default=None,
                         help="run only the tests whose id matches (e.g. 'n2000-*'), and the "
                              "specimens they need")
@@ -52,11 +55,10 @@ def main(args: argparse.Namespace) -> int:
     import warnings
 
     from shearbox.case import TimeStepWarning
-    from shearbox.errors import MissingFileError, UserError
+    from shearbox.errors import UserError
     from shearbox.executors.local import default_jobs, run_study
-    from shearbox.study import adopt_specimens, named_engine, resolve
-
-    from shearbox.paths import engine_path
+    from shearbox.paths import lammps_engine
+    from shearbox.study import adopt_specimens, check_specimen_source, prepare, target
 
     if args.jobs is None:
         args.jobs = default_jobs(args.np)
@@ -70,16 +72,20 @@ def main(args: argparse.Namespace) -> int:
         settings = slurm.load_settings(args.slurm_settings, partition=args.partition,
                                        account=args.account, time=args.time,
                                        setup=args.slurm_setup, sbatch_args=args.sbatch_arg)
-    if (args.engine or named_engine(args.source)) == "liggghts":   # [engine] or --engine
-        from shearbox import liggghts
-        engine = liggghts.executable()
-    else:
-        engine = engine_path()   # MissingFileError (one line) before anything is built
-    if not engine.exists():
-        raise MissingFileError(f"LAMMPS engine not found: {engine} (run `make setup` or set $SHEARBOX_LMP)")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", TimeStepWarning)
-        case, out = resolve(args.source, args.output, engine=args.engine)
+        found = target(args.source, args.output, engine=args.engine)   # nothing written
+    case, out = found.case, found.out_dir
+    # the engine of the case (or run folder) is checked before anything is built: missing,
+    # a folder or not executable is one line naming it
+    if case.model.engine.name == "liggghts":
+        from shearbox import liggghts
+        liggghts.checked_executable()
+    else:
+        lammps_engine()
+    for source in args.specimens_from:     # refused before anything is built
+        check_specimen_source(source)
+    prepare(found, accept_cost=args.accept_cost, log=print)
     for text in case.warnings:
         print(f"warning: {text}")
     for source in args.specimens_from:
@@ -100,7 +106,7 @@ def main(args: argparse.Namespace) -> int:
                              patterns=args.tests, pack_np=args.pack_np)
     except KeyboardInterrupt:
         print(f"interrupted after {time.monotonic() - start:.0f} s: finished stages are kept in "
-              f"{out}; run `shearbox run {out}` to continue")
+              f"{out}; run `shearbox run {shlex.quote(str(out))}` to continue")
         return 130
     failed = [o for o in outcomes if not o.ok]
     print(f"{len(outcomes) - len(failed)} of {len(outcomes)} specimen(s)/test(s) ok in "
@@ -126,5 +132,6 @@ def _submit(case, out, settings, args) -> int:
         print(f"nothing to submit: every stage of {out} is done")
     elif new:
         print(f"submitted {len(new)} job(s) for {out}: {' '.join(s.job_id for s in new)}")
-    print(f"follow with `shearbox status {out} --watch`; cancel with `shearbox cancel {out}`")
+    quoted = shlex.quote(str(out))
+    print(f"follow with `shearbox status {quoted} --watch`; cancel with `shearbox cancel {quoted}`")
     return 0

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import shlex
 from pathlib import Path
 
 
@@ -26,6 +27,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--specimens-from", type=Path, default=None,
                         help="a run folder whose packed specimens the shared packing takes "
                              "over where they are the base case's")
+    from shearbox.commands.build import add_accept_cost
+    add_accept_cost(parser)
 
 
 def _fmt(value, spec: str) -> str:
@@ -55,8 +58,38 @@ def main(args: argparse.Namespace) -> int:
                   + (f"  # {variant.note}" if variant.note else ""))
         return 0
     out = args.output or Path("runs") / args.sweep_file.stem
+    if out.exists() and not out.is_dir():
+        raise UserError(f"-o {shlex.quote(str(out))} is a file, not a folder: give the sweep "
+                        "a folder (new, or one it wrote before)")
     chosen = [v for v in found.variants if not args.only or v.name in args.only]
     if not args.report:
+        # the cost of every variant to be run, before anything is written (a finished
+        # variant costs nothing when run again, but its estimate cannot know that)
+        from shearbox import cost
+        estimates = [cost.study_estimate(sweep.variant_case(found.base, v)) for v in chosen]
+        hours = sum(e.core_hours for e in estimates)
+        print(f"estimated cost: at most {hours:.3g} core-hours for {len(chosen)} variant(s) "
+              f"(each as `shearbox build` estimates it); limit {cost.COST_LIMIT_CORE_HOURS:g} "
+              "core-hours")
+        # refused before anything is built: a folder that cannot be written, a
+        # --specimens-from that is no run folder, an engine that is missing or no program
+        from shearbox import paths
+        paths.check_writable(out)
+        if args.specimens_from is not None:
+            from shearbox.study import check_specimen_source
+            check_specimen_source(args.specimens_from)
+        for engine in sorted({sweep.variant_case(found.base, v).model.engine.name
+                              for v in chosen}):
+            if engine == "liggghts":
+                from shearbox import liggghts
+                liggghts.checked_executable()
+            else:
+                paths.lammps_engine()
+        if hours > cost.COST_LIMIT_CORE_HOURS and not args.accept_cost:
+            raise cost.CostError(
+                f"{args.sweep_file}: the sweep may cost {hours:.3g} core-hours, above the "
+                f"limit of {cost.COST_LIMIT_CORE_HOURS:g}: pass --accept-cost to run it anyway, "
+                "or run fewer variants (--only)")
         sweep.run_sweep(found.base, chosen, out, jobs=args.jobs,
                         share_packing=found.share_packing, write_table=False,
                         specimens_from=args.specimens_from, common=found.common)

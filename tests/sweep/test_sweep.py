@@ -78,7 +78,9 @@ def test_packing_key_ignores_what_the_packing_does_not_use():
     a = sweep.variant_case(QUICK, sweep.Variant("a"))
     b = sweep.variant_case(QUICK, sweep.Variant("b", {"shear.velocity_m_s": 0.001,
                                                       "time.dt_s": 1e-6}))
-    c = sweep.variant_case(QUICK, sweep.Variant("c", {"contact.kn_n_per_m": 1e7}))
+    # ks follows kn down: a tangential spring stiffer than the normal one is refused
+    c = sweep.variant_case(QUICK, sweep.Variant("c", {"contact.kn_n_per_m": 1e7,
+                                                      "contact.ks_n_per_m": 2.5e6}))
     assert sweep.packing_key(a) == sweep.packing_key(b)   # packing.dt_s is set in quick
     assert sweep.packing_key(a) != sweep.packing_key(c)
     # the distance law's options do not change a spring packing
