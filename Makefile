@@ -22,7 +22,7 @@ DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ mak
 # installed without their recommendations (liggghts recommends ParaView: ~170 packages)
 DEBIAN_PACKAGES_BARE := liggghts
 
-.PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019 docs-maru2019-cs docs-engines clean
+.PHONY: setup system-deps engine venv demo test bench docs-quick docs-maru2019-cs docs-engines clean
 
 setup: system-deps engine venv
 
@@ -75,27 +75,8 @@ docs-quick: setup
 	$(VENV)/bin/shearbox report $(QUICK_DOCS) --run-command "make docs-quick  # = shearbox run cases/quick.toml -o $(QUICK_DOCS) --jobs 1"
 	rm -rf docs/quick && mkdir -p docs/quick && cp $(QUICK_DOCS)/report.md $(QUICK_DOCS)/*.png docs/quick/
 
-# docs/results/: the paper's study (docs/results/maru2019_3mm.md; several hours of one core
-# on this machine; resumable: a finished test is never rerun). The first two cases pack
-# the seed-1 specimens; the others take them over where their packing is the same.
-MARU_CASES := maru2019_fast maru2019_fast_n2000 maru2019_fast_hertz maru2019_fast_hertz_n2000 \
-              maru2019_fast_reduced maru2019_seeds maru2019_seeds_v5 maru2019_seed4 maru2019_seed4_v5 \
-              maru2019_seeds_v30 maru2019_seeds56_v5 maru2019_seeds56_v30 maru2019_seed1_v2p5
-# the run folders that pack specimens the later cases take over
-MARU_PACKERS := maru2019_fast maru2019_fast_n2000 maru2019_seeds maru2019_seed4 maru2019_seeds56_v5
-docs-maru2019: setup
-	for c in $(MARU_CASES); do \
-	  specimens=""; for s in $(MARU_PACKERS); do \
-	    [ -d runs/$$s/specimens ] && specimens="$$specimens --specimens-from runs/$$s"; done; \
-	  $(VENV)/bin/shearbox run cases/$$c.toml -o runs/$$c --jobs 1 $$specimens && \
-	  $(VENV)/bin/shearbox analyze runs/$$c && \
-	  $(VENV)/bin/shearbox report runs/$$c && \
-	  rm -rf docs/results/$$c && mkdir -p docs/results/$$c && \
-	  cp runs/$$c/report.md runs/$$c/*.png runs/$$c/results.csv runs/$$c/phi.csv docs/results/$$c/ || exit 1; \
-	done
-
-# docs/results/maru2019.md: the study redone to the critical state (issue 11 §4; about half
-# an hour of one core a test, resumable). The Hertz/Mindlin and smooth-wall cases take the
+# docs/results/maru2019.md: the study redone to the critical state (about half an hour
+# of one core a test, resumable). The Hertz/Mindlin and smooth-wall cases take the
 # specimens of maru2019_cs over; each folder's report goes to docs/results/<case>/, the
 # page's figures and tables to docs/results/maru2019_figures/.
 # The size cases (the paper's 2000 discs, the count series with the box scaled) pack their
@@ -114,7 +95,7 @@ docs-maru2019-cs: setup
 	$(VENV)/bin/python bench/maru2019_page.py $(addprefix runs/,$(CS_CASES)) -o docs/results/maru2019_figures \
 	  --sizes $(addprefix runs/,$(SIZE_CASES))
 
-# docs/results/engines/: the cross-engine check (issue 13, docs/engines.md): specimens 1-2 of
+# docs/results/engines/: the cross-engine check (docs/engines.md): specimens 1-2 of
 # maru2019_cs (run that first) at 200 and 400 kPa on LIGGGHTS and on LAMMPS's built-in
 # spring, and LAMMPS's Hertz/Mindlin on specimen 2 (resumable; about half an hour a test)
 ENGINE_CASES := maru2019_cs_liggghts maru2019_cs_hertz_liggghts maru2019_cs_builtin
