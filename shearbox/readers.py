@@ -266,6 +266,9 @@ class TestOutput:
 def find_test_folders(run_dir: str | Path) -> list[Path]:
     """The test folders of a run folder, sorted; an error when there are none."""
     run_dir = Path(run_dir)
+    if run_dir.exists() and not run_dir.is_dir():
+        raise RunFolderError(f"{run_dir} is a file, not a run folder: give the folder "
+                             "`shearbox run` or `build` wrote")
     if not run_dir.is_dir():
         raise MissingFileError(f"{run_dir}: run folder not found")
     tests_dir = run_dir / "tests"

@@ -82,6 +82,13 @@ def test_sweep_given_a_folder_is_one_line(tmp_path, capsys):
     assert "is a folder, not a sweep file" in one_line(capsys, "sweep")
 
 
+def test_analyze_given_a_file_is_one_line_saying_so(tmp_path, capsys):
+    path = tmp_path / "results.csv"
+    path.write_text("x\n")
+    assert cli.main(["analyze", str(path)]) == 2
+    assert f"{path} is a file, not a run folder" in one_line(capsys, "analyze")
+
+
 def test_build_given_a_folder_that_is_no_run_folder_is_one_line(tmp_path, capsys):
     assert cli.main(["build", str(tmp_path)]) == 2
     assert "is a folder" in one_line(capsys, "build")
