@@ -121,10 +121,8 @@ def read_series(path: str | Path, required: tuple[str, ...] = REQUIRED_SERIES_CO
         back = np.flatnonzero(np.diff(column) <= 0)
         if len(back):
             i = int(back[0]) + 1
-            raise RunFolderError(
-                f"{path}: line {int(lines_of[i])}: {order} {column[i]:g} does not follow "
-                f"{column[i - 1]:g} on line {int(lines_of[i - 1])} (rows repeated or out of "
-                "order): the series is damaged; rerun the stage, or restore the file")
+            raise runfolder.damaged_series(path, column[i], column[i - 1], order,
+                                           where=f"line {int(lines_of[i])}: ")
     return Series(frame=frame, path=path, truncated=bool(problems), problems=problems)
 
 

@@ -215,3 +215,17 @@ def test_a_damaged_record_is_refused_in_one_line(tmp_path, data):
             read(folder)
         except ShearboxError as error:
             _one_line_naming(error, folder / name)
+
+
+def test_raw_records_whose_steps_repeat_are_refused_as_the_tidy_series_is(tmp_path):
+    """One rule and one message for the engine's records and the series read back."""
+    from shearbox import deck
+
+    def row(step):
+        return " ".join(str(step) if name == "step" else "1.0" for name in deck.RAW_COLUMNS)
+
+    raw = tmp_path / "shear.raw"
+    raw.write_text("\n".join(row(s) for s in (0, 10, 20, 10)) + "\n")
+    with pytest.raises(runfolder.RunFolderError, match="damaged series: step 10 after step 20"):
+        runfolder.raw_to_series(raw, {"width_m": 0.2, "thickness_m": 0.01},
+                                sliding_available=True)
