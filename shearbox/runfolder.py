@@ -781,6 +781,16 @@ def sliding_source(folder: str | Path, record: TestRecord, stage: str) -> bool |
     return laws.law(record.law).pair_output
 
 
+def damaged_series(path: Path, value: float, previous: float, column: str = "step",
+                   where: str = "") -> RunFolderError:
+    """The one error of a series whose ``column`` does not increase (a step written twice,
+    rows copied or out of order), for the raw records and the tidy series alike; ``where``
+    names the line ("line 503: ")."""
+    return RunFolderError(f"{path}: {where}damaged series: {column} {value:g} after "
+                          f"{column} {previous:g} (a step repeated or out of order); rerun "
+                          "the stage, or restore the file")
+
+
 def raw_to_series(raw_path: Path, test: TestRecord | dict,
                   sliding_available: bool | dict[int, float]) -> tuple[list[list[float]], int]:
     """Rows of the tidy series from a ``fix print`` file; lines cut short (a killed run)
@@ -807,9 +817,7 @@ def raw_to_series(raw_path: Path, test: TestRecord | dict,
             dropped += 1
             continue
         if rows and int(v["step"]) <= rows[-1][0]:
-            raise RunFolderError(
-                f"{raw_path}: damaged series: step {int(v['step'])} after step {rows[-1][0]} "
-                "(a step repeated or out of order); rerun the stage")
+            raise damaged_series(raw_path, int(v["step"]), rows[-1][0])
         if isinstance(sliding_available, dict):
             sliding = sliding_available.get(int(v["step"]), math.nan)
         else:

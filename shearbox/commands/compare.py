@@ -60,6 +60,9 @@ def main(args: argparse.Namespace) -> int:
 
     if not 0 < args.level < 1:
         raise compare.CompareError(f"--level {args.level}: must lie in (0, 1)")
+    if args.output is not None and args.output.exists() and not args.output.is_dir():
+        raise compare.CompareError(f"-o {args.output} is a file, not a folder: give -o the "
+                                   "folder to write the comparison's tables into")
     pooled = compare.pool(args.run_dirs, args.compare, laws=args.laws)
     if not args.margin > 0:
         raise compare.CompareError(f"--margin {args.margin}: must be a positive angle in degrees")
