@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import geometry, runfolder, runner, study, sweep, units  # noqa: E402
+from shearbox import geometry, readers, runfolder, runner, study, sweep, units  # noqa: E402
 from shearbox.report import markdown_table  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -39,7 +39,7 @@ from shear_overhead import deck_lines, loop_time  # noqa: E402
 def tiled_grains(packed: Path, k: int, width_m: float, clearance_m: float) -> geometry.Atoms:
     """The grains of a packed bed repeated k times across and k times up (each tile's
     bottom resting a clearance above the tile below's highest grain top)."""
-    atoms = geometry.read_atoms(packed)
+    atoms = readers.read_atoms(packed)
     keep = atoms.type == geometry.GRAIN
     d, x, y = atoms.diameter[keep], atoms.x[keep], atoms.y[keep]
     step_y = float(np.max(y + d / 2)) + clearance_m
@@ -53,7 +53,7 @@ def tiled_grains(packed: Path, k: int, width_m: float, clearance_m: float) -> ge
 def prepare(source: Path, packed: Path, k: int, compaction_s: float, out: Path):
     """The k x k specimen's run folder, packed (tiled) and compacted; returns (case, test)."""
     base = sweep.variant_raw(source, {})
-    n1 = sum(1 for t in geometry.read_atoms(packed).type if t == geometry.GRAIN)
+    n1 = sum(1 for t in readers.read_atoms(packed).type if t == geometry.GRAIN)
     overrides = {"study.name": f"scale_k{k}", "study.sizes": [n1 * k * k], "study.seeds": [1],
                  "study.laws": ["spring"],
                  "study.normal_stresses_pa": base["study"]["normal_stresses_pa"][:1],

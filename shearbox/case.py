@@ -30,7 +30,7 @@ from typing import Annotated, Any, Literal
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
                       model_validator)
 
-from shearbox import cost, laws, paths, units
+from shearbox import laws, particles, paths, units
 from shearbox.errors import MissingFileError, ShearboxError
 from shearbox.untrusted import control_characters, shown
 from shearbox.laws import LAW_ORDER, MASS_OPTIONS, tangent_stiffness
@@ -415,6 +415,20 @@ class Case:
     def packing_dt_s(self) -> float:
         return self.model.packing.dt_s or self.model.time.dt_s
 
+    def packed_height_m(self, n_grains: int,
+                        area_fraction: float = particles.PACKED_AREA_FRACTION) -> float:
+        """Height of a specimen of ``n_grains`` packed to ``area_fraction`` in this box
+        (the estimate used where the packed specimen is not at hand: the cost, the checks)."""
+        p = self.model.particles
+        return particles.packed_height_m(n_grains, self.model.box.width_m, p.d_min_m, p.d_max_m,
+                                         area_fraction)
+
+    def wall_areal_density(self) -> float:
+        """Mass per disc area of the wall discs [kg/m^2]: each weighs wall_mass_factor
+        times the largest grain."""
+        m_wall = self.model.box.wall_mass_factor * self.grain_mass(self.model.particles.d_max_m)
+        return m_wall / units.disc_area(self.wall_disc_diameter_m)
+
     def grain_mass(self, diameter_m: float) -> float:
         p = self.model.particles
         return units.disc_mass(diameter_m, p.density_kg_m3, p.thickness_m)
@@ -491,7 +505,7 @@ def dt_figures(dt_s: float, m_min_kg: float, kn: float) -> dict[str, float]:
     """Stability figures of a time step: dt / sqrt(m_min/kn), and the duration of a
     binary contact of two smallest grains (m_eff = m_min/2), pi sqrt(m_eff/kn), in steps.
     kn: the normal stiffness in N/m (under power15 the tangent stiffness, :func:`dt_stiffness`)."""
-    ratio = cost.dt_ratio(dt_s, m_min_kg, kn)
+    ratio = particles.dt_ratio(dt_s, m_min_kg, kn)
     duration = math.pi * math.sqrt(0.5 * m_min_kg / kn)
     return {"dt_ratio": ratio, "contact_steps": duration / dt_s, "contact_duration_s": duration}
 
@@ -655,7 +669,7 @@ def _check_bounds(case: Case, raw: Any) -> None:
                f"({MAX_WIDTH_D_MAX * d_max:g} m; a unit slip?)")
     split = min(b.split_fraction, 1.0 - b.split_fraction)
     for i, n in enumerate(s.sizes):
-        height = cost.specimen_height_m(case, n)
+        height = case.packed_height_m(n)
         if split * height < d_max:
             refuse("study.sizes", n,
                    f"{n} discs make a specimen about {height:.3g} m high in the "
@@ -726,13 +740,13 @@ def _check_bounds(case: Case, raw: Any) -> None:
     stiffness = dt_stiffness(case)
     for field, dt, k in (("time.dt_s", m.time.dt_s, stiffness),
                          ("packing.dt_s", case.packing_dt_s, dt_stiffness(case, scale))):
-        ratio = cost.dt_ratio(dt, m_min, k)
+        ratio = particles.dt_ratio(dt, m_min, k)
         if ratio < MIN_DT_RATIO:
             refuse(field, dt, f"dt / sqrt(m_min / kn) = {ratio:.3g}, below {MIN_DT_RATIO:g}: "
                    f"a thousand steps and more per unit of the contact's time "
-                   f"({cost.contact_time_unit_s(m_min, k):.3g} s) buy no accuracy (a unit slip?)")
+                   f"({particles.contact_time_unit_s(m_min, k):.3g} s) buy no accuracy (a unit slip?)")
     if b.plate_mass_kg is not None:
-        height = cost.specimen_height_m(case, n_max)
+        height = case.packed_height_m(n_max)
         # the plate on the specimen: a mass on a spring of k W / h (W/d50 columns of h/d50
         # contacts); it must follow the dilation faster than the box moves one d50
         reach = d50 / (2.0 * math.pi * st.velocity_m_s)

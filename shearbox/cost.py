@@ -12,32 +12,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shearbox import geometry, laws, units
+from shearbox import geometry, laws, particles, units
+from shearbox.case import Case, dt_stiffness
 from shearbox.errors import ShearboxError
 from shearbox.untrusted import shown
 
-if TYPE_CHECKING:      # case imports this module: no import of case at run time here
-    from shearbox.case import Case
 
 
 # --------------------------------------------------------------------------- time step
-
-
-def contact_time_unit_s(m_min_kg: float, kn_n_per_m: float) -> float:
-    """sqrt(m_min / kn) [s]: the time scale of the stiffest, lightest contact, which the
-    time step is measured against (a binary contact of two smallest grains lasts
-    pi sqrt(m_min / (2 kn)))."""
-    return math.sqrt(m_min_kg / kn_n_per_m)
-
-
-def dt_ratio(dt_s: float, m_min_kg: float, kn_n_per_m: float) -> float:
-    """dt / sqrt(m_min / kn): the one formula behind every time-step check and table
-    (docs/stability.md; each law record's stable_dt_ratio in shearbox.laws holds the measured limit)."""
-    return dt_s / contact_time_unit_s(m_min_kg, kn_n_per_m)
 
 
 def disc_mass(diameter_m: float, density_kg_m3: float, thickness_m: float) -> float:
@@ -55,21 +40,20 @@ def record_dt_ratio(meta: dict) -> float:
         force = (float(meta["sigma_pa"]) * float(meta["d50_m"]) * float(meta["thickness_m"])
                  if reading == "power15" else None)
         kn = laws.tangent_stiffness(float(meta["kn_n_per_m"]), reading, force)
-        return dt_ratio(float(meta["dt_s"]), m_min, kn)
+        return particles.dt_ratio(float(meta["dt_s"]), m_min, kn)
     except (KeyError, TypeError, ValueError, ZeroDivisionError):
         return math.nan
 
 
-def case_contact_time_unit_s(case: "Case") -> float:
+def case_contact_time_unit_s(case: Case) -> float:
     """sqrt(m_min / kn) of a case, kn as its time-step checks take it
     (:func:`shearbox.case.dt_stiffness`: the tangent stiffness at the largest working
     force under power15)."""
-    from shearbox.case import dt_stiffness
     m = case.model
-    return contact_time_unit_s(case.grain_mass(m.particles.d_min_m), dt_stiffness(case))
+    return particles.contact_time_unit_s(case.grain_mass(m.particles.d_min_m), dt_stiffness(case))
 
 
-def case_dt_ratio(case: "Case", dt_s: float | None = None) -> float:
+def case_dt_ratio(case: Case, dt_s: float | None = None) -> float:
     """dt / sqrt(m_min / kn) of a case (its own time step unless ``dt_s`` is given)."""
     dt = case.model.time.dt_s if dt_s is None else dt_s
     return dt / case_contact_time_unit_s(case)
@@ -77,32 +61,15 @@ def case_dt_ratio(case: "Case", dt_s: float | None = None) -> float:
 
 # --------------------------------------------------------------------------- atoms
 
-#: area fraction assumed for a packed specimen's height when none is given (the shipped
-#: full-size specimens pack to about 0.75: n1500-s1 of maru2019_cs is 0.0731 m high). Only
-#: the split height depends on it, and the atom count only where the specimen is too tall
-#: for the box (2000 discs in the 10 cm box: 2629 estimated, 2625 assembled)
-PACKED_AREA_FRACTION = 0.75
-
-
-def specimen_height_m(case: "Case", n_grains: int,
-                      area_fraction: float = PACKED_AREA_FRACTION) -> float:
-    """Height of a packed specimen of ``n_grains`` in the case's box: the grains' mean
-    area (uniform diameters: E[d²] = (a² + ab + b²)/3) over the width and the area
-    fraction."""
-    p, width = case.model.particles, case.model.box.width_m
-    mean_d2 = (p.d_min_m ** 2 + p.d_min_m * p.d_max_m + p.d_max_m ** 2) / 3
-    return n_grains * math.pi * mean_d2 / 4 / (width * area_fraction)
-
-
-def box_atoms(case: "Case", n_grains: int, height_m: float | None = None) -> int:
+def box_atoms(case: Case, n_grains: int, height_m: float | None = None) -> int:
     """Atoms of the assembled shear box (grains + wall discs + plate), counted by the
     function that builds it (geometry.assemble_shear_box) around a stand-in specimen.
 
     The wall count depends on the specimen only through its height (where the specimen
     reaches higher than the box leaves room for, the walls are raised); ``height_m``
-    defaults to :func:`specimen_height_m`."""
+    defaults to Case.packed_height_m."""
     m = case.model
-    top = specimen_height_m(case, n_grains) if height_m is None else height_m
+    top = case.packed_height_m(n_grains) if height_m is None else height_m
     d = m.particles.d_max_m
     stand_in = geometry.Atoms(type=np.array([geometry.GRAIN]), diameter=np.array([d]),
                               x=np.array([0.5 * m.box.width_m]), y=np.array([top - d / 2]))
@@ -144,7 +111,7 @@ def test_cost(atoms: int, dt_s: float, velocity_m_s: float, shear_m: float,
     return TestCost(atoms, dt_s, compaction_s / dt_s, shear_m / (velocity_m_s * dt_s))
 
 
-def study_atom_steps(case: "Case", dt_s: float | None = None,
+def study_atom_steps(case: Case, dt_s: float | None = None,
                      velocity_m_s: float | None = None, shear_m: float | None = None,
                      compaction_s: float | None = None) -> float:
     """Atom-steps of every test of a case (every law, size, seed and load) under its own
@@ -210,18 +177,18 @@ class StudyEstimate:
                 f"atom-steps/s per core); limit {COST_LIMIT_CORE_HOURS:g} core-hours")
 
 
-def pack_atoms(case: "Case", n_grains: int) -> int:
+def pack_atoms(case: Case, n_grains: int) -> int:
     """Atoms of a pour: the grains and the container around their initial cloud (of
     packing.fill_fraction, as shearbox.deck builds it)."""
     m = case.model
     p = m.particles
-    cloud = specimen_height_m(case, n_grains, m.packing.fill_fraction)
+    cloud = case.packed_height_m(n_grains, m.packing.fill_fraction)
     walls = geometry.packing_container(m.box.width_m, cloud + 2 * p.d_max_m,
                                        case.wall_disc_diameter_m)
     return n_grains + len(walls)
 
 
-def study_estimate(case: "Case") -> StudyEstimate:
+def study_estimate(case: Case) -> StudyEstimate:
     """The estimate of a whole study (:class:`StudyEstimate`), from its case alone: nothing
     is written or run."""
     m = case.model

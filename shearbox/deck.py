@@ -21,14 +21,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from shearbox import __version__ as VERSION
-from shearbox import diagnostics, geometry, laws, units
+from shearbox import geometry, laws, rawfiles, liggghts, units
 from shearbox.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec
 from shearbox.laws import ContactSpec, pair_commands
 from shearbox.templating import environment, num  # noqa: F401 (num: part of this API)
 from shearbox.untrusted import control_characters, shown
 
-RAW_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "fy_plate_n",
-               "fy_bottom_n", "plate_y_m", "ke_j", "contacts", "sliding_fraction")
 
 WALL_TYPES = (geometry.LOWER, geometry.UPPER, geometry.PLATE)
 
@@ -86,12 +84,6 @@ def mean_grain_mass(case: Case) -> float:
 def ke_scale(case: Case, n: int, gravity: float) -> float:
     """N m50 g d50: the energy scale of the settling criteria (m50: mass of a d50 grain)."""
     return n * case.grain_mass(case.d50_m) * gravity * case.d50_m
-
-
-def wall_areal_density(case: Case) -> float:
-    """Wall discs weigh wall_mass_factor times the largest grain."""
-    m_wall = case.model.box.wall_mass_factor * case.grain_mass(case.model.particles.d_max_m)
-    return m_wall / units.disc_area(case.wall_disc_diameter_m)
 
 
 def contact_spec(case: Case, law: str, damping: float, working_force_n: float | None) -> ContactSpec:
@@ -174,7 +166,7 @@ def _common(case: Case, spec: ContactSpec, dt: float, n: int, gravity: float) ->
         "version": VERSION, "source": case.source,
         "thickness": m.particles.thickness_m,
         "grain_areal_density": units.areal_density(m.particles.density_kg_m3, m.particles.thickness_m),
-        "wall_areal_density": wall_areal_density(case),
+        "wall_areal_density": case.wall_areal_density(),
         "law": spec.law, "law_note": spec.record.note, "pair_lines": pair_lines,
         "gran_distance": spec.record.gran_distance, "pair_output": spec.record.pair_output,
         "skin": 0.1 * m.particles.d_max_m, "exclude_pairs": exclude, "dt": dt,
@@ -223,7 +215,7 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
         "plate_areal_density": case.plate_mass_kg / n_plate / units.disc_area(d_w), "load_per_disc": -load / n_plate,
         "bottom_x0": width / 2,   # the bottom row is symmetric about x = W/2 (geometry.row)
         "record_every": m.output.record_every_steps,
-        "raw_columns": RAW_COLUMNS,
+        "raw_columns": rawfiles.RAW_COLUMNS,
     })
     if stage == "compact":
         c = m.compaction
@@ -249,12 +241,12 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
             "title": f"shearbox shear of test {test.test_id}",
             "data_in": "compacted.data",
             # the shear in segments, one process each, the stop rule checked between them
-            # (run_shear): each segment writes its outputs afresh (SEGMENT_FILES)
-            "restart_in": "compacted.restart", "segment_restart": SEGMENT_RESTART,
+            # (run_shear): each segment writes its outputs afresh (rawfiles.SEGMENT_FILES)
+            "restart_in": "compacted.restart", "segment_restart": rawfiles.SEGMENT_RESTART,
             "first_segment_end": plan.segment_ends()[0],
             "check_stop": s.stop == "critical_state",
             "data_out": "sheared.data.part" if m.output.keep_final_data else "",
-            "raw_file": SEGMENT_FILES["shear.raw"], "series_csv": "shear.csv",
+            "raw_file": rawfiles.SEGMENT_FILES["shear.raw"], "series_csv": "shear.csv",
             "print_mode": "file",
             "velocity": s.velocity_m_s, "shear_distance": s.distance_m,
             "segment_steps": plan.segment_steps, "max_steps": plan.max_steps,
@@ -269,8 +261,8 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
     return ctx
 
 
-def diagnostics_context(max_steps: int, windows: int = diagnostics.WINDOWS,
-                        steps: int = diagnostics.WINDOW_STEPS) -> dict:
+def diagnostics_context(max_steps: int, windows: int = rawfiles.WINDOWS,
+                        steps: int = rawfiles.WINDOW_STEPS) -> dict:
     """The numbers of templates/diagnostics.lmp.j2: ``steps`` consecutive steps of every
     pair dumped at ``windows`` evenly spaced points of a shear of ``max_steps`` (read back
     by shearbox.diagnostics, docs/stability.md). A window starts every ``diag_period`` steps;
@@ -279,7 +271,7 @@ def diagnostics_context(max_steps: int, windows: int = diagnostics.WINDOWS,
     period = max(steps + 1, max_steps // (windows + 1))
     return {"diag_period": period, "diag_steps": steps, "diag_windows": windows,
             "diag_last_in_window": steps - 1, "diag_beyond_run": 2 * max_steps + 1,
-            "diag_file": SEGMENT_FILES[diagnostics.DIAG_FILE]}
+            "diag_file": rawfiles.SEGMENT_FILES[rawfiles.DIAG_FILE]}
 
 
 VISUAL_DIR = "visual"    # tests/<id>/visual/: atoms.<step>.dump, contacts.<step>.dump
@@ -317,13 +309,6 @@ def shear_context(case: Case, test: TestSpec) -> dict:
     return _test_context(case, test, "shear")
 
 
-#: what one shear segment writes afresh -> the test's file that run_shear appends it to once
-#: the segment has finished (so that a killed segment leaves nothing half-appended)
-SEGMENT_FILES = {"shear.raw": "shear.segment.raw",
-                 diagnostics.DIAG_FILE: "diag.segment.local",
-                 "contacts_shear.local": "contacts_shear.segment.local"}
-#: the restart a segment ends with (run_shear renames it to shear.restart.<step>)
-SEGMENT_RESTART = "shear.restart.part"
 
 
 @dataclass(frozen=True)
@@ -367,7 +352,6 @@ def _engine_render(case: Case, template: str, context: dict, spec, stage: str) -
     (shearbox.liggghts.adapt_context; ``spec`` gives the stage's ContactSpec)."""
     if case.model.engine.name == "lammps":
         return render(template, context)
-    from shearbox import liggghts
     return render(f"{liggghts.TEMPLATE_DIR}/{template}",
                   liggghts.adapt_context(case, context, spec(), stage))
 
@@ -417,7 +401,7 @@ def initial_specimen(case: Case, specimen: SpecimenSpec) -> tuple[geometry.Atoms
 
 def areal_densities(case: Case) -> dict[int, float]:
     p = case.model.particles
-    wall = wall_areal_density(case)
+    wall = case.wall_areal_density()
     n_plate = geometry.plate_count(case.model.box.width_m, case.wall_disc_diameter_m, case.plate_gap_m)
     plate = case.plate_mass_kg / n_plate / units.disc_area(case.wall_disc_diameter_m)
     return {geometry.GRAIN: units.areal_density(p.density_kg_m3, p.thickness_m),

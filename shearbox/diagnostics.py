@@ -2,8 +2,8 @@
 ``diagnostics.json`` (the checks are shearbox.stability; the deck lines that record them
 are templates/diagnostics.lmp.j2, their numbers from shearbox.deck.diagnostics_context).
 
-During the shear stage LAMMPS writes ``diag.local`` (``dump local``): at ``WINDOWS``
-evenly spaced points of the shear, ``WINDOW_STEPS`` consecutive steps of every
+During the shear stage LAMMPS writes ``diag.local`` (``dump local``): at ``rawfiles.WINDOWS``
+evenly spaced points of the shear, ``rawfiles.WINDOW_STEPS`` consecutive steps of every
 neighbour pair: the two atom ids, the centre distance and the tangential force on i
 (``compute pair/local``). For ``gran/distance`` (spring, distance, spring_literal) that
 force is its p2, the signed f_s on i in the paper's frame; for ``pair granular``
@@ -39,12 +39,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import cost, laws, runfolder, stability
+from shearbox import cost, laws, rawfiles, runfolder, stability
 
-DIAG_FILE = "diag.local"
 DIAGNOSTICS_JSON = runfolder.DIAGNOSTICS_FILE
-WINDOWS = 4          # diagnostics windows per shear stage
-WINDOW_STEPS = 4     # consecutive steps per window (chatter needs >= 3)
 
 #: the columns shearbox analyze carries into results.csv
 RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio",
@@ -169,8 +166,8 @@ def diagnose_frames(frames: list[tuple[int, pd.DataFrame]], law: str,
     tables = [(step, pair_table(frame, law)) for step, frame in frames]
     steps = [s for s, _ in tables]
     chatter = []
-    # the first WINDOWS windows (decks before the last-window stop wrote one more at the end)
-    for group in consecutive_windows(steps)[:WINDOWS]:
+    # the first rawfiles.WINDOWS windows (decks before the last-window stop wrote one more at the end)
+    for group in consecutive_windows(steps)[:rawfiles.WINDOWS]:
         if len(group) < 3:
             continue
         window = [tables[k][1] for k in group]
@@ -225,7 +222,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     ke_ratio = float(criteria.get("ke_ratio", REST_KE_RATIO))
     creep_limit = float(criteria.get("plate_speed_m_s", CREEP_LIMIT_M_S))
     law = meta["law"]
-    frames = read_dump_local(folder / DIAG_FILE) if (folder / DIAG_FILE).exists() else []
+    frames = read_dump_local(folder / rawfiles.DIAG_FILE) if (folder / rawfiles.DIAG_FILE).exists() else []
     result = diagnose_frames(frames, law, _radii(folder) if frames else None)
     energy = energy_peak = math.nan
     shear_csv = folder / "shear.csv"
@@ -280,7 +277,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     # was measured (a run from before the diagnostics window existed has no diag file)
     notes = []
     if not frames and shear_state == "done":
-        notes.append(f"no {DIAG_FILE}: chatter and overlap not measured")
+        notes.append(f"no {rawfiles.DIAG_FILE}: chatter and overlap not measured")
     if creep_note:
         notes.append(creep_note)
     out = {
@@ -312,7 +309,7 @@ def result_columns(folder: str | Path) -> dict:
     than the shear output, else computed now (and written)."""
     folder = Path(folder)
     path = folder / DIAGNOSTICS_JSON
-    sources = [folder / n for n in ("compact.csv", "shear.csv", DIAG_FILE, runfolder.STATUS_FILE)
+    sources = [folder / n for n in ("compact.csv", "shear.csv", rawfiles.DIAG_FILE, runfolder.STATUS_FILE)
                if (folder / n).exists()]
     try:
         fresh = path.exists() and all(path.stat().st_mtime >= s.stat().st_mtime for s in sources)

@@ -262,17 +262,6 @@ def write_data(path: str | Path, atoms: Atoms, bounds: dict[str, float],
     paths.write_atomically(path, "\n".join(lines) + "\n")
 
 
-def read_atoms(path: str | Path) -> Atoms:
-    """The atoms of a LAMMPS data file (as written by write_data, ours or LAMMPS's)."""
-    from shearbox.readers import read_data_file
-
-    frame = read_data_file(path).atoms
-    get = lambda name: frame[name].to_numpy(dtype=float) if name in frame else None  # noqa: E731
-    return Atoms(type=frame["type"].to_numpy(dtype=int), diameter=get("diameter_m"),
-                 x=get("x_m"), y=get("y_m"), vx=get("vx_m_s"), vy=get("vy_m_s"),
-                 omegaz=get("wz_rad_s"))
-
-
 def min_gap(atoms: Atoms, pairs_of_types: set[tuple[int, int]] | None = None) -> float:
     """Smallest surface gap (negative: overlap) between discs, optionally only between
     the given (type, type) pairs. O(n log n) via a k-d tree."""

@@ -43,7 +43,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from shearbox import geometry, laws, paths, runfolder, units
+from shearbox import geometry, laws, rawfiles, paths, units
 from shearbox.errors import MissingFileError
 from shearbox.laws import ContactSpec, hertz_material, tsuji_alpha, tsuji_input_for_alpha
 from shearbox.templating import render_lines
@@ -60,10 +60,6 @@ NOT_MEASURED = ("Engine: LIGGGHTS. Its sliding share is counted from contact-for
                 "every record), its shear records no stability windows (chatter and overlap "
                 "are not measured; lost atoms, energy growth and creep under load are), and it "
                 "writes no visual frames (docs/engines.md).")
-#: a contact is at the Coulomb limit when |f_t| >= (1 - SLIDING_TOLERANCE) mu |f_n|: while
-#: sliding LIGGGHTS scales the tangential force to mu |f_n| exactly, and the dumps carry 10
-#: significant digits (templates/liggghts/contacts.lmp.j2)
-SLIDING_TOLERANCE = 1e-6
 N_TYPES = 4
 #: I of a disc (1/2 m r^2) over the I LIGGGHTS's compute erotate/sphere uses (2/5 m r^2)
 EROTATE_FACTOR = 0.5 / 0.4
@@ -173,10 +169,9 @@ def adapt_context(case, ctx: dict, spec: ContactSpec, stage: str) -> dict:
     contacts counted by contact/atom and the contact-force dumps the sliding share is
     counted from, the rotational energy of discs, no stability windows or visual frames,
     and the criteria loops' counts."""
-    from shearbox import deck
 
     d_w = case.wall_disc_diameter_m
-    wall = deck.wall_areal_density(case) * units.disc_area(d_w)
+    wall = case.wall_areal_density() * units.disc_area(d_w)
     masses = {1: case.grain_mass(case.d50_m), 2: wall, 3: wall, 4: wall}
     if "plate_areal_density" in ctx:
         masses[4] = ctx["plate_areal_density"] * units.disc_area(d_w)
@@ -193,46 +188,13 @@ def adapt_context(case, ctx: dict, spec: ContactSpec, stage: str) -> dict:
     if stage in ("compact", "shear"):
         # the contact forces the sliding share is counted from (runfolder.sliding_source):
         # once after the compaction (a run of no steps), at every segment end of the shear
-        dump = runfolder.CONTACT_DUMPS[stage]
-        ctx.update({"contacts_file": deck.SEGMENT_FILES.get(dump, dump) if stage == "shear" else dump,
+        dump = rawfiles.CONTACT_DUMPS[stage]
+        ctx.update({"contacts_file": rawfiles.SEGMENT_FILES.get(dump, dump) if stage == "shear" else dump,
                     "contacts_every": 1 if stage == "compact" else ctx["segment_steps"]})
     if stage == "shear":
         # no stability windows (templates/liggghts/shear.lmp.j2 has none) nor visual frames
         ctx.update({"visual_every": 0})
     return ctx
-
-
-def sliding_shares(path: str | Path, mu: float) -> dict[int, float]:
-    """The share of contacts at the Coulomb limit in each frame of a contact dump
-    (templates/liggghts/contacts.lmp.j2: ``dump local`` of ``compute pair/gran/local
-    force_normal force_tangential``, the x and y components of each). Every pair with a
-    normal force is a contact (an overlapping pair has one, the others none), as
-    gran/distance counts them. A frame cut short (a killed run) is left out; a step dumped
-    twice (a resumed shear) keeps its last frame."""
-    shares: dict[int, float] = {}
-    lines = Path(path).read_text(errors="replace").splitlines()
-    i = 0
-    while i < len(lines):
-        if lines[i].strip() != "ITEM: TIMESTEP":
-            i += 1
-            continue
-        try:
-            step = int(lines[i + 1])
-            count = int(lines[i + 3])
-        except (IndexError, ValueError):
-            break
-        start = i + 9          # TIMESTEP, N, NUMBER OF ENTRIES, n, BOX BOUNDS + 3, ENTRIES
-        rows = [line.split() for line in lines[start:start + count]]
-        i = start + count
-        if len(rows) < count or any(len(row) != 4 for row in rows):
-            break
-        forces = [[float(x) for x in row] for row in rows]
-        normal = [math.hypot(fx, fy) for fx, fy, _, _ in forces]
-        tangential = [math.hypot(tx, ty) for _, _, tx, ty in forces]
-        touching = [(fn, ft) for fn, ft in zip(normal, tangential) if fn > 0.0]
-        at_cap = sum(ft >= (1.0 - SLIDING_TOLERANCE) * mu * fn for fn, ft in touching)
-        shares[step] = at_cap / len(touching) if touching else math.nan
-    return shares
 
 
 def damping_refusal(law: str, h: float) -> str | None:

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import paths, runfolder
+from shearbox import geometry, paths, runfolder
 from shearbox.errors import MissingFileError, TextFileError
 from shearbox.runfolder import RunFolderError
 
@@ -242,6 +242,15 @@ def read_data_file(path: str | Path) -> DataFile:
         atoms = atoms.merge(velocities, on="id", how="left")
     atoms = atoms.sort_values("id").reset_index(drop=True)
     return DataFile(atoms=atoms, box=box, path=path)
+
+
+def read_atoms(path: str | Path) -> geometry.Atoms:
+    """The atoms of a LAMMPS data file (as written by write_data, ours or LAMMPS's)."""
+    frame = read_data_file(path).atoms
+    get = lambda name: frame[name].to_numpy(dtype=float) if name in frame else None  # noqa: E731
+    return geometry.Atoms(type=frame["type"].to_numpy(dtype=int), diameter=get("diameter_m"),
+                 x=get("x_m"), y=get("y_m"), vx=get("vx_m_s"), vy=get("vy_m_s"),
+                 omegaz=get("wz_rad_s"))
 
 
 # --------------------------------------------------------------------------- run folders

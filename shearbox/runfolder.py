@@ -52,7 +52,7 @@ from typing import Annotated, Any, Iterator, Union
 from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, StrictFloat,
                       StrictInt, ValidationError, model_validator)
 
-from shearbox import paths
+from shearbox import dumps, laws, rawfiles, paths
 from shearbox.errors import MissingFileError, ShearboxError
 
 STUDY_FILE = "study.json"
@@ -762,22 +762,14 @@ SERIES_COLUMNS = ("step", "time_s", "disp_m", "fx_box_n", "fx_upper_n", "tau_pa"
                   "sliding_fraction")
 
 
-#: the contact-force dumps a LIGGGHTS stage writes (compute pair/gran/local; one frame at
-#: the end of the compaction, one at every segment end of the shear): its sliding fraction
-CONTACT_DUMPS = {"compact": "contacts_compact.local", "shear": "contacts_shear.local"}
-
-
 def sliding_source(folder: str | Path, record: TestRecord, stage: str) -> bool | dict[int, float]:
     """Where a stage's sliding fraction comes from: the shares of contacts at the Coulomb
     limit per step, counted from the stage's contact dump where the engine wrote one
-    (LIGGGHTS: shearbox.liggghts.sliding_shares), else whether the raw series' own column
+    (LIGGGHTS: shearbox.dumps.sliding_shares), else whether the raw series' own column
     holds it (the law's pair counts its contacts at the cap: ``pair_output``)."""
-    from shearbox import laws
-
-    dump = Path(folder) / CONTACT_DUMPS[stage]
+    dump = Path(folder) / rawfiles.CONTACT_DUMPS[stage]
     if dump.exists() and record.mu is not None:
-        from shearbox import liggghts
-        return liggghts.sliding_shares(dump, float(record.mu))
+        return dumps.sliding_shares(dump, float(record.mu))
     return laws.law(record.law).pair_output
 
 
@@ -797,7 +789,6 @@ def raw_to_series(raw_path: Path, test: TestRecord | dict,
     are dropped and counted. Stresses are forces over the test's width x thickness.
     ``sliding_available`` (:func:`sliding_source`): True, the raw file's sliding column;
     False, none (NaN); a mapping, the share at each step it has (NaN at the others)."""
-    from shearbox import deck
 
     rows, dropped = [], 0
     if not Path(raw_path).exists():
@@ -808,11 +799,11 @@ def raw_to_series(raw_path: Path, test: TestRecord | dict,
         if not line.strip() or line.startswith("#"):
             continue
         words = line.split()
-        if len(words) != len(deck.RAW_COLUMNS):
+        if len(words) != len(rawfiles.RAW_COLUMNS):
             dropped += 1
             continue
         try:
-            v = dict(zip(deck.RAW_COLUMNS, (float(w) for w in words)))
+            v = dict(zip(rawfiles.RAW_COLUMNS, (float(w) for w in words)))
         except ValueError:
             dropped += 1
             continue

@@ -35,10 +35,11 @@ from pathlib import Path
 import numpy as np
 
 from shearbox import __version__ as VERSION
-from shearbox import (cost, deck, geometry, paths, provenance, runfolder, stop_check, strength,
-                      units)
+from shearbox import (cost, deck, geometry, paths, provenance, rawfiles, readers, runfolder,
+                      stop_check, strength, units)
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
 from shearbox.errors import OutputError, ShearboxError, os_error_line
+from shearbox.executors import locks
 from shearbox.runfolder import ErrorKind, ShearStop, StageError, StageState, Status
 from shearbox.runner import RunError, RunInterrupted, run_deck, engine_version
 
@@ -375,7 +376,6 @@ def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:
         raise StudyError(f"{source_dir} is not a run folder with specimens")
     source_case = load_run_folder(source_dir)
     their_specs = {s.specimen_id: s for s in source_case.specimens()}
-    from shearbox.executors import locks
 
     lines = []
     for spec in case.specimens():
@@ -429,7 +429,7 @@ def assemble(case: Case, test: TestSpec, out_dir: Path) -> geometry.BoxLayout:
     """packed.data of the test's specimen -> assembled.data (the shear box around it)."""
     m = case.model
     packed = out_dir / "specimens" / test.specimen.specimen_id / "packed.data"
-    atoms = geometry.read_atoms(packed)
+    atoms = readers.read_atoms(packed)
     grains = geometry.Atoms(type=atoms.type[atoms.type == geometry.GRAIN],
                             diameter=atoms.diameter[atoms.type == geometry.GRAIN],
                             x=atoms.x[atoms.type == geometry.GRAIN],
@@ -522,8 +522,8 @@ def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
 #: what a shear leaves in its folder while it runs (removed when it starts afresh)
 _SHEAR_FILES = ("shear.raw", "shear.csv", "sheared.data.part", "diag.local",
                 runfolder.STOP_CHECK_FILE, runfolder.SEGMENTS_FILE,
-                runfolder.CONTACT_DUMPS["shear"], *deck.SEGMENT_FILES.values(),
-                deck.SEGMENT_RESTART)
+                rawfiles.CONTACT_DUMPS["shear"], *rawfiles.SEGMENT_FILES.values(),
+                rawfiles.SEGMENT_RESTART)
 
 
 def _sha256(path: Path) -> str:
@@ -540,7 +540,7 @@ def _last_raw_step(raw: Path) -> int | None:
         return None
     for line in reversed(raw.read_text(errors="replace").splitlines()):
         words = line.split()
-        if words and not line.startswith("#") and len(words) == len(deck.RAW_COLUMNS):
+        if words and not line.startswith("#") and len(words) == len(rawfiles.RAW_COLUMNS):
             return int(float(words[0]))
     return None
 
@@ -560,10 +560,10 @@ def _rows_after(segment_raw: Path, step: int | None) -> str:
 
 
 def _append_segment_outputs(folder: Path) -> dict[str, int]:
-    """Append what a finished segment wrote afresh (deck.SEGMENT_FILES) to the test's files;
+    """Append what a finished segment wrote afresh (rawfiles.SEGMENT_FILES) to the test's files;
     returns their sizes after it, which the ledger keeps so that a resume can cut them back."""
     sizes = {}
-    for target_name, segment_name in deck.SEGMENT_FILES.items():
+    for target_name, segment_name in rawfiles.SEGMENT_FILES.items():
         target, segment = folder / target_name, folder / segment_name
         if segment.exists():
             if target_name == "shear.raw":
@@ -586,14 +586,14 @@ def _append_segment_outputs(folder: Path) -> dict[str, int]:
 def _cut_back(folder: Path, sizes: dict[str, int]) -> None:
     """The test's appended files as they were when the last recorded segment had been
     appended: what a killed segment (or a kill during the appending) added goes."""
-    for target_name in deck.SEGMENT_FILES:
+    for target_name in rawfiles.SEGMENT_FILES:
         target = folder / target_name
         if target_name not in sizes:
             target.unlink(missing_ok=True)
         elif target.exists() and target.stat().st_size > sizes[target_name]:
             with open(target, "r+b") as handle:
                 handle.truncate(sizes[target_name])
-    for segment_name in (*deck.SEGMENT_FILES.values(), deck.SEGMENT_RESTART):
+    for segment_name in (*rawfiles.SEGMENT_FILES.values(), rawfiles.SEGMENT_RESTART):
         (folder / segment_name).unlink(missing_ok=True)
 
 
@@ -617,13 +617,13 @@ def _intact_ledger(folder: Path, ledger: runfolder.SegmentLedger) -> tuple[runfo
 def _segment_variables(ledger: runfolder.SegmentLedger, end: int) -> dict:
     last = ledger.segments[-1] if ledger.segments else None
     return {"restart_in": last.restart if last else "compacted.restart",
-            "first": 0 if last else 1, "segment_end": end, "restart_out": deck.SEGMENT_RESTART}
+            "first": 0 if last else 1, "segment_end": end, "restart_out": rawfiles.SEGMENT_RESTART}
 
 
 def _write_shear_series(folder: Path, record: runfolder.TestRecord) -> list:
     """shear.csv from shear.raw and the rows of a segment that stopped before its end (a
     failed or interrupted one: they show what went wrong, and a resume reruns them)."""
-    raw, partial = folder / "shear.raw", folder / deck.SEGMENT_FILES["shear.raw"]
+    raw, partial = folder / "shear.raw", folder / rawfiles.SEGMENT_FILES["shear.raw"]
     source = raw
     if partial.exists():
         source = folder / "shear.raw.with_partial"
@@ -726,7 +726,7 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
         # the segment finished: its restart, then its outputs appended, then the ledger (a
         # kill in between leaves the ledger at the segment before, whose sizes cut back)
         restart = folder / f"shear.restart.{end}"
-        (folder / deck.SEGMENT_RESTART).replace(restart)
+        (folder / rawfiles.SEGMENT_RESTART).replace(restart)
         sizes = _append_segment_outputs(folder)
         ledger.segments.append(runfolder.Segment(
             end_step=end, restart=restart.name, restart_sha256=_sha256(restart), sizes=sizes,
@@ -811,19 +811,6 @@ def _result(future):
             return future.result(timeout=0.5)
         except FutureTimeout:
             continue
-
-
-def run_study(case: Case, out_dir: Path, jobs: int = 1, np_ranks: int = 1,
-              progress: bool | None = None, log=print,
-              patterns: list[str] | None = None) -> list[Outcome]:
-    """Pack every specimen, then run every test; ``jobs`` at a time. ``patterns`` (globs
-    on the test id) restrict both to some tests, e.g. to share a study between processes
-    that each take other tests. Returns one Outcome per specimen and test; never raises
-    for a failed test. This is the local executor (shearbox.executors.local): every stage
-    runs under its folder's lock."""
-    from shearbox.executors import local
-
-    return local.run_study(case, out_dir, jobs, np_ranks, progress, log, patterns)
 
 
 @dataclass(frozen=True)

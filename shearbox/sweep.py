@@ -7,7 +7,7 @@ A variant is a name and a set of dotted-key overrides of the case file
    variant is checked exactly as a case file would be) and writes the result to
    ``OUT/<variant>/case.toml`` (so ``shearbox run OUT/<variant>/case.toml -o OUT/<variant>``
    reproduces it by hand);
-2. builds and runs it with :func:`shearbox.study.run_study` into ``OUT/<variant>/``
+2. builds and runs it with :func:`shearbox.executors.local.run_study` into ``OUT/<variant>/``
    (resumable: finished stages are never rerun, so a finished variant costs nothing);
 3. analyses it (:func:`shearbox.analysis.analyze_run`) and collects one row per
    (variant, law) into ``OUT/sweep.csv``.
@@ -40,6 +40,7 @@ import pandas as pd
 from shearbox import analysis, cost, laws, paths, runfolder, statistics
 from shearbox.case import Case, CaseModel, TimeStepWarning, parse_case
 from shearbox.errors import ShearboxError
+from shearbox.executors import local
 from shearbox.untrusted import control_characters, shown
 
 #: tables whose content decides the packed specimen (see :func:`packing_key`)
@@ -384,7 +385,7 @@ def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path |
             if "will pack" in line:
                 log(f"{variant.name}: {line}")
     start = time.monotonic()
-    outcomes = study.run_study(case, folder, jobs=jobs, progress=False, log=lambda *_: None)
+    outcomes = local.run_study(case, folder, jobs=jobs, progress=False, log=lambda *_: None)
     elapsed = time.monotonic() - start
     failed = [o.name for o in outcomes if not o.ok]
     record = {

@@ -219,10 +219,10 @@ def test_a_damaged_record_is_refused_in_one_line(tmp_path, data):
 
 def test_raw_records_whose_steps_repeat_are_refused_as_the_tidy_series_is(tmp_path):
     """One rule and one message for the engine's records and the series read back."""
-    from shearbox import deck
+    from shearbox import rawfiles
 
     def row(step):
-        return " ".join(str(step) if name == "step" else "1.0" for name in deck.RAW_COLUMNS)
+        return " ".join(str(step) if name == "step" else "1.0" for name in rawfiles.RAW_COLUMNS)
 
     raw = tmp_path / "shear.raw"
     raw.write_text("\n".join(row(s) for s in (0, 10, 20, 10)) + "\n")

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from shearbox import geometry as g
+from shearbox import readers
 
 
 def brute_min_gap(x, y, d, mask_i=None, mask_j=None):
@@ -148,7 +149,7 @@ def test_data_file_round_trip_and_masses(tmp_path, assembled):
     path = tmp_path / "a.data"
     dens = {1: 26.5, 2: 4000.0, 3: 4000.0, 4: 80.0}
     g.write_data(path, atoms, layout.bounds, dens)
-    back = g.read_atoms(path)
+    back = readers.read_atoms(path)
     assert np.array_equal(back.type, atoms.type)
     assert np.allclose(back.x, atoms.x, rtol=0, atol=0) and np.allclose(back.y, atoms.y, rtol=0, atol=0)
     from shearbox.readers import read_data_file

@@ -15,6 +15,7 @@ import pytest
 
 from sim_helpers import engine_has_pair, engine_styles
 from shearbox import laws, runfolder, study
+from shearbox.executors import local
 from shearbox.case import TimeStepWarning, parse_case
 
 pytestmark = pytest.mark.lammps
@@ -56,7 +57,7 @@ def run_folder(tmp_path_factory):
         warnings.simplefilter("ignore", TimeStepWarning)
         case = parse_case(raw, "tiny.toml")
     out = study.build(case, tmp_path_factory.mktemp("tiny") / "run")
-    outcomes = study.run_study(case, out, jobs=2, progress=False, log=lambda *_: None)
+    outcomes = local.run_study(case, out, jobs=2, progress=False, log=lambda *_: None)
     return case, out, {o.name: o for o in outcomes}
 
 
@@ -154,6 +155,6 @@ def test_specimen_is_packed_once_and_shared(run_folder):
 def test_rerun_skips_finished_stages(run_folder):
     case, out, _ = run_folder
     before = {p: p.stat().st_mtime_ns for p in out.rglob("*.data")}
-    outcomes = study.run_study(case, out, jobs=1, progress=False, log=lambda *_: None)
+    outcomes = local.run_study(case, out, jobs=1, progress=False, log=lambda *_: None)
     assert all(o.ok for o in outcomes)
     assert {p: p.stat().st_mtime_ns for p in out.rglob("*.data")} == before

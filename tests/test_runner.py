@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from shearbox import runfolder, study
+from shearbox.executors import local
 from shearbox.case import TimeStepWarning, parse_case
 from shearbox.cli import main as cli_main
 from shearbox.runner import RunError, diagnose, run_deck
@@ -122,14 +123,14 @@ def test_liggghts_sliding_shares_count_contacts_at_the_cap_from_the_contact_dump
     frame 1000 has 3 contacts (|f_n| = 5, 10, 2; the fourth pair has no force), one of them
     at the cap (|f_t| = 0.5 * 10 = 5 along x and y: 3, 4); step 2000 is dumped twice (a resumed
     shear): the last counts; the frame cut short by a killed run is left out."""
-    from shearbox import liggghts
-    dump = tmp_path / runfolder.CONTACT_DUMPS["shear"]
+    from shearbox import dumps, rawfiles
+    dump = tmp_path / rawfiles.CONTACT_DUMPS["shear"]
     dump.write_text(
         _dump_frame(1000, ["3 4 0.1 0.2", "6 8 3 4", "0 2 0.5 0", "0 0 0 0"])
         + _dump_frame(2000, ["5 0 2.5 0", "0 1 0 0.1"])        # 1 of 2 at the cap
         + _dump_frame(2000, ["5 0 2.5 0", "0 1 0 0.5"])        # resumed: 2 of 2
         + _dump_frame(3000, ["5 0 1 0", "5 0 1 0"])[:-12])     # cut short
-    shares = liggghts.sliding_shares(dump, mu=0.5)
+    shares = dumps.sliding_shares(dump, mu=0.5)
     assert shares == {1000: pytest.approx(1 / 3), 2000: 1.0}
     # the series takes the share at the dumped steps, NaN between them
     raw = tmp_path / "shear.raw"
@@ -370,7 +371,7 @@ def test_failed_engine_fails_the_test_not_the_study(tmp_path, monkeypatch):
     monkeypatch.setenv("SHEARBOX_LMP", str(exe))
     case = small_case(study={"normal_stresses_pa": [1e5, 2e5]})
     out = study.build(case, tmp_path / "run")
-    outcomes = study.run_study(case, out, jobs=2, progress=False, log=lambda *_: None)
+    outcomes = local.run_study(case, out, jobs=2, progress=False, log=lambda *_: None)
     assert [o.ok for o in outcomes] == [False, False, False]
     spec = runfolder.read_status(out / "specimens" / "n120-s1")
     assert spec.state("pack") == "failed" and "Unrecognized pair style" in spec.error.message

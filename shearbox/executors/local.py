@@ -1,5 +1,5 @@
-"""The local executor: this machine's cores, ``jobs`` stages at a time (a thread pool,
-as ``shearbox.study.run_study``), every stage under its folder's lock
+"""The local executor: this machine's cores, ``jobs`` stages at a time (a thread pool),
+every stage under its folder's lock
 (shearbox.executors.stages), so several processes may share one run folder."""
 
 from __future__ import annotations

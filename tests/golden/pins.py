@@ -36,6 +36,7 @@ def _digest(text: str) -> str:
 def case_pins(case_file: Path, out_dir: Path) -> dict[str, str]:
     """{file in the run folder: sha256 of its pinned content} for one case built afresh."""
     from shearbox import study
+    from shearbox.executors import local
     from shearbox.case import load_case
 
     with warnings.catch_warnings():
@@ -66,13 +67,14 @@ SERIES_FILE = GOLDEN / "quick_series.csv"
 def run_series(out_dir: Path) -> str:
     """The shear series of the quick case's spring test at 100 kPa, run for real (serial)."""
     from shearbox import study
+    from shearbox.executors import local
     from shearbox.case import load_case
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         case = load_case(SERIES_CASE)
     study.build(case, out_dir)
-    outcomes = study.run_study(case, out_dir, jobs=1, progress=False, log=lambda *_: None,
+    outcomes = local.run_study(case, out_dir, jobs=1, progress=False, log=lambda *_: None,
                                patterns=[SERIES_TEST])
     failed = [o for o in outcomes if not o.ok]
     if failed:

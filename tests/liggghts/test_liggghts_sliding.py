@@ -13,7 +13,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from shearbox import liggghts
+from shearbox import dumps, liggghts
 from shearbox.laws import ContactSpec
 from shearbox.templating import render_lines
 
@@ -73,7 +73,7 @@ def test_spring_slides_at_the_coulomb_limit(liggghts_exe, tmp_path):
     np.testing.assert_allclose(f_t[-10:], MU * f_n[-10:], rtol=1e-9)
     assert f_n[-1] == pytest.approx(KN * (2 * RADIUS - dist[-1]), rel=1e-6)
     # the dump's count: no contact at the cap while k_s s < mu F_n, the one contact at it after
-    shares = liggghts.sliding_shares(tmp_path / "contacts.local", MU)
+    shares = dumps.sliding_shares(tmp_path / "contacts.local", MU)
     steps = step.astype(int)
     assert set(steps) <= set(shares)       # (and step 0, which the print skips)
     capped = KS * slip >= MU * f_n
