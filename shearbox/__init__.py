@@ -6,3 +6,7 @@ figures and report (plots.py, report.py).
 """
 
 __version__ = "0.1.0"
+
+from shearbox.window import WindowMean, window_mean  # noqa: E402  (numpy and scipy only)
+
+__all__ = ["WindowMean", "window_mean", "__version__"]

@@ -237,7 +237,7 @@ def summarize_test(output: readers.TestOutput, settings: Settings = Settings()) 
         "test_id": meta["test_id"], "specimen_id": meta.get("specimen_id", ""),
         "law": meta["law"], "n_particles": int(meta["n_particles"]), "seed": int(meta["seed"]),
         "sigma_kpa": sigma / 1e3, "strength_state": "", "strength_reason": "",
-        "distinct_peak": False,
+        "distinct_peak": False, "cv_valid": False,
         "inertial_number": inertial_number(meta["velocity_m_s"], meta["d50_m"],
                                            meta["grain_density_kg_m3"], sigma,
                                            settings.band_thickness_d50),
@@ -264,6 +264,8 @@ def summarize_test(output: readers.TestOutput, settings: Settings = Settings()) 
         if cv is not None and complete:   # an unfinished series has no critical state
             start_mm = cv.start_mm
             row.update({"tau_cv_kpa": cv.tau_kpa, "tau_cv_se_kpa": cv.tau_se_kpa,
+                        "tau_cv_low_kpa": cv.tau_low_kpa, "tau_cv_high_kpa": cv.tau_high_kpa,
+                        "cv_valid": cv.valid,
                         "cv_start_mm": cv.start_mm, "cv_end_mm": cv.end_mm,
                         "cv_n_effective": cv.n_effective,
                         "cv_tau_change_kpa": cv.tau_change_kpa,
@@ -397,7 +399,8 @@ RESULT_COLUMNS = [
     # strength (shearbox.strength, docs/analysis.md)
     "strength_state", "strength_reason", "tau_f_kpa", "distinct_peak", "tau_f_over_sigma",
     "tau_peak_kpa", "tau_peak_raw_kpa", "disp_at_peak_mm",
-    "tau_cv_kpa", "tau_cv_se_kpa", "cv_start_mm", "cv_end_mm", "cv_n_effective",
+    "tau_cv_kpa", "tau_cv_se_kpa", "tau_cv_low_kpa", "tau_cv_high_kpa", "cv_valid",
+    "cv_start_mm", "cv_end_mm", "cv_n_effective",
     "cv_tau_change_kpa", "cv_height_change_mm",
     "dilation_angle_deg", "dh_final_mm",
     # normal stress under the plate and at the bottom, and the side walls' share

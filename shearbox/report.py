@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, paper, plots, readers, runfolder, visual
+from shearbox import analysis, paper, plots, readers, runfolder, strength, visual
 
 SETTINGS_FILE = runfolder.ANALYSIS_FILE
 
@@ -346,7 +346,10 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
         "passed, then a critical-state window — the last half of the shear — without trend "
         "in τ or plate height and with a precise mean) or its hard limit (where a window that "
         "misses only the precision, by less than twice, still counts). τ_cv = mean τ over "
-        "that window, ± its standard error from the integrated autocorrelation time. τ_f = "
+        "that window, ± its standard error from four batch means (its 95 % interval, "
+        "Student's t with 3 degrees of freedom, is tau_cv_low_kpa–tau_cv_high_kpa in "
+        "results.csv; a window with fewer effective samples than the interval's valid range "
+        "is flagged imprecise). τ_f = "
         "the distinct peak where one stands above τ_cv by more than twice the plateau's noise "
         f"(the largest τ after a moving median over {s.peak_window_m * 1e3:g} mm, before the "
         "window), otherwise τ_cv. A test whose τ does not settle to a positive plateau, or "
@@ -363,8 +366,13 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     incomplete = results[~results["complete"].astype(bool)]
     flagged = results[results["complete"].astype(bool)
                       & results["strength_state"].isin(["no_steady_strength", "unfinished"])]
+    # critical states admitted at the hard limit though too noisy for the stop rule
+    imprecise = results[results["complete"].astype(bool)
+                        & (results["strength_state"] == "critical_state")
+                        & results["strength_reason"].astype(str).str.startswith(strength.IMPRECISE_REASON)]
     unstable = results[~results["stable"].astype(bool)] if "stable" in results else results[:0]
-    if len(incomplete) or len(flagged) or len(unstable) or result.skipped or notes:
+    if (len(incomplete) or len(flagged) or len(imprecise) or len(unstable) or result.skipped
+            or notes):
         lines += ["## Warnings", ""]
         for _, r in incomplete.iterrows():
             lines.append(f"- incomplete test `{r['test_id']}`: {r['incomplete_reason']}")
@@ -372,6 +380,8 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
             what = ("**no steady strength**" if r["strength_state"] == "no_steady_strength"
                     else "unfinished (hard limit before the stop rule)")
             lines.append(f"- `{r['test_id']}`: {what}: {r['strength_reason']}")
+        for _, r in imprecise.iterrows():
+            lines.append(f"- `{r['test_id']}`: imprecise critical state: {r['strength_reason']}")
         for _, r in unstable.iterrows():
             lines.append(f"- **unstable region** `{r['test_id']}`: {r['warnings'] or 'shear not done'} "
                          "(checks and limits: docs/stability.md)")

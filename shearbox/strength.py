@@ -11,9 +11,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
+
+from shearbox.window import VALID_N_EFFECTIVE, WindowChange, WindowMean, window_change, window_mean
 
 #: a distinct peak stands above the critical-state mean by more than this many standard
 #: deviations of the smoothed tau inside the critical-state window (the plateau's noise)
@@ -33,10 +36,19 @@ class StopRule:
     ``post_peak_m`` the smoothed tau set no new maximum more than ``tau_trend`` above the
     largest one before (the peak, if any, has been passed);
     (3) over the critical-state window -- the last ``window_fraction`` of the shear, at
-    least ``window_m`` -- the least-squares change of tau is within the larger of
-    ``tau_trend`` x its mean and twice its standard error, the standard error of the mean
-    tau is within ``tau_se_fraction`` of it, and the change of the plate height is within
-    ``height_trend_d50`` d50."""
+    least ``window_m`` -- the two-sided ``trend_confidence`` (90 %) interval of tau's
+    least-squares change lies within +-``tau_trend`` x its mean (so a change of that
+    size is excluded at one-sided 95 %), the standard error of the mean tau is within
+    ``tau_se_fraction`` of it, the window holds at least ``window.VALID_N_EFFECTIVE``
+    effective samples (where the interval of its mean was measured to hold), and the
+    change of the plate height is within ``height_trend_d50`` d50.
+
+    ``trend_confidence`` is a class constant, not a field: the records of earlier tests
+    (test.json's ``stop_rule``) hold the fields only."""
+
+    #: two-sided confidence of the interval of tau's change that must lie within the
+    #: tolerance (90 %: a change of ``tau_trend`` is excluded at one-sided 95 %)
+    trend_confidence: ClassVar[float] = 0.90
 
     min_distance_m: float
     post_peak_m: float
@@ -79,53 +91,22 @@ def least_squares_change(x: np.ndarray, y: np.ndarray) -> float:
     return float(dx @ (y - y.mean())) / sxx * float(x.max() - x.min())
 
 
-def trend(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
-    """(change, standard error of the change) of the least-squares line y = a + b x across
-    the span of x. The error is b's ordinary one times sqrt(tau) of the residuals (their
-    integrated autocorrelation time), so that correlated noise is not read as a trend."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    change = least_squares_change(x, y)
-    if not math.isfinite(change):
-        return math.nan, math.nan
-    dx = x - x.mean()
-    sxx = float(dx @ dx)
-    span = float(x.max() - x.min())
-    residual = y - y.mean() - change / span * dx
-    s2 = float(residual @ residual) / (len(x) - 2)
-    tau = min(integrated_time(residual), float(len(x)))
-    return change, math.sqrt(s2 / sxx * tau) * span
+def trend(x: np.ndarray, y: np.ndarray, confidence: float = 0.90) -> WindowChange:
+    """The change of the least-squares line y = a + b x across the span of x, with its
+    batch-means interval at ``confidence`` (:func:`shearbox.window.window_change`), so
+    that correlated noise is not read as a trend, nor a trend hidden by it."""
+    return window_change(x, y, confidence)
 
 
-def integrated_time(samples: np.ndarray) -> float:
-    """Integrated autocorrelation time, in samples, of a series (emcee's estimator with
-    Sokal's automatic window, c = 5); at least 1."""
-    from emcee.autocorr import integrated_time as _tau
-
-    x = np.asarray(samples, float)
-    if len(x) < 4 or float(np.std(x)) == 0.0:
-        return 1.0
-    tau = float(np.atleast_1d(_tau(x, c=5, tol=0, quiet=True))[0])
-    return max(1.0, tau) if math.isfinite(tau) else float(len(x))
-
-
-def mean_with_error(samples: np.ndarray) -> tuple[float, float, float]:
-    """(mean, standard error, effective sample size) of an autocorrelated series:
-    SE = s sqrt(tau / n), n_eff = n / tau, tau the integrated autocorrelation time."""
-    x = np.asarray(samples, float)
-    x = x[np.isfinite(x)]
-    n = len(x)
-    if n == 0:
-        return math.nan, math.nan, 0.0
-    if n < 2:
-        return float(x[0]), math.nan, 1.0
-    tau = min(integrated_time(x), float(n))
-    sd = float(np.std(x, ddof=1))
-    return float(x.mean()), sd * math.sqrt(tau / n), n / tau
+def mean_with_error(samples: np.ndarray, confidence: float = 0.95) -> WindowMean:
+    """The mean of an autocorrelated series with its batch-means interval, standard
+    error and effective sample size (:func:`shearbox.window.window_mean`)."""
+    return window_mean(samples, confidence)
 
 
 @dataclass
 class CriticalState:
-    """The critical-state window of a shear: tau's mean and error, its trends."""
+    """The critical-state window of a shear: tau's mean with its interval, its trends."""
 
     start_mm: float
     end_mm: float
@@ -137,6 +118,11 @@ class CriticalState:
     height_change_mm: float       # least-squares change of the plate height over the window
     tau_smooth_sd_kpa: float      # the plateau's noise: SD of the smoothed tau in the window
     tau_smooth_max_kpa: float     # the largest smoothed tau in the window
+    tau_low_kpa: float = math.nan           # the 95 % interval of the mean tau
+    tau_high_kpa: float = math.nan
+    valid: bool = False                     # n_effective within the interval's valid range
+    tau_change_low_kpa: float = math.nan    # the trend_confidence interval of the change
+    tau_change_high_kpa: float = math.nan
 
 
 def critical_state(curve: pd.DataFrame, rule: StopRule) -> CriticalState | None:
@@ -150,15 +136,38 @@ def critical_state(curve: pd.DataFrame, rule: StopRule) -> CriticalState | None:
     if start < float(d[0]):
         return None
     w = curve[d >= start]
-    mean, se, n_eff = mean_with_error(w["tau_kpa"].to_numpy(float))
-    change, change_se = trend(w["disp_mm"], w["tau_kpa"])
+    mean = mean_with_error(w["tau_kpa"].to_numpy(float))
+    change = trend(w["disp_mm"], w["tau_kpa"], rule.trend_confidence)
     return CriticalState(
-        start_mm=start, end_mm=end, tau_kpa=mean, tau_se_kpa=se, n_effective=n_eff,
-        tau_change_kpa=change, tau_change_se_kpa=change_se,
+        start_mm=start, end_mm=end, tau_kpa=mean.mean, tau_se_kpa=mean.standard_error,
+        n_effective=mean.n_effective, tau_change_kpa=change.change,
+        tau_change_se_kpa=change.standard_error,
         height_change_mm=least_squares_change(w["disp_mm"], w["dh_mm"]),
         tau_smooth_sd_kpa=float(np.std(w["tau_smooth_kpa"].to_numpy(float), ddof=1)),
         tau_smooth_max_kpa=float(np.max(w["tau_smooth_kpa"].to_numpy(float))),
+        tau_low_kpa=mean.low, tau_high_kpa=mean.high, valid=mean.valid,
+        tau_change_low_kpa=change.low, tau_change_high_kpa=change.high,
     )
+
+
+#: what the interval of tau's change says against the tolerance (:func:`trend_verdict`)
+WITHIN, BEYOND, UNDECIDED = "within", "beyond", "undecided"
+
+
+def trend_verdict(state: CriticalState, rule: StopRule) -> str:
+    """WITHIN: the interval of tau's change lies inside +-tau_trend x the mean (a change
+    of the tolerance is excluded); BEYOND: it lies wholly outside (a change larger than
+    the tolerance is shown: the window is not yet the critical state); UNDECIDED: it
+    straddles a bound, or cannot be computed -- the window is too noisy to tell."""
+    limit = rule.tau_trend * abs(state.tau_kpa)
+    low, high = state.tau_change_low_kpa, state.tau_change_high_kpa
+    if not (math.isfinite(low) and math.isfinite(high) and math.isfinite(limit)):
+        return UNDECIDED
+    if -limit <= low and high <= limit:
+        return WITHIN
+    if low > limit or high < -limit:
+        return BEYOND
+    return UNDECIDED
 
 
 @dataclass
@@ -169,7 +178,8 @@ class StopCheck:
     missing: list[str] = field(default_factory=list)
     peak_mm: float = math.nan         # where the smoothed tau reached its maximum
     state: CriticalState | None = None
-    # the one criterion of precision (the window mean's standard error), when it is missing
+    # the criteria of precision that are missing, as one entry of ``missing``: the window
+    # mean's standard error, its effective sample size, a trend too noisy to exclude
     imprecise: str | None = None
 
     def reason(self) -> str:
@@ -177,8 +187,8 @@ class StopCheck:
 
     @property
     def only_precision_missing(self) -> bool:
-        """Every criterion met but the precision of the window's mean: the critical state
-        is there (no peak ahead, no trend in tau or height), only its mean is noisier."""
+        """Every criterion met but precision: no peak ahead, no trend in tau shown beyond
+        the tolerance, none in the height; only the window is too noisy to say more."""
         return (not self.met) and self.imprecise is not None and self.missing == [self.imprecise]
 
 
@@ -212,14 +222,26 @@ def check_stop(curve: pd.DataFrame, rule: StopRule) -> StopCheck:
     if state is None:
         missing.append("no complete critical-state window yet")
     else:
-        tau_limit = max(rule.tau_trend * abs(state.tau_kpa), 2 * state.tau_change_se_kpa)
-        if not abs(state.tau_change_kpa) <= tau_limit:
-            missing.append(f"tau changes by {state.tau_change_kpa:+.3g} kPa over the window "
-                           f"(limit {tau_limit:.3g} kPa)")
+        precision = []
+        tau_limit = rule.tau_trend * abs(state.tau_kpa)
+        verdict = trend_verdict(state, rule)
+        interval = (f"{state.tau_change_kpa:+.3g} kPa over the window ({rule.trend_confidence:.0%} "
+                    f"interval {state.tau_change_low_kpa:+.3g} to {state.tau_change_high_kpa:+.3g})")
+        if verdict == BEYOND:
+            missing.append(f"tau changes by {interval}, beyond the tolerance "
+                           f"+-{tau_limit:.3g} kPa")
+        elif verdict == UNDECIDED:
+            precision.append(f"tau's change, {interval}, is not yet shown within "
+                             f"+-{tau_limit:.3g} kPa")
         se_limit = rule.tau_se_fraction * abs(state.tau_kpa)
         if not state.tau_se_kpa <= se_limit:
-            imprecise = (f"the window's mean tau {state.tau_kpa:.3g} ± {state.tau_se_kpa:.2g} kPa "
-                         f"is not yet precise to {rule.tau_se_fraction:.0%}")
+            precision.append(f"the window's mean tau {state.tau_kpa:.3g} ± {state.tau_se_kpa:.2g} kPa "
+                             f"is not yet precise to {rule.tau_se_fraction:.0%}")
+        if not state.valid:
+            precision.append(f"the window holds {state.n_effective:.3g} effective samples, fewer "
+                             f"than the {VALID_N_EFFECTIVE:g} at which its interval holds")
+        if precision:
+            imprecise = "; ".join(precision)
             missing.append(imprecise)
         h_limit = rule.height_trend_d50 * rule.d50_m * 1e3
         if not abs(state.height_change_mm) <= h_limit:
@@ -237,6 +259,9 @@ PRECISION_ADMIT_FACTOR = 2.0
 CRITICAL_STATE = "critical_state"       # the stop rule was met
 UNFINISHED = "unfinished"               # the hard limit came first: flagged
 NO_STEADY_STRENGTH = "no_steady_strength"
+#: how the reason of a critical state admitted at the hard limit though too noisy for the
+#: stop rule begins (the report lists these tests among its warnings)
+IMPRECISE_REASON = "critical state at the hard limit, less precise than the stop rule asks: "
 
 
 @dataclass
@@ -260,9 +285,9 @@ def no_steady_strength(check: StopCheck, rule: StopRule) -> str | None:
     - the plate keeps sinking: over the last window it fell by more than SINKING_FACTOR
       times the stop rule's height tolerance;
     - tau keeps falling: over the last window it fell by more than SINKING_FACTOR times
-      the stop rule's tolerance, to a fitted value at the window's end that is no longer
-      above twice the mean's standard error (a fall that leaves a clear strength is a
-      softening specimen that is unfinished).
+      the stop rule's tolerance (the whole interval of the change below it), to a fitted
+      value at the window's end that is no longer above twice the mean's standard error
+      (a fall that leaves a clear strength is a softening specimen that is unfinished).
     """
     state = check.state
     if state is None:
@@ -274,13 +299,15 @@ def no_steady_strength(check: StopCheck, rule: StopRule) -> str | None:
     if state.height_change_mm < -SINKING_FACTOR * rule.height_trend_d50 * rule.d50_m * 1e3:
         reasons.append(f"the plate keeps sinking ({state.height_change_mm:+.3g} mm over "
                        f"{state.start_mm:.3g}-{state.end_mm:.3g} mm of shear)")
-    tau_limit = max(rule.tau_trend * abs(state.tau_kpa), 2 * state.tau_change_se_kpa)
-    # falling to nothing, not merely softening: the fitted tau at the window's end (mean +
-    # half the change) is no longer above twice the mean's error (a spring-law specimen
-    # whose tau fell from 127 to 88 kPa across one window is unfinished, not strengthless)
+    tau_limit = rule.tau_trend * abs(state.tau_kpa)
+    # falling to nothing, not merely softening: a fall shown beyond SINKING_FACTOR times
+    # the tolerance (the whole interval of the change below it), to a fitted tau at the
+    # window's end (mean + half the change) that is no longer above twice the mean's error
+    # (a spring-law specimen whose tau fell from 127 to 88 kPa across one window is
+    # unfinished, not strengthless)
     tau_at_end = state.tau_kpa + 0.5 * state.tau_change_kpa
     error = state.tau_se_kpa if math.isfinite(state.tau_se_kpa) else 0.0
-    if (state.tau_change_kpa < -SINKING_FACTOR * tau_limit and state.tau_kpa > 0
+    if (state.tau_change_high_kpa < -SINKING_FACTOR * tau_limit and state.tau_kpa > 0
             and not tau_at_end > 2 * error):
         reasons.append(f"tau keeps falling ({state.tau_change_kpa:+.3g} kPa over "
                        f"{state.start_mm:.3g}-{state.end_mm:.3g} mm, to about "
@@ -297,10 +324,12 @@ def strength(curve: pd.DataFrame, rule: StopRule) -> Strength:
     SD of the smoothed tau in the window); otherwise tau_f is the critical-state mean. A test without steady strength has no tau_f.
 
     The curve is that of a finished shear: a shear that did not meet the stop rule ended at
-    the hard limit. It is in the critical state all the same when the only criterion it
-    missed is the precision of the window's mean (``tau_se_fraction``), which is a target
-    for when to stop, not a sign of bias, and its standard error is within
-    PRECISION_ADMIT_FACTOR times that target; otherwise it is unfinished."""
+    the hard limit. It is in the critical state all the same when the only criteria it
+    missed are of precision -- the standard error of the window's mean
+    (``tau_se_fraction``), its effective sample size, a trend in tau neither excluded nor
+    shown beyond the tolerance -- which say that the window is too noisy to tell more,
+    not that it is biased, and its standard error is within PRECISION_ADMIT_FACTOR times
+    the target; its reason says which were missed. Otherwise it is unfinished."""
     check = check_stop(curve, rule)
     if len(curve) < 3:
         return Strength(UNFINISHED, "too few samples")
@@ -329,8 +358,7 @@ def strength(curve: pd.DataFrame, rule: StopRule) -> Strength:
         # mean enters the (unweighted) fits, if known to within twice the target
         # (docs/analysis.md)
         result.state = CRITICAL_STATE
-        result.reason = ("critical state at the hard limit, less precise than the stop rule "
-                         "asks: " + check.imprecise)
+        result.reason = IMPRECISE_REASON + check.imprecise
     else:
         result.state = UNFINISHED
         result.reason = "hard limit reached before the stop rule was met: " + check.reason()

@@ -37,30 +37,34 @@ def exact_sd_of_mean(n: int, rho: float) -> float:
 
 @pytest.mark.parametrize("rho", [0.0, 0.8, 0.95])
 def test_standard_error_of_a_correlated_mean_matches_the_exact_ar1_value(rho):
+    # the batch-means variance is unbiased but scattered (3 degrees of freedom): compare
+    # its mean over many windows with the exact variance of the mean
     rng = np.random.default_rng(7)
     n = 2000
-    errors = [strength.mean_with_error(ar1(n, rho, rng))[1] for _ in range(100)]
+    variances = [strength.mean_with_error(ar1(n, rho, rng)).standard_error ** 2
+                 for _ in range(400)]
     exact = exact_sd_of_mean(n, rho)
-    assert np.mean(errors) == pytest.approx(exact, rel=0.15)
+    assert math.sqrt(np.mean(variances)) == pytest.approx(exact, rel=0.12)
     if rho >= 0.8:   # the naive s / sqrt(n) is several times too small
         naive = math.sqrt(1 / (1 - rho ** 2) / n)
         assert exact > 2.9 * naive
 
 
-def test_trend_of_pure_correlated_noise_is_within_two_errors_most_of_the_time():
+def test_interval_of_the_change_of_pure_correlated_noise_covers_zero_at_its_level():
     rng = np.random.default_rng(3)
     x = np.linspace(0, 3, 1500)
     inside = 0
-    for _ in range(200):
-        change, se = strength.trend(x, ar1(len(x), 0.9, rng))
-        inside += abs(change) <= 2 * se
-    assert inside / 200 == pytest.approx(0.95, abs=0.06)
+    for _ in range(400):
+        change = strength.trend(x, ar1(len(x), 0.9, rng), confidence=0.95)
+        inside += change.low <= 0 <= change.high
+    assert inside / 400 == pytest.approx(0.95, abs=0.035)
 
 
 def test_trend_recovers_a_known_slope():
     x = np.linspace(0, 4, 401)
-    change, se = strength.trend(x, 10 + 0.5 * x + np.random.default_rng(1).normal(0, 0.01, len(x)))
-    assert change == pytest.approx(2.0, rel=1e-2) and se < 0.01
+    change = strength.trend(x, 10 + 0.5 * x + np.random.default_rng(1).normal(0, 0.01, len(x)))
+    assert change.change == pytest.approx(2.0, rel=1e-2) and change.standard_error < 0.01
+    assert change.low < 2.0 < change.high
 
 
 def curve_of(d_mm, tau_kpa, dh_mm=None):
@@ -119,22 +123,25 @@ def test_a_window_that_misses_only_the_precision_target_is_the_critical_state():
     mean is only less precise than tau_se_fraction asks is the critical state (admitted
     with its standard error); a window that also trends stays unfinished."""
     d = np.arange(0, 8.0001, 0.01)
-    # slow noise of SD 6 kPa; a seed whose window happens to have no trend (checked below)
+    # slow noise of SD 4 kPa; a seed whose window shows no trend beyond the tolerance and
+    # whose standard error lies between the target and twice it (checked below)
     rng = np.random.default_rng(7)
-    noise = 6.0 * ar1(len(d), 0.995, rng) * math.sqrt(1 - 0.995 ** 2)
+    noise = 4.0 * ar1(len(d), 0.99, rng) * math.sqrt(1 - 0.99 ** 2)
     tau = 50.0 * np.minimum(d / 1.0, 1.0) + noise
     flat = curve_of(d, tau)
     check = strength.check_stop(flat, RULE)
     # the premise: here only the precision is missing (SE above 3 % of the mean)
     assert check.missing == [check.imprecise], check.missing
-    assert check.state.tau_se_kpa > 0.03 * check.state.tau_kpa
+    assert 0.03 * check.state.tau_kpa < check.state.tau_se_kpa < 0.06 * check.state.tau_kpa
     found = strength.strength(flat, RULE)
     assert found.state == strength.CRITICAL_STATE
     assert "less precise" in found.reason and "not yet precise to 3%" in found.reason
     assert found.tau_f_kpa == pytest.approx(check.state.tau_kpa) or found.distinct_peak
-    # the same noise on a rising plateau (1.5 kPa/mm): a trend as well, so unfinished
-    rising = strength.strength(curve_of(d, tau + 1.5 * d), RULE)
+    # the same noise on a rising plateau (5 kPa/mm, 20 kPa across the window): a trend
+    # shown beyond the tolerance as well, so unfinished
+    rising = strength.strength(curve_of(d, tau + 5.0 * d), RULE)
     assert rising.state == strength.UNFINISHED
+    assert "beyond the tolerance" in rising.reason
     # a tighter target, so that the same window misses it by more than twice: unfinished
     se_share = check.state.tau_se_kpa / check.state.tau_kpa
     tight = dataclasses.replace(RULE, tau_se_fraction=0.45 * se_share)
