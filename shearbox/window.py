@@ -6,13 +6,14 @@ the short correlations and miss the long ones, so their intervals are too narrow
 estimator here is the one that kept its nominal coverage on such series
 (docs/analysis.md, "The standard error of tau_cv: estimators by measured coverage";
 shearbox/calibration.py measures it): **batch means** -- the window cut into
-``BATCHES`` contiguous batches, the variance of the mean from the scatter of the batch
-sums, and Student's t with ``BATCHES - 1`` degrees of freedom. It is the cluster-robust
+``BATCHES`` (3) contiguous batches, the variance of the mean from the scatter of the
+batch sums, and Student's t with ``BATCHES - 1`` degrees of freedom. It is the cluster-robust
 (CRV1) covariance with the batches as clusters (Bester, Conley & Hansen 2011), the same
 number statsmodels' ``OLS(...).fit(cov_type="cluster", use_t=True)`` gives (tested):
 computed here with numpy so that one call handles a whole stack of series, which the
-coverage study needs. The change of the least-squares line across the window uses the
-same estimator on the slope.
+coverage study needs. The change of the least-squares line across the window is the
+slope of a line through ``TREND_BATCHES`` (4) batch means, with Student's t of
+``TREND_BATCHES - 2`` degrees of freedom.
 
 Only numpy and scipy are imported: ``import shearbox`` stays light.
 """
@@ -25,13 +26,17 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-#: contiguous batches of a window: few, so that each batch is long against the
-#: correlation time of a short window (chosen by coverage: docs/analysis.md)
-BATCHES = 4
-#: the least effective sample size at which the interval of the mean kept at least 90 %
-#: coverage on every synthetic model of the study (docs/analysis.md); a window below it
-#: is flagged, its interval is not to be trusted
-VALID_N_EFFECTIVE = 10.0
+#: contiguous batches of a window for its mean: few, so that each batch is long against
+#: the correlation time of a short window; 3 is the only count tried whose 95 % interval
+#: covered in at least 90 % of windows at every n/tau_int from 8 (docs/analysis.md)
+BATCHES = 3
+#: batches for the change across a window: a line through them needs two degrees of
+#: freedom more than the mean, and 4 kept the interval of the change nearest its level
+TREND_BATCHES = 4
+#: the least n/tau_int from which the interval of the mean kept at least 90 % coverage
+#: on every synthetic model of the study (docs/analysis.md): a window whose estimated
+#: n_eff is below it is flagged imprecise, its interval is not to be trusted
+VALID_N_EFFECTIVE = 8.0
 #: a window needs at least this many samples in each batch
 MIN_BATCH_SAMPLES = 2
 
@@ -100,7 +105,7 @@ def batch_means(samples: np.ndarray, batches: int = BATCHES, confidence: float =
     return mean, np.sqrt(variance), _quantile(confidence, batches)
 
 
-def batch_change(x: np.ndarray, y: np.ndarray, batches: int = BATCHES, confidence: float = 0.90
+def batch_change(x: np.ndarray, y: np.ndarray, batches: int = TREND_BATCHES, confidence: float = 0.90
                  ) -> tuple[np.ndarray, np.ndarray, float]:
     """(change, standard error, t quantile) of the least-squares line fitted to the
     ``batches`` batch means of (x, y), b (x_max - x_min), for each row of ``y`` (shape
@@ -159,9 +164,11 @@ def window_change(x, y, confidence: float = 0.90) -> WindowChange:
     keep = np.isfinite(xs) & np.isfinite(ys)
     xs, ys = xs[keep], ys[keep]
     n = len(xs)
-    _quantile(confidence, BATCHES)
-    if n < max(BATCHES * MIN_BATCH_SAMPLES, 4) or float(np.ptp(xs)) == 0.0:
-        return WindowChange(math.nan, math.nan, math.nan, math.nan, n, confidence, BATCHES)
-    change, se, q = batch_change(xs, ys, BATCHES, confidence)
+    _quantile(confidence, TREND_BATCHES)
+    if n < TREND_BATCHES * MIN_BATCH_SAMPLES or float(np.ptp(xs)) == 0.0:
+        return WindowChange(math.nan, math.nan, math.nan, math.nan, n, confidence,
+                            TREND_BATCHES)
+    change, se, q = batch_change(xs, ys, TREND_BATCHES, confidence)
     change, se = float(change), float(se)
-    return WindowChange(change, change - q * se, change + q * se, se, n, confidence, BATCHES)
+    return WindowChange(change, change - q * se, change + q * se, se, n, confidence,
+                        TREND_BATCHES)

@@ -54,9 +54,9 @@ def test_the_95_percent_interval_covers_the_true_mean_of_an_ar1_window_at_its_le
     assert 0.93 <= covered <= 0.97, covered
     # the coverage comes from an error that is nearly right on average: the squared
     # error's mean over the windows against its analytic expectation (a quadratic form
-    # in the AR(1) covariance), which lies 10 % below the exact variance of the mean
-    # (the batches' sums are correlated across their borders; the t quantile of 3
-    # degrees of freedom makes up for it)
+    # in the AR(1) covariance), which lies a few per cent below the exact variance of the mean
+    # (the batches' sums are correlated across their borders; the t quantile of
+    # BATCHES - 1 degrees of freedom makes up for it)
     exact = exact_variance_of_mean(N, PHI)
     expected = expected_batch_variance(N, PHI, window.BATCHES)
     assert 0.85 * exact < expected < exact
@@ -111,7 +111,8 @@ def test_a_window_too_short_or_without_scatter_has_no_interval_and_is_not_valid(
 def test_a_white_noise_window_has_about_n_effective_samples():
     x = np.random.default_rng(8).normal(size=(400, 800))
     n_eff = np.array([shearbox.window_mean(r).n_effective for r in x])
-    # 1 / n_eff is unbiased: s^2 / SE^2 with SE^2 of 3 degrees of freedom
+    # 1 / n_eff = SE^2 / s^2 is unbiased; n_eff itself, SE^2 having BATCHES - 1 degrees
+    # of freedom, is not
     assert np.mean(1 / n_eff) == pytest.approx(1 / 800, rel=0.1)
 
 
