@@ -54,7 +54,7 @@ def test_the_95_percent_interval_covers_the_true_mean_of_an_ar1_window_at_its_le
     assert 0.93 <= covered <= 0.97, covered
     # the coverage comes from an error that is nearly right on average: the squared
     # error's mean over the windows against its analytic expectation (a quadratic form
-    # in the AR(1) covariance), which lies a few per cent below the exact variance of the mean
+    # in the AR(1) covariance), which lies 8 % below the exact variance of the mean
     # (the batches' sums are correlated across their borders; the t quantile of
     # BATCHES - 1 degrees of freedom makes up for it)
     exact = exact_variance_of_mean(N, PHI)
