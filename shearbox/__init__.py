@@ -10,3 +10,8 @@ from shearbox.provenance import version as _version
 #: from the package's metadata (pyproject.toml): bumped whenever a law's or a deck's numbers
 #: change, and recorded in every manifest.json
 __version__ = _version()
+
+# the library function a user applies to any correlated series (numpy and scipy only)
+from shearbox.window import WindowMean, window_mean  # noqa: E402
+
+__all__ = ["WindowMean", "window_mean", "__version__"]
