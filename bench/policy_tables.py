@@ -306,6 +306,31 @@ def build(root: Path = ROOT) -> str:
             f"±{settings:g}°; 15 mm/s is a protocol against the study's 5 mm/s, "
             f"±{protocol:g}°. A dash for the interval: one pair, no interval.", ""]
 
+    # ---- velocity, per test
+    out += ["### 15 against 5 mm/s per test", "",
+            "τ_cv at 15 mm/s against 5 mm/s at the same specimen and load (the headline pairs "
+            "only tests both in the critical state; no stated margin in kPa, so only resolved "
+            "or not):", ""]
+    fast = raw["v15"].assign(_rule_ok=lambda f: f["strength_state"].eq("critical_state")
+                             & f["complete"].astype(bool))
+    slow = raw["spring"].assign(_rule_ok=lambda f: f["strength_state"].eq("critical_state")
+                                & f["complete"].astype(bool))
+    both = fast.merge(slow, on=["seed", "sigma_kpa"], suffixes=("_15", "_5"))
+    rows = []
+    for admit, rule in RULES:
+        g = both[both["_rule_ok_15"] & both["_rule_ok_5"]] if admit == HEADLINE else both
+        g = g[np.isfinite(g["tau_cv_kpa_15"]) & np.isfinite(g["tau_cv_kpa_5"])]
+        relative = 100 * (g["tau_cv_kpa_15"] / g["tau_cv_kpa_5"] - 1)
+        d = statistics.paired_difference(relative, np.zeros(len(relative)))
+        word = "resolved" if (math.isfinite(d.low) and (d.low > 0 or d.high < 0)) \
+            else "not resolved"
+        rows.append([rule, str(d.n), f"{int((relative < 0).sum())} of {d.n}",
+                     num(d.mean, 1, sign=True), interval(d.low, d.high, 1, sign=True),
+                     pval(d.p), f"**{word}**"])
+    out += table(["rule", "tests", "lower at 15 mm/s", "mean Δτ_cv (%)", "95 % interval (%)",
+                  "t p", "verdict"], rows)
+    out += [""]
+
     # ---- velocity rate fits
     out += ["### 5 mm/s carried down to 1 mm/s (rate fits of the velocity pair)", "",
             "Δφ = φ_cv at 5 − φ_cv at 1 mm/s from `shearbox compare`'s committed rate fits "
