@@ -20,8 +20,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from shearbox import __version__ as VERSION
-from shearbox import geometry, laws, rawfiles, liggghts, units
+from shearbox import geometry, laws, liggghts, rawfiles, units
+from shearbox.provenance import version
 from shearbox.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec
 from shearbox.laws import ContactSpec, pair_commands
 from shearbox.templating import environment, num  # noqa: F401 (num: part of this API)
@@ -163,7 +163,7 @@ def _common(case: Case, spec: ContactSpec, dt: float, n: int, gravity: float) ->
     # wall-wall pairs never interact: every pair of wall types, each type with itself too
     exclude = [(a, b) for i, a in enumerate(WALL_TYPES) for b in WALL_TYPES[i:]]
     return {
-        "version": VERSION, "source": case.source,
+        "version": version(), "source": case.source,
         "thickness": m.particles.thickness_m,
         "grain_areal_density": units.areal_density(m.particles.density_kg_m3, m.particles.thickness_m),
         "wall_areal_density": case.wall_areal_density(),

@@ -28,7 +28,7 @@ Rules kept by every writer: a file is replaced whole through a temporary file
 read-modify-write of a record that another process may update at the same time (the
 test record, whose split height is found after packing, while ``shearbox build`` may be
 rewriting it) runs under a short flock on the folder (:func:`record_lock`, through
-:mod:`shearbox.executors.locks`), and so does every status write. A status is updated
+:mod:`shearbox.locks`), and so does every status write. A status is updated
 by whoever holds the stage folder's lock (:mod:`shearbox.executors.stages`); building a
 folder again writes one only where none is usable (:func:`ensure_status`).
 
@@ -52,7 +52,7 @@ from typing import Annotated, Any, Iterator, Union
 from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, StrictFloat,
                       StrictInt, ValidationError, model_validator)
 
-from shearbox import dumps, laws, rawfiles, paths
+from shearbox import dumps, laws, locks, paths, rawfiles
 from shearbox.errors import MissingFileError, ShearboxError
 
 STUDY_FILE = "study.json"
@@ -275,8 +275,6 @@ def write_test_keeping_split(folder: str | Path, record: TestRecord | dict) -> N
 @contextmanager
 def record_lock(folder: str | Path) -> Iterator[None]:
     """A short exclusive lock for a read-modify-write of a folder's records."""
-    from shearbox.executors import locks
-
     Path(folder).mkdir(parents=True, exist_ok=True)
     with locks.file_lock(Path(folder) / RECORD_LOCK):
         yield

@@ -34,12 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
-from shearbox import __version__ as VERSION
 from shearbox import (cost, deck, geometry, paths, provenance, rawfiles, readers, runfolder,
                       stop_check, strength, units)
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
 from shearbox.errors import OutputError, ShearboxError, os_error_line
-from shearbox.executors import locks
+from shearbox import locks
 from shearbox.runfolder import ErrorKind, ShearStop, StageError, StageState, Status
 from shearbox.runner import RunError, RunInterrupted, run_deck, engine_version
 
@@ -97,7 +96,7 @@ def manifest(case: Case, record: runfolder.TestRecord | None,
     source = Path(case.source)
     revision, dirty = provenance.git_revision()
     return runfolder.Manifest(**{
-        "shearbox_version": VERSION, "git_revision": revision, "git_dirty": dirty,
+        "shearbox_version": provenance.version(), "git_revision": revision, "git_dirty": dirty,
         "pack_np_ranks": pack_np_ranks,
         "python": sys.version.split()[0], "platform": platform.platform(),
         "numpy": np.__version__, "jinja2": jinja2.__version__, "pydantic": pydantic.__version__,

@@ -20,7 +20,7 @@ import json
 from pathlib import Path
 
 from shearbox import paths
-from shearbox.executors.locks import file_lock
+from shearbox.locks import file_lock
 
 JOBS_FILE = "slurm.json"
 

@@ -11,7 +11,8 @@ from pathlib import Path
 
 from shearbox import study
 from shearbox.case import Case
-from shearbox.executors import locks, stages
+from shearbox import locks
+from shearbox.executors import stages
 from shearbox.runner import STOP
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from shearbox import runfolder, study
 from shearbox.executors import jobs as jobfile
-from shearbox.executors import locks
+from shearbox import locks
 from shearbox.executors.stages import specimen_folder, test_folder
 
 STATES = ("pending", "queued", "running", "done", "failed")

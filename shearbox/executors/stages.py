@@ -12,7 +12,7 @@ from pathlib import Path
 
 from shearbox import study
 from shearbox.case import Case, SpecimenSpec, TestSpec
-from shearbox.executors.locks import LockWaitStopped, stage_lock
+from shearbox.locks import LockWaitStopped, stage_lock
 from shearbox.runner import STOP
 
 STAGES = ("pack", "compact", "shear")

@@ -14,7 +14,8 @@ from pathlib import Path
 from executor_helpers import small_case_dict
 from shearbox import runfolder, study
 from shearbox.case import TimeStepWarning, parse_case
-from shearbox.executors import locks, overview, stages
+from shearbox import locks
+from shearbox.executors import overview, stages
 
 
 def test_lock_excludes_threads_of_one_process(tmp_path):
