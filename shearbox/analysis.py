@@ -244,6 +244,8 @@ def summarize_test(output: readers.TestOutput, settings: Settings = Settings()) 
         "velocity_mm_s": float(meta["velocity_m_s"]) * 1e3,
         "shear_distance_mm": float(meta["shear_distance_m"]) * 1e3,
         "complete": complete, "incomplete_reason": reason, "n_samples": len(curve),
+        "shear_resumes": sum(w.startswith("shear resumed from") for w in
+                             (output.status.warnings if output.status is not None else [])),
     })
     start_mm = None
     if len(curve):
@@ -411,6 +413,9 @@ RESULT_COLUMNS = [
     "coordination_end", "sliding_fraction_compacted", "sliding_fraction_end",
     "inertial_number", "velocity_mm_s", "shear_distance_mm", "disp_reached_mm", "complete",
     "incomplete_reason", "n_samples",
+    # how many times the shear was resumed after an interruption (a resume continues the
+    # uninterrupted computation exactly; the count says that it happened)
+    "shear_resumes",
     # stability diagnostics of the shear (shearbox.diagnostics, docs/stability.md)
     *diagnostics.RESULT_FIELDS,
 ]

@@ -109,6 +109,9 @@ def test_a_killed_and_resumed_test_gives_the_uninterrupted_files(case_file, tmp_
     # time runs on across the segments (each starts where the restart left it)
     times = [float(line.split(",")[1]) for line in (folder / "shear.csv").read_text().splitlines()[1:]]
     assert all(b > a for a, b in zip(times, times[1:]))
+    # and results.csv says that the shear was resumed (twice: killed in two segments)
+    from shearbox import analysis, readers
+    assert analysis.summarize_test(readers.read_test_output(folder))["shear_resumes"] == 2
 
 
 def test_a_resume_on_another_rank_count_is_refused(case_file, tmp_path):
