@@ -12,6 +12,7 @@ running counts with what it has, and its row says how far it got) it prints and 
   to the second; and the shipped stop rule replayed look by look (every segment, as a run
   checks it, up to 15 mm): where it would have stopped, its tau_cv there and whether that
   lies within 5 % of the long-run mean;
+* ``long_shears.png``: tau against displacement per load, the two windows' means as bars;
 * ``long_shears.md``: the same as markdown, with the count of stops within 5 % and its
   Clopper-Pearson interval, and phi through the origin per specimen from the long-run
   means where a specimen has both 100 and 400 kPa.
@@ -64,6 +65,39 @@ def replay(curve: pd.DataFrame, rule: strength.StopRule, segment_mm: float,
             tau_cv = found.critical.tau_kpa if found.critical else math.nan
             return float(stop), tau_cv
     return math.nan, math.nan
+
+
+def figure(outputs: list, path: Path) -> None:
+    """tau (moving median) against displacement, one panel per load, with the two windows'
+    means as bars."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from shearbox import report
+
+    loads = sorted({float(o.meta["sigma_pa"]) / 1e3 for o in outputs})
+    fig, axes = plt.subplots(1, len(loads), figsize=(5.2 * len(loads), 3.8), squeeze=False)
+    for ax, load in zip(axes[0], loads):
+        for o in outputs:
+            if float(o.meta["sigma_pa"]) / 1e3 != load:
+                continue
+            curve = analysis.shear_curve(o.shear.frame)
+            line, = ax.plot(curve["disp_mm"], curve["tau_smooth_kpa"], lw=0.9,
+                            label=o.meta["specimen_id"])
+            d, tau = curve["disp_mm"].to_numpy(float), curve["tau_kpa"].to_numpy(float)
+            for span in (FIRST_MM, LONG_MM):
+                w = window_figures(d, tau, span)
+                if math.isfinite(w["mean"]):
+                    ax.hlines(w["mean"], *span, color=line.get_color(), lw=2.5, alpha=0.6)
+        ax.set_title(f"{load:g} kPa")
+        ax.set_xlabel("shear displacement (mm)")
+        ax.set_ylabel("τ on W (kPa)")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    report.save_png(fig, path)
+    plt.close(fig)
 
 
 def one_test(output: readers.TestOutput, segment_mm: float) -> dict:
@@ -159,8 +193,8 @@ def main() -> int:
     parser.add_argument("--segment-mm", type=float, default=0.5)
     args = parser.parse_args()
     outputs, _ = readers.read_run_folder(args.run_dir)
-    rows = [one_test(o, args.segment_mm) for o in outputs
-            if o.shear is not None and len(o.shear.frame) >= 10]
+    outputs = [o for o in outputs if o.shear is not None and len(o.shear.frame) >= 10]
+    rows = [one_test(o, args.segment_mm) for o in outputs]
     table = pd.DataFrame(rows).sort_values(["specimen", "sigma_kpa"]).reset_index(drop=True)
     phis = specimen_phis(table)
     command = f"python bench/calibration_long.py {args.run_dir}" + (
@@ -171,6 +205,7 @@ def main() -> int:
         args.output.mkdir(parents=True, exist_ok=True)
         table.to_csv(args.output / "long_shears.csv", index=False, float_format="%.6g")
         (args.output / "long_shears.md").write_text(text)
+        figure(outputs, args.output / "long_shears.png")
     return 0
 
 
