@@ -80,7 +80,7 @@ def main(argv=None) -> int:
         mine = folder / "specimens" / spec.specimen_id
         if mine / "packed.data" != source:
             shutil.copy(source, mine / "packed.data")
-        status = runfolder.read_status(mine, study.SPECIMEN_STAGES)
+        status = runfolder.read_status(mine, runfolder.SPECIMEN_STAGES)
         status.mark_done("pack")
         runfolder.write_status(mine, status)
     rows = []
@@ -91,7 +91,7 @@ def main(argv=None) -> int:
                 test = next(t for t in case.tests() if t.law == law)
                 folder = folders[engine] / "tests" / test.test_id
                 # afresh: a new compaction voids the shear (study.run_compaction)
-                status = runfolder.read_status(folder, study.TEST_STAGES)
+                status = runfolder.read_status(folder, runfolder.TEST_STAGES)
                 status.stages["compact"] = runfolder.StageState.pending
                 runfolder.write_status(folder, status)
                 for stage, run in (("compact", study.run_compaction), ("shear", study.run_shear)):

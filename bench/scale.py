@@ -67,7 +67,7 @@ def prepare(source: Path, packed: Path, k: int, compaction_s: float, out: Path):
     (spec,) = case.specimens()
     (test,) = case.tests()
     specimen = folder / "specimens" / spec.specimen_id
-    status = runfolder.read_status(specimen, study.SPECIMEN_STAGES)
+    status = runfolder.read_status(specimen, runfolder.SPECIMEN_STAGES)
     if not study.stage_done(specimen, status, "pack"):
         m = case.model
         grains = tiled_grains(packed, k, m.box.width_m / k, m.particles.d_min_m / 100)

@@ -42,8 +42,6 @@ from shearbox import locks
 from shearbox.runfolder import ErrorKind, ShearStop, StageError, StageState, Status
 from shearbox.runner import RunError, RunInterrupted, run_deck, engine_version
 
-SPECIMEN_STAGES = runfolder.SPECIMEN_STAGES
-TEST_STAGES = runfolder.TEST_STAGES
 STAGE_OUTPUT = {"pack": "packed.data", "compact": "compacted.data", "shear": "shear.csv"}
 
 
@@ -196,25 +194,25 @@ def _write_run_folder(case: Case, out_dir: Path, engine_line: str | None) -> Non
     for spec in case.specimens():
         folder = out_dir / "specimens" / spec.specimen_id
         folder.mkdir(parents=True, exist_ok=True)
-        if not stage_done(folder, runfolder.read_status(folder, SPECIMEN_STAGES), "pack"):
+        if not stage_done(folder, runfolder.read_status(folder, runfolder.SPECIMEN_STAGES), "pack"):
             deck.write_pack_deck(case, spec, folder)
         if not (folder / "initial.data").exists():
             deck.write_initial_data(case, spec, folder)
         runfolder.write_manifest(folder, manifest(
             case, None, engine_line,
             pack_np_ranks=runfolder.packed_ranks(folder) or case.model.packing.np_ranks))
-        runfolder.ensure_status(folder, SPECIMEN_STAGES)
+        runfolder.ensure_status(folder, runfolder.SPECIMEN_STAGES)
     for test in case.tests():
         folder = out_dir / "tests" / test.test_id
         folder.mkdir(parents=True, exist_ok=True)
-        status = runfolder.read_status(folder, TEST_STAGES)
+        status = runfolder.read_status(folder, runfolder.TEST_STAGES)
         deck.write_test_decks(case, test, folder,
-                              skip=tuple(s for s in TEST_STAGES if stage_done(folder, status, s)))
+                              skip=tuple(s for s in runfolder.TEST_STAGES if stage_done(folder, status, s)))
         record = test_record(case, test)
         # keeps the split height found after packing
         runfolder.write_test_keeping_split(folder, record)
         runfolder.write_manifest(folder, manifest(case, record, engine_line))
-        runfolder.ensure_status(folder, TEST_STAGES)
+        runfolder.ensure_status(folder, runfolder.TEST_STAGES)
     runfolder.write_case(out_dir, case.to_dict())
     runfolder.write_study(out_dir, {
         "name": case.model.study.name, "case_file": case.source, "case_sha256": case.digest(),
@@ -297,7 +295,7 @@ def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path,
     """Pour one specimen on the case's packing.np_ranks (never on whatever cores are free:
     another rank count pours another packing)."""
     folder = out_dir / "specimens" / spec.specimen_id
-    status = runfolder.read_status(folder, SPECIMEN_STAGES)
+    status = runfolder.read_status(folder, runfolder.SPECIMEN_STAGES)
     if stage_done(folder, status, "pack"):
         return Outcome(spec.specimen_id, True, "already packed", status.wall_s)
     np_ranks = case.model.packing.np_ranks
@@ -395,8 +393,8 @@ def _adopt_one(case: Case, spec, mine: Path, theirs: Path, source_dir: Path,
     nothing to take (packed here already, or not packed there)."""
     packed_on = source_case.model.engine.name
     cross_engine = packed_on != case.model.engine.name
-    if (stage_done(mine, runfolder.read_status(mine, SPECIMEN_STAGES), "pack")
-            or not stage_done(theirs, runfolder.read_status(theirs, SPECIMEN_STAGES), "pack")):
+    if (stage_done(mine, runfolder.read_status(mine, runfolder.SPECIMEN_STAGES), "pack")
+            or not stage_done(theirs, runfolder.read_status(theirs, runfolder.SPECIMEN_STAGES), "pack")):
         return None   # nothing to take, or nothing to take it from
     compared = ("initial.data",) if cross_engine else ("in.pack", "initial.data")
     differs = [name for name in compared
@@ -419,7 +417,7 @@ def _adopt_one(case: Case, spec, mine: Path, theirs: Path, source_dir: Path,
         tmp.write_bytes((theirs / name).read_bytes())
         tmp.replace(mine / name)
     # the status last: "done" only once the data is here
-    runfolder.write_status(mine, runfolder.read_status(theirs, SPECIMEN_STAGES))
+    runfolder.write_status(mine, runfolder.read_status(theirs, runfolder.SPECIMEN_STAGES))
     engine_note = f" (packed on {packed_on})" if cross_engine else ""
     return f"{spec.specimen_id}: packed specimen taken from {theirs}{engine_note}"
 
@@ -452,7 +450,7 @@ def assemble(case: Case, test: TestSpec, out_dir: Path) -> geometry.BoxLayout:
 
 def _specimen_ready(test: TestSpec, out_dir: Path, folder: Path, status: Status) -> str | None:
     spec_status = runfolder.read_status(out_dir / "specimens" / test.specimen.specimen_id,
-                                        SPECIMEN_STAGES)
+                                        runfolder.SPECIMEN_STAGES)
     if spec_status.state("pack") == StageState.done:
         return None
     text = (f"specimen {test.specimen.specimen_id} is not packed: "
@@ -478,7 +476,7 @@ def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     """The compaction stage of one test (assemble the box, load the plate until at rest);
     done already: nothing to do. A new compaction voids any earlier shear."""
     folder = out_dir / "tests" / test.test_id
-    status = runfolder.read_status(folder, TEST_STAGES)
+    status = runfolder.read_status(folder, runfolder.TEST_STAGES)
     if stage_done(folder, status, "compact"):
         return Outcome(test.test_id, True, "already compacted", status.wall_s)
     if (text := _specimen_ready(test, out_dir, folder, status)) is not None:
@@ -654,7 +652,7 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     starts again at the last finished segment, with the test's files cut back to what that
     segment left: the same computation as one never interrupted, on the same rank count."""
     folder = out_dir / "tests" / test.test_id
-    status = runfolder.read_status(folder, TEST_STAGES)
+    status = runfolder.read_status(folder, runfolder.TEST_STAGES)
     if stage_done(folder, status, "shear"):
         return Outcome(test.test_id, True, "already sheared", status.wall_s)
     if not stage_done(folder, status, "compact"):
@@ -773,7 +771,7 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     notes = [o.message for o in (compacted, sheared)
              if o.message and o.message not in ("compacted", "already compacted", "done")]
     return Outcome(test.test_id, sheared.ok, "; ".join(notes) or "done",
-                   runfolder.read_status(out_dir / "tests" / test.test_id, TEST_STAGES).wall_s)
+                   runfolder.read_status(out_dir / "tests" / test.test_id, runfolder.TEST_STAGES).wall_s)
 
 
 def _diagnose(folder: Path) -> list[str]:

@@ -210,14 +210,14 @@ def test_rebuild_keeps_results_and_other_study_is_refused(tmp_path, monkeypatch)
     monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
     out = study.build(small_case(), tmp_path / "run")
     folder = out / "tests" / "n120-s1-spring-100kpa"
-    status = runfolder.read_status(folder, study.TEST_STAGES)
+    status = runfolder.read_status(folder, runfolder.TEST_STAGES)
     status.mark_done("compact")
     runfolder.write_status(folder, status)
     (folder / "compacted.data").write_text("x")
     (folder / "compacted.restart").write_text("x")
     (folder / "in.compact").write_text("the deck that was run")
     study.build(small_case(), out)
-    again = runfolder.read_status(folder, study.TEST_STAGES)
+    again = runfolder.read_status(folder, runfolder.TEST_STAGES)
     assert again.state("compact") == "done"
     assert (folder / "in.compact").read_text() == "the deck that was run"   # kept
     assert "fix             shear_move" in (folder / "in.shear").read_text()   # rewritten
@@ -228,7 +228,7 @@ def test_rebuild_keeps_results_and_other_study_is_refused(tmp_path, monkeypatch)
 def _mark_packed(folder: Path, text: str, np_ranks: int | None = 1) -> None:
     """A specimen packed (as pack_specimen records it: done, on ``np_ranks`` ranks)."""
     (folder / "packed.data").write_text(text)
-    status = runfolder.read_status(folder, study.SPECIMEN_STAGES)
+    status = runfolder.read_status(folder, runfolder.SPECIMEN_STAGES)
     status.mark_done("pack")
     if np_ranks is None:
         status.np_ranks.pop("pack", None)
@@ -265,7 +265,7 @@ def test_packed_specimens_are_taken_over_only_from_an_equal_packing(tmp_path, mo
     mine = second / "specimens" / "n120-s1"
     assert "packed specimen taken" in " ".join(study.adopt_specimens(case, second, first))
     assert (mine / "packed.data").read_text() == "the packed state"
-    assert study.stage_done(mine, runfolder.read_status(mine, study.SPECIMEN_STAGES), "pack")
+    assert study.stage_done(mine, runfolder.read_status(mine, runfolder.SPECIMEN_STAGES), "pack")
     assert study.adopt_specimens(case, second, first) == []      # already packed here
     # another packing (other grain density): refused, nothing copied
     other = small_case("third.toml", study={"name": "third"}, particles={"density_kg_m3": 2000.0})

@@ -123,9 +123,9 @@ def stage_rows(out_dir: Path, use_slurm: bool | None = None, full: bool = False)
             known = {}
     now = time.time()
     rows = []
-    items = [("specimen", "specimens", s, specimen_folder(out_dir, s), study.SPECIMEN_STAGES)
+    items = [("specimen", "specimens", s, specimen_folder(out_dir, s), runfolder.SPECIMEN_STAGES)
              for s in record.specimens]
-    items += [("test", "tests", t.test_id, test_folder(out_dir, t.test_id), study.TEST_STAGES)
+    items += [("test", "tests", t.test_id, test_folder(out_dir, t.test_id), runfolder.TEST_STAGES)
               for t in record.tests]
     for kind, plural, ident, folder, stages in items:
         status = runfolder.read_status(folder, stages)

@@ -265,16 +265,16 @@ def submit_study(case: Case, out_dir: Path, settings: Settings, np_ranks: int = 
     pack_jobs: dict[str, str | None] = {}
     for spec in specimens:
         folder = specimen_folder(out_dir, spec.specimen_id)
-        done = study.stage_done(folder, runfolder.read_status(folder, study.SPECIMEN_STAGES), "pack")
+        done = study.stage_done(folder, runfolder.read_status(folder, runfolder.SPECIMEN_STAGES), "pack")
         pack_jobs[spec.specimen_id] = stage_job(
             jobfile.stage_key("specimens", spec.specimen_id, "pack"), folder, "pack", done,
             spec.specimen_id, [str(out_dir), "--specimen", spec.specimen_id],
             pack_np, [])
     for test in tests:
         folder = test_folder(out_dir, test.test_id)
-        status = runfolder.read_status(folder, study.TEST_STAGES)
+        status = runfolder.read_status(folder, runfolder.TEST_STAGES)
         previous = pack_jobs.get(test.specimen.specimen_id)
-        for stage in study.TEST_STAGES:
+        for stage in runfolder.TEST_STAGES:
             previous = stage_job(
                 jobfile.stage_key("tests", test.test_id, stage), folder, stage,
                 study.stage_done(folder, status, stage), test.test_id,

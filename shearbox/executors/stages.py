@@ -15,8 +15,6 @@ from shearbox.case import Case, SpecimenSpec, TestSpec
 from shearbox.locks import LockWaitStopped, stage_lock
 from shearbox.runner import STOP
 
-STAGES = ("pack", "compact", "shear")
-
 
 def specimen_folder(out_dir: Path, specimen_id: str) -> Path:
     return Path(out_dir) / "specimens" / specimen_id

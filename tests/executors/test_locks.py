@@ -50,7 +50,7 @@ def test_two_processes_pack_a_specimen_once(built, fake_engine):
     assert [p.returncode for p in procs] == [0, 0], texts
     assert len(fake_engine.read_text().splitlines()) == 1, fake_engine.read_text()
     assert sum("already packed" in t for t in texts) == 1, texts
-    status = runfolder.read_status(out / "specimens" / spec.specimen_id, study.SPECIMEN_STAGES)
+    status = runfolder.read_status(out / "specimens" / spec.specimen_id, runfolder.SPECIMEN_STAGES)
     assert status.state("pack") == "done"
 
 
@@ -92,7 +92,7 @@ def test_status_sees_a_running_stage_and_an_interrupted_one(built, fake_engine, 
     # a stage marked running that nobody holds was interrupted (a killed process)
     test = case.tests()[0]
     folder = out / "tests" / test.test_id
-    status = runfolder.read_status(folder, study.TEST_STAGES)
+    status = runfolder.read_status(folder, runfolder.TEST_STAGES)
     status.mark_running("compact")
     runfolder.write_status(folder, status)
     row = next(r for r in overview.stage_rows(out) if r.ident == test.test_id and r.stage == "compact")
@@ -140,7 +140,7 @@ def test_status_says_how_far_a_shear_got_and_how_it_ended(built):
     step = int(round(2.5 / mm_per_step))                       # 2.5 mm
     runfolder.write_stop_check(folder, {"step": step, "rule": "critical_state", "met": False,
                                         "reason": "no complete critical-state window yet"})
-    status = runfolder.read_status(folder, study.TEST_STAGES)
+    status = runfolder.read_status(folder, runfolder.TEST_STAGES)
     text = overview.shear_progress(folder, status, running=True)
     assert text == (f"at 2.5 of {record.shear_distance_m * 1e3:g} mm; stop rule not yet: "
                     "no complete critical-state window yet"), text

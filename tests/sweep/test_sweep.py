@@ -149,7 +149,7 @@ def test_a_variant_takes_the_shared_packing_only_when_its_pour_is_the_same(tmp_p
     for spec in base.specimens():
         folder = shared / "specimens" / spec.specimen_id
         (folder / "packed.data").write_text("the shared pour")
-        status = runfolder.read_status(folder, study.SPECIMEN_STAGES)
+        status = runfolder.read_status(folder, runfolder.SPECIMEN_STAGES)
         status.mark_done("pack")
         status.np_ranks["pack"] = base.model.packing.np_ranks   # part of the specimen
         runfolder.write_status(folder, status)
