@@ -38,7 +38,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from shearbox import analysis, compare, paper, plots, report, statistics, strength  # noqa: E402
+from shearbox import analysis, case, compare, paper, plots, report, statistics, strength  # noqa: E402
 
 LINE_STYLES = ["-", "--", ":", "-."]
 
@@ -48,7 +48,7 @@ def protocol(folder: Path) -> str:
     (shearbox.compare.POOLED_FREELY: the names, seeds, laws and films): two folders with the
     same protocol are more specimens of one series (cases/maru2019_cs_hertz.toml's
     specimen 1 and _hertz_s23.toml's 2-3)."""
-    flat = compare.flatten(compare.resolved_case(folder))
+    flat = case.flatten(compare.resolved_case(folder))
     kept = {key: value for key, value in flat.items()
             if not compare.is_named(key, compare.POOLED_FREELY)}
     return json.dumps(kept, sort_keys=True, default=str)

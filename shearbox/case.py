@@ -543,6 +543,21 @@ def _given(raw: Any, dotted: str, index: int | None = None, default: Any = None)
     return value
 
 
+def flatten(table: dict, prefix: str = "") -> dict[str, Any]:
+    """A nested case table as dotted keys (``{"shear": {"velocity_m_s": x}}`` ->
+    ``{"shear.velocity_m_s": x}``). TOML writes a dotted key either bare (a nested table)
+    or quoted (``"time.dt_s"``, one key holding a dot); both give the same key here. Case
+    files hold no table as a value, so every nested table is a path."""
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        dotted = f"{prefix}.{key}" if prefix else str(key)
+        if isinstance(value, dict):
+            out.update(flatten(value, dotted))
+        else:
+            out[dotted] = value
+    return out
+
+
 def contact_overlap_m(case: Case, force_n: float, scale: float = 1.0) -> float:
     """The overlap of one contact carrying ``force_n`` [m] under the case's normal law:
     f / k_n (linear; also hertz_mindlin, whose stiffness is matched to k_n at the working

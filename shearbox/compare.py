@@ -24,6 +24,7 @@ from typing import Any, Sequence
 import pandas as pd
 
 from shearbox import analysis, runfolder, statistics
+from shearbox.case import flatten
 from shearbox.errors import ShearboxError
 
 #: keys of the resolved case that may differ between pooled folders without being named:
@@ -40,19 +41,6 @@ LAW = "law"
 
 class CompareError(ShearboxError, ValueError):
     """Folders that cannot be pooled: one line per reason."""
-
-
-def flatten(table: dict, prefix: str = "") -> dict[str, Any]:
-    """A nested case dict as dotted keys (``{"shear": {"velocity_m_s": x}}`` ->
-    ``{"shear.velocity_m_s": x}``)."""
-    out: dict[str, Any] = {}
-    for key, value in table.items():
-        dotted = f"{prefix}.{key}" if prefix else str(key)
-        if isinstance(value, dict):
-            out.update(flatten(value, dotted))
-        else:
-            out[dotted] = value
-    return out
 
 
 def is_named(key: str, names: Sequence[str]) -> bool:

@@ -38,7 +38,7 @@ from typing import Any, Iterable
 import pandas as pd
 
 from shearbox import analysis, cost, laws, paths, runfolder, statistics
-from shearbox.case import Case, CaseModel, TimeStepWarning, parse_case
+from shearbox.case import Case, CaseModel, TimeStepWarning, flatten, parse_case
 from shearbox.errors import ShearboxError
 from shearbox.executors import local
 from shearbox.untrusted import control_characters, shown
@@ -204,21 +204,6 @@ class SweepFile:
     common: dict[str, Any] = field(default_factory=dict)
 
 
-def flatten_overrides(table: dict, prefix: str = "") -> dict[str, Any]:
-    """``{"shear": {"velocity_m_s": 1e-3}, "time.dt_s": 4e-7}`` -> dotted keys: TOML
-    writes a dotted key either bare (``shear.velocity_m_s = ...``, a nested table) or
-    quoted (``"time.dt_s" = ...``, one key holding a dot); both mean the same override.
-    Case files hold no nested tables, so every table here is a path, never a value."""
-    flat: dict[str, Any] = {}
-    for key, value in table.items():
-        dotted = f"{prefix}.{key}" if prefix else key
-        if isinstance(value, dict):
-            flat.update(flatten_overrides(value, dotted))
-        else:
-            flat[dotted] = value
-    return flat
-
-
 def _table(path: Path, raw: dict, name: str, required: bool = False) -> dict:
     value = raw.get(name)
     if value is None:
@@ -274,7 +259,7 @@ def load_sweep(path: str | Path) -> SweepFile:
     description = head.get("description", "")
     if not isinstance(description, str):
         raise SweepError(path, "sweep.description", description, "must be a string")
-    common = flatten_overrides(_table(path, raw, "common"))
+    common = flatten(_table(path, raw, "common"))
     tables = _table(path, raw, "variants", required=True)
     if not tables:
         raise SweepError(path, "variants", {}, "no variant: add a [variants.NAME] table")
@@ -293,7 +278,7 @@ def load_sweep(path: str | Path) -> SweepFile:
         note = table.get("note", "")
         if not isinstance(note, str):
             raise SweepError(path, f"{where}.note", note, "must be a string")
-        overrides = {**common, **flatten_overrides(
+        overrides = {**common, **flatten(
             {k: v for k, v in table.items() if k not in VARIANT_KEYS})}
         try:
             variant = Variant(name, overrides, note)
