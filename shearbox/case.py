@@ -44,13 +44,6 @@ from shearbox.laws import LAW_ORDER, MASS_OPTIONS, tangent_stiffness
 #: at omega dt = 2, i.e. at this ratio = 2.0: beyond it even an isolated contact blows up.
 HARD_DT_RATIO = 2.0
 
-#: area fraction assumed for the settled specimen when checking that it fits the box
-#: before packing (a dense random packing of polydisperse discs is about 0.82-0.85).
-#: The paper's 2000 discs of 2-4 mm in a 20 cm x 10 cm box need about 0.84 to fit, so
-#: this is the optimistic end; after packing the upper box walls are raised if the real
-#: specimen is taller (see geometry.assemble_shear_box).
-PACKED_FRACTION_ESTIMATE = 0.84
-
 #: frames of the visual output when output.visual_every_m is not given (10 s at 25/s)
 VISUAL_FRAMES = 250
 
@@ -571,8 +564,7 @@ def self_weight_stress_pa(case: Case, n_grains: int) -> float:
     """The weight of a specimen of ``n_grains`` per unit of the box's width and the discs'
     thickness, rho g A / W [Pa]: what the grains alone press on the bottom."""
     p, b = case.model.particles, case.model.box
-    mean_d2 = (p.d_min_m * p.d_min_m + p.d_min_m * p.d_max_m + p.d_max_m * p.d_max_m) / 3.0
-    area = n_grains * math.pi * mean_d2 / 4.0
+    area = n_grains * math.pi * particles.mean_squared_diameter(p.d_min_m, p.d_max_m) / 4.0
     return p.density_kg_m3 * case.model.packing.gravity_m_s2 * area / b.width_m
 
 
@@ -692,8 +684,8 @@ def _check_bounds(case: Case, raw: Any) -> None:
                    f"(box.split_fraction = {b.split_fraction:g}) must hold at least one "
                    f"largest grain ({d_max:g} m)", i)
     n_max = max(s.sizes)
-    mean_d2 = (d_min * d_min + d_min * d_max + d_max * d_max) / 3.0
-    room = (n_max * math.pi * mean_d2 / 4.0 / (PACKED_FRACTION_ESTIMATE * b.width_m)
+    room = (particles.packed_height_m(n_max, b.width_m, d_min, d_max,
+                                      particles.DENSE_RANDOM_AREA_FRACTION)
             + d_max + case.wall_disc_diameter_m)
     if b.height_m > MAX_HEIGHT_ROOM * room:
         refuse("box.height_m", b.height_m,
@@ -859,16 +851,15 @@ def _check_geometry(case: Case) -> None:
         raise CaseError(src, "shear.distance_m", m.shear.distance_m,
                         f"more than half the box width ({0.5 * b.width_m:g} m)")
     # do the largest specimens fit?
-    mean_d2 = (p.d_min_m**2 + p.d_min_m * p.d_max_m + p.d_max_m**2) / 3.0
     n_max = max(m.study.sizes)
-    area = n_max * math.pi * mean_d2 / 4.0
-    height = area / (PACKED_FRACTION_ESTIMATE * b.width_m)
+    height = particles.packed_height_m(n_max, b.width_m, p.d_min_m, p.d_max_m,
+                                       particles.DENSE_RANDOM_AREA_FRACTION)
     room = height + p.d_max_m + case.wall_disc_diameter_m
     if room > b.height_m:
         raise CaseError(src, "box.height_m", b.height_m,
                         f"{n_max} discs of {p.d_min_m:g}-{p.d_max_m:g} m need about "
                         f"{height:.4g} m of height in a {b.width_m:g} m wide box (area fraction "
-                        f"{PACKED_FRACTION_ESTIMATE}), plus room for the plate: the discs cannot fit")
+                        f"{particles.DENSE_RANDOM_AREA_FRACTION}), plus room for the plate: the discs cannot fit")
     if m.packing.min_time_s >= m.packing.max_time_s:
         raise CaseError(src, "packing.min_time_s", m.packing.min_time_s,
                         f"not below packing.max_time_s = {m.packing.max_time_s!r}")

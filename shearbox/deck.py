@@ -20,7 +20,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from shearbox import geometry, laws, liggghts, rawfiles, units
+from shearbox import geometry, laws, liggghts, particles, rawfiles, units
 from shearbox.provenance import version
 from shearbox.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec
 from shearbox.laws import ContactSpec, pair_commands
@@ -75,10 +75,10 @@ def render(template: str, context: dict) -> str:
 
 # --------------------------------------------------------------------------- figures
 def mean_grain_mass(case: Case) -> float:
-    """Mean mass of a grain of the uniform diameter distribution: E[d^2] = (a^2+ab+b^2)/3."""
+    """Mean mass of a grain of the uniform diameter distribution."""
     p = case.model.particles
-    mean_d2 = (p.d_min_m**2 + p.d_min_m * p.d_max_m + p.d_max_m**2) / 3.0
-    return units.areal_density(p.density_kg_m3, p.thickness_m) * math.pi * mean_d2 / 4.0
+    return (units.areal_density(p.density_kg_m3, p.thickness_m) * math.pi
+            * particles.mean_squared_diameter(p.d_min_m, p.d_max_m) / 4.0)
 
 
 def ke_scale(case: Case, n: int, gravity: float) -> float:
@@ -143,7 +143,9 @@ def packing_contact_spec(case: Case, n: int) -> ContactSpec:
     """Packing: the packing law, h while pouring; hertz matched at the mean geostatic
     stress of the settled specimen (rho_s phi g h/2) times d50 t."""
     m = case.model
-    phi = 0.84
+    # phi cancels out of the stress (h goes as 1/phi) but for rounding; the dense-packing
+    # fraction keeps the decks' stiffness to the last digit
+    phi = particles.DENSE_RANDOM_AREA_FRACTION
     height = n * mean_grain_mass(case) / (units.areal_density(m.particles.density_kg_m3,
                                                               m.particles.thickness_m)
                                            * phi * m.box.width_m)

@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import cost, laws, rawfiles, runfolder, stability
+from shearbox import cost, laws, particles, rawfiles, runfolder, stability
 
 DIAGNOSTICS_JSON = runfolder.DIAGNOSTICS_FILE
 
@@ -138,9 +138,8 @@ def dt_ratio(meta: dict) -> float:
 def specimen_mass(meta: dict) -> float:
     """Total grain mass of the uniform diameter distribution [kg]."""
     a, b = float(meta["d_min_m"]), float(meta["d_max_m"])
-    mean_d2 = (a * a + a * b + b * b) / 3
     return (int(meta["n_particles"]) * float(meta["grain_density_kg_m3"])
-            * float(meta["thickness_m"]) * math.pi * mean_d2 / 4)
+            * float(meta["thickness_m"]) * math.pi * particles.mean_squared_diameter(a, b) / 4)
 
 
 #: a packing counts as at rest with KE below this x N m50 g d50: the compaction

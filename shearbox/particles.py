@@ -25,6 +25,14 @@ def mean_squared_diameter(d_min_m: float, d_max_m: float) -> float:
     return (d_min_m ** 2 + d_min_m * d_max_m + d_max_m ** 2) / 3
 
 
+#: the area fraction of a dense random packing of polydisperse discs (about 0.82-0.85): the
+#: most a poured specimen reaches, so a check that the specimen fits the box before packing
+#: refuses with it only a box too small for any packing (the paper's 2000 discs of 2-4 mm in
+#: a 20 cm x 10 cm box need about 0.84 to fit); after packing the upper box walls are
+#: raised where the real specimen is taller (geometry.assemble_shear_box). Not the height
+#: estimate below: that is what the specimens do pack to, this the bound on it.
+DENSE_RANDOM_AREA_FRACTION = 0.84
+
 #: area fraction assumed for a packed specimen's height when none is given (the shipped
 #: full-size specimens pack to about 0.75: n1500-s1 of maru2019_cs is 0.0731 m high). Only
 #: the split height depends on it, and the atom count only where the specimen is too tall
