@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from shearbox import analysis, readers, strength, window
+from shearbox import analysis, readers, statistics, strength, window
 
 #: the windows, fixed before the runs: the plateau of a 15 mm shear, and the long run
 FIRST_MM = (7.5, 15.0)
@@ -133,7 +133,7 @@ def specimen_phis(table: pd.DataFrame) -> pd.DataFrame:
     for specimen, tests in table.groupby("specimen"):
         done = tests[np.isfinite(tests["tau_15_30_kpa"])]
         if set(done["sigma_kpa"]) >= {100.0, 400.0}:
-            fit = analysis.fit_through_origin(done["sigma_kpa"], done["tau_15_30_kpa"])
+            fit = statistics.fit_through_origin(done["sigma_kpa"], done["tau_15_30_kpa"])
             rows.append({"specimen": specimen, "loads": len(done), "phi_15_30_deg": fit.phi_deg})
     return pd.DataFrame(rows, columns=["specimen", "loads", "phi_15_30_deg"])
 

@@ -19,7 +19,7 @@ tests of all folders are pooled by law. Writes
   against the particle count (the first folder's 1500 discs beside the others),
 
 and prints the markdown tables the page quotes. Nothing here is a new rule: which tests
-enter φ is analysis.usable_tests; φ per specimen is analysis.fit_through_origin.
+enter φ is analysis.usable_tests; φ per specimen is statistics.fit_through_origin.
 """
 
 from __future__ import annotations
@@ -150,7 +150,7 @@ def envelope_figure(results, colours):
         # without steady strength at one load gives no test to it
         used = group[statistics.usable(group, "critical_state", value="tau_cv_kpa")]
         if len(used):
-            fit = analysis.fit_through_origin(used["sigma_kpa"], used["tau_cv_kpa"])
+            fit = statistics.fit_through_origin(used["sigma_kpa"], used["tau_cv_kpa"])
             s = np.linspace(0, sigma_max * 1.05, 10)
             ax.plot(s, fit.slope * s, color=colours[law], lw=1,
                     label=f"{law}: φ_cv = {fit.phi_deg:.1f}° ({len(used)} finished tests)")

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, readers, strength
+from shearbox import analysis, readers, statistics, strength
 from shearbox.case import ShearTable, load_case
 
 
@@ -77,7 +77,7 @@ def main() -> int:
             both = []
             for when in ("stop", "whole"):
                 ok = group[np.isfinite(group[f"{column}_{when}"])]
-                fit = analysis.fit_through_origin(ok["sigma_kpa"], ok[f"{column}_{when}"])
+                fit = statistics.fit_through_origin(ok["sigma_kpa"], ok[f"{column}_{when}"])
                 both.append(f"{fit.phi_deg:.2f} ± {fit.phi_se_deg:.2f}")
             line.append(f"{name} at stop {both[0]}, over the whole shear {both[1]};")
         print(" ".join(line))

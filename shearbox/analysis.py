@@ -213,7 +213,7 @@ def microstructure_columns(output: readers.TestOutput, start_mm: float | None) -
         try:
             atoms = output.atoms(name) if output.folder is not None else None
             described = microstructure.describe(atoms, width)
-        except readers.RunFolderError:
+        except runfolder.RunFolderError:
             described = microstructure.describe(None, width)
         out[f"area_fraction_{label}"] = described["area_fraction"]
         out[f"coordination_{label}"] = described["coordination"]
@@ -281,13 +281,6 @@ def summarize_test(output: readers.TestOutput, settings: Settings = Settings()) 
 
 
 # --------------------------------------------------------------------------- eq. (10) fits
-# The fits and intervals live in shearbox.statistics (one rule each); these names stay
-# here for the callers that import them from analysis.
-Fit, NO_FIT = statistics.Fit, statistics.NO_FIT
-fit_through_origin = statistics.fit_through_origin
-fit_free_intercept = statistics.fit_free_intercept
-
-
 def seed_interval(phis, level: float = 0.95) -> tuple[float, float, float, float]:
     """Mean, standard deviation and t-interval of per-seed friction angles
     (:func:`shearbox.statistics.mean_interval`)."""
@@ -360,9 +353,9 @@ def friction_angles(results: pd.DataFrame, settings: Settings = Settings()) -> p
             notes.append("unfinished or incomplete tests included on request")
         if len(used) == 0:
             notes.append("no test with a steady strength: no phi")
-        origin = fit_through_origin(used["sigma_kpa"], used["tau_f_kpa"])
-        free = fit_free_intercept(used["sigma_kpa"], used["tau_f_kpa"])
-        cv = fit_through_origin(used["sigma_kpa"], used["tau_cv_kpa"])
+        origin = statistics.fit_through_origin(used["sigma_kpa"], used["tau_f_kpa"])
+        free = statistics.fit_free_intercept(used["sigma_kpa"], used["tau_f_kpa"])
+        cv = statistics.fit_through_origin(used["sigma_kpa"], used["tau_cv_kpa"])
         if 0 < used["sigma_kpa"].nunique() < 3:
             notes.append("fewer than 3 loads: free-c standard errors undefined")
         # between seeds: the one per-specimen rule (statistics.specimen_phis): a specimen
@@ -439,7 +432,7 @@ def analyze_run(run_dir: str | Path, settings: Settings = Settings(),
     for output in outputs:
         test_id = output.meta["test_id"]
         if test_id in seen:
-            raise readers.RunFolderError(f"{output.folder / 'test.json'}: test_id {test_id!r} "
+            raise runfolder.RunFolderError(f"{output.folder / 'test.json'}: test_id {test_id!r} "
                                          "appears in another test folder too")
         seen.add(test_id)
         row = summarize_test(output, settings)

@@ -8,10 +8,9 @@ import importlib
 import sys
 
 from shearbox import __version__
-from shearbox.errors import ENVIRONMENT_ERRNOS, ShearboxError, UserError, os_error_line
+from shearbox.errors import ENVIRONMENT_ERRNOS, ShearboxError, os_error_line
 
-#: UserError is importable from here as before (it lives in shearbox.errors)
-__all__ = ["COMMANDS", "UserError", "main", "make_parser"]
+__all__ = ["COMMANDS", "main", "make_parser"]
 
 COMMANDS = {
     "build": "write the LAMMPS decks of every test in a case file",

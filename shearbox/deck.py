@@ -24,7 +24,7 @@ from shearbox import geometry, laws, liggghts, particles, rawfiles, units
 from shearbox.provenance import version
 from shearbox.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec
 from shearbox.laws import ContactSpec, pair_commands
-from shearbox.templating import environment, num  # noqa: F401 (num: part of this API)
+from shearbox.templating import environment
 from shearbox.untrusted import control_characters, shown
 
 

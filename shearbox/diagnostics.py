@@ -41,7 +41,6 @@ import pandas as pd
 
 from shearbox import cost, laws, particles, rawfiles, runfolder, stability
 
-DIAGNOSTICS_JSON = runfolder.DIAGNOSTICS_FILE
 
 #: the columns shearbox analyze carries into results.csv
 RESULT_FIELDS = ("dt_ratio", "chatter_share", "max_overlap_share", "energy_ratio",
@@ -307,7 +306,7 @@ def result_columns(folder: str | Path) -> dict:
     """The RESULT_FIELDS of one test for results.csv: diagnostics.json when it is newer
     than the shear output, else computed now (and written)."""
     folder = Path(folder)
-    path = folder / DIAGNOSTICS_JSON
+    path = folder / runfolder.DIAGNOSTICS_FILE
     sources = [folder / n for n in ("compact.csv", "shear.csv", rawfiles.DIAG_FILE, runfolder.STATUS_FILE)
                if (folder / n).exists()]
     try:

@@ -15,7 +15,9 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from shearbox import laws, strength  # noqa: E402
+from shearbox import strength  # noqa: E402
+# by name: law_colours takes a parameter called laws
+from shearbox.laws import LAW_ORDER  # noqa: E402
 
 DPI = 100
 CURVE_SIZE = (8.0, 5.0)         # inches: tau-displacement, Mohr-Coulomb
@@ -23,7 +25,6 @@ DILATANCY_PANEL = (4.0, 4.0)    # inches per load panel
 SNAPSHOT_PANEL = (5.5, 4.5)     # inches per snapshot panel
 WALL_GREY = "0.6"
 #: the laws in the registry's order (shearbox.laws): each keeps its colour in every figure
-LAW_ORDER = laws.LAW_ORDER
 
 
 def pixel_size(figure: Figure) -> tuple[int, int]:

@@ -28,7 +28,6 @@ from shearbox.errors import MissingFileError, TextFileError
 from shearbox.runfolder import RunFolderError
 
 #: the tidy series' columns, as the run-folder layer writes them
-SERIES_COLUMNS = runfolder.SERIES_COLUMNS
 # Without these a shear series cannot be analysed at all.
 REQUIRED_SERIES_COLUMNS = ("disp_m", "tau_pa", "plate_y_m")
 

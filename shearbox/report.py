@@ -11,16 +11,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, paper, plots, readers, runfolder, strength, visual
-
-SETTINGS_FILE = runfolder.ANALYSIS_FILE
+from shearbox import analysis, laws, paper, plots, readers, runfolder, strength, visual
 
 
 # --------------------------------------------------------------------------- tables on disk
 def write_tables(run_dir: Path, result: analysis.RunAnalysis, command: str) -> list[Path]:
     """results.csv, phi.csv and analysis.json (the settings and the command) into run_dir."""
     run_dir = Path(run_dir)
-    paths = [run_dir / "results.csv", run_dir / "phi.csv", run_dir / SETTINGS_FILE]
+    paths = [run_dir / "results.csv", run_dir / "phi.csv", run_dir / runfolder.ANALYSIS_FILE]
     result.results.to_csv(paths[0], index=False, float_format="%.8g")
     result.phi.to_csv(paths[1], index=False, float_format="%.8g")
     runfolder.write_analysis(run_dir, {"settings": result.settings.to_dict(), "command": command,
@@ -30,7 +28,7 @@ def write_tables(run_dir: Path, result: analysis.RunAnalysis, command: str) -> l
 
 def load_settings(run_dir: Path) -> tuple[analysis.Settings, str | None]:
     """The settings that `shearbox analyze` used on run_dir (defaults when it was not run)."""
-    path = Path(run_dir) / SETTINGS_FILE
+    path = Path(run_dir) / runfolder.ANALYSIS_FILE
     try:
         saved = runfolder.read_analysis(run_dir)
         if saved is None:
@@ -38,7 +36,7 @@ def load_settings(run_dir: Path) -> tuple[analysis.Settings, str | None]:
         return analysis.Settings(**saved.settings), saved.command
     except (TypeError, ValueError) as error:   # RunFolderError is a ValueError
         detail = str(error).removeprefix(f"{path}: ")
-        raise readers.RunFolderError(f"{path}: unusable analysis settings ({detail}); "
+        raise runfolder.RunFolderError(f"{path}: unusable analysis settings ({detail}); "
                                      "run `shearbox analyze` again") from None
 
 
@@ -46,7 +44,7 @@ def run_command(run_dir: Path) -> str | None:
     """How the run folder was made, where study.json says so."""
     try:
         study = runfolder.read_study(run_dir)
-    except (FileNotFoundError, readers.RunFolderError):
+    except (FileNotFoundError, runfolder.RunFolderError):
         return None
     if (command := study.command()) is not None:
         return command
@@ -97,7 +95,7 @@ def _pm(mean: float, spread: float, digits: int = 1) -> str:
 # --------------------------------------------------------------------------- tables
 def _law_key(law: str) -> tuple:
     """The laws in the registry's order (shearbox.laws) first, any other after them by name."""
-    order = plots.LAW_ORDER
+    order = laws.LAW_ORDER
     return (order.index(law) if law in order else len(order), law)
 
 
@@ -245,7 +243,7 @@ def snapshot_panels(run_dir: Path, meta_row: pd.Series) -> list:
         if path.exists():
             try:
                 files[name] = readers.read_data_file(path)
-            except readers.RunFolderError as error:
+            except runfolder.RunFolderError as error:
                 warnings.warn(f"snapshot skipped: {error}", stacklevel=2)
     panels = []
     if "packed" in files:
@@ -329,7 +327,7 @@ def visual_figures(run_dir: Path, result: analysis.RunAnalysis,
             continue
         try:
             split = runfolder.read_test(test_dir).split_height_m
-        except (OSError, readers.RunFolderError):
+        except (OSError, runfolder.RunFolderError):
             split = None
         title = (f"{row['test_id']}: {row['law']}, {int(row['n_particles'])} particles, "
                  f"σ = {row['sigma_kpa']:g} kPa")
@@ -362,7 +360,7 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     lines = [f"# shearbox report: `{run_dir.name}`", ""]
     lines += ["## How this was made", "", "```"]
     lines.append(run_cmd or f"# the run command is not recorded in {run_dir.name}/study.json")
-    lines.append(analyze_command or f"# (no {SETTINGS_FILE}: default analysis settings)")
+    lines.append(analyze_command or f"# (no {runfolder.ANALYSIS_FILE}: default analysis settings)")
     lines += [command, "```", ""]
     s = settings
     lines += [
@@ -481,7 +479,7 @@ def _conditions_note(run_dir: Path, results: pd.DataFrame) -> str:
     for _, row in results.iterrows():
         try:
             meta = runfolder.read_test(run_dir / "tests" / str(row["test_id"])).as_dict()
-        except (FileNotFoundError, readers.RunFolderError):
+        except (FileNotFoundError, runfolder.RunFolderError):
             continue
         widths.add(round(float(meta.get("width_m", math.nan)) * 100, 3))
         sizes.add((round(float(meta.get("d_min_m", math.nan)) * 100, 3),

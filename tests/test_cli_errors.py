@@ -93,5 +93,4 @@ def test_the_project_errors_keep_their_built_in_bases():
                         (SlurmError, RuntimeError), (NoFramesError, FileNotFoundError),
                         (errors.MissingFileError, FileNotFoundError)):
         assert issubclass(error, errors.ShearboxError) and issubclass(error, base), error
-    assert cli.UserError is errors.UserError
     assert str(errors.MissingFileError("x.toml: not found")) == "x.toml: not found"

@@ -10,7 +10,7 @@ import warnings
 
 import pytest
 
-from shearbox import deck, laws
+from shearbox import deck, laws, templating
 from shearbox.case import CaseError, TimeStepWarning, parse_case
 from shearbox.paths import templates_dir
 
@@ -191,12 +191,12 @@ def test_snapshots_only_when_asked():
 
 
 def test_num_filter_is_exact_and_refuses_non_numbers():
-    assert float(deck.num(0.1 + 0.2)) == 0.1 + 0.2
-    assert deck.num(7) == "7"
+    assert float(templating.num(0.1 + 0.2)) == 0.1 + 0.2
+    assert templating.num(7) == "7"
     with pytest.raises(ValueError):
-        deck.num(float("nan"))
+        templating.num(float("nan"))
     with pytest.raises(TypeError):
-        deck.num(True)
+        templating.num(True)
 
 
 def test_missing_context_value_is_an_error(case):

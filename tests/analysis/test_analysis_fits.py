@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from shearbox import analysis
+from shearbox import analysis, statistics
 
 SIGMA = np.array([100.0, 200.0, 300.0, 400.0])
 
@@ -17,19 +17,19 @@ SIGMA = np.array([100.0, 200.0, 300.0, 400.0])
 def test_exact_points_are_recovered_by_both_fits():
     phi, c = 24.0, 12.0
     tau = c + SIGMA * math.tan(math.radians(phi))
-    free = analysis.fit_free_intercept(SIGMA, tau)
+    free = statistics.fit_free_intercept(SIGMA, tau)
     assert free.phi_deg == pytest.approx(phi, abs=1e-10)
     assert free.intercept == pytest.approx(c, abs=1e-9)
     assert free.phi_se_deg == pytest.approx(0, abs=1e-9)
-    through = analysis.fit_through_origin(SIGMA, SIGMA * math.tan(math.radians(phi)))
+    through = statistics.fit_through_origin(SIGMA, SIGMA * math.tan(math.radians(phi)))
     assert through.phi_deg == pytest.approx(phi, abs=1e-10)
     assert through.intercept == 0
 
 
 def test_paper_table3_origin_fit_gives_the_summary_values():
     # shared/paper/SUMMARY.md: through the origin, Table 3 gives 16.9 (spring), 16.4 (distance)
-    spring = analysis.fit_through_origin(SIGMA, [46.2, 66.2, 90.0, 116.0])
-    distance = analysis.fit_through_origin(SIGMA, [47.0, 66.4, 79.4, 115.9])
+    spring = statistics.fit_through_origin(SIGMA, [46.2, 66.2, 90.0, 116.0])
+    distance = statistics.fit_through_origin(SIGMA, [47.0, 66.4, 79.4, 115.9])
     assert round(spring.phi_deg, 1) == 16.9
     assert round(distance.phi_deg, 1) == 16.4
 
@@ -37,7 +37,7 @@ def test_paper_table3_origin_fit_gives_the_summary_values():
 def test_free_fit_standard_errors_match_scipy_linregress():
     rng = np.random.default_rng(7)
     tau = 10 + SIGMA * 0.45 + rng.normal(0, 4, 4)
-    fit = analysis.fit_free_intercept(SIGMA, tau)
+    fit = statistics.fit_free_intercept(SIGMA, tau)
     reference = stats.linregress(SIGMA, tau)
     assert fit.slope == pytest.approx(reference.slope)
     assert fit.slope_se == pytest.approx(reference.stderr)
@@ -50,7 +50,7 @@ def test_free_fit_standard_errors_match_scipy_linregress():
 def test_origin_fit_standard_error_matches_the_matrix_formula():
     rng = np.random.default_rng(8)
     tau = SIGMA * 0.45 + rng.normal(0, 4, 4)
-    fit = analysis.fit_through_origin(SIGMA, tau)
+    fit = statistics.fit_through_origin(SIGMA, tau)
     design = SIGMA[:, None]
     coef, residual_ss, *_ = np.linalg.lstsq(design, tau, rcond=None)
     covariance = residual_ss[0] / (len(SIGMA) - 1) * np.linalg.inv(design.T @ design)
@@ -66,10 +66,10 @@ def test_phi_standard_error_matches_the_spread_over_many_noisy_repeats():
     free_phis, free_ses, origin_phis = [], [], []
     for _ in range(4000):
         tau = c_true + slope * sigma + rng.normal(0, noise, len(sigma))
-        free = analysis.fit_free_intercept(sigma, tau)
+        free = statistics.fit_free_intercept(sigma, tau)
         free_phis.append(free.phi_deg)
         free_ses.append(free.phi_se_deg)
-        origin_phis.append(analysis.fit_through_origin(sigma, tau - c_true).phi_deg)
+        origin_phis.append(statistics.fit_through_origin(sigma, tau - c_true).phi_deg)
     dx = sigma - sigma.mean()
     se_true = math.degrees(noise / math.sqrt(dx @ dx) / (1 + slope ** 2))
     assert np.mean(free_phis) == pytest.approx(phi_true, abs=0.05)
@@ -80,14 +80,14 @@ def test_phi_standard_error_matches_the_spread_over_many_noisy_repeats():
 
 
 def test_too_few_points_give_nan_errors_not_a_crash():
-    one = analysis.fit_through_origin([100.0], [50.0])
+    one = statistics.fit_through_origin([100.0], [50.0])
     assert one.phi_deg == pytest.approx(math.degrees(math.atan(0.5)))
     assert math.isnan(one.phi_se_deg)
-    two = analysis.fit_free_intercept([100.0, 200.0], [50.0, 90.0])
+    two = statistics.fit_free_intercept([100.0, 200.0], [50.0, 90.0])
     assert two.slope == pytest.approx(0.4)
     assert math.isnan(two.slope_se)
-    assert math.isnan(analysis.fit_free_intercept([100.0, 100.0], [1.0, 2.0]).slope)
-    assert math.isnan(analysis.fit_through_origin([], []).slope)
+    assert math.isnan(statistics.fit_free_intercept([100.0, 100.0], [1.0, 2.0]).slope)
+    assert math.isnan(statistics.fit_through_origin([], []).slope)
 
 
 def test_seed_interval_is_a_t_interval():

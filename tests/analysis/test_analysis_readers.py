@@ -19,7 +19,7 @@ def test_series_round_trip(tmp_path):
     path.write_text(series_text(d, 1000 * d, 0.1 + d, 1e5))
     series = readers.read_series(path)
     assert not series.truncated and series.problems == []
-    assert list(series.frame.columns) == list(readers.SERIES_COLUMNS)
+    assert list(series.frame.columns) == list(runfolder.SERIES_COLUMNS)
     assert series.frame["disp_m"].to_numpy() == pytest.approx(d)
 
 
@@ -54,10 +54,10 @@ def test_header_only_and_missing_columns(tmp_path):
     path.write_text("step,time_s,disp_m,tau_pa,plate_y_m\n")
     assert len(readers.read_series(path).frame) == 0
     path.write_text("step,time_s,tau_pa\n1,2,3\n")
-    with pytest.raises(readers.RunFolderError, match=r"shear\.csv: missing column\(s\) disp_m"):
+    with pytest.raises(runfolder.RunFolderError, match=r"shear\.csv: missing column\(s\) disp_m"):
         readers.read_series(path)
     path.write_text("")
-    with pytest.raises(readers.RunFolderError, match="empty file"):
+    with pytest.raises(runfolder.RunFolderError, match="empty file"):
         readers.read_series(path)
 
 
@@ -66,17 +66,17 @@ def test_test_json_errors_name_file_and_field(tmp_path):
     with pytest.raises(FileNotFoundError, match="test.json not found"):
         runfolder.read_test(tmp_path)
     path.write_text('{"test_id": "a", ')
-    with pytest.raises(readers.RunFolderError, match="not valid JSON"):
+    with pytest.raises(runfolder.RunFolderError, match="not valid JSON"):
         runfolder.read_test(tmp_path)
     meta = write_test(tmp_path / "run", test_id="t", law="spring", n_particles=10, seed=1,
                       sigma_pa=1e5, phi_deg=20, data_files=False)
     bad = dict(meta, sigma_pa="100 kPa")
     path.write_text(json.dumps(bad))
-    with pytest.raises(readers.RunFolderError, match=r"test\.json: field 'sigma_pa' .*'100 kPa'"):
+    with pytest.raises(runfolder.RunFolderError, match=r"test\.json: field 'sigma_pa' .*'100 kPa'"):
         runfolder.read_test(tmp_path)
     del bad["sigma_pa"], bad["d50_m"]
     path.write_text(json.dumps(bad))
-    with pytest.raises(readers.RunFolderError, match="missing key.*sigma_pa, d50_m"):
+    with pytest.raises(runfolder.RunFolderError, match="missing key.*sigma_pa, d50_m"):
         runfolder.read_test(tmp_path)
 
 
@@ -133,7 +133,7 @@ def test_run_folder_skips_a_broken_test_json_with_a_warning(tmp_path):
     with pytest.warns(UserWarning, match="skipped spring_n1500_s200_seed1:.*test.json: not valid"):
         outputs, skipped = readers.read_run_folder(run)
     assert len(outputs) == 1 and len(skipped) == 1
-    with pytest.raises(readers.RunFolderError, match="not valid JSON"):
+    with pytest.raises(runfolder.RunFolderError, match="not valid JSON"):
         readers.read_run_folder(run, strict=True)
     with pytest.raises(FileNotFoundError, match="no tests/ folder"):
         readers.read_run_folder(tmp_path)
@@ -160,11 +160,11 @@ def test_data_file_without_image_flags_and_wrong_style(tmp_path):
     data = readers.read_data_file(path)
     assert data.atoms["ix"].tolist() == [0]
     path.write_text("title\n\n1 atoms\n0 1 xlo xhi\n0 1 ylo yhi\n\nAtoms # atomic\n\n1 1 0.5 0.5 0\n")
-    with pytest.raises(readers.RunFolderError, match="expected '# sphere'"):
+    with pytest.raises(runfolder.RunFolderError, match="expected '# sphere'"):
         readers.read_data_file(path)
     path.write_text("title\n\n2 atoms\n0 1 xlo xhi\n0 1 ylo yhi\n\nAtoms # sphere\n\n"
                     "1 1 0.003 2650 0.5 0.5 0\n")
-    with pytest.raises(readers.RunFolderError, match="header says 2 atoms"):
+    with pytest.raises(runfolder.RunFolderError, match="header says 2 atoms"):
         readers.read_data_file(path)
 
 

@@ -9,7 +9,7 @@ import warnings
 
 import pytest
 
-from shearbox import analysis, study
+from shearbox import analysis, readers, study
 from shearbox.case import TimeStepWarning, parse_case
 
 pytestmark = pytest.mark.liggghts
@@ -58,7 +58,7 @@ def test_tiny_study_on_liggghts(liggghts_exe, tmp_path):
     # ends of the shear (0.1 and 0.2 mm; this 0.2 mm shear has no critical-state window to
     # average them over, so results.csv has none for the end)
     assert 0.0 <= row["sliding_fraction_compacted"] <= 1.0
-    shear = analysis.readers.read_series(folder / "shear.csv").frame
+    shear = readers.read_series(folder / "shear.csv").frame
     dumped = shear.dropna(subset=["sliding_fraction"])
     assert list(dumped["disp_m"].round(7)) == [1e-4, 2e-4]
     assert ((dumped["sliding_fraction"] > 0) & (dumped["sliding_fraction"] < 1)).all()
