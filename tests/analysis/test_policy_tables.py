@@ -1,31 +1,24 @@
-"""bench/policy_tables.py on the committed tables: its headline figure for the study's
-spring series agrees with a hand computation from maru2019_figures/specimens.csv, and the
-committed policy_tables.md is its output."""
+"""The policy tables (shearbox.pages.policy_tables, printed by bench/policy_tables.py) on
+the committed tables: its headline figure for the study's spring series agrees with a hand
+computation from maru2019_figures/specimens.csv, and the committed policy_tables.md is its
+output."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
 from pathlib import Path
 
 import pandas as pd
 from scipy import stats
 
+from shearbox.pages import policy_tables
+
 ROOT = Path(__file__).resolve().parents[2]
 FIGURES = ROOT / "docs" / "results" / "maru2019_figures"
 
 
-def load_script():
-    spec = importlib.util.spec_from_file_location("policy_tables", ROOT / "bench" / "policy_tables.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module      # its dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
-
-
 def printed(capsys) -> str:
-    assert load_script().main(["--root", str(ROOT)]) == 0
+    assert policy_tables.main(["--root", str(ROOT)]) == 0
     return capsys.readouterr().out
 
 

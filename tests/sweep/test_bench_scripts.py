@@ -7,6 +7,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from shearbox.pages import engines, maru2019
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -50,10 +52,10 @@ def test_scale_tiles_keep_every_grain_and_stack_without_overlap(tmp_path):
 
 
 def test_the_study_page_fits_no_envelope_to_a_law_without_steady_strength():
-    """bench/maru2019_page.py's envelopes take what every φ takes (statistics.usable): one
+    """The study page's envelopes (shearbox.pages.maru2019) take what every φ takes (statistics.usable): one
     test in the critical state of a specimen that has no steady strength at another load
     gives no line (it drew φ = 31.5° through the distance law's one 400 kPa test)."""
-    page = _bench("maru2019_page")
+    page = maru2019
     rows = []
     for law, states in (("spring", ["critical_state"] * 2),
                         ("distance", ["no_steady_strength", "critical_state"])):
@@ -74,7 +76,7 @@ def test_the_size_series_is_compared_with_the_first_folder_by_welch():
     a = (19, 20, 21), b = (18, 19): difference -1.5, s² 1 and 0.5, so t = -1.5 / sqrt(1/3 +
     0.5/2) = -1.964 with Welch-Satterthwaite df = 0.583² / ((1/3)²/2 + 0.25²/1) = 2.88,
     two-sided p = 0.148 (0.144 at 3 df, 0.188 at 2). One specimen a side gives no test."""
-    page = _bench("maru2019_page")
+    page = maru2019
     phis = pd.DataFrame({"series": ["a"] * 3 + ["b"] * 2 + ["c"],
                          "admit": ["finished"] * 6,
                          "phi_cv_deg": [19.0, 20.0, 21.0, 18.0, 19.0, 25.0]})
@@ -85,14 +87,13 @@ def test_the_size_series_is_compared_with_the_first_folder_by_welch():
 
 
 def test_two_curves_track_each_other_until_they_part_by_a_tenth_of_sigma():
-    """bench/engines_page.tracking_mm on hand-made curves: equal up to 2 mm, then 30 kPa
+    """shearbox.pages.engines.tracking_mm on hand-made curves: equal up to 2 mm, then 30 kPa
     apart at sigma = 200 kPa (more than 0.1 sigma = 20 kPa): they part at the first
     displacement past 2 mm; curves that never part track to the end of the shorter one."""
-    engines_page = _bench("engines_page")
     disp = [i * 0.25 for i in range(41)]                      # 0 to 10 mm
     ref = pd.DataFrame({"disp_mm": disp, "tau_smooth_kpa": [60.0] * 41})
     parted = pd.DataFrame({"disp_mm": disp,
                            "tau_smooth_kpa": [60.0 if d <= 2.0 else 90.0 for d in disp]})
-    assert engines_page.tracking_mm(parted, ref, 200.0) == pytest.approx(2.25)
+    assert engines.tracking_mm(parted, ref, 200.0) == pytest.approx(2.25)
     close = pd.DataFrame({"disp_mm": disp[:30], "tau_smooth_kpa": [75.0] * 30})   # 15 kPa
-    assert engines_page.tracking_mm(close, ref, 200.0) == pytest.approx(disp[29])
+    assert engines.tracking_mm(close, ref, 200.0) == pytest.approx(disp[29])
