@@ -27,9 +27,8 @@ from pathlib import Path
 
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import readers, runfolder, study, sweep  # noqa: E402
-from shearbox.report import markdown_table  # noqa: E402
+from shearbox import readers, runfolder, study, sweep
+from shearbox.report import markdown_table
 
 def loop_totals(log: Path) -> tuple[float, int, int]:
     """(seconds, steps, atom-steps) summed over every run of a log."""

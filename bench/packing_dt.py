@@ -17,9 +17,8 @@ import tomllib
 import warnings
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import study  # noqa: E402
-from shearbox.case import parse_case  # noqa: E402
+from shearbox import study
+from shearbox.case import parse_case
 
 
 def main(argv=None) -> int:

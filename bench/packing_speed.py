@@ -24,40 +24,20 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 from scipy import stats
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import microstructure, readers, study, sweep  # noqa: E402
-from shearbox.readers import read_data_file  # noqa: E402
-from shearbox.report import markdown_table  # noqa: E402
-
-GRAIN = 1
-
-
-def disc_area_below(offset: np.ndarray, radius: np.ndarray) -> np.ndarray:
-    """Area of a disc below the line y = y_centre + offset (offset clipped to [-r, r])."""
-    t = np.clip(offset, -radius, radius)
-    return radius**2 * np.arccos(-t / radius) + t * np.sqrt(radius**2 - t**2)
-
-
-def band_area_fraction(atoms: pd.DataFrame, width_m: float, y_lo: float, y_hi: float) -> float:
-    """The grains' area inside the band y_lo < y < y_hi over the band's area W (y_hi - y_lo)."""
-    grains = atoms[atoms["type"].to_numpy(int) == GRAIN]
-    y = grains["y_m"].to_numpy(float)
-    r = grains["diameter_m"].to_numpy(float) / 2
-    inside = disc_area_below(y_hi - y, r) - disc_area_below(y_lo - y, r)
-    return float(inside.sum() / (width_m * (y_hi - y_lo)))
-
+from shearbox import microstructure, readers, study, sweep
+from shearbox.readers import read_data_file
+from shearbox.report import markdown_table
 
 def packed_state(path: Path, width_m: float, d_max_m: float) -> dict[str, float]:
     """Area fraction of the band from 3 d_max above the bottom's face (y = 0) to 3 d_max
     below the bed's highest grain top, and the coordination number of the whole bed."""
     atoms = read_data_file(path).atoms
-    grains = atoms[atoms["type"].to_numpy(int) == GRAIN]
+    grains = atoms[atoms["type"].to_numpy(int) == microstructure.GRAIN]
     top = float((grains["y_m"] + grains["diameter_m"] / 2).max())
-    return {"area_fraction_band": band_area_fraction(atoms, width_m, 3 * d_max_m, top - 3 * d_max_m),
+    return {"area_fraction_band": microstructure.band_area_fraction(atoms, width_m, 3 * d_max_m, top - 3 * d_max_m),
             "coordination": microstructure.coordination_number(atoms),
             "bed_top_m": top}
 

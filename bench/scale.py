@@ -28,26 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import geometry, readers, runfolder, runner, study, sweep, units  # noqa: E402
-from shearbox.report import markdown_table  # noqa: E402
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from shear_overhead import deck_lines, loop_time  # noqa: E402
-
-
-def tiled_grains(packed: Path, k: int, width_m: float, clearance_m: float) -> geometry.Atoms:
-    """The grains of a packed bed repeated k times across and k times up (each tile's
-    bottom resting a clearance above the tile below's highest grain top)."""
-    atoms = readers.read_atoms(packed)
-    keep = atoms.type == geometry.GRAIN
-    d, x, y = atoms.diameter[keep], atoms.x[keep], atoms.y[keep]
-    step_y = float(np.max(y + d / 2)) + clearance_m
-    xs = [x + i * width_m for j in range(k) for i in range(k)]
-    ys = [y + j * step_y for j in range(k) for i in range(k)]
-    n = len(d) * k * k
-    return geometry.Atoms(type=np.full(n, geometry.GRAIN), diameter=np.tile(d, k * k),
-                          x=np.concatenate(xs), y=np.concatenate(ys))
+from shearbox import geometry, readers, runfolder, runner, study, sweep, units
+from shearbox.report import markdown_table
+from shearbox.pages.performance import deck_lines, loop_time, tiled_grains
 
 
 def prepare(source: Path, packed: Path, k: int, compaction_s: float, out: Path):

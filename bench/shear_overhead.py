@@ -33,26 +33,14 @@ import sys
 import tempfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from shearbox import paths, readers  # noqa: E402
+from shearbox import paths
+from shearbox.pages.performance import deck_lines, loop_time
 
 PHYSICS_FIXES = ("integrate", "shear_move", "flat", "gravity", "plate_nve", "hold", "load",
                  "plate")
 BASELINE_FIXES = ("integrate", "shear_move", "flat")
 OUTPUT_COMMANDS = ("compute", "dump", "dump_modify", "thermo", "thermo_style",
                    "thermo_modify", "restart")
-
-
-def deck_lines(in_shear: Path) -> list[str]:
-    """The deck up to its segment loop, without comments and blank lines."""
-    lines = []
-    for line in in_shear.read_text().splitlines():
-        if not line.strip() or line.lstrip().startswith("#"):
-            continue
-        if line.startswith("variable") and line.split()[1] == "segment_end":
-            break
-        lines.append(line)
-    return lines
 
 
 def physics_only(lines: list[str], fixes: tuple[str, ...]) -> list[str]:
@@ -87,13 +75,6 @@ def section_times(log: Path) -> dict[str, float]:
         if match:
             found[match.group(1)] = float(match.group(2))
     return found
-
-
-def loop_time(log: Path) -> float:
-    loops = readers.loop_times(log.read_text())
-    if not loops:
-        raise RuntimeError(f"{log}: no loop time (did the run fail?)")
-    return loops[0].seconds
 
 
 def main(argv=None) -> int:

@@ -77,3 +77,18 @@ def describe(atoms: pd.DataFrame | None, width_m: float) -> dict[str, float]:
         return {"area_fraction": math.nan, "coordination": math.nan}
     return {"area_fraction": area_fraction(atoms, width_m),
             "coordination": coordination_number(atoms)}
+
+
+def disc_area_below(offset: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """Area of a disc below the line y = y_centre + offset (offset clipped to [-r, r])."""
+    t = np.clip(offset, -radius, radius)
+    return radius**2 * np.arccos(-t / radius) + t * np.sqrt(radius**2 - t**2)
+
+
+def band_area_fraction(atoms: pd.DataFrame, width_m: float, y_lo: float, y_hi: float) -> float:
+    """The grains' area inside the band y_lo < y < y_hi over the band's area W (y_hi - y_lo)."""
+    grains = atoms[atoms["type"].to_numpy(int) == GRAIN]
+    y = grains["y_m"].to_numpy(float)
+    r = grains["diameter_m"].to_numpy(float) / 2
+    inside = disc_area_below(y_hi - y, r) - disc_area_below(y_lo - y, r)
+    return float(inside.sum() / (width_m * (y_hi - y_lo)))

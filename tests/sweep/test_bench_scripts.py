@@ -1,28 +1,18 @@
-"""The rules of the bench scripts, on hand-made tables and files (no LAMMPS)."""
+"""The rules of the published pages and the benchmarks, on hand-made tables and files (no
+LAMMPS)."""
 
-import importlib.util
 import math
-from pathlib import Path
 
 import pandas as pd
 import pytest
 
-from shearbox.pages import engines, maru2019
-
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def _bench(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "bench" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from shearbox import geometry, microstructure
+from shearbox.pages import engines, maru2019, performance
 
 
-def test_packing_speed_band_area_is_the_circle_segment_area():
+def test_the_band_area_is_the_circle_segment_area():
     """The band's grain area: a disc wholly inside counts pi r^2; cut through its centre,
     half; cut at y_c + r/2, the segment below the line, r^2 (2pi/3 + sqrt(3)/4) by hand."""
-    packing_speed = _bench("packing_speed")
     r = 0.001
     atoms = pd.DataFrame({"type": [1, 1, 1, 2], "diameter_m": [2 * r] * 4,
                           "x_m": [0.01, 0.02, 0.03, 0.04], "y_m": [0.05, 0.02, 0.0295, 0.05]})
@@ -31,18 +21,16 @@ def test_packing_speed_band_area_is_the_circle_segment_area():
     # disc (type 2) is not a grain
     segment = r**2 * (2 * math.pi / 3 + math.sqrt(3) / 4)
     expected = (0.5 * math.pi * r**2 + segment) / (0.04 * 0.01)
-    assert packing_speed.band_area_fraction(atoms, 0.04, 0.02, 0.03) == pytest.approx(expected, rel=1e-12)
+    assert microstructure.band_area_fraction(atoms, 0.04, 0.02, 0.03) == pytest.approx(expected, rel=1e-12)
 
 
 def test_scale_tiles_keep_every_grain_and_stack_without_overlap(tmp_path):
-    scale = _bench("scale")
-    from shearbox import geometry
     d = [0.002, 0.003, 0.004]
     grains = geometry.Atoms(type=[1, 1, 1], diameter=d, x=[0.002, 0.01, 0.017], y=[0.001, 0.0015, 0.002])
     geometry.write_data(tmp_path / "packed.data", grains,
                         {"xlo": 0, "xhi": 0.02, "ylo": 0, "yhi": 0.01, "zlo": -0.5, "zhi": 0.5},
                         {1: 26.5})
-    tiled = scale.tiled_grains(tmp_path / "packed.data", 3, 0.02, 1e-5)
+    tiled = performance.tiled_grains(tmp_path / "packed.data", 3, 0.02, 1e-5)
     assert len(tiled.diameter) == 27
     assert sorted(set(round(float(x), 9) for x in tiled.x)) == sorted(
         round(x + i * 0.02, 9) for i in range(3) for x in (0.002, 0.01, 0.017))
