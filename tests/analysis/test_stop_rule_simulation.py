@@ -1,16 +1,14 @@
-"""bench/stop_rule_simulation.py's screen of the trend criterion, on white-noise plateaux,
-against the pass rate computed without the code: for white noise the four batch means are
-independent normals, so the change c of the line through them is normal and its squared
-standard error is that normal's variance times chi2(2)/2, independent of c; the window
-passes when |c| + t(2, 0.95) SE lies within the tolerance."""
+"""The stop rule simulation's screen of the trend criterion
+(shearbox.pages.stop_rule_simulation), on white-noise plateaux, against the pass rate
+computed without the code: for white noise the four batch means are independent normals, so
+the change c of the line through them is normal and its squared standard error is that
+normal's variance times chi2(2)/2, independent of c; the window passes when
+|c| + t(2, 0.95) SE lies within the tolerance."""
 
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,21 +16,12 @@ from scipy import integrate, stats
 
 from shearbox import strength
 from shearbox.case import ShearTable
+from shearbox.pages import stop_rule_simulation
 
-ROOT = Path(__file__).resolve().parents[2]
 REPLICATES = 4000
 SAMPLES = 4001                # 0-4 mm at 1 um; the window is its last half, 2001 samples
 NOISE = 0.15                  # SD over the mean: the pass rate lands near one half
 TOLERANCE = 0.05
-
-
-def load_script():
-    spec = importlib.util.spec_from_file_location("stop_rule_simulation",
-                                                  ROOT / "bench" / "stop_rule_simulation.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module      # its dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
 
 
 def analytic_pass_rate(x: np.ndarray, noise: float, change: float) -> float:
@@ -57,7 +46,7 @@ def analytic_pass_rate(x: np.ndarray, noise: float, change: float) -> float:
 
 @pytest.mark.parametrize("change", [0.0, TOLERANCE])
 def test_the_simulated_trend_pass_rate_on_white_noise_is_the_analytic_one(change):
-    script = load_script()
+    script = stop_rule_simulation
     rng = np.random.default_rng(7)
     disp_m = np.arange(SAMPLES) * 1e-6
     disp_mm = disp_m * 1e3
