@@ -4,7 +4,7 @@ Runs the same study twice, side by side in one invocation, at the same concurren
 the local executor (``shearbox run CASE --jobs J --np N``) and the SLURM executor
 (``shearbox run CASE --executor slurm --np N``, one job per stage, chained with
 afterok) on a single-node cluster with J x N CPUs started here from Debian's slurmctld,
-slurmd and munge (shearbox.executors.testcluster; or a running SLURM with --use-cluster).
+slurmd and munge (tests/executors/testcluster.py; or a running SLURM with --use-cluster).
 Both pack the specimen on the rank count the case names (model.packing.np_ranks), and
 every run is timed from the command's start until the last
 stage is done. Prints each wall time, the LAMMPS time inside it (status.json wall_s),
@@ -36,7 +36,10 @@ import tomllib
 from pathlib import Path
 
 from shearbox import runfolder, study
-from shearbox.executors import jobs, overview, slurm, testcluster
+from shearbox.executors import jobs, overview, slurm
+# the test suite's cluster: the repository root is on sys.path through the editable install
+# of make setup, and tests/ is a namespace package
+from tests.executors import testcluster
 
 REPO = Path(__file__).resolve().parents[1]
 

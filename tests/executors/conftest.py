@@ -36,7 +36,7 @@ def built(tmp_path, fake_engine):
 def slurm_cluster(tmp_path_factory):
     """A single-node SLURM cluster of Debian's slurmctld, slurmd and munge, started once
     for the whole test run; stopped at its end (only the daemons it started)."""
-    from shearbox.executors import testcluster
+    import testcluster
 
     reason = testcluster.missing()
     if reason:

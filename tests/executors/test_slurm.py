@@ -1,5 +1,5 @@
 """shearbox on a real SLURM: a single-node cluster of Debian's slurmctld, slurmd and munge
-started by the suite (shearbox.executors.testcluster). It does not set the site option
+started by the suite (tests/executors/testcluster.py). It does not set the site option
 kill_invalid_depend: a failed stage's dependents end only because each job asks for it.
 
 Skipped, with the reason, where the SLURM binaries are absent; `make setup` installs them."""

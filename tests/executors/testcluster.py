@@ -1,5 +1,6 @@
 """A throwaway single-node SLURM cluster (slurmctld + slurmd + munge from Debian's
-packages) for the test suite and bench/slurm_overhead.py; not used by shearbox itself.
+packages) for the test suite and bench/slurm_overhead.py; not used by shearbox itself, so it
+lives with the tests (the bench imports it as tests.executors.testcluster).
 
 Follows the recipe measured on this kind of machine (root, no systemd, no cgroups):
 ``slurm.conf`` in a scratch folder with its own ports, a munged of its own on a private
