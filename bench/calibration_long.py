@@ -165,9 +165,10 @@ def markdown(table: pd.DataFrame, phis: pd.DataFrame, command: str) -> str:
                  "rule stops at (mm)": table["stop_mm"].map(f),
                  "τ_cv there (kPa)": table["tau_cv_stop_kpa"].map(f)}))]
     judged = table["stop_within_5pct"].dropna()
-    stops = int(np.isfinite(table["stop_mm"]).sum())
+    replayed = table[table["reached_mm"] >= REPLAY_LIMIT_MM - 1e-6]
+    stops = int(np.isfinite(replayed["stop_mm"]).sum())
     lines += ["", f"The shipped rule, replayed every segment up to {REPLAY_LIMIT_MM:g} mm, stops "
-              f"{stops} of {len(table)} test(s)."]
+              f"{stops} of the {len(replayed)} test(s) that reached {REPLAY_LIMIT_MM:g} mm."]
     if len(judged):
         hits = int(judged.astype(bool).sum())
         ci = stats.binomtest(hits, len(judged)).proportion_ci(0.95, method="exact")
