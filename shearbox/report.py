@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, paper, plots, readers, runfolder, strength, visual
+from shearbox import analysis, paper, plots, readers, runfolder, statistics, strength, visual
 
 SETTINGS_FILE = runfolder.ANALYSIS_FILE
 
@@ -178,6 +178,74 @@ def test_table(results: pd.DataFrame) -> pd.DataFrame:
             "stable": format_value(bool(r.get("stable", False))),
         })
     return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------- headline
+#: the law the others are set against in the headline: the paper's reference conversion
+REFERENCE_LAW = "spring"
+
+
+def _degrees(low: float, high: float) -> str:
+    return f"{low:.1f} to {high:.1f}°"
+
+
+def headline(results: pd.DataFrame, settings: analysis.Settings = analysis.Settings()) -> list[str]:
+    """The answer of a run in a few lines, one per law and particle count: φ_cv with its
+    interval over specimens (the specimens are the independent repeats; one specimen's
+    fit error misses its realisation), and for every other law its difference against
+    REFERENCE_LAW on the same specimens in the one wording of statistics.verdict, or
+    "no steady strength" where none of its tests settled. Tests enter as in phi.csv
+    (statistics.specimen_phis on tau_cv under the analysis' admission rule), so that a
+    headline never admits what the tables keep out."""
+    if len(results) == 0:
+        return []
+    admit = analysis.admitted(settings)
+    level = settings.ci_level
+    percent = f"{100 * level:g} %"
+    phis, _ = statistics.specimen_phis(results, value="tau_cv_kpa", admit=admit)
+    rule = "" if admit == "critical_state" else " (unfinished and incomplete tests included)"
+    lines = []
+    for n, tests in results.groupby("n_particles", sort=True):
+        sized = phis[phis["n_particles"] == n]
+        reference = sized[sized["law"] == REFERENCE_LAW]
+        for law in sorted(tests["law"].unique(), key=_law_key):
+            of_law = tests[tests["law"] == law]
+            mine = sized[sized["law"] == law]
+            head = f"{law}, {int(n)} discs{rule}: "
+            specimens = of_law["seed"].nunique()
+            if len(mine) == 0:
+                strengthless = (of_law["strength_state"] == strength.NO_STEADY_STRENGTH).sum()
+                if strengthless:
+                    lines.append(head + f"no steady strength ({strengthless} of {len(of_law)} "
+                                 "test(s) without one, no specimen with a φ_cv)")
+                else:
+                    lines.append(head + f"no φ_cv (none of {specimens} specimen(s) reached "
+                                 "the critical state at every load)")
+                continue
+            found = statistics.mean_interval(mine["phi_deg"], level)
+            if found.n >= 2:
+                text = (f"φ_cv = {found.mean:.1f}° ({percent} interval "
+                        f"{_degrees(found.low, found.high)}, {found.n} specimens)")
+            else:
+                text = f"φ_cv = {found.mean:.1f}° from 1 specimen (no interval)"
+            if found.n < specimens:
+                strengthless = (of_law["strength_state"] == strength.NO_STEADY_STRENGTH).sum()
+                why = f", {strengthless} test(s) without steady strength" if strengthless else ""
+                text += f"; {specimens - found.n} of {specimens} specimens kept out{why}"
+            if law != REFERENCE_LAW and len(reference):
+                _, paired = statistics.paired_specimens(
+                    sized, "law", law, REFERENCE_LAW, by=["n_particles"], level=level)
+                if len(paired) and int(paired["n"].iloc[0]) >= 2:
+                    d = paired.iloc[0]
+                    text += (f"; minus {REFERENCE_LAW} on the same {int(d['n'])} specimens: "
+                             f"{d['mean_deg']:+.1f}° ({percent} interval "
+                             f"{_degrees(d['low_deg'], d['high_deg'])}): {d['verdict']} "
+                             f"(equivalence margin ±{d['margin_deg']:g}°)")
+                else:
+                    text += (f"; against {REFERENCE_LAW}: not resolved (fewer than 2 specimens "
+                             "with both)")
+            lines.append(head + text)
+    return lines
 
 
 # --------------------------------------------------------------------------- figures
@@ -348,8 +416,9 @@ def visual_figures(run_dir: Path, result: analysis.RunAnalysis,
 
 # --------------------------------------------------------------------------- the report
 def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
-                 run_cmd: str | None = None) -> Path:
-    """Write run_dir/report.md and its figures; returns the report's path."""
+                 run_cmd: str | None = None, headline_to: list[str] | None = None) -> Path:
+    """Write run_dir/report.md and its figures; returns the report's path. The report's
+    headline lines (:func:`headline`) are appended to ``headline_to`` when given."""
     run_dir = Path(run_dir)
     settings, analyze_command = load_settings(run_dir)
     with warnings.catch_warnings(record=True) as caught:
@@ -387,6 +456,15 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     ]
     if (note := engine_note(run_dir)) is not None:
         lines += [note, ""]
+    answer = headline(results, settings)
+    if headline_to is not None:
+        headline_to.extend(answer)
+    if answer:
+        lines += ["## Headline", "", "φ_cv over specimens (the specimens are the repeats), "
+                  "the other laws against the spring law on the same specimens: *resolved* "
+                  "when the interval excludes zero, *the same* only after an equivalence test "
+                  "against the margin, otherwise *not resolved*.", ""]
+        lines += [f"- {line}" for line in answer] + [""]
     incomplete = results[~results["complete"].astype(bool)]
     flagged = results[results["complete"].astype(bool)
                       & results["strength_state"].isin(["no_steady_strength", "unfinished"])]

@@ -73,4 +73,9 @@ def main(args: argparse.Namespace) -> int:
               f"phi_f(c=0) = {row['phi_origin_deg']:.2f} ± {row['phi_origin_se_deg']:.2f} deg, "
               f"phi_cv = {row['phi_cv_deg']:.2f} ± {row['phi_cv_se_deg']:.2f} deg "
               f"({int(row['n_tests'])} tests, {excluded} kept out)")
+    lines = report.headline(result.results, settings)
+    if lines:
+        print("headline:")
+        for line in lines:
+            print(f"  {line}")
     return 0

@@ -24,7 +24,11 @@ def main(args: argparse.Namespace) -> int:
     parts = ["shearbox", "report", args.run_dir]
     if args.snapshots != "seed0":
         parts += ["--snapshots", args.snapshots]
+    answer: list[str] = []
     path = report.build_report(args.run_dir, shlex.join(parts), snapshots=args.snapshots,
-                               run_cmd=args.run_command)
+                               run_cmd=args.run_command, headline_to=answer)
     print(f"wrote {path}")
+    # the answer last, where a terminal (make demo) leaves it in view
+    for line in answer:
+        print(f"  {line}")
     return 0

@@ -98,6 +98,12 @@ def test_analyze_and_report_end_to_end(tmp_path, synthetic_run, capsys):
     assert main(["analyze", str(run)]) == 0
     out = capsys.readouterr().out
     assert "17 test(s) (16 critical_state, 1 incomplete)" in out
+    # the answer comes last: phi_cv over the specimens, the other law against spring
+    spring, distance = out.split("headline:\n")[1].splitlines()
+    assert spring.startswith("  spring, 1500 discs: φ_cv = ") and "2 specimens)" in spring
+    assert spring.endswith("; 1 of 3 specimens kept out")
+    assert distance.startswith("  distance, 1500 discs: φ_cv = ")
+    assert "minus spring on the same 2 specimens: +" in distance
 
     results = pd.read_csv(run / "results.csv")
     for column in ("test_id", "law", "n_particles", "seed", "sigma_kpa", "tau_f_kpa",
@@ -132,7 +138,10 @@ def test_analyze_and_report_end_to_end(tmp_path, synthetic_run, capsys):
     assert phi.loc["distance", "n_incomplete_excluded"] == 0
 
     assert main(["report", str(run)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[-2:] == [spring, distance]
     text = (run / "report.md").read_text()
+    assert "## Headline\n\n" in text and f"- {spring.strip()}\n- {distance.strip()}\n" in text
     assert "shearbox run cases/synthetic.toml -o X" in text
     assert f"shearbox analyze {run}" in text and f"shearbox report {run}" in text
     assert "incomplete test `spring_n1500_s300_seed3`" in text
