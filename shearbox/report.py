@@ -189,6 +189,17 @@ def _degrees(low: float, high: float) -> str:
     return f"{low:.1f} to {high:.1f}°"
 
 
+def _kept_out(tests: pd.DataFrame, counted: pd.DataFrame) -> str:
+    """Why the specimens of one law that have no φ_cv were kept out: their tests by state."""
+    out = tests[~tests["seed"].isin(counted["seed"])]
+    states = out["strength_state"].astype(str).where(out["complete"].astype(bool), "incomplete")
+    words = {strength.NO_STEADY_STRENGTH: "without steady strength",
+             strength.UNFINISHED: "unfinished", "incomplete": "incomplete"}
+    parts = [f"{count} {words.get(state, state.replace('_', ' '))}"
+             for state, count in states.value_counts().sort_index().items()]
+    return f" ({', '.join(parts)})" if parts else ""
+
+
 def headline(results: pd.DataFrame, settings: analysis.Settings = analysis.Settings()) -> list[str]:
     """The answer of a run in a few lines, one per law and particle count: φ_cv with its
     interval over specimens (the specimens are the independent repeats; one specimen's
@@ -229,9 +240,8 @@ def headline(results: pd.DataFrame, settings: analysis.Settings = analysis.Setti
             else:
                 text = f"φ_cv = {found.mean:.1f}° from 1 specimen (no interval)"
             if found.n < specimens:
-                strengthless = (of_law["strength_state"] == strength.NO_STEADY_STRENGTH).sum()
-                why = f", {strengthless} test(s) without steady strength" if strengthless else ""
-                text += f"; {specimens - found.n} of {specimens} specimens kept out{why}"
+                text += (f"; {specimens - found.n} of {specimens} specimens kept out"
+                         + _kept_out(of_law, mine))
             if law != REFERENCE_LAW and len(reference):
                 _, paired = statistics.paired_specimens(
                     sized, "law", law, REFERENCE_LAW, by=["n_particles"], level=level)

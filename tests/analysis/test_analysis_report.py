@@ -101,7 +101,7 @@ def test_analyze_and_report_end_to_end(tmp_path, synthetic_run, capsys):
     # the answer comes last: phi_cv over the specimens, the other law against spring
     spring, distance = out.split("headline:\n")[1].splitlines()
     assert spring.startswith("  spring, 1500 discs: φ_cv = ") and "2 specimens)" in spring
-    assert spring.endswith("; 1 of 3 specimens kept out")
+    assert spring.endswith("; 1 of 3 specimens kept out (1 incomplete)")
     assert distance.startswith("  distance, 1500 discs: φ_cv = ")
     assert "minus spring on the same 2 specimens: +" in distance
 

@@ -65,7 +65,7 @@ def test_a_specimen_kept_out_is_counted_and_one_pair_is_not_resolved():
                                      "distance": [(40.0, CS), (4.0, NSS), (30.0, UNF)]}))
     line = lines[1]
     assert "from 1 specimen (no interval)" in line
-    assert "2 of 3 specimens kept out, 1 test(s) without steady strength" in line
+    assert "2 of 3 specimens kept out (1 without steady strength, 1 unfinished)" in line
     assert line.endswith("against spring: not resolved (fewer than 2 specimens with both)")
 
 
@@ -73,7 +73,7 @@ def test_the_headline_admits_what_phi_csv_admits():
     """Unfinished tests enter neither by default; with include_incomplete both say so."""
     frame = results({"spring": [(50.0, CS), (55.0, UNF), (60.0, CS)]})
     (line,) = report.headline(frame)
-    assert "2 specimens" in line and "1 of 3 specimens kept out" in line
+    assert "2 specimens" in line and line.endswith("1 of 3 specimens kept out (1 unfinished)")
     (line,) = report.headline(frame, analysis.Settings(include_incomplete=True))
     assert "(unfinished and incomplete tests included)" in line and "3 specimens" in line
 
