@@ -24,8 +24,10 @@ import pandas as pd
 from shearbox import calibration, window
 
 OUT = Path("docs/results/calibration")
-#: the one committed tau series (a quick-case shear), to which the ARMA(1,1) is fitted
-SERIES = Path("tests/golden/files/quick_series.csv")
+#: the tau series to which the ARMA(1,1) is fitted: the former quick case's golden series
+#: (300 discs in a 6 cm box, spring, 100 kPa), kept where the golden file of today's quick
+#: case no longer holds it
+SERIES = Path("docs/results/calibration/tau_series_quick300.csv")
 
 
 def markdown(frame: pd.DataFrame, digits: int = 3) -> str:

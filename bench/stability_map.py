@@ -7,7 +7,7 @@ the distance law, each coefficient xi and mass option, the time step dt = ratio 
 sqrt(m_min/kn) is swept; the spring and distance laws also under the paper's stiffness read
 as f_n = k_n delta^1.5 (normal_reading "power15", docs/stability.md), where kn on the axis is
 the tangent stiffness at the working force sigma d50 t (shearbox.cost), and the paper's own
-dt = 1e-6 s is added to their sweep. Every run is one short test on cases/quick.toml's specimen (300 discs, packed once
+dt = 1e-6 s is added to their sweep. Every run is one short test on one specimen of cases/quick.toml's grains (300 discs, packed once
 and shared): compaction to 200 kPa at that dt, then 0.3 mm of shear at 10 mm/s.
 Failure is detected automatically by every run's diagnostics (shearbox.diagnostics):
 lost atoms / blow-up / failed stage, sustained grain kinetic energy above 100 x that of
@@ -35,6 +35,9 @@ RATIOS = (0.2, 0.5, 0.8, 1.1, 1.4, 1.8)
 # sqrt(m_min / kn) of quick.toml's grains (d_min 2 mm, 1 cm thick, 2650 kg/m3, kn 1e8 N/m:
 # 9.12e-7 s), computed where every dt ratio is (shearbox.cost)
 COMMON = {"study.normal_stresses_pa": [2e5], "shear.distance_m": 3e-4, "shear.stop": "distance",
+          # the map's specimen as it was made: one of 300 discs in a 6 cm box (the demo's
+          # specimen then; cases/quick.toml has five smaller ones since)
+          "study.sizes": [300], "study.seeds": [1], "box.width_m": 0.06,
           "shear.velocity_m_s": 0.01, "compaction.max_time_s": 0.03,
           "output.record_every_steps": 200, "output.visual_tests": [],
           # the map's specimen, poured as when the map was first made (cases/quick.toml

@@ -32,7 +32,7 @@ from shearbox import window
 #: critical-state windows (``bench/estimator_coverage.py`` prints it)
 NOISE_CV = 0.12
 #: the white share of an ARMA(1,1) window's variance, fitted to the one committed tau
-#: series (tests/golden/files/quick_series.csv, its last half: ``fitted_white_share``,
+#: series (docs/results/calibration/tau_series_quick300.csv, its last half: ``fitted_white_share``,
 #: printed by ``bench/estimator_coverage.py``); "AR(1)+white" is the harder case of
 #: half the variance in fast scatter, which hides a slow fluctuation from estimators
 #: that read the autocorrelation function at short lags
