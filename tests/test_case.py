@@ -273,7 +273,9 @@ def test_study_is_the_product_of_its_choices(repo):
     assert {t.law for t in full.tests()} == {"spring", "distance", "hertz_mindlin"}
     assert full.model.time.dt_s == 1e-6 and full.model.shear.velocity_m_s == 1e-3
     q = quick.model
-    assert 200 <= q.study.sizes[0] <= 400 and len(q.study.normal_stresses_pa) >= 2
+    # the demo's answer is an interval over specimens: at least 3 of them
+    assert 200 <= q.study.sizes[0] <= 400 and len(q.study.seeds) >= 3
+    assert len(q.study.normal_stresses_pa) >= 1
     assert {"spring", "distance"} <= set(q.study.laws)
     assert q.box.width_m >= 10 * q.particles.d_max_m
     assert q.time.dt_s <= 1e-6

@@ -19,9 +19,10 @@ def _case(name):
 
 
 def test_box_atoms_of_a_small_box_counted_by_hand():
-    # quick.toml (6 cm box): each row and column counted from the case's own figures
+    # quick.toml (4 cm box): each row and column counted from the case's own figures
     case = _case("quick.toml")
     m = case.model
+    n = m.study.sizes[0]
     d_w, width = case.wall_disc_diameter_m, m.box.width_m
     top = 0.5 * m.box.height_m           # a specimen well inside the box
     bottom = geometry.bottom_count(width, d_w)
@@ -29,8 +30,8 @@ def test_box_atoms_of_a_small_box_counted_by_hand():
     k_top = geometry.lattice_index(m.box.height_m, d_w)   # side columns, both halves
     # a flange: discs from d_w beyond its column to flange_length from the wall, spacing d_w
     flange = math.ceil((case.flange_length_m - d_w) / d_w - 1e-9) + 1
-    by_hand = 300 + bottom + plate + 2 * k_top + 2 * flange
-    assert cost.box_atoms(case, 300, height_m=top) == by_hand
+    by_hand = n + bottom + plate + 2 * k_top + 2 * flange
+    assert cost.box_atoms(case, n, height_m=top) == by_hand
 
 
 def test_box_atoms_match_an_assembled_full_size_box():

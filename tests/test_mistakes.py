@@ -115,8 +115,8 @@ def test_sweep_and_compare_refuse_an_existing_file_as_output(tmp_path, capsys):
     assert target.read_text() == "keep me"
 
 
-@pytest.mark.parametrize("where", ["tests", "specimens", "specimens/n300-s1",
-                                   "tests/n300-s1-spring-100kpa"])
+@pytest.mark.parametrize("where", ["tests", "specimens", "specimens/n200-s1",
+                                   "tests/n200-s1-spring-100kpa"])
 def test_a_file_where_the_study_needs_a_folder_is_one_line(tmp_path, case_file, where, capsys):
     out = tmp_path / "out"
     (out / where).parent.mkdir(parents=True, exist_ok=True)
@@ -241,7 +241,8 @@ def test_a_refused_case_leaves_a_run_folder_as_it_was(tmp_path, case_file, capsy
     bad = case_file(QUICK.read_text().replace("[box]\n", "[box]\nplate_mass_kg = inf\n", 1),
                     name="bad.toml")
     assert cli.main(["build", str(bad), "-o", str(out)]) == 2
-    other = case_file(QUICK.read_text().replace('"200 kPa"', '"250 kPa"'), name="other.toml")
+    other = case_file(QUICK.read_text().replace("seeds = [1, 2, 3, 4, 5]", "seeds = [1, 2, 3, 4, 6]"),
+                      name="other.toml")
     assert cli.main(["build", str(other), "-o", str(out)]) == 2
     assert "holds another study" in capsys.readouterr().err
     assert tree(out) == before
@@ -317,7 +318,7 @@ def test_a_specimen_source_that_is_no_run_folder_is_refused_before_building(
 def test_build_prints_the_cost_estimate(tmp_path, case_file, capsys):
     assert cli.main(["build", str(case_file()), "-o", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
-    assert "estimated cost: at most 0.2" in out and "core-hours" in out
+    assert "estimated cost: at most 0.4" in out and "core-hours" in out
 
 
 def test_a_study_above_the_cost_limit_is_refused_unless_accepted(tmp_path, case_file, capsys):
@@ -333,7 +334,7 @@ def test_a_study_above_the_cost_limit_is_refused_unless_accepted(tmp_path, case_
 
 
 def test_accept_cost_builds_a_study_above_the_limit(tmp_path, case_file, monkeypatch, capsys):
-    monkeypatch.setattr(cost, "COST_LIMIT_CORE_HOURS", 0.1)    # the quick case: 0.22
+    monkeypatch.setattr(cost, "COST_LIMIT_CORE_HOURS", 0.1)    # the quick case: 0.46
     out = tmp_path / "out"
     assert cli.main(["build", str(case_file()), "-o", str(out)]) == 2
     assert "--accept-cost" in one_line(capsys, "build")

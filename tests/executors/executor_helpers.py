@@ -10,7 +10,9 @@ REPO = Path(__file__).resolve().parents[2]
 
 def small_case_dict(laws=("spring",), stresses=("100 kPa",)) -> dict:
     raw = tomllib.loads((REPO / "cases" / "quick.toml").read_text())
-    raw["study"].update(name="quick_small", laws=list(laws), normal_stresses_pa=list(stresses))
+    # one specimen: the executors' tests count stages
+    raw["study"].update(name="quick_small", laws=list(laws), normal_stresses_pa=list(stresses),
+                        seeds=[1])
     raw["shear"]["stop"] = "distance"    # always to shear.distance_m (no stop rule)
     return raw
 
@@ -22,5 +24,5 @@ def tiny_case_dict(stresses=("100 kPa", "200 kPa")) -> dict:
     raw["study"].update(name="quick_tiny", sizes=[120])
     raw["box"].update(width_m=0.04, height_m=0.05)
     raw["shear"].update(distance_m=0.0004, segment_m=0.0002)
-    raw["output"].pop("visual_tests", None)   # the quick case's name its 300-disc tests
+    raw["output"].pop("visual_tests", None)   # the quick case's name its 200-disc tests
     return raw

@@ -20,7 +20,7 @@ REPO = Path(__file__).resolve().parents[2]
 GOLDEN = Path(__file__).resolve().parent / "files"
 CASES = sorted((REPO / "cases").glob("*.toml"))
 SERIES_CASE = REPO / "cases" / "quick.toml"
-SERIES_TEST = "n300-s1-spring-100kpa"
+SERIES_TEST = "n200-s1-spring-100kpa"
 
 
 def normalised_deck(text: str) -> str:

@@ -44,7 +44,7 @@ def test_variant_case_is_validated_with_the_override():
     assert case.model.time.dt_s == 1e-6
     assert case.model.shear.velocity_m_s == 0.001
     # the rest of the base file is kept
-    assert case.model.box.width_m == pytest.approx(0.06)
+    assert case.model.box.width_m == pytest.approx(0.04)
     with pytest.raises(ValueError):     # an unknown key is refused as in a case file
         sweep.variant_case(QUICK, sweep.Variant("b", {"time.dtt_s": 1e-6}))
 
@@ -144,7 +144,8 @@ def test_a_variant_takes_the_shared_packing_only_when_its_pour_is_the_same(tmp_p
     which is not what is checked here."""
     from shearbox import runfolder, study
     monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
-    base = sweep.variant_case(QUICK, sweep.Variant("base"))
+    one = sweep.Variant("base", {"study.seeds": [1]})   # one specimen is enough here
+    base = sweep.variant_case(QUICK, one)
     shared = study.build(base, tmp_path / "_specimens")
     for spec in base.specimens():
         folder = shared / "specimens" / spec.specimen_id
@@ -154,11 +155,11 @@ def test_a_variant_takes_the_shared_packing_only_when_its_pour_is_the_same(tmp_p
         status.np_ranks["pack"] = base.model.packing.np_ranks   # part of the specimen
         runfolder.write_status(folder, status)
     lines = []
-    faster = sweep.Variant("faster", {"shear.velocity_m_s": 0.02})
+    faster = sweep.Variant("faster", {"study.seeds": [1], "shear.velocity_m_s": 0.02})
     sweep.run_variant(QUICK, faster, tmp_path, shared, log=lines.append)
     (spec,) = base.specimens()
     assert (tmp_path / "faster" / "specimens" / spec.specimen_id / "packed.data").read_text() == "the shared pour"
-    looser = sweep.Variant("looser", {"packing.fill_fraction": 0.40})
+    looser = sweep.Variant("looser", {"study.seeds": [1], "packing.fill_fraction": 0.40})
     sweep.run_variant(QUICK, looser, tmp_path, shared, log=lines.append)
     assert not (tmp_path / "looser" / "specimens" / spec.specimen_id / "packed.data").exists()
     assert any(line.startswith("looser:") and "will pack" in line for line in lines)
