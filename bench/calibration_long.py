@@ -175,6 +175,14 @@ def markdown(table: pd.DataFrame, phis: pd.DataFrame, command: str) -> str:
         lines.append(f"Of the stops whose test has a long-run mean, {hits} of {len(judged)} "
                      f"lie within {100 * TOLERANCE:g} % of it (95 % Clopper–Pearson interval "
                      f"{ci.low:.2f}–{ci.high:.2f}).")
+    both = table[np.isfinite(table["tau_7.5_15_low_kpa"]) & np.isfinite(table["tau_15_30_kpa"])]
+    if len(both):
+        covered = int(((both["tau_7.5_15_low_kpa"] <= both["tau_15_30_kpa"])
+                       & (both["tau_15_30_kpa"] <= both["tau_7.5_15_high_kpa"])).sum())
+        ci = stats.binomtest(covered, len(both)).proportion_ci(0.95, method="exact")
+        lines.append(f"The 95 % interval of the 7.5–15 mm mean (shearbox.window_mean) covers "
+                     f"the test's 15–30 mm mean in {covered} of {len(both)} test(s) (95 % "
+                     f"Clopper–Pearson interval of the coverage {ci.low:.2f}–{ci.high:.2f}).")
     over = table["change_pct"].dropna()
     if len(over):
         lines.append(f"Change of the mean from 7.5–15 mm to 15–30 mm: {len(over)} test(s), "
