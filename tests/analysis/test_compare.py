@@ -138,3 +138,23 @@ def test_rate_fits_over_three_velocities(tmp_path, capsys):
     assert fits.loc["linear in V", "slope"] == pytest.approx(-0.05, abs=0.02)
     assert cli.main(["compare", *map(str, folders), "--compare", "shear.velocity_m_s"]) == 0
     assert "## Rate laws" in capsys.readouterr().out
+
+
+def test_specimens_packed_on_different_rank_counts_are_not_paired(tmp_path):
+    """Two folders whose specimen n300-s1 was poured on 2 and on 1 MPI rank(s) (one read
+    from its status, one from its log.pack's processor grid) hold two specimens, not one."""
+    for name, ranks, how in (("a", 2, "status"), ("b", 1, "log")):
+        folder = tmp_path / name / "specimens" / "n300-s1"
+        folder.mkdir(parents=True)
+        (folder / "packed.data").write_text("packed\n")
+        if how == "status":
+            (folder / "status.json").write_text(
+                '{"stages": {"pack": "done"}, "np_ranks": {"pack": %d}}' % ranks)
+        else:
+            (folder / "log.pack").write_text(f"  {ranks} by 1 by 1 MPI processor grid\n")
+    with pytest.raises(compare.CompareError, match="different MPI rank counts"):
+        compare._same_specimens([tmp_path / "a", tmp_path / "b"])
+    # the same count both ways is one specimen
+    (tmp_path / "b" / "specimens" / "n300-s1" / "log.pack").write_text(
+        "  2 by 1 by 1 MPI processor grid\n")
+    compare._same_specimens([tmp_path / "a", tmp_path / "b"])
