@@ -572,6 +572,14 @@ def _outside(value: float, low: float, high: float) -> bool:
     return not low <= value <= high
 
 
+def _refuser(source: str, raw: Any):
+    """A CaseError for ``field`` (item ``index`` of a list), naming the value as written."""
+    def refuse(field: str, value: Any, reason: str, index: int | None = None):
+        name = field if index is None else f"{field}.{index}"
+        raise CaseError(source, name, _given(raw, field, index, value), reason)
+    return refuse
+
+
 def _check_ranges(case: Case, raw: Any) -> None:
     """The absolute plausibility ranges (docs/CONTRACTS.md, "Plausibility bounds"), before
     any figure is computed from the case (a power of 1e300 would overflow)."""
@@ -579,9 +587,7 @@ def _check_ranges(case: Case, raw: Any) -> None:
     p, b, c = m.particles, m.box, m.contact
     s, st, out = m.study, m.shear, m.output
 
-    def refuse(field: str, value: Any, reason: str, index: int | None = None):
-        name = field if index is None else f"{field}.{index}"
-        raise CaseError(src, name, _given(raw, field, index, value), reason)
+    refuse = _refuser(src, raw)
 
     # --- absolute ranges
     for i, n in enumerate(s.sizes):
@@ -662,9 +668,7 @@ def _check_bounds(case: Case, raw: Any) -> None:
     p, b, c = m.particles, m.box, m.contact
     s, st, out = m.study, m.shear, m.output
 
-    def refuse(field: str, value: Any, reason: str, index: int | None = None):
-        name = field if index is None else f"{field}.{index}"
-        raise CaseError(src, name, _given(raw, field, index, value), reason)
+    refuse = _refuser(src, raw)
 
     d_min, d_max, d50 = p.d_min_m, p.d_max_m, case.d50_m
     if _outside(p.thickness_m, THICKNESS_D_MAX[0] * d_max, THICKNESS_D_MAX[1] * d_max):
