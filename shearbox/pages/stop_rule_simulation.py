@@ -240,7 +240,7 @@ def make_series(scenario: Scenario, noise: Noise, cv: float, replicates: int,
 
 
 def look_end(series: Series, reached_mm: float) -> int:
-    """The samples of a shear stopped at ``reached_mm`` (bench/stop_rule_check.py's cut)."""
+    """The samples of a shear stopped at ``reached_mm`` (the cut a replay makes, as bench/calibration_long.py does)."""
     return int(np.searchsorted(series.disp_mm, reached_mm + 1e-9, side="right"))
 
 
