@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import diagnostics, microstructure, readers, runfolder, statistics, strength
+from shearbox import diagnostics, microstructure, readers, regimes, runfolder, statistics, strength
 
 
 @dataclass(frozen=True)
@@ -20,7 +20,7 @@ class Settings:
 
     peak_window_m: float = 0.25e-3       # moving-median window, in shear displacement
     min_window_samples: int = 5          # the window is widened to hold at least this many
-    band_thickness_d50: float = 10.0     # shear band = 10 d50, for the shear rate of I
+    band_thickness_d50: float = regimes.BAND_THICKNESS_D50   # for the shear rate of I
     completion_tolerance: float = 0.01   # reached shear_distance within 1% (or 2 samples)
     include_incomplete: bool = False     # let incomplete and unfinished tests into the phi fits
     ci_level: float = 0.95               # between-seed confidence interval
@@ -98,14 +98,6 @@ def shear_curve(frame: pd.DataFrame, settings: Settings = Settings()) -> pd.Data
         "disp_mm": d * 1e3, "tau_kpa": tau / 1e3, "tau_smooth_kpa": tau_smooth / 1e3,
         "dh_mm": dh * 1e3, "dh_smooth_mm": dh_smooth * 1e3, "psi_deg": psi,
     })
-
-
-def inertial_number(velocity_m_s: float, d50_m: float, density_kg_m3: float, sigma_pa: float,
-                    band_thickness_d50: float = 10.0) -> float:
-    """I = gamma_dot d50 sqrt(rho / sigma), with gamma_dot = V / (band_thickness_d50 d50):
-    the shear is taken to be carried by a band of that many median diameters."""
-    gamma_dot = abs(velocity_m_s) / (band_thickness_d50 * d50_m)
-    return gamma_dot * d50_m * math.sqrt(density_kg_m3 / sigma_pa)
 
 
 def completion(meta: dict, status: runfolder.Status | None, series: readers.Series | None,
@@ -238,9 +230,9 @@ def summarize_test(output: readers.TestOutput, settings: Settings = Settings()) 
         "law": meta["law"], "n_particles": int(meta["n_particles"]), "seed": int(meta["seed"]),
         "sigma_kpa": sigma / 1e3, "strength_state": "", "strength_reason": "",
         "distinct_peak": False, "cv_valid": False,
-        "inertial_number": inertial_number(meta["velocity_m_s"], meta["d50_m"],
-                                           meta["grain_density_kg_m3"], sigma,
-                                           settings.band_thickness_d50),
+        "inertial_number": regimes.inertial_number(meta["velocity_m_s"], meta["d50_m"],
+                                                   meta["grain_density_kg_m3"], sigma,
+                                                   settings.band_thickness_d50),
         "velocity_mm_s": float(meta["velocity_m_s"]) * 1e3,
         "shear_distance_mm": float(meta["shear_distance_m"]) * 1e3,
         "complete": complete, "incomplete_reason": reason, "n_samples": len(curve),

@@ -295,8 +295,8 @@ class ShearTable(_Table):
     # window_m long) must show no trend and a precise mean:
     window_fraction: Fraction = 0.5
     window_m: Length = 0.003
-    # |least-squares change of tau over the window| <= the larger of tau_trend x its mean
-    # and twice the change's standard error (a trend the noise cannot tell from none)
+    # the 90 % interval of tau's least-squares change over the window lies within
+    # +-tau_trend x its mean (a change of that size is excluded at one-sided 95 %)
     tau_trend: PositiveRatio = 0.05
     # standard error of the window's mean tau <= tau_se_fraction x the mean
     tau_se_fraction: PositiveRatio = 0.03

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from matplotlib import image
 
-from shearbox import analysis, plots, report
+from shearbox import analysis, plots, regimes, report
 from shearbox.cli import main
 
 TRUE_PHI = {"spring": 20.0, "distance": 25.0}
@@ -175,5 +175,5 @@ def test_report_reuses_the_analysis_settings(synthetic_run):
     assert "--peak-window-mm 0.5" in text and "over 0.5 mm" in text and "(5 d50)" in text
     results = pd.read_csv(run / "results.csv")
     assert results["inertial_number"].iloc[0] == pytest.approx(
-        analysis.inertial_number(1e-3, 3e-3, 2650.0, 1e5, 5), rel=1e-6)   # 8 digits in CSV
+        regimes.inertial_number(1e-3, 3e-3, 2650.0, 1e5, 5), rel=1e-6)   # 8 digits in CSV
     assert not math.isnan(results["tau_cv_kpa"].iloc[0])

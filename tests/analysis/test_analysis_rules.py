@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shearbox import analysis
+from shearbox import analysis, regimes
 
 from .synthetic import SPACING_M, plate_shape, tau_shape
 
@@ -120,9 +120,9 @@ def test_contraction_gives_a_negative_or_zero_angle():
 
 def test_inertial_number_formula():
     # I = (V / (k d50)) d50 sqrt(rho / sigma) = V / k * sqrt(rho / sigma)
-    value = analysis.inertial_number(1e-3, 3e-3, 2650.0, 1e5, band_thickness_d50=10)
+    value = regimes.inertial_number(1e-3, 3e-3, 2650.0, 1e5, band_thickness_d50=10)
     assert value == pytest.approx(1e-4 * math.sqrt(2650.0 / 1e5))
-    assert analysis.inertial_number(-1e-3, 3e-3, 2650.0, 1e5, 5) == pytest.approx(2 * value)
+    assert regimes.inertial_number(-1e-3, 3e-3, 2650.0, 1e5, 5) == pytest.approx(2 * value)
 
 
 def test_negative_velocity_curve_is_read_as_positive_displacement():
