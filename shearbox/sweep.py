@@ -12,9 +12,10 @@ A variant is a name and a set of dotted-key overrides of the case file
 3. analyses it (:func:`shearbox.analysis.analyze_run`) and collects one row per
    (variant, law) into ``OUT/sweep.csv``.
 
-Variants whose packing is the same as the base case's (same particles, box, packing and
-contact tables, sizes and seeds) share one packed specimen: it is packed once in
-``OUT/_specimens/`` and copied into each variant's run folder before its run.
+Variants whose packing deck is the same as the base case's share one packed specimen: it
+is packed once in ``OUT/_specimens/`` and copied into each variant's run folder before its
+run (study.adopt_specimens compares the decks, so a change of the contact stiffness whose
+pour is scaled back by packing.stiffness_scale shares it too).
 
 Cost is measured two ways: wall seconds of LAMMPS (compaction + shear, from each test's
 status.json; the machine may be shared, so these are noisy) and atom-steps (atoms x steps,
@@ -42,10 +43,6 @@ from shearbox.case import Case, CaseModel, TimeStepWarning, flatten, parse_case
 from shearbox.errors import ShearboxError
 from shearbox.executors import local
 from shearbox.untrusted import control_characters, shown
-
-#: tables whose content decides the packed specimen (see :func:`packing_key`)
-PACKING_TABLES = ("box", "particles", "packing", "contact")
-
 
 #: a variant's name becomes a folder name and enters the decks' source line: letters,
 #: digits and . _ + - only, not starting with '_' (OUT/_specimens is the shared packing)
@@ -161,18 +158,6 @@ def to_toml(raw: dict) -> str:
                     raise TypeError(f"nested table {name}.{key} is not supported")
                 lines.append(f"{key} = {_toml_value(value)}")
     return "\n".join(lines).lstrip("\n") + "\n"
-
-
-def packing_key(case: Case) -> str:
-    """What decides the packed specimen: equal keys -> the same packed.data."""
-    d = case.to_dict()
-    key = {t: d[t] for t in PACKING_TABLES}
-    if not laws.law(d["packing"]["law"]).takes("xi"):
-        # the distance-law options enter no other law's packing (shearbox.laws)
-        key["contact"] = {k: v for k, v in d["contact"].items() if k not in ("xi", "mass")}
-    key["sizes"], key["seeds"] = d["study"]["sizes"], d["study"]["seeds"]
-    key["packing_dt_s"] = case.packing_dt_s
-    return json.dumps(key, sort_keys=True)
 
 
 # --------------------------------------------------------------------------- sweep files
@@ -491,7 +476,6 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
         from shearbox import study
         base = variant_case(base_path, Variant("base", dict(common or {})))
         shared = out_dir / "_specimens"
-        key = packing_key(base)
         pack_case = base
         study.build(pack_case, shared)
         if specimens_from is not None:
@@ -502,8 +486,11 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
             stages.pack(pack_case, spec, shared, progress=False)
     for variant in variants:
         case = variant_case(base_path, variant)
-        use = shared if shared is not None and packing_key(case) == key else None
-        run_variant(base_path, variant, out_dir, use, jobs=jobs, log=log)
+        # every variant is offered the shared specimens: it takes those whose packing deck
+        # is its own (study.adopt_specimens compares the decks), so a variant that changes
+        # the contact stiffness and scales the pour's back (packing.stiffness_scale) is
+        # sheared on the same packed specimens
+        run_variant(base_path, variant, out_dir, shared, jobs=jobs, log=log)
     if not write_table:
         return None
     table = collect(base_path, variants, out_dir)

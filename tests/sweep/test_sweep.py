@@ -74,22 +74,6 @@ def test_to_toml_floats_stay_floats():
     assert isinstance(back["a"], float) and isinstance(back["c"], int)
 
 
-def test_packing_key_ignores_what_the_packing_does_not_use():
-    a = sweep.variant_case(QUICK, sweep.Variant("a"))
-    b = sweep.variant_case(QUICK, sweep.Variant("b", {"shear.velocity_m_s": 0.001,
-                                                      "time.dt_s": 1e-6}))
-    # ks follows kn down: a tangential spring stiffer than the normal one is refused
-    c = sweep.variant_case(QUICK, sweep.Variant("c", {"contact.kn_n_per_m": 1e7,
-                                                      "contact.ks_n_per_m": 2.5e6}))
-    assert sweep.packing_key(a) == sweep.packing_key(b)   # packing.dt_s is set in quick
-    assert sweep.packing_key(a) != sweep.packing_key(c)
-    # the distance law's options do not change a spring packing
-    d = sweep.variant_case(QUICK, sweep.Variant("d", {"contact.xi": 0.3, "contact.mass": "reduced"}))
-    assert sweep.packing_key(a) == sweep.packing_key(d)
-    e = sweep.variant_case(QUICK, sweep.Variant("e", {"contact.xi": 0.3, "packing.law": "distance"}))
-    assert sweep.packing_key(a) != sweep.packing_key(e)
-
-
 def _results():
     return pd.DataFrame({
         "test_id": ["s-100", "s-200", "d-100", "d-200"],
@@ -159,8 +143,15 @@ def test_a_variant_takes_the_shared_packing_only_when_its_pour_is_the_same(tmp_p
     sweep.run_variant(QUICK, faster, tmp_path, shared, log=lines.append)
     (spec,) = base.specimens()
     assert (tmp_path / "faster" / "specimens" / spec.specimen_id / "packed.data").read_text() == "the shared pour"
+    # ten times softer grains, the pour scaled back to the base's stiffness and the step to
+    # the same ratio: the same pour deck, so the same packed specimen
+    softer = sweep.Variant("softer", {"study.seeds": [1], "contact.kn_n_per_m": 1e7,
+                                      "contact.ks_n_per_m": 2.5e6,
+                                      "packing.stiffness_scale": 0.625, "time.dt_s": 1.2649e-6})
+    sweep.run_variant(QUICK, softer, tmp_path, shared, log=lines.append)
+    assert (tmp_path / "softer" / "specimens" / spec.specimen_id / "packed.data").read_text() == "the shared pour"
     looser = sweep.Variant("looser", {"study.seeds": [1], "packing.fill_fraction": 0.40})
     sweep.run_variant(QUICK, looser, tmp_path, shared, log=lines.append)
     assert not (tmp_path / "looser" / "specimens" / spec.specimen_id / "packed.data").exists()
     assert any(line.startswith("looser:") and "will pack" in line for line in lines)
-    assert not any(line.startswith("faster:") for line in lines if "will pack" in line)
+    assert not any(line.startswith(("faster:", "softer:")) for line in lines if "will pack" in line)

@@ -1,0 +1,48 @@
+"""The levers' sweep (sweeps/levers_cs.toml) does what its comments say: each variant's step
+ratio is the one it names, and each variant pours the calibration specimens, so that every
+lever is paired on the same packed specimens."""
+
+import math
+from pathlib import Path
+
+import pytest
+
+from shearbox import study, sweep
+from shearbox.case import load_case
+
+REPO = Path(__file__).resolve().parents[2]
+SWEEP = REPO / "sweeps" / "levers_cs.toml"
+CALIBRATION = REPO / "cases" / "calibration_long.toml"
+
+#: the step ratio dt / sqrt(m_min / k_n) each variant is meant to have (the protocol: 0.438)
+PROTOCOL_RATIO = 4.0e-7 / math.sqrt(2650.0 * math.pi * 0.002 ** 2 / 4 * 0.01 / 1.0e8)
+INTENDED_RATIO = {"dt0p2": 0.2, "dt0p65": 0.65}
+
+
+def step_ratio(case) -> float:
+    """By hand: the smallest disc (2 mm, 1 cm thick, 2650 kg/m^3) against the linear k_n."""
+    p = case.model.particles
+    m_min = p.density_kg_m3 * math.pi * p.d_min_m ** 2 / 4 * p.thickness_m
+    return case.model.time.dt_s / math.sqrt(m_min / case.model.contact.kn_n_per_m)
+
+
+def pour_lines(folder: Path, specimen: str) -> list[str]:
+    text = (folder / "specimens" / specimen / "in.pack").read_text()
+    return [line for line in text.splitlines() if not line.lstrip().startswith("#")]
+
+
+def test_the_protocol_ratio_is_the_one_the_sweep_names():
+    assert PROTOCOL_RATIO == pytest.approx(0.438, abs=5e-4)
+
+
+@pytest.mark.parametrize("variant", sweep.load_sweep(SWEEP).variants, ids=lambda v: v.name)
+def test_each_variant_has_its_step_ratio_and_the_calibration_pour(variant, tmp_path):
+    case = sweep.variant_case(SWEEP.parent / "../cases/levers_cs.toml", variant)
+    intended = INTENDED_RATIO.get(variant.name, PROTOCOL_RATIO)
+    assert step_ratio(case) == pytest.approx(intended, rel=2e-4)
+    reference = load_case(CALIBRATION)
+    study.build(reference, tmp_path / "calibration")
+    study.build(case, tmp_path / variant.name)
+    for spec in case.specimens():
+        assert pour_lines(tmp_path / variant.name, spec.specimen_id) == pour_lines(
+            tmp_path / "calibration", spec.specimen_id), variant.name
