@@ -56,9 +56,7 @@ def main() -> int:
     parsed = sweep.load_sweep(args.sweep_file)
     base_path = parsed.base
     rows = [figures("protocol (calibration_long, first 15 mm)", "5 mm/s, the study's settings",
-                    load_case(PROTOCOL), LEVER_SHEAR_M),
-            figures("base", "the screening base", sweep.variant_case(
-                base_path, sweep.Variant("base", dict(parsed.common))), LEVER_SHEAR_M)]
+                    load_case(PROTOCOL), LEVER_SHEAR_M)]
     for variant in parsed.variants:
         rows.append(figures(variant.name, variant.note, sweep.variant_case(base_path, variant),
                             LEVER_SHEAR_M))
