@@ -93,16 +93,23 @@ def _one_line_naming(error: Exception, path) -> None:
     assert str(path) in message, message
 
 
+def _read_or_refused(path, data: bytes, read):
+    """``read`` of ``data`` written to ``path``: what it read, or None when it refused the
+    file in one line naming it."""
+    path.write_bytes(data)
+    try:
+        return read(path)
+    except ShearboxError as error:
+        _one_line_naming(error, path)
+        return None
+
+
 # --------------------------------------------------------------------------- series
 @SETTINGS
 @given(data=damaged(_series()))
 def test_a_damaged_series_is_read_as_it_is_or_refused_in_one_line(tmp_path, data):
-    path = tmp_path / "shear.csv"
-    path.write_bytes(data)
-    try:
-        found = readers.read_series(path)
-    except ShearboxError as error:
-        _one_line_naming(error, path)
+    found = _read_or_refused(tmp_path / "shear.csv", data, readers.read_series)
+    if found is None:
         return
     frame = found.frame
     # what is read is a series: every kept row has finite required values, its steps
@@ -169,12 +176,8 @@ def test_a_series_in_another_encoding_is_one_line(tmp_path):
 @SETTINGS
 @given(data=damaged(_data()))
 def test_a_damaged_data_file_is_read_as_it_is_or_refused_in_one_line(tmp_path, data):
-    path = tmp_path / "packed.data"
-    path.write_bytes(data)
-    try:
-        found = readers.read_data_file(path)
-    except ShearboxError as error:
-        _one_line_naming(error, path)
+    found = _read_or_refused(tmp_path / "packed.data", data, readers.read_data_file)
+    if found is None:
         return
     atoms = found.atoms
     assert atoms["id"].is_unique
