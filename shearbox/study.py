@@ -267,11 +267,13 @@ def _fail(folder: Path, status: Status, stage: str, kind: ErrorKind, text: str) 
 
 def engine_arguments(case: Case) -> dict:
     """run_deck's engine and end marker for the case's engine (nothing for LAMMPS, whose
-    defaults they are; shearbox.liggghts for LIGGGHTS)."""
+    defaults they are; shearbox.liggghts for LIGGGHTS). LIGGGHTS's binary is checked here,
+    so that a missing or wrong one is named as LIGGGHTS with its variable (the runner's own
+    check knows no engine)."""
     if case.model.engine.name == "lammps":
         return {}
     from shearbox import liggghts
-    return {"engine": liggghts.executable(), "end_marker": liggghts.END_MARKER}
+    return {"engine": liggghts.checked_executable(), "end_marker": liggghts.END_MARKER}
 
 
 def _run_stage(case: Case, folder: Path, status: Status, stage: str, name: str, np_ranks: int,

@@ -382,6 +382,22 @@ def test_failed_engine_fails_the_test_not_the_study(tmp_path, monkeypatch):
         assert "not packed" in status.error.message
 
 
+def test_a_missing_liggghts_is_named_with_its_variable_when_its_stage_runs(tmp_path, monkeypatch):
+    """A LIGGGHTS case whose binary is gone when a stage runs (`shearbox stage`, what a
+    SLURM job runs, checks nothing before): the failed stage names LIGGGHTS and
+    $SHEARBOX_LIGGGHTS, not the LAMMPS engine or its variable."""
+    missing = tmp_path / "no-liggghts"
+    monkeypatch.setenv("SHEARBOX_LIGGGHTS", str(missing))
+    case = small_case(engine={"name": "liggghts"})
+    out = study.build(case, tmp_path / "run")
+    local.run_study(case, out, jobs=1, progress=False, log=lambda *_: None)
+    error = runfolder.read_status(out / "specimens" / "n120-s1").error
+    assert error.kind == runfolder.ErrorKind.engine_missing
+    assert error.message.startswith(f"LIGGGHTS engine (liggghts) not found: {missing} (")
+    assert "$SHEARBOX_LIGGGHTS" in error.message
+    assert "LAMMPS" not in error.message and "SHEARBOX_LMP" not in error.message
+
+
 def test_cli_refuses_a_bad_case_in_one_line(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("[box]\nwidth_m = '20 kPa'\n")
