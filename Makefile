@@ -16,7 +16,7 @@ JOBS ?= 2
 # unpacking the LAMMPS source package needs, and SLURM with munge (the test suite starts a
 # single-node cluster of them for `shearbox run --executor slurm`; no daemon is enabled);
 # ffmpeg encodes the MP4 films of `shearbox movie` (docs/visualise.md); liggghts is the
-# second engine ([engine] name = "liggghts", shearbox/liggghts.py).
+# second engine ([engine] name = "liggghts", shearbox/engines/liggghts.py).
 DEBIAN_PACKAGES := lammps liblammps-dev openmpi-bin libopenmpi-dev cmake g++ make dpkg-dev xz-utils \
                    slurmctld slurmd slurm-client munge ffmpeg
 # installed without their recommendations (liggghts recommends ParaView: ~170 packages)

@@ -23,7 +23,7 @@ import numpy as np
 
 from shearbox import laws, readers
 from shearbox.laws import ContactSpec, pair_commands
-from shearbox.paths import engine_path
+from shearbox.engines.lammps import LAMMPS
 
 KN, KS, MU, H = 1.0e8, 2.5e7, 0.51, 0.215
 RHO_T = 26.5          # kg/m^2: 2650 kg/m^3 x 1 cm
@@ -142,7 +142,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=1, help="runs per law; the best is kept")
     ap.add_argument("--workdir", type=Path, default=None)
     args = ap.parse_args(argv)
-    engine = engine_path()
+    engine = LAMMPS.executable()
     folder = args.workdir or Path(tempfile.mkdtemp(prefix="bench_laws_"))
     folder.mkdir(parents=True, exist_ok=True)
     natoms = specimen_data(folder / "start.data")

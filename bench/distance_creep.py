@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT / "tests" / "engine"))
 
 import test_distance_creep as tdc  # noqa: E402  (the cases and formulas live there)
 from engine_helpers import KN, KS, MU  # noqa: E402
-from shearbox.paths import engine_path  # noqa: E402
+from shearbox.engines.lammps import LAMMPS  # noqa: E402
 
 
 def part1(engine: Path, work: Path) -> None:
@@ -107,7 +107,7 @@ def part2() -> None:
 
 
 def main() -> None:
-    engine = engine_path()
+    engine = LAMMPS.executable()
     with tempfile.TemporaryDirectory(prefix="distance_creep_") as work:
         part1(engine, Path(work))
     part2()

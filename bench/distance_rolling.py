@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests" / "engine"))
 
 import test_distance_rolling as tdr  # noqa: E402  (the cases and formulas live there)
-from shearbox.paths import engine_path  # noqa: E402
+from shearbox.engines.lammps import LAMMPS  # noqa: E402
 
 
 def first_steps(engine: Path, work: Path) -> None:
@@ -87,7 +87,7 @@ def spring(engine: Path, work: Path) -> None:
 
 
 def main() -> None:
-    engine = engine_path()
+    engine = LAMMPS.executable()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         first_steps(engine, work)

@@ -33,7 +33,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from shearbox import paths
+from shearbox.engines.lammps import LAMMPS
 from shearbox.pages.performance import deck_lines, loop_time
 
 PHYSICS_FIXES = ("integrate", "shear_move", "flat", "gravity", "plate_nve", "hold", "load",
@@ -95,7 +95,7 @@ def main(argv=None) -> int:
     lines = deck_lines(in_shear)
     decks = {"stage": lines, "loaded": physics_only(lines, PHYSICS_FIXES),
              "baseline": physics_only(lines, BASELINE_FIXES)}
-    engine = str(paths.engine_path())
+    engine = str(LAMMPS.executable())
     times: dict[str, list[float]] = {name: [] for name in decks}
     sections: dict[str, list[dict[str, float]]] = {name: [] for name in decks}
     neighbours: dict[str, int] = {}

@@ -30,7 +30,7 @@ from typing import Annotated, Any, Literal
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
                       model_validator)
 
-from shearbox import laws, particles, paths, units
+from shearbox import engines, laws, particles, paths, units
 from shearbox.errors import MissingFileError, ShearboxError
 from shearbox.untrusted import control_characters, shown
 from shearbox.laws import LAW_ORDER, MASS_OPTIONS, tangent_stiffness
@@ -323,9 +323,11 @@ class OutputTable(_Table):
 
 
 class EngineTable(_Table):
-    """The DEM engine (docs/engines.md; shearbox/liggghts.py): "lammps" (lmp_shearbox, every law)
-    or "liggghts" (Debian's liggghts: spring as its hooke/stiffness + tangential history,
-    and hertz_mindlin as its hertz + tangential history)."""
+    """The DEM engine (docs/engines.md; shearbox/engines/): "lammps" (lmp_shearbox, every
+    law) or "liggghts" (Debian's liggghts: spring as its hooke/stiffness + tangential
+    history, and hertz_mindlin as its hertz + tangential history). The names and the
+    default are the registry's (shearbox.engines.names() and default(); a test holds them
+    equal)."""
 
     name: Literal["lammps", "liggghts"] = "lammps"
 
@@ -374,6 +376,11 @@ class Case:
     model: CaseModel
     source: str                      # the file it came from (for messages)
     warnings: tuple[str, ...] = ()
+
+    @property
+    def engine(self) -> engines.Engine:
+        """The engine the case runs on (its [engine] name; shearbox.engines)."""
+        return engines.get(self.model.engine.name)
 
     # derived figures (all SI)
     @property
@@ -962,57 +969,10 @@ def _check_contact_keys(case: Case, resolved: bool = False) -> None:
 
 
 def _check_engine(case: Case) -> None:
-    """LIGGGHTS runs only the laws it has built in (shearbox.liggghts): anything else is
-    refused here, in one line naming the law and the engine."""
-    m, src = case.model, case.source
-    if m.engine.name == "lammps":
-        return
-    from shearbox import liggghts
-    for field, names in (("study.laws", m.study.laws), ("packing.law", [m.packing.law])):
-        for law in names:
-            if (why := liggghts.refusal(law)) is not None:
-                raise CaseError(src, field, law, why)
-    refused = {
-        "contact.normal_reading": (m.contact.normal_reading, m.contact.normal_reading != "linear",
-                                   "the power15 reading exists only in the custom style "
-                                   "gran/distance, not on engine 'liggghts'"),
-        "contact.cohesion_n": (m.contact.cohesion_n, m.contact.cohesion_n != 0.0,
-                               "cohesion exists only in the custom style gran/distance, "
-                               "not on engine 'liggghts'"),
-        "box.side_walls": (getattr(m.box, "side_walls", "rough"),
-                           getattr(m.box, "side_walls", "rough") != "rough",
-                           "frictionless side walls exist only in the custom style "
-                           "gran/distance, not on engine 'liggghts'"),
-        "output.visual_tests": (m.output.visual_tests, bool(m.output.visual_tests),
-                                "the visual frames need LAMMPS's compute pair/local; not "
-                                "available on engine 'liggghts'"),
-    }
-    for field, (value, bad, reason) in refused.items():
-        if bad:
-            raise CaseError(src, field, value, reason)
-    # LIGGGHTS's Hertz damping is a restitution coefficient, which must be above 0
-    for field, names, h in (("packing.damping_ratio", [m.packing.law], m.packing.damping_ratio),
-                            ("shear.damping_ratio", m.study.laws, m.shear.damping_ratio)):
-        for name in names:
-            if (why := liggghts.damping_refusal(name, h)) is not None:
-                raise CaseError(src, field, h, why)
-
-
-def _check_damping(case: Case) -> None:
-    """pair granular's ``damping tsuji`` (the LAMMPS laws other than gran/distance) gives no
-    damping ratio between 0 and TSUJI_ALPHA_MIN / 2 (shearbox.laws.granular_damping): such
-    a ratio is refused here, in one line, not later by the deck writer."""
-    m, src = case.model, case.source
-    if m.engine.name != "lammps":
-        return     # LIGGGHTS: its own refusal in _check_engine
-    for field, names, h in (("packing.damping_ratio", [m.packing.law], m.packing.damping_ratio),
-                            ("shear.damping_ratio", m.study.laws, m.shear.damping_ratio)):
-        for name in names:
-            if not laws.law(name).gran_distance and 0 < 2 * h < laws.TSUJI_ALPHA_MIN:
-                raise CaseError(src, field, h,
-                                f"law {name!r} runs on pair granular, whose damping tsuji "
-                                f"gives no ratio between 0 and {laws.TSUJI_ALPHA_MIN / 2:.3g}: "
-                                "use 0 or a larger one")
+    """What the case's engine cannot run (a law, a feature, a damping ratio: its
+    Engine.refusal) is refused here, in one line naming the field, the value and why."""
+    if (refused := case.engine.refusal(case.model)) is not None:
+        raise CaseError(case.source, *refused)
 
 
 def _check_time_step(case: Case) -> list[str]:
@@ -1086,7 +1046,6 @@ def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Cas
     _check_visual(case)
     _check_normal_reading(case)
     _check_engine(case)
-    _check_damping(case)
     _check_side_walls(case)
     _check_contact_keys(case, resolved)
     for text in found:

@@ -131,12 +131,6 @@ def study_atom_steps(case: Case, dt_s: float | None = None,
 
 # --------------------------------------------------------------------------- estimate
 
-#: atom-steps per second of one core for the estimate: the slowest law's measured at full
-#: size on LAMMPS (the spring law's 5.0 M/s; distance 9.2, hertz_mindlin 5.4 M/s;
-#: docs/performance.md), and half of it on LIGGGHTS, which runs the spring law at about
-#: half of LAMMPS's speed (docs/engines.md)
-ATOM_STEPS_PER_CORE_S = {"lammps": 5.0e6, "liggghts": 2.5e6}
-
 #: a study estimated above this many core-hours is refused unless the user accepts its
 #: cost (--accept-cost): 2.6 x the largest shipped case (maru2019_cs_n6000, 76 core-hours
 #: by this estimate; the paper's own protocol, maru2019, 53), so that every shipped case
@@ -195,7 +189,7 @@ def study_estimate(case: Case) -> StudyEstimate:
     pack_steps = m.packing.max_time_s / case.packing_dt_s
     pack = sum(pack_atoms(case, s.n_particles) * pack_steps for s in case.specimens())
     return StudyEstimate(pack_atom_steps=float(pack), test_atom_steps=study_atom_steps(case),
-                         atom_steps_per_s=ATOM_STEPS_PER_CORE_S[m.engine.name],
+                         atom_steps_per_s=case.engine.atom_steps_per_core_s,
                          specimens=len(case.specimens()), tests=len(case.tests()))
 
 

@@ -20,7 +20,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from shearbox import geometry, laws, liggghts, particles, rawfiles, units
+from shearbox import geometry, laws, particles, rawfiles, units
 from shearbox.provenance import version
 from shearbox.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec
 from shearbox.laws import ContactSpec, pair_commands
@@ -349,13 +349,11 @@ def stage_steps(case: Case, stage: str) -> int:
 
 # --------------------------------------------------------------------------- files
 def _engine_render(case: Case, template: str, context: dict, spec, stage: str) -> str:
-    """LAMMPS (the default engine): the template as it is. LIGGGHTS ([engine] name =
-    "liggghts"): templates/liggghts/<template> with the context made LIGGGHTS's
-    (shearbox.liggghts.adapt_context; ``spec`` gives the stage's ContactSpec)."""
-    if case.model.engine.name == "lammps":
-        return render(template, context)
-    return render(f"{liggghts.TEMPLATE_DIR}/{template}",
-                  liggghts.adapt_context(case, context, spec(), stage))
+    """The stage's deck as the case's engine has it: its template (Engine.template) and
+    the context made its own (Engine.adapt_context; ``spec`` gives the stage's
+    ContactSpec, computed only for an engine that writes its own contact lines)."""
+    engine = case.engine
+    return render(engine.template(template), engine.adapt_context(case, context, spec, stage))
 
 
 def write_pack_deck(case: Case, specimen: SpecimenSpec, folder: Path) -> None:

@@ -151,7 +151,8 @@ class Law:
 
     Adding a law means one record in :data:`LAWS` and its templates; adding an engine
     means an entry in the ``engines`` of the laws it runs, its template folder (with
-    ``laws/<law>.lmp.j2`` for each of them) and its module (shearbox/liggghts.py is one).
+    ``laws/<law>.lmp.j2`` for each of them) and its module in shearbox/engines/
+    (docs/CONTRACTS.md, "Engines").
 
     name: the law's name in case files and test ids.
     note: one line saying what it is (written above the contact lines of every deck).
@@ -180,8 +181,8 @@ class Law:
         ignored (ContactSpec, shearbox.case).
     normal_readings: the readings of kn, ks it takes ("linear", "power15").
     linear_only_because: why it refuses "power15" (None when it takes it).
-    engines: engine -> what the law is there (shearbox.liggghts for "liggghts"); every law
-        runs on "lammps".
+    engines: engine name -> what the law is there (shearbox/engines/ has each engine);
+        every law runs on "lammps".
     """
 
     name: str
@@ -201,10 +202,12 @@ class Law:
     stable_dt_ratio_power15: float | None = None
     stable_dt_ratio_on: Mapping[str, float] = field(default_factory=dict)
 
-    def stable_ratio(self, normal_reading: str = "linear", engine: str = LAMMPS) -> float | None:
+    def stable_ratio(self, normal_reading: str = "linear",
+                     engine: str | None = None) -> float | None:
         """The stability map's limit under a normal reading on an engine (None: not
         mapped). The map was made on LAMMPS; ``stable_dt_ratio_on`` holds an engine's own
-        limit where its version of the law is measured to need a smaller step."""
+        limit where its version of the law is measured to need a smaller step; without
+        an engine, the map's own limit."""
         if normal_reading == "power15":
             return self.stable_dt_ratio_power15
         return self.stable_dt_ratio_on.get(engine, self.stable_dt_ratio)

@@ -1,5 +1,6 @@
-"""Where shearbox finds its own files (the Jinja templates and the engine binary), and how
-it replaces a file so that no reader ever sees half of one."""
+"""Where shearbox finds its own files (the Jinja templates; an engine's binary, with the
+lookup and the check each engine of shearbox.engines uses), and how it replaces a file so
+that no reader ever sees half of one."""
 
 from __future__ import annotations
 
@@ -24,10 +25,6 @@ def templates_dir() -> Path:
     raise MissingFileError("shearbox templates not found next to the package or in the repository")
 
 
-ENGINE_ENV = "SHEARBOX_LMP"
-ENGINE_NAME = "lmp_shearbox"
-
-
 def find_executable(env_var: str, name: str) -> Path | None:
     """$env_var if set, else ``name`` on PATH, else None."""
     override = os.environ.get(env_var)
@@ -35,20 +32,6 @@ def find_executable(env_var: str, name: str) -> Path | None:
         return Path(override)
     found = shutil.which(name)
     return Path(found) if found else None
-
-
-def engine_path() -> Path:
-    """The LAMMPS executable with shearbox's pair styles: $SHEARBOX_LMP, else
-    lmp_shearbox on PATH, else the repository's build folder."""
-    found = find_executable(ENGINE_ENV, ENGINE_NAME)
-    if found is not None:
-        return found
-    built = REPO_DIR / "build" / "custom_pair" / ENGINE_NAME
-    if built.exists():
-        return built
-    raise MissingFileError(
-        f"{ENGINE_NAME} not found: run `make setup` (or set ${ENGINE_ENV} to the binary)"
-    )
 
 
 def read_text(path: Path, what: str = "file") -> str:
@@ -64,10 +47,6 @@ def read_text(path: Path, what: str = "file") -> str:
         from shearbox.untrusted import shown
         raise TextFileError(f"{shown(str(path))}: not UTF-8 text: byte 0x{data[error.start]:02x} "
                             f"on line {line}, column {column} (save the {what} as UTF-8)") from None
-
-
-LAMMPS_FIX = (f"set ${ENGINE_ENV} to the {ENGINE_NAME} binary, or unset it and run "
-              "`make setup`")
 
 
 def check_executable(path: Path, what: str, fix: str) -> Path:
@@ -93,11 +72,6 @@ def check_executable(path: Path, what: str, fix: str) -> Path:
         raise MissingFileError(f"{what} {path} is not a program (neither a binary nor a "
                                f"#! script; {fix})")
     return path
-
-
-def lammps_engine() -> Path:
-    """:func:`engine_path`, checked to be an executable (:func:`check_executable`)."""
-    return check_executable(engine_path(), f"LAMMPS engine ({ENGINE_NAME})", LAMMPS_FIX)
 
 
 def check_writable(folder: Path) -> None:

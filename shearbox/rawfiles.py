@@ -1,5 +1,5 @@
 """The names of a test folder's raw outputs and the columns of its raw records: what the
-decks write (shearbox.deck, shearbox.liggghts) and what the run-folder layer, the shear
+decks write (shearbox.deck, shearbox.engines) and what the run-folder layer, the shear
 stage and the diagnostics read, in one place below all of them."""
 
 from __future__ import annotations

@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, laws, paper, plots, readers, runfolder, statistics, strength, visual
+from shearbox import (analysis, engines, laws, paper, plots, readers, runfolder, statistics,
+                      strength, visual)
 
 
 # --------------------------------------------------------------------------- tables on disk
@@ -552,13 +553,13 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
 
 
 def engine_note(run_dir: Path) -> str | None:
-    """What the run's engine does not measure (LIGGGHTS), or None (LAMMPS)."""
-    from shearbox import liggghts
+    """What the run's engine does not measure (Engine.not_measured), or None: an engine
+    that measures everything, a folder without its case, or an engine this version of
+    shearbox does not know."""
     try:
-        engine = runfolder.engine_name(run_dir)
-    except FileNotFoundError:
+        return engines.get(runfolder.engine_name(run_dir)).not_measured
+    except (FileNotFoundError, engines.UnknownEngineError):
         return None
-    return liggghts.NOT_MEASURED if engine == liggghts.NAME else None
 
 
 def _conditions_note(run_dir: Path, results: pd.DataFrame) -> str:

@@ -52,7 +52,7 @@ from typing import Annotated, Any, Iterator, Union
 from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, StrictFloat,
                       StrictInt, ValidationError, model_validator)
 
-from shearbox import dumps, laws, locks, paths, rawfiles
+from shearbox import dumps, engines, laws, locks, paths, rawfiles
 from shearbox.errors import MissingFileError, ShearboxError
 
 STUDY_FILE = "study.json"
@@ -627,19 +627,21 @@ def write_case(run_dir: str | Path, case_data: dict) -> None:
 
 
 def engine_name(run_dir: str | Path) -> str:
-    """The engine a run folder was built for ("lammps" unless its resolved case names
-    another: a case left at the default engine records no [engine] table)."""
+    """The engine a run folder was built for (the default engine, shearbox.engines.default,
+    unless its resolved case names another: a case left at the default engine records no
+    [engine] table)."""
     engine = read_case_data(run_dir).get("engine") or {}
-    return str(engine.get("name", "lammps")) if isinstance(engine, dict) else "lammps"
+    default = engines.default().name
+    return str(engine.get("name", default)) if isinstance(engine, dict) else default
 
 
 def engine_of_test(test_dir: str | Path) -> str:
-    """The engine of the run folder a test folder lies in (``DIR/tests/<id>``); "lammps"
-    for a lone test folder."""
+    """The engine of the run folder a test folder lies in (``DIR/tests/<id>``); the default
+    engine for a lone test folder."""
     try:
         return engine_name(Path(test_dir).resolve().parent.parent)
     except (FileNotFoundError, RunFolderError):
-        return "lammps"
+        return engines.default().name
 
 
 def compaction_criteria(test_dir: str | Path) -> dict:

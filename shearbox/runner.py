@@ -18,8 +18,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from shearbox import engines
 from shearbox.errors import MissingFileError
-from shearbox.paths import check_executable, engine_path, lammps_engine
+from shearbox.paths import check_executable
 
 LOG_TAIL_LINES = 30
 _THERMO = re.compile(r"^\s*(\d+)(\s+[-+]?(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|nan|inf|-nan|-inf))+\s*$",
@@ -29,8 +30,12 @@ _HALT = re.compile(r"Fix halt condition for fix-id (\S+) met on step (\d+)")
 #: LIGGGHTS has no fix halt: its decks print this where a criterion stopped the stage
 #: (templates/liggghts/criterion.lmp.j2)
 _HALT_PRINTED = re.compile(r"^shearbox: criterion (\S+) met on step (\d+)", re.MULTILINE)
-#: what the log of a finished LAMMPS run holds (LIGGGHTS's decks print their own marker)
-END_MARKER = "Total wall time"
+#: what the log of a finished run holds when no engine is named: the default engine's
+#: (each engine has its own, Engine.end_marker)
+END_MARKER = engines.default().end_marker
+#: the variables that name each engine's binary, for a binary the runner was given
+#: without its engine ("$SHEARBOX_LMP, $SHEARBOX_LIGGGHTS")
+_ENGINE_VARIABLES = ", ".join(f"${engines.get(name).env_var}" for name in engines.names())
 
 
 #: set to stop every running deck (Ctrl-C, SIGTERM): each run terminates its LAMMPS
@@ -107,7 +112,7 @@ def failure(log_text: str, returncode: int | None,
 
 def command(deck: str, log: str, np: int = 1, engine: Path | None = None,
             variables: dict | None = None) -> list[str]:
-    exe = str(engine or engine_path())
+    exe = str(engine or engines.default().executable())
     base = [exe, "-in", deck, "-log", log, "-nocite"]
     for name, value in (variables or {}).items():
         values = [str(v) for v in value] if isinstance(value, (list, tuple)) else [str(value)]
@@ -142,17 +147,18 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
              end_marker: str = END_MARKER) -> RunResult:
     """Run ``folder/deck`` with the engine (cwd = folder), writing ``folder/log``;
     ``variables`` are given to LAMMPS as ``-var NAME VALUE...`` (a list: several values);
-    ``engine``/``end_marker``: another engine (LIGGGHTS, shearbox.liggghts) and the line its
-    finished log holds.
+    ``engine``/``end_marker``: the binary of the case's engine and the line its finished
+    log holds (study.engine_arguments; without them, the default engine's).
 
     Raises RunError with a diagnosis and the log tail on failure; MissingFileError (a
     FileNotFoundError) when no engine is found."""
     folder = Path(folder)
     if engine is None:
-        engine = lammps_engine()    # MissingFileError: missing, a folder, not executable
+        # MissingFileError: missing, a folder, not executable
+        engine = engines.default().checked_executable()
     else:
         check_executable(engine, f"engine {Path(engine).name}",
-                         "check the engine's path ($SHEARBOX_LMP, $SHEARBOX_LIGGGHTS)")
+                         f"check the engine's path ({_ENGINE_VARIABLES})")
     cmd = command(deck, log, np, engine, variables)
     bar = _progress_bar(total_steps, label, position, progress)
     start = time.monotonic()
@@ -169,8 +175,8 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
         if bar is not None:
             bar.close()
         raise MissingFileError(f"{cmd[0]} cannot be started: {error.strerror or error} "
-                               "(is it the engine's binary? check $SHEARBOX_LMP, "
-                               "$SHEARBOX_LIGGGHTS, or mpirun for --np)") from None
+                               f"(is it the engine's binary? check {_ENGINE_VARIABLES}, "
+                               "or mpirun for --np)") from None
 
     def terminate() -> None:
         try:
@@ -228,7 +234,7 @@ def engine_version(engine: Path | None = None) -> str | None:
     ``-log none``: LIGGGHTS opens its log (log.liggghts) even for ``-h``, in the caller's
     working directory."""
     try:
-        exe = str(engine or engine_path())
+        exe = str(engine or engines.default().executable())
         out = subprocess.run([exe, "-h", "-log", "none"], capture_output=True, text=True, timeout=30,
                              stdin=subprocess.DEVNULL).stdout
     except (OSError, subprocess.SubprocessError, FileNotFoundError):

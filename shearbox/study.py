@@ -21,7 +21,6 @@ import datetime as _dt
 import fnmatch
 import hashlib
 import json
-import os
 import platform
 import re
 import shlex
@@ -34,8 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from shearbox import (cost, deck, geometry, paths, provenance, rawfiles, readers, runfolder,
-                      stop_check, strength, units)
+from shearbox import (cost, deck, engines, geometry, paths, provenance, rawfiles, readers,
+                      runfolder, stop_check, strength, units)
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
 from shearbox.errors import OutputError, ShearboxError, os_error_line
 from shearbox import locks
@@ -98,8 +97,7 @@ def manifest(case: Case, record: runfolder.TestRecord | None,
         "pack_np_ranks": pack_np_ranks,
         "python": sys.version.split()[0], "platform": platform.platform(),
         "numpy": np.__version__, "jinja2": jinja2.__version__, "pydantic": pydantic.__version__,
-        "engine": (os.environ.get("SHEARBOX_LMP") or "lmp_shearbox"
-                   if case.model.engine.name == "lammps" else case.model.engine.name),
+        "engine": case.engine.manifest_name(),
         "engine_version": engine_line,
         "case_file": str(source),
         "case_file_sha256": hashlib.sha256(source.read_bytes()).hexdigest() if source.is_file() else None,
@@ -168,8 +166,8 @@ def build(case: Case, out_dir: Path) -> Path:
     out_dir = Path(out_dir)
     check_output_folder(case, out_dir)
     try:
-        engine_line = engine_version(engine_arguments(case).get("engine"))
-    except FileNotFoundError:   # LIGGGHTS absent: the decks can still be built
+        engine_line = engine_version(case.engine.executable())
+    except FileNotFoundError:   # the engine absent: the decks can still be built
         engine_line = None
     # the first folder of out_dir's path that this build creates: a build that fails in
     # spite of the checks (a full disk, a specimen the random cloud cannot place) takes it
@@ -266,14 +264,11 @@ def _fail(folder: Path, status: Status, stage: str, kind: ErrorKind, text: str) 
 
 
 def engine_arguments(case: Case) -> dict:
-    """run_deck's engine and end marker for the case's engine (nothing for LAMMPS, whose
-    defaults they are; shearbox.liggghts for LIGGGHTS). LIGGGHTS's binary is checked here,
-    so that a missing or wrong one is named as LIGGGHTS with its variable (the runner's own
-    check knows no engine)."""
-    if case.model.engine.name == "lammps":
-        return {}
-    from shearbox import liggghts
-    return {"engine": liggghts.checked_executable(), "end_marker": liggghts.END_MARKER}
+    """run_deck's engine and end marker: the case engine's binary, checked here so that a
+    missing or wrong one is said in the engine's own words (Engine.checked_executable),
+    and the line its finished log holds."""
+    engine = case.engine
+    return {"engine": engine.checked_executable(), "end_marker": engine.end_marker}
 
 
 def _run_stage(case: Case, folder: Path, status: Status, stage: str, name: str, np_ranks: int,
@@ -872,14 +867,15 @@ def resolve(source: Path, out_dir: Path | None, engine: str | None = None,
 
 
 def named_engine(source: Path) -> str:
-    """The engine a case file or run folder names ("lammps" unless its [engine] table says
-    otherwise; an unreadable source is left to :func:`resolve` to report)."""
+    """The engine a case file or run folder names (the default engine unless its [engine]
+    table says otherwise; an unreadable source is left to :func:`resolve` to report)."""
     import tomllib
 
+    default = engines.default().name
     source = Path(source)
     try:
         if source.is_dir():
             return runfolder.engine_name(source)
-        return str(tomllib.loads(source.read_text()).get("engine", {}).get("name", "lammps"))
+        return str(tomllib.loads(source.read_text()).get("engine", {}).get("name", default))
     except (OSError, ValueError, AttributeError):
-        return "lammps"
+        return default

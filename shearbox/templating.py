@@ -3,7 +3,7 @@
 Templates hold engine syntax and no arithmetic: every number is computed in Python and
 reaches a template as a number, which ``num`` writes so that LAMMPS (or LIGGGHTS) reads
 back exactly the same value (``words`` writes a list of them as one line's words). shearbox.deck renders whole decks with it, shearbox.laws and
-shearbox.liggghts the contact lines of one law."""
+shearbox.engines.liggghts the contact lines of one law."""
 
 from __future__ import annotations
 

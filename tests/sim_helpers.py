@@ -9,10 +9,10 @@ import subprocess
 @functools.lru_cache(maxsize=1)
 def engine_styles() -> tuple[str | None, str]:
     """(engine path or None, its `-h` text)."""
-    from shearbox.paths import engine_path
+    from shearbox.engines.lammps import LAMMPS
 
     try:
-        exe = engine_path()
+        exe = LAMMPS.executable()
     except FileNotFoundError:
         return None, ""
     if not exe.exists():

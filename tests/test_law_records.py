@@ -13,7 +13,8 @@ from types import MappingProxyType
 import pytest
 
 from shearbox import case as case_module
-from shearbox import laws, liggghts, paper
+from shearbox import laws, paper
+from shearbox.engines import liggghts
 from shearbox.case import CaseError, TimeStepWarning, parse_case
 from shearbox.laws import LAWS, ContactSpec, pair_commands
 from shearbox.paths import templates_dir
@@ -112,15 +113,15 @@ def test_case_validation_reads_the_records(monkeypatch):
 
 
 def test_engine_refusals_read_the_records(monkeypatch):
-    assert liggghts.refusal("spring") is None and liggghts.refusal("hertz_mindlin") is None
-    assert "gran/distance" in liggghts.refusal("distance")
-    assert "LAMMPS pair granular" in liggghts.refusal("spring_builtin")
+    assert liggghts.law_refusal("spring") is None and liggghts.law_refusal("hertz_mindlin") is None
+    assert "gran/distance" in liggghts.law_refusal("distance")
+    assert "LAMMPS pair granular" in liggghts.law_refusal("spring_builtin")
     assert set(laws.laws_on("liggghts")) == {"spring", "hertz_mindlin"}
     with pytest.raises(CaseError, match="not available on engine 'liggghts'"):
         quiet({"engine": {"name": "liggghts"}, "study": {"laws": ["distance"]}})
     engines = dict(LAWS["distance"].engines, liggghts="a test engine entry")
     replaced(monkeypatch, "distance", engines=engines)
-    assert liggghts.refusal("distance") is None
+    assert liggghts.law_refusal("distance") is None
 
 
 def test_paper_columns_read_the_records(monkeypatch):

@@ -8,12 +8,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from shearbox import engines
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("case", type=Path, help="case file (TOML)")
     parser.add_argument("-o", "--output", type=Path, default=None,
                         help="run folder to write (default runs/<study name>)")
-    parser.add_argument("--engine", choices=("lammps", "liggghts"), default=None,
+    parser.add_argument("--engine", choices=engines.names(), default=None,
                         help="build for this engine instead of the one the case's [engine] "
                              "table names (default folder runs/<study name>-<engine>)")
     add_accept_cost(parser)

@@ -9,6 +9,8 @@ import argparse
 import shlex
 from pathlib import Path
 
+from shearbox import engines
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("source", type=Path, help="case file (TOML) or an existing run folder")
@@ -32,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        help="a shell line each job runs first, e.g. 'module load openmpi' (repeatable)")
     slurm.add_argument("--sbatch-arg", action="append", default=[], metavar="ARG",
                        help="a further sbatch option, e.g. --sbatch-arg=--qos=long (repeatable)")
-    parser.add_argument("--engine", choices=("lammps", "liggghts"), default=None,
+    parser.add_argument("--engine", choices=engines.names(), default=None,
                         help="run a case file on this engine instead of the one its [engine] "
                              "table names (default folder runs/<study name>-<engine>)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -54,7 +56,6 @@ def main(args: argparse.Namespace) -> int:
     from shearbox.case import TimeStepWarning
     from shearbox.errors import UserError
     from shearbox.executors.local import default_jobs, run_study
-    from shearbox.paths import lammps_engine
     from shearbox.study import adopt_specimens, check_specimen_source, prepare, target
 
     if args.jobs is None:
@@ -74,11 +75,7 @@ def main(args: argparse.Namespace) -> int:
     case, out = found.case, found.out_dir
     # the engine of the case (or run folder) is checked before anything is built: missing,
     # a folder or not executable is one line naming it
-    if case.model.engine.name == "liggghts":
-        from shearbox import liggghts
-        liggghts.checked_executable()
-    else:
-        lammps_engine()
+    case.engine.checked_executable()
     for source in args.specimens_from:     # refused before anything is built
         check_specimen_source(source)
     prepare(found, accept_cost=args.accept_cost, log=print)

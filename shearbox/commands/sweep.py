@@ -78,13 +78,10 @@ def main(args: argparse.Namespace) -> int:
         if args.specimens_from is not None:
             from shearbox.study import check_specimen_source
             check_specimen_source(args.specimens_from)
-        for engine in sorted({sweep.variant_case(found.base, v).model.engine.name
-                              for v in chosen}):
-            if engine == "liggghts":
-                from shearbox import liggghts
-                liggghts.checked_executable()
-            else:
-                paths.lammps_engine()
+        used = {case.model.engine.name: case.engine
+                for case in (sweep.variant_case(found.base, v) for v in chosen)}
+        for name in sorted(used):
+            used[name].checked_executable()
         if hours > cost.COST_LIMIT_CORE_HOURS and not args.accept_cost:
             raise cost.CostError(
                 f"{args.sweep_file}: the sweep may cost {hours:.3g} core-hours, above the "

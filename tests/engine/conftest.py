@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import pytest
 
-from shearbox.paths import engine_path
+from shearbox.engines.lammps import LAMMPS
 
 
 @pytest.fixture(scope="session")
 def engine():
     """The lmp_shearbox binary; these tests skip only when none is built."""
     try:
-        path = engine_path()
+        path = LAMMPS.executable()
     except FileNotFoundError as exc:
         pytest.skip(str(exc))
     if not path.exists():

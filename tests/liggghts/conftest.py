@@ -5,13 +5,13 @@ from __future__ import annotations
 
 import pytest
 
-from shearbox import liggghts
+from shearbox.engines import liggghts
 
 
 @pytest.fixture(scope="session")
 def liggghts_exe():
     try:
-        path = liggghts.executable()
+        path = liggghts.LIGGGHTS.executable()
     except FileNotFoundError as exc:
         pytest.skip(str(exc))
     if not path.exists():

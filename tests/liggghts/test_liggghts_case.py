@@ -8,7 +8,8 @@ import warnings
 
 import pytest
 
-from shearbox import deck, laws, liggghts
+from shearbox import deck, laws
+from shearbox.engines import liggghts
 from shearbox.case import CaseError, TimeStepWarning, parse_case
 
 SMALL = {"study": {"sizes": [300], "normal_stresses_pa": [1e5], "laws": ["spring"]},

@@ -63,9 +63,10 @@ def test_tiny_study_on_liggghts(liggghts_exe, tmp_path):
     assert list(dumped["disp_m"].round(7)) == [1e-4, 2e-4]
     assert ((dumped["sliding_fraction"] > 0) & (dumped["sliding_fraction"] < 1)).all()
     # the report says what LIGGGHTS does not measure
-    from shearbox import liggghts, report
+    from shearbox import report
+    from shearbox.engines import liggghts
     text = report.build_report(out, "shearbox report run").read_text()
-    assert liggghts.NOT_MEASURED in text
+    assert liggghts.LIGGGHTS.not_measured in text
 
 
 def test_the_engine_writes_no_log_into_the_working_directory(liggghts_exe, tmp_path,

@@ -1,5 +1,5 @@
 """Two equal discs head-on on LIGGGHTS, with the contact lines shearbox writes for the
-``spring`` law (shearbox.liggghts.contact_lines): restitution and contact duration against
+``spring`` law (shearbox.engines.liggghts.contact_lines): restitution and contact duration against
 the linear spring-dashpot formulas, within 1 %:
 
     e = exp(-pi h / sqrt(1 - h^2)),   t_c = pi / sqrt((k_n / m_eff) (1 - h^2)),
@@ -16,7 +16,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from shearbox import liggghts
+from shearbox.engines import liggghts
 from shearbox.laws import ContactSpec, hertz_material
 
 pytestmark = pytest.mark.liggghts

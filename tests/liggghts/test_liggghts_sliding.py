@@ -13,7 +13,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from shearbox import dumps, liggghts
+from shearbox import dumps
+from shearbox.engines import liggghts
 from shearbox.laws import ContactSpec
 from shearbox.templating import render_lines
 

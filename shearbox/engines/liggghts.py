@@ -4,8 +4,9 @@ it has built in (docs/engines.md).
 A case picks it with ``[engine] name = "liggghts"``. Everything engine-specific lives here:
 
 * the executable (``liggghts`` on PATH, or ``$SHEARBOX_LIGGGHTS``);
-* the one-line refusal of the laws it does not run (:func:`refusal`; which laws it runs is
-  each law's record, ``engines``, in shearbox.laws);
+* the one-line refusal of the laws it does not run (:func:`law_refusal`; which laws it
+  runs is each law's record, ``engines``, in shearbox.laws), and of what else in a case
+  it cannot build (:meth:`Liggghts.refusal`);
 * the numbers of its contact lines (``pair_style gran`` + ``fix property/global`` tables,
   :func:`contact_context`), written by templates/liggghts/laws/<law>.lmp.j2, and the
   template folder ``templates/liggghts/`` (LIGGGHTS syntax, no arithmetic);
@@ -44,22 +45,14 @@ import math
 from pathlib import Path
 
 from shearbox import geometry, laws, rawfiles, paths, units
+from shearbox.engines.base import Engine, Refusal, damping_ratios
 from shearbox.errors import MissingFileError
 from shearbox.laws import ContactSpec, hertz_material, tsuji_alpha, tsuji_input_for_alpha
 from shearbox.templating import render_lines
 
 NAME = "liggghts"
-EXECUTABLE = "liggghts"
-ENGINE_ENV = "SHEARBOX_LIGGGHTS"
 TEMPLATE_DIR = "liggghts"          # templates/liggghts/*.lmp.j2
 END_MARKER = "shearbox: end of input"
-
-#: what a LIGGGHTS run does not measure, said in its report (shearbox.report)
-NOT_MEASURED = ("Engine: LIGGGHTS. Its sliding share is counted from contact-force dumps at "
-                "the end of the compaction and at every segment end of the shear (not at "
-                "every record), its shear records no stability windows (chatter and overlap "
-                "are not measured; lost atoms, energy growth and creep under load are), and it "
-                "writes no visual frames (docs/engines.md).")
 N_TYPES = 4
 #: I of a disc (1/2 m r^2) over the I LIGGGHTS's compute erotate/sphere uses (2/5 m r^2)
 EROTATE_FACTOR = 0.5 / 0.4
@@ -70,7 +63,7 @@ def laws_text() -> str:
     return "; ".join(f"{name} ({laws.law(name).engines[NAME]})" for name in laws.laws_on(NAME))
 
 
-def refusal(law: str) -> str | None:
+def law_refusal(law: str) -> str | None:
     """Why the law cannot run on LIGGGHTS (one line), or None when it can."""
     rec = laws.law(law)
     if rec.runs_on(NAME):
@@ -79,25 +72,6 @@ def refusal(law: str) -> str | None:
              else f"LAMMPS pair {rec.style}")
     return (f"law {law!r} is not available on engine 'liggghts' (it exists only in "
             f"{where}); LIGGGHTS runs {laws_text()}")
-
-
-#: what to do when LIGGGHTS cannot be found or run
-FIX = (f"install the Debian package liggghts (`make setup`), or set ${ENGINE_ENV} to the "
-       f"{EXECUTABLE} binary")
-
-
-def executable() -> Path:
-    """$SHEARBOX_LIGGGHTS, else ``liggghts`` on PATH."""
-    found = paths.find_executable(ENGINE_ENV, EXECUTABLE)
-    if found is not None:
-        return found
-    raise MissingFileError(f"LIGGGHTS engine ({EXECUTABLE}) not found on PATH ({FIX})")
-
-
-def checked_executable() -> Path:
-    """:func:`executable`, checked to be an executable file (paths.check_executable): a
-    LIGGGHTS case never hears about the LAMMPS engine."""
-    return paths.check_executable(executable(), f"LIGGGHTS engine ({EXECUTABLE})", FIX)
 
 
 def _pair_table(values: dict[tuple[int, int], float]) -> list[float]:
@@ -134,7 +108,7 @@ def contact_context(spec: ContactSpec, grain_kg: float,
                     type_masses: dict[int, float]) -> dict:
     """The numbers of the law's LIGGGHTS template (templates/liggghts/laws/<law>.lmp.j2):
     its property/global tables, computed here."""
-    if (why := refusal(spec.law)) is not None:
+    if (why := law_refusal(spec.law)) is not None:
         raise ValueError(why)
     if spec.normal_reading != "linear" or spec.cohesion_n != 0.0:
         raise ValueError("LIGGGHTS runs the linear normal reading without cohesion only")
@@ -164,39 +138,6 @@ def contact_lines(spec: ContactSpec, grain_kg: float, type_masses: dict[int, flo
                         contact_context(spec, grain_kg, type_masses))
 
 
-def adapt_context(case, ctx: dict, spec: ContactSpec, stage: str) -> dict:
-    """The LAMMPS context of a stage (shearbox.deck) made LIGGGHTS's: its contact lines,
-    contacts counted by contact/atom and the contact-force dumps the sliding share is
-    counted from, the rotational energy of discs, no stability windows or visual frames,
-    and the criteria loops' counts."""
-
-    d_w = case.wall_disc_diameter_m
-    wall = case.wall_areal_density() * units.disc_area(d_w)
-    masses = {1: case.grain_mass(case.d50_m), 2: wall, 3: wall, 4: wall}
-    if "plate_areal_density" in ctx:
-        masses[4] = ctx["plate_areal_density"] * units.disc_area(d_w)
-    ctx = dict(ctx)
-    ctx.update({
-        "pair_lines": contact_lines(spec, case.grain_mass(case.d50_m), masses),
-        "erotate_factor": EROTATE_FACTOR, "end_marker": END_MARKER,
-        # contacts counted by contact/atom: no sliding count (templates/liggghts/measure.lmp.j2)
-        "pair_output": False,
-    })
-    if stage in ("pack", "compact"):
-        # no fix halt: runs of check_every steps, the criterion checked after each
-        ctx["n_checks"] = math.ceil(ctx["max_steps"] / ctx["check_every"])
-    if stage in ("compact", "shear"):
-        # the contact forces the sliding share is counted from (runfolder.sliding_source):
-        # once after the compaction (a run of no steps), at every segment end of the shear
-        dump = rawfiles.CONTACT_DUMPS[stage]
-        ctx.update({"contacts_file": rawfiles.SEGMENT_FILES.get(dump, dump) if stage == "shear" else dump,
-                    "contacts_every": 1 if stage == "compact" else ctx["segment_steps"]})
-    if stage == "shear":
-        # no stability windows (templates/liggghts/shear.lmp.j2 has none) nor visual frames
-        ctx.update({"visual_every": 0})
-    return ctx
-
-
 def damping_refusal(law: str, h: float) -> str | None:
     """Why damping ratio ``h`` cannot be given to the law on LIGGGHTS (one line), or None:
     the Hertz law's damping there is a restitution coefficient, which must be above 0."""
@@ -207,3 +148,95 @@ def damping_refusal(law: str, h: float) -> str | None:
     except ValueError as error:
         return str(error)
     return None
+
+
+class Liggghts(Engine):
+    name = NAME
+    title = "LIGGGHTS"
+    executable_name = "liggghts"
+    env_var = "SHEARBOX_LIGGGHTS"
+    fix = (f"install the Debian package liggghts (`make setup`), or set ${env_var} to the "
+           f"{executable_name} binary")
+    template_dir = TEMPLATE_DIR
+    end_marker = END_MARKER
+    #: half of LAMMPS's rate: LIGGGHTS runs the spring law at about half of LAMMPS's speed
+    #: (docs/engines.md)
+    atom_steps_per_core_s = 2.5e6
+    not_measured = ("Engine: LIGGGHTS. Its sliding share is counted from contact-force dumps "
+                    "at the end of the compaction and at every segment end of the shear (not "
+                    "at every record), its shear records no stability windows (chatter and "
+                    "overlap are not measured; lost atoms, energy growth and creep under load "
+                    "are), and it writes no visual frames (docs/engines.md).")
+
+    def executable(self) -> Path:
+        """$SHEARBOX_LIGGGHTS, else ``liggghts`` on PATH."""
+        found = paths.find_executable(self.env_var, self.executable_name)
+        if found is not None:
+            return found
+        raise MissingFileError(f"{self.described()} not found on PATH ({self.fix})")
+
+    def refusal(self, model) -> Refusal | None:
+        """LIGGGHTS runs only the laws it has built in, the linear normal reading without
+        cohesion, rough side walls and no visual frames; its Hertz damping is a
+        restitution coefficient, which must be above 0."""
+        for field, names in (("study.laws", model.study.laws), ("packing.law", [model.packing.law])):
+            for law in names:
+                if (why := law_refusal(law)) is not None:
+                    return Refusal(field, law, why)
+        side_walls = getattr(model.box, "side_walls", "rough")
+        refused = (
+            ("contact.normal_reading", model.contact.normal_reading,
+             model.contact.normal_reading != "linear",
+             "the power15 reading exists only in the custom style gran/distance, not on "
+             "engine 'liggghts'"),
+            ("contact.cohesion_n", model.contact.cohesion_n, model.contact.cohesion_n != 0.0,
+             "cohesion exists only in the custom style gran/distance, not on engine 'liggghts'"),
+            ("box.side_walls", side_walls, side_walls != "rough",
+             "frictionless side walls exist only in the custom style gran/distance, not on "
+             "engine 'liggghts'"),
+            ("output.visual_tests", model.output.visual_tests, bool(model.output.visual_tests),
+             "the visual frames need LAMMPS's compute pair/local; not available on engine "
+             "'liggghts'"),
+        )
+        for field, value, bad, reason in refused:
+            if bad:
+                return Refusal(field, value, reason)
+        for field, name, h in damping_ratios(model):
+            if (why := damping_refusal(name, h)) is not None:
+                return Refusal(field, h, why)
+        return None
+
+    def adapt_context(self, case, context: dict, contact_spec, stage: str) -> dict:
+        """The context of a stage (shearbox.deck) made LIGGGHTS's: its contact lines,
+        contacts counted by contact/atom and the contact-force dumps the sliding share is
+        counted from, the rotational energy of discs, no stability windows or visual
+        frames, and the criteria loops' counts."""
+        spec = contact_spec()
+        d_w = case.wall_disc_diameter_m
+        wall = case.wall_areal_density() * units.disc_area(d_w)
+        masses = {1: case.grain_mass(case.d50_m), 2: wall, 3: wall, 4: wall}
+        if "plate_areal_density" in context:
+            masses[4] = context["plate_areal_density"] * units.disc_area(d_w)
+        ctx = dict(context)
+        ctx.update({
+            "pair_lines": contact_lines(spec, case.grain_mass(case.d50_m), masses),
+            "erotate_factor": EROTATE_FACTOR, "end_marker": END_MARKER,
+            # contacts counted by contact/atom: no sliding count (templates/liggghts/measure.lmp.j2)
+            "pair_output": False,
+        })
+        if stage in ("pack", "compact"):
+            # no fix halt: runs of check_every steps, the criterion checked after each
+            ctx["n_checks"] = math.ceil(ctx["max_steps"] / ctx["check_every"])
+        if stage in ("compact", "shear"):
+            # the contact forces the sliding share is counted from (runfolder.sliding_source):
+            # once after the compaction (a run of no steps), at every segment end of the shear
+            dump = rawfiles.CONTACT_DUMPS[stage]
+            ctx.update({"contacts_file": rawfiles.SEGMENT_FILES.get(dump, dump) if stage == "shear" else dump,
+                        "contacts_every": 1 if stage == "compact" else ctx["segment_steps"]})
+        if stage == "shear":
+            # no stability windows (templates/liggghts/shear.lmp.j2 has none) nor visual frames
+            ctx.update({"visual_every": 0})
+        return ctx
+
+
+LIGGGHTS = Liggghts()
