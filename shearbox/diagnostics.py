@@ -39,7 +39,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import cost, laws, particles, rawfiles, runfolder, stability
+from shearbox import cost, laws, particles, rawfiles, readers, runfolder, stability
+# diagnostics.json's reader of the dump, under the name it has always had here
+from shearbox.readers import read_dump_local  # noqa: F401
 
 
 #: the columns shearbox analyze carries into results.csv
@@ -58,34 +60,6 @@ CREEP_WINDOW_S = 0.005
 DIAGNOSTICS_VERSION = 2
 
 # --------------------------------------------------------------------------- reading
-def read_dump_local(path: Path) -> list[tuple[int, pd.DataFrame]]:
-    """A LAMMPS ``dump local`` text file -> [(step, table)], columns named from the
-    ENTRIES header. A frame cut short by a killed run is dropped."""
-    frames = []
-    lines = Path(path).read_text(errors="replace").splitlines()
-    i, n = 0, len(lines)
-    while i < n:
-        if not lines[i].startswith("ITEM: TIMESTEP"):
-            i += 1
-            continue
-        try:
-            step = int(lines[i + 1])
-            count = int(lines[i + 3])
-            j = i + 4
-            while not lines[j].startswith("ITEM: ENTRIES"):
-                j += 1
-            columns = lines[j].split()[2:]
-            body = lines[j + 1:j + 1 + count]
-        except (IndexError, ValueError):
-            break
-        if len(body) < count:
-            break
-        data = np.array([row.split() for row in body], dtype=float).reshape(count, len(columns))
-        frames.append((step, pd.DataFrame(data, columns=columns)))
-        i = j + 1 + count
-    return frames
-
-
 def pair_table(frame: pd.DataFrame, law: str) -> pd.DataFrame:
     """id_i, id_j, dist and the signed tangential force fs of one dump frame."""
     out = pd.DataFrame({"id_i": frame["c_diag_ids[1]"].astype(int).to_numpy(),
@@ -116,16 +90,6 @@ def consecutive_windows(steps: list[int]) -> list[list[int]]:
         else:
             groups.append([index])
     return groups
-
-
-def _radii(folder: Path) -> dict[int, float] | None:
-    from shearbox import readers
-    for name in ("compacted.data", "assembled.data"):
-        path = folder / name
-        if path.exists():
-            atoms = readers.read_data_file(path).atoms
-            return dict(zip(atoms["id"].astype(int), 0.5 * atoms["diameter_m"].astype(float)))
-    return None
 
 
 def dt_ratio(meta: dict) -> float:
@@ -190,12 +154,11 @@ def diagnose_frames(frames: list[tuple[int, pd.DataFrame]], law: str,
             "max_overlap_share": overlap}
 
 
-def compaction_creep(compact_csv: Path, window_s: float = CREEP_WINDOW_S) -> float:
+def compaction_creep(series: pd.DataFrame | None, window_s: float = CREEP_WINDOW_S) -> float:
     """Sinking speed of the plate (m/s, > 0 downwards) over the last ``window_s`` of the
-    compaction: the least-squares slope of plate_y against time. NaN without enough rows."""
-    try:
-        series = pd.read_csv(compact_csv)
-    except (FileNotFoundError, pd.errors.EmptyDataError):
+    compaction (compact.csv as read, shearbox.readers.read_stability_files): the
+    least-squares slope of plate_y against time. NaN without the series or enough rows."""
+    if series is None:
         return math.nan
     if not {"time_s", "plate_y_m"} <= set(series.columns) or len(series) < 3:
         return math.nan
@@ -215,17 +178,27 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     folder = Path(folder)
     meta = runfolder.read_test(folder).as_dict()
     status = runfolder.read_status(folder)
-    # the rest criteria of the test's own case (the defaults for a lone folder)
-    criteria = runfolder.compaction_criteria(folder)
+    out = diagnose(meta, status,
+                   runfolder.compaction_criteria(folder), runfolder.engine_of_test(folder),
+                   readers.read_stability_files(folder, status))
+    if write and (out["shear_stage"] in ("done", "failed") or status.failed_stages()):
+        runfolder.write_diagnostics(folder, out)
+    return out
+
+
+def diagnose(meta: dict, status: runfolder.Status, criteria: dict, engine: str,
+             files: readers.StabilityFiles) -> dict:
+    """The diagnostics of one test from what was read of its folder: its record (test.json's
+    keys), its status, the compaction criterion its case held it to
+    (runfolder.compaction_criteria: the defaults where empty), its engine and its files."""
     ke_ratio = float(criteria.get("ke_ratio", REST_KE_RATIO))
     creep_limit = float(criteria.get("plate_speed_m_s", CREEP_LIMIT_M_S))
     law = meta["law"]
-    frames = read_dump_local(folder / rawfiles.DIAG_FILE) if (folder / rawfiles.DIAG_FILE).exists() else []
-    result = diagnose_frames(frames, law, _radii(folder) if frames else None)
+    frames = files.frames
+    result = diagnose_frames(frames, law, files.radii)
     energy = energy_peak = math.nan
-    shear_csv = folder / "shear.csv"
-    if shear_csv.exists():
-        series = pd.read_csv(shear_csv)
+    series = files.shear
+    if series is not None:
         if "ke_j" in series.columns and len(series):
             ke = pd.to_numeric(series["ke_j"], errors="coerce").to_numpy(float)
             energy_peak = stability.energy_ratio(ke, specimen_mass(meta),
@@ -246,7 +219,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     compacted = status.state("compact") == runfolder.StageState.done
     settled = compacted and status.compaction_settled is not False
     # a compaction that failed (lost atoms, interrupted) has no end state to judge
-    creep = compaction_creep(folder / "compact.csv") if compacted else math.nan
+    creep = compaction_creep(files.compact) if compacted else math.nan
     static_friction = laws.law(law).static_friction
     if (static_friction and not settled and math.isfinite(creep)
             and abs(creep) > creep_limit):
@@ -266,7 +239,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     # the stability map's limit (the law's record): a run above it is warned about even
     # if its own checks pass (its windows may have missed the failure)
     limit = laws.law(law).stable_ratio((meta.get("contact") or {}).get("normal_reading", "linear"),
-                                       runfolder.engine_of_test(folder))
+                                       engine)
     # 1 % slack: the map's time steps are rounded (7.3e-7 s is ratio 0.80006)
     if limit is not None and math.isfinite(ratio) and ratio > 1.01 * limit:
         warnings_.append(f"time step: dt/sqrt(m_min/kn) = {ratio:.2f} is beyond {limit:g}, the "
@@ -297,8 +270,6 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
                    "chatter_share": stability.CHATTER_LIMIT_SHARE,
                    "energy_ratio": stability.ENERGY_GROWTH_LIMIT},
     }
-    if write and (shear_state in ("done", "failed") or failed):
-        runfolder.write_diagnostics(folder, out)
     return out
 
 

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import geometry, paths, runfolder
+from shearbox import geometry, paths, rawfiles, runfolder
 from shearbox.errors import MissingFileError, TextFileError
 from shearbox.runfolder import RunFolderError
 
@@ -341,3 +341,75 @@ _LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs? for (\d+) steps 
 def loop_times(log_text: str) -> list[Loop]:
     """Every run of a log, in order (a segmented shear has one per segment)."""
     return [Loop(float(t), int(p), int(n), int(a)) for t, p, n, a in _LOOP.findall(log_text)]
+
+
+# --------------------------------------------------------------------------- stability files
+def read_dump_local(path: Path) -> list[tuple[int, pd.DataFrame]]:
+    """A LAMMPS ``dump local`` text file -> [(step, table)], columns named from the
+    ENTRIES header. A frame cut short by a killed run is dropped."""
+    frames = []
+    lines = Path(path).read_text(errors="replace").splitlines()
+    i, n = 0, len(lines)
+    while i < n:
+        if not lines[i].startswith("ITEM: TIMESTEP"):
+            i += 1
+            continue
+        try:
+            step = int(lines[i + 1])
+            count = int(lines[i + 3])
+            j = i + 4
+            while not lines[j].startswith("ITEM: ENTRIES"):
+                j += 1
+            columns = lines[j].split()[2:]
+            body = lines[j + 1:j + 1 + count]
+        except (IndexError, ValueError):
+            break
+        if len(body) < count:
+            break
+        data = np.array([row.split() for row in body], dtype=float).reshape(count, len(columns))
+        frames.append((step, pd.DataFrame(data, columns=columns)))
+        i = j + 1 + count
+    return frames
+
+
+
+
+def _radii(folder: Path) -> dict[int, float] | None:
+    """Each atom's radius by id, from the compacted state (else the assembled box)."""
+    for name in ("compacted.data", "assembled.data"):
+        path = folder / name
+        if path.exists():
+            atoms = read_data_file(path).atoms
+            return dict(zip(atoms["id"].astype(int), 0.5 * atoms["diameter_m"].astype(float)))
+    return None
+
+
+@dataclass
+class StabilityFiles:
+    """What a test's stability diagnostics read of its folder (shearbox.diagnostics.diagnose):
+    the frames of diag.local, the atoms' radii where there are frames, shear.csv and
+    compact.csv as pandas reads them (None: no file; compact.csv also where the test is not
+    compacted, or the file is empty)."""
+
+    frames: list[tuple[int, pd.DataFrame]]
+    radii: dict[int, float] | None
+    shear: pd.DataFrame | None
+    compact: pd.DataFrame | None
+
+
+def read_stability_files(folder: str | Path, status: runfolder.Status) -> StabilityFiles:
+    """The files of a test folder that its diagnostics judge, as :class:`StabilityFiles`;
+    ``status`` is the test's (a compaction that is not done has no end state to judge)."""
+    folder = Path(folder)
+    diag = folder / rawfiles.DIAG_FILE
+    frames = read_dump_local(diag) if diag.exists() else []
+    radii = _radii(folder) if frames else None
+    shear_csv = folder / "shear.csv"
+    shear = pd.read_csv(shear_csv) if shear_csv.exists() else None
+    compact = None
+    if status.state("compact") == runfolder.StageState.done:
+        try:
+            compact = pd.read_csv(folder / "compact.csv")
+        except (FileNotFoundError, pd.errors.EmptyDataError):
+            compact = None
+    return StabilityFiles(frames, radii, shear, compact)
