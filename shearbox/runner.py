@@ -17,10 +17,14 @@ import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from shearbox import engines
 from shearbox.errors import MissingFileError
 from shearbox.paths import check_executable
+
+if TYPE_CHECKING:   # the annotation only: a case is read before anything runs
+    from shearbox.case import Case
 
 LOG_TAIL_LINES = 30
 _THERMO = re.compile(r"^\s*(\d+)(\s+[-+]?(\d+\.?\d*([eE][-+]?\d+)?|\.\d+([eE][-+]?\d+)?|nan|inf|-nan|-inf))+\s*$",
@@ -141,6 +145,14 @@ def _progress_bar(total: int | None, label: str, position: int, enabled: bool | 
                 dynamic_ncols=True, mininterval=0.5)
 
 
+def engine_arguments(case: Case) -> dict:
+    """run_deck's engine and end marker: the case engine's binary, checked here so that a
+    missing or wrong one is said in the engine's own words (Engine.checked_executable),
+    and the line its finished log holds."""
+    engine = case.engine
+    return {"engine": engine.checked_executable(), "end_marker": engine.end_marker}
+
+
 def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | None = None,
              label: str = "", position: int = 0, progress: bool | None = None,
              engine: Path | None = None, variables: dict | None = None,
@@ -148,7 +160,7 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
     """Run ``folder/deck`` with the engine (cwd = folder), writing ``folder/log``;
     ``variables`` are given to LAMMPS as ``-var NAME VALUE...`` (a list: several values);
     ``engine``/``end_marker``: the binary of the case's engine and the line its finished
-    log holds (study.engine_arguments; without them, the default engine's).
+    log holds (:func:`engine_arguments`; without them, the default engine's).
 
     Raises RunError with a diagnosis and the log tail on failure; MissingFileError (a
     FileNotFoundError) when no engine is found."""

@@ -1,38 +1,23 @@
-"""Between two segments of a shear: read the series so far and check the stop rule.
+"""Between two segments of a shear: the stop rule on the series so far.
 
-shearbox.study.run_shear calls :func:`check` after every segment (each segment is a LAMMPS
-process of its own, templates/shear.lmp.j2). It converts shear.raw to shear.csv, checks the
-rule (shearbox.strength.check_stop) and returns what it found: the step, whether the rule
-is met, what is still missing. run_shear records that in ``stop_check.json`` and stops the
-shear only where the case's shear.stop is ``critical_state``.
+shearbox.shear_stage reads the series after every segment (each segment is a LAMMPS process
+of its own, templates/shear.lmp.j2) and hands it here with the test's record: :func:`check`
+checks the rule (shearbox.strength.check_stop) and returns what it found: the step, whether
+the rule is met, what is still missing. The stage records that in ``stop_check.json`` and
+stops the shear only where the case's shear.stop is ``critical_state``.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
 
-
-def restart_files(folder: Path) -> list[tuple[int, Path]]:
-    """The segment restarts (shear.restart.STEP) of a test folder, by step."""
-    found = []
-    for path in Path(folder).glob("shear.restart.*"):
-        suffix = path.name.rsplit(".", 1)[-1]
-        if suffix.isdigit():
-            found.append((int(suffix), path))
-    return sorted(found)
-
-
-def check(folder: Path) -> dict:
-    """shear.raw -> shear.csv, and the stop rule on it: {step, rule, met, reason}."""
+def check(rows: list[list[float]], meta: dict) -> dict:
+    """The stop rule on the tidy series' rows, for the test record ``meta`` (test.json's
+    keys): {step, rule, met, reason}."""
     import pandas as pd
 
     from shearbox import analysis, runfolder, strength
 
-    record = runfolder.read_test(folder)
-    rows, _ = runfolder.raw_to_series(folder / "shear.raw", record,
-                                      runfolder.sliding_source(folder, record, "shear"))
-    runfolder.write_series(rows, folder / "shear.csv")
     frame = pd.DataFrame(rows, columns=list(runfolder.SERIES_COLUMNS))
-    result = strength.check_stop(analysis.shear_curve(frame), analysis.stop_rule_of(record.as_dict()))
-    return {"step": int(rows[-1][0]) if rows else 0, "rule": record.shear_stop or "distance",
+    result = strength.check_stop(analysis.shear_curve(frame), analysis.stop_rule_of(meta))
+    return {"step": int(rows[-1][0]) if rows else 0, "rule": meta.get("shear_stop") or "distance",
             "met": result.met, "reason": result.reason()}

@@ -26,20 +26,19 @@ import re
 import shlex
 import shutil
 import sys
-import time
 from concurrent.futures import TimeoutError as FutureTimeout
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from shearbox import (cost, deck, engines, geometry, paths, provenance, rawfiles, readers,
-                      runfolder, stop_check, strength, units)
+from shearbox import (cost, deck, engines, geometry, paths, provenance, readers, runfolder,
+                      shear_stage, strength, units)
 from shearbox.case import Case, SpecimenSpec, TestSpec, case_from_dict, load_case
 from shearbox.errors import OutputError, ShearboxError, os_error_line
 from shearbox import locks
-from shearbox.runfolder import ErrorKind, ShearStop, StageError, StageState, Status
-from shearbox.runner import RunError, RunInterrupted, run_deck, engine_version
+from shearbox.runfolder import ErrorKind, StageError, StageState, Status
+from shearbox.runner import RunError, RunInterrupted, engine_arguments, engine_version, run_deck
 
 STAGE_OUTPUT = {"pack": "packed.data", "compact": "compacted.data", "shear": "shear.csv"}
 
@@ -261,14 +260,6 @@ def _fail(folder: Path, status: Status, stage: str, kind: ErrorKind, text: str) 
     status.mark_failed(stage, kind, text)
     runfolder.write_status(folder, status)
     return text
-
-
-def engine_arguments(case: Case) -> dict:
-    """run_deck's engine and end marker: the case engine's binary, checked here so that a
-    missing or wrong one is said in the engine's own words (Engine.checked_executable),
-    and the line its finished log holds."""
-    engine = case.engine
-    return {"engine": engine.checked_executable(), "end_marker": engine.end_marker}
 
 
 def _run_stage(case: Case, folder: Path, status: Status, stage: str, name: str, np_ranks: int,
@@ -513,249 +504,20 @@ def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     return Outcome(test.test_id, True, "; ".join(notes) or "compacted", status.wall_s)
 
 
-#: what a shear leaves in its folder while it runs (removed when it starts afresh)
-_SHEAR_FILES = ("shear.raw", "shear.csv", "sheared.data.part", "diag.local",
-                runfolder.STOP_CHECK_FILE, runfolder.SEGMENTS_FILE,
-                rawfiles.CONTACT_DUMPS["shear"], *rawfiles.SEGMENT_FILES.values(),
-                rawfiles.SEGMENT_RESTART)
-
-
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
-def _last_raw_step(raw: Path) -> int | None:
-    """The step of the last whole row of a raw series (None: no row)."""
-    if not raw.exists():
-        return None
-    for line in reversed(raw.read_text(errors="replace").splitlines()):
-        words = line.split()
-        if words and not line.startswith("#") and len(words) == len(rawfiles.RAW_COLUMNS):
-            return int(float(words[0]))
-    return None
-
-
-def _rows_after(segment_raw: Path, step: int | None) -> str:
-    """The rows of a segment's raw series after ``step``: a segment's first record (at its
-    set-up) repeats the step the segment before ended on, and the title line is already in
-    the test's file."""
-    kept = []
-    for line in segment_raw.read_text(errors="replace").splitlines():
-        words = line.split()
-        if not words or line.startswith("#"):
-            continue
-        if step is None or int(float(words[0])) > step:
-            kept.append(line + "\n")
-    return "".join(kept)
-
-
-def _append_segment_outputs(folder: Path) -> dict[str, int]:
-    """Append what a finished segment wrote afresh (rawfiles.SEGMENT_FILES) to the test's files;
-    returns their sizes after it, which the ledger keeps so that a resume can cut them back."""
-    sizes = {}
-    for target_name, segment_name in rawfiles.SEGMENT_FILES.items():
-        target, segment = folder / target_name, folder / segment_name
-        if segment.exists():
-            if target_name == "shear.raw":
-                text = _rows_after(segment, _last_raw_step(target))
-                if not target.exists():   # the title line, once
-                    title = next((line for line in segment.read_text(errors="replace").splitlines()
-                                  if line.startswith("#")), "")
-                    text = (title + "\n" if title else "") + text
-                with open(target, "a") as out:
-                    out.write(text)
-            else:
-                with open(target, "ab") as out, open(segment, "rb") as part:
-                    out.write(part.read())
-            segment.unlink()
-        if target.exists():
-            sizes[target_name] = target.stat().st_size
-    return sizes
-
-
-def _cut_back(folder: Path, sizes: dict[str, int]) -> None:
-    """The test's appended files as they were when the last recorded segment had been
-    appended: what a killed segment (or a kill during the appending) added goes."""
-    for target_name in rawfiles.SEGMENT_FILES:
-        target = folder / target_name
-        if target_name not in sizes:
-            target.unlink(missing_ok=True)
-        elif target.exists() and target.stat().st_size > sizes[target_name]:
-            with open(target, "r+b") as handle:
-                handle.truncate(sizes[target_name])
-    for segment_name in (*rawfiles.SEGMENT_FILES.values(), rawfiles.SEGMENT_RESTART):
-        (folder / segment_name).unlink(missing_ok=True)
-
-
-def _intact_ledger(folder: Path, ledger: runfolder.SegmentLedger) -> tuple[runfolder.SegmentLedger, list[str]]:
-    """The ledger less its trailing segments whose restart is missing or damaged (its
-    checksum differs): the shear resumes from the last intact one. Returns what was
-    dropped, in words."""
-    notes = []
-    while ledger.segments:
-        last = ledger.segments[-1]
-        restart = folder / last.restart
-        if restart.is_file() and _sha256(restart) == last.restart_sha256:
-            break
-        why = "missing" if not restart.is_file() else "damaged (its checksum differs)"
-        notes.append(f"{last.restart} is {why}: the shear resumes from the segment before")
-        restart.unlink(missing_ok=True)
-        ledger.segments.pop()
-    return ledger, notes
-
-
-def _segment_variables(ledger: runfolder.SegmentLedger, end: int) -> dict:
-    last = ledger.segments[-1] if ledger.segments else None
-    return {"restart_in": last.restart if last else "compacted.restart",
-            "first": 0 if last else 1, "segment_end": end, "restart_out": rawfiles.SEGMENT_RESTART}
-
-
-def _write_shear_series(folder: Path, record: runfolder.TestRecord) -> list:
-    """shear.csv from shear.raw and the rows of a segment that stopped before its end (a
-    failed or interrupted one: they show what went wrong, and a resume reruns them)."""
-    raw, partial = folder / "shear.raw", folder / rawfiles.SEGMENT_FILES["shear.raw"]
-    source = raw
-    if partial.exists():
-        source = folder / "shear.raw.with_partial"
-        text = raw.read_text(errors="replace") if raw.exists() else ""
-        source.write_text(text + _rows_after(partial, _last_raw_step(raw)))
-    try:
-        rows, _ = runfolder.raw_to_series(source, record,
-                                          runfolder.sliding_source(folder, record, "shear"))
-        runfolder.write_series(rows, folder / "shear.csv")
-    finally:
-        if source != raw:
-            source.unlink(missing_ok=True)
-    return rows
-
-
-def _started_afresh(folder: Path, np_ranks: int) -> runfolder.SegmentLedger:
-    for stale in _SHEAR_FILES:
-        (folder / stale).unlink(missing_ok=True)
-    for _, path in stop_check.restart_files(folder):
-        path.unlink()
-    return runfolder.SegmentLedger(np_ranks=np_ranks)
-
-
 def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
               progress: bool | None = None, position: int = 0) -> Outcome:
-    """The shear stage of one compacted test, top to bottom: its segments one LAMMPS process
-    each (templates/shear.lmp.j2), each from the restart the one before wrote, the stop rule
-    checked between them (shearbox.stop_check). A resumed shear (after a kill or a failure)
-    starts again at the last finished segment, with the test's files cut back to what that
-    segment left: the same computation as one never interrupted, on the same rank count."""
+    """The shear stage of one compacted test (shearbox.shear_stage: its segments one engine
+    process each, the stop rule checked between them, a resume from the last finished
+    segment); done already: nothing to do."""
     folder = out_dir / "tests" / test.test_id
     status = runfolder.read_status(folder, runfolder.TEST_STAGES)
     if stage_done(folder, status, "shear"):
         return Outcome(test.test_id, True, "already sheared", status.wall_s)
     if not stage_done(folder, status, "compact"):
         return Outcome(test.test_id, False, f"test {test.test_id} is not compacted")
-    record = runfolder.read_test(folder)
-    plan = deck.shear_plan(case)
-
-    # where to start: the last intact finished segment, or the compacted state
-    ledger = runfolder.read_segments(folder)
-    if ledger is not None and ledger.segments and ledger.np_ranks != np_ranks:
-        return Outcome(test.test_id, False, (
-            f"{folder}: its shear ran on {ledger.np_ranks} MPI rank(s) and resumes exactly only "
-            f"on those: rerun with --np {ledger.np_ranks}"))
-    if ledger is not None and ledger.segments:
-        ledger, notes = _intact_ledger(folder, ledger)
-        status.warnings += notes
-    if ledger is None or not ledger.segments:
-        ledger = _started_afresh(folder, np_ranks)
-        status.wall_s["shear"] = 0.0
-    else:
-        _cut_back(folder, ledger.segments[-1].sizes)
-        status.warnings.append(f"shear resumed from {ledger.segments[-1].restart} "
-                               f"(step {ledger.segments[-1].end_step})")
-    status.mark_running("shear")
-    runfolder.write_status(folder, status)
-
-    found = runfolder.StopCheck(met=False, reason="the stop rule was never checked")
-    ends = plan.segment_ends(after=ledger.segments[-1].end_step if ledger.segments else 0)
-    fell_back = False
-    while ends:
-        end = ends[0]
-        started = time.monotonic()
-        try:
-            result = run_deck(folder, "in.shear", "log.shear", np=np_ranks,
-                              total_steps=plan.max_steps, label=f"shear {test.test_id}",
-                              position=position, progress=progress,
-                              variables=_segment_variables(ledger, end), **engine_arguments(case))
-        except (KeyboardInterrupt, RunInterrupted):
-            # the finished segments are kept (they resume), and so is the time spent
-            status.wall_s["shear"] = round(status.wall_s.get("shear", 0.0)
-                                           + time.monotonic() - started, 2)
-            rows = _write_shear_series(folder, record)
-            _fail(folder, status, "shear", ErrorKind.interrupted,
-                  f"interrupted (shear.csv holds the {len(rows)} rows recorded so far; "
-                  "rerun to resume from the last finished segment)")
-            return Outcome(test.test_id, False, "interrupted")
-        except (RunError, FileNotFoundError) as error:
-            status.wall_s["shear"] = round(status.wall_s.get("shear", 0.0)
-                                           + time.monotonic() - started, 2)
-            if (isinstance(error, RunError) and ledger.segments and not fell_back
-                    and "restart file" in str(error.log_tail)):
-                # the last restart was written whole by the checksum, but LAMMPS cannot read
-                # it (written to a full disk): once, the segment before it
-                dropped = ledger.segments.pop()
-                (folder / dropped.restart).unlink(missing_ok=True)
-                _cut_back(folder, ledger.segments[-1].sizes if ledger.segments else {})
-                runfolder.write_segments(folder, ledger)
-                status.warnings.append(f"{dropped.restart} cannot be read: the shear resumed "
-                                       "from the segment before")
-                fell_back = True
-                ends = plan.segment_ends(after=ledger.segments[-1].end_step if ledger.segments else 0)
-                continue
-            rows = _write_shear_series(folder, record)
-            text = _fail(folder, status, "shear", _kind(error),
-                         f"{error}\n(shear.csv holds the {len(rows)} rows recorded before the failure)")
-            _diagnose(folder)
-            return Outcome(test.test_id, False, text)
-        # the segment finished: its restart, then its outputs appended, then the ledger (a
-        # kill in between leaves the ledger at the segment before, whose sizes cut back)
-        restart = folder / f"shear.restart.{end}"
-        (folder / rawfiles.SEGMENT_RESTART).replace(restart)
-        sizes = _append_segment_outputs(folder)
-        ledger.segments.append(runfolder.Segment(
-            end_step=end, restart=restart.name, restart_sha256=_sha256(restart), sizes=sizes,
-            wall_s=round(result.wall_s, 2)))
-        runfolder.write_segments(folder, ledger)
-        for older in ledger.segments[:-2]:   # the one before the last stays: the fallback
-            (folder / older.restart).unlink(missing_ok=True)
-        status.wall_s["shear"] = round(status.wall_s.get("shear", 0.0) + result.wall_s, 2)
-        status.steps["shear"] = end
-        runfolder.write_status(folder, status)
-        try:
-            found = runfolder.StopCheck.model_validate(stop_check.check(folder))
-        except (OSError, ValueError, KeyError) as error:   # a failed check never stops the run
-            found = runfolder.StopCheck(step=end, met=False, reason=f"stop check failed: {error}")
-        runfolder.write_stop_check(folder, found)
-        if found.met and record.shear_stop == "critical_state":
-            break
-        ends = ends[1:]
-
-    status.shear_stop = ShearStop(rule=record.shear_stop or "distance", met=bool(found.met),
-                                  reason=found.reason)
-    notes = []
-    if record.shear_stop == "critical_state" and not found.met:
-        text = ("hard limit shear.distance_m reached before the stop rule was met: "
-                + str(found.reason))
-        status.warnings.append(text)
-        notes.append(text)
-    if (folder / "sheared.data.part").exists():
-        (folder / "sheared.data.part").replace(folder / "sheared.data")
-    for _, path in stop_check.restart_files(folder):
-        path.unlink()
-    status.mark_done("shear")
-    runfolder.write_status(folder, status)
-    notes += _diagnose(folder)
-    return Outcome(test.test_id, True, "; ".join(notes) or "done", status.wall_s)
+    ok, message = shear_stage.shear(case, test, folder, status, np_ranks, progress, position)
+    # a shear that did not finish reports no time: its status keeps what it cost
+    return Outcome(test.test_id, ok, message, status.wall_s if ok else {})
 
 
 def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
@@ -769,17 +531,6 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
              if o.message and o.message not in ("compacted", "already compacted", "done")]
     return Outcome(test.test_id, sheared.ok, "; ".join(notes) or "done",
                    runfolder.read_status(out_dir / "tests" / test.test_id, runfolder.TEST_STAGES).wall_s)
-
-
-def _diagnose(folder: Path) -> list[str]:
-    """diagnostics.json of a sheared test (shearbox.diagnostics); its warnings, each
-    prefixed 'UNSTABLE' so that the run's log shows them."""
-    from shearbox import diagnostics
-    try:
-        found = diagnostics.diagnose_folder(folder)
-    except (OSError, ValueError, KeyError) as error:
-        return [f"diagnostics failed: {error}"]
-    return [f"UNSTABLE: {w}" for w in found["warnings"]]
 
 
 # --------------------------------------------------------------------------- the study

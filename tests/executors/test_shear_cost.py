@@ -3,7 +3,7 @@ resumes from its last segment and its cost is reported (results.csv, docs/perfor
 
 from __future__ import annotations
 
-from shearbox import runfolder, study
+from shearbox import runfolder, shear_stage, study
 
 
 def _compacted_test(case, out):
@@ -42,7 +42,7 @@ def test_a_resumed_shear_adds_its_seconds_to_the_earlier_ones(built, fake_engine
     (folder / "shear.raw").write_text("# header\n")
     runfolder.write_segments(folder, runfolder.SegmentLedger(np_ranks=1, segments=[
         runfolder.Segment(end_step=100, restart=restart.name,
-                          restart_sha256=study._sha256(restart),
+                          restart_sha256=shear_stage._sha256(restart),
                           sizes={"shear.raw": (folder / "shear.raw").stat().st_size})]))
     study.run_shear(case, test, out, progress=False)
     status = runfolder.read_status(folder, runfolder.TEST_STAGES)
