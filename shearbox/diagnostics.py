@@ -11,7 +11,8 @@ force is its p2, the signed f_s on i in the paper's frame; for ``pair granular``
 signed scalar by :func:`shearbox.stability.signed_tangential_force`. The file stays
 small (16 frames of ~1000-5000 pairs).
 
-From it, the shear series and the status, :func:`diagnose_folder` computes
+From it (read by shearbox.readers.read_stability_files), the shear series and the status,
+:func:`diagnose` computes
 
 - the chatter share (stability.chatter_share per window; the largest is reported);
 - the largest overlap as a share of the smaller diameter, over the windows;
@@ -27,8 +28,9 @@ From it, the shear series and the status, :func:`diagnose_folder` computes
   CREEP_LIMIT_M_S for a lone folder) fails the run (a loaded specimen of such a law must stop; at full
   size and dt ratio 0.8 the spring law's did not);
 
-and writes them with the verdict (:func:`shearbox.stability.assess`) to
-``diagnostics.json`` in the test folder.
+and returns them with the verdict (:func:`shearbox.stability.assess`), which the shear
+stage (shearbox.shear_stage) and :func:`diagnose_folder` write to ``diagnostics.json`` in
+the test folder.
 """
 
 from __future__ import annotations

@@ -7,6 +7,8 @@ What is read, and with what:
   a last line cut off by a killed run;
 - LAMMPS ``write_data`` files of ``atom_style sphere`` with the small parser below;
 - the "Loop time" lines of a LAMMPS or LIGGGHTS log (:func:`loop_times`, for benchmarks).
+- what a test's stability diagnostics judge (:func:`read_stability_files`): the ``dump
+  local`` frames of diag.local, the atoms' radii, shear.csv and compact.csv.
 
 Every problem names the file, the field and the value. A test whose run stopped early is
 not an error here: :func:`read_series` reports ``truncated`` and the analysis flags it.

@@ -164,8 +164,6 @@ def _started_afresh(folder: Path, np_ranks: int) -> runfolder.SegmentLedger:
     return runfolder.SegmentLedger(np_ranks=np_ranks)
 
 
-
-
 def _last_end(ledger: runfolder.SegmentLedger) -> int:
     return ledger.segments[-1].end_step if ledger.segments else 0
 
