@@ -2,7 +2,7 @@
 
     nice -n 5 .venv/bin/python bench/distance_creep.py
 
-Part 1 runs the tiny lmp_shearbox cases of tests/engine/test_distance_creep.py (one disc on a
+Part 1 runs the tiny lmp_shearbox cases of shearbox.pages.distance_creep (one disc on a
 fixed one, pushed along the contact below the Coulomb cap; a few seconds in all) and prints
 the analytic and measured figures as Markdown tables. Part 2 is arithmetic only: the
 tangential force the distance law gives a contact slipping at the shear velocity V,
@@ -12,16 +12,12 @@ against its Coulomb cap, at the paper's and at the project's (V, dt).
 from __future__ import annotations
 
 import math
-import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests" / "engine"))
-
-import test_distance_creep as tdc  # noqa: E402  (the cases and formulas live there)
-from engine_helpers import KN, KS, MU  # noqa: E402
-from shearbox.paths import engine_path  # noqa: E402
+from shearbox.pages import distance_creep as tdc
+from shearbox.pages.two_discs import KN, KS, MU
+from shearbox.paths import engine_path
 
 
 def part1(engine: Path, work: Path) -> None:

@@ -2,24 +2,20 @@
 
     nice -n 5 .venv/bin/python bench/distance_rolling.py
 
-Runs the tiny lmp_shearbox cases of tests/engine/test_distance_rolling.py (one disc with
+Runs the tiny lmp_shearbox cases of shearbox.pages.distance_rolling (one disc with
 free rotation on a fixed disc of radius 1 m, under a central load of 1000 N; about ten
 seconds in all) and prints the analytic and measured figures as Markdown tables.
 """
 
 from __future__ import annotations
 
-import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests" / "engine"))
-
-import test_distance_rolling as tdr  # noqa: E402  (the cases and formulas live there)
-from shearbox.paths import engine_path  # noqa: E402
+from shearbox.pages import distance_rolling as tdr
+from shearbox.paths import engine_path
 
 
 def first_steps(engine: Path, work: Path) -> None:

@@ -1,76 +1,16 @@
-"""Writing tiny decks, running lmp_shearbox on them and reading what they print."""
+"""Writing tiny decks, running lmp_shearbox on them and reading what they print: the deck
+header, runner and thermo reader are the package's (shearbox.pages.two_discs, which the
+distance-law measurements of bench/ run on too); the dump reader and the pair lines are
+the engine tests' own."""
 
 from __future__ import annotations
 
-import math
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
 
-# Discs of the paper's sand: 1 cm thick, quartz 2650 kg/m^3 -> 26.5 kg/m^2 for density/disc.
-AREAL_DENSITY = 26.5
-KN, KS, MU = 1.0e8, 2.5e7, 0.51
-
-
-def disc_mass(radius: float) -> float:
-    return AREAL_DENSITY * math.pi * radius**2
-
-
-class EngineError(RuntimeError):
-    pass
-
-
-def run_lammps(engine: Path, folder: Path, deck: str, nprocs: int = 1, expect_error=False):
-    """Run `deck` in `folder`; return the log text. Raises EngineError on failure unless
-    expect_error, in which case the failing run's log/stdout is returned."""
-    folder.mkdir(parents=True, exist_ok=True)
-    (folder / "in.test").write_text(deck)
-    cmd = [str(engine), "-in", "in.test", "-log", "log.lammps", "-screen", "none"]
-    if nprocs > 1:
-        mpirun = shutil.which("mpirun")
-        if mpirun is None:
-            raise EngineError("mpirun not found")
-        cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(nprocs)] + cmd
-    proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, timeout=300)
-    log_path = folder / "log.lammps"
-    log = log_path.read_text() if log_path.exists() else ""
-    text = log + proc.stdout + proc.stderr
-    failed = proc.returncode != 0 or "ERROR" in text
-    if expect_error:
-        if not failed:
-            raise EngineError(f"expected the run in {folder} to fail; it did not:\n{text[-2000:]}")
-        return text
-    if failed:
-        raise EngineError(f"lmp_shearbox failed (rc {proc.returncode}) in {folder}:\n{text[-3000:]}")
-    return log
-
-
-def thermo_table(log: str) -> list[dict[str, np.ndarray]]:
-    """Every thermo block of a log as a dict of columns."""
-    blocks = []
-    lines = log.splitlines()
-    i = 0
-    while i < len(lines):
-        if lines[i].split()[:1] == ["Step"]:
-            names = lines[i].split()
-            rows = []
-            i += 1
-            while i < len(lines) and not lines[i].startswith("Loop time"):
-                parts = lines[i].split()
-                if len(parts) == len(names):
-                    try:
-                        rows.append([float(p) for p in parts])
-                    except ValueError:
-                        pass
-                i += 1
-            data = np.array(rows)
-            blocks.append({n: data[:, k] for k, n in enumerate(names)})
-        i += 1
-    if not blocks:
-        raise EngineError("no thermo output in the log")
-    return blocks
+from shearbox.pages.two_discs import (AREAL_DENSITY, KN, KS, MU, EngineError,  # noqa: F401
+                                      disc_mass, header, run_lammps, thermo_table)
 
 
 def read_dump(path: Path) -> dict[str, np.ndarray]:
@@ -82,21 +22,6 @@ def read_dump(path: Path) -> dict[str, np.ndarray]:
     data = data[np.argsort(data[:, names.index("id")])]
     return {n: data[:, k] for k, n in enumerate(names)}
 
-
-HEADER = """\
-units si
-dimension 2
-atom_style sphere
-atom_modify map array
-boundary p p p
-newton {newton}
-region box block {lo} {hi} {lo} {hi} -0.001 0.001
-create_box {ntypes} box
-"""
-
-
-def header(lo=-0.01, hi=0.01, ntypes=1, newton="on") -> str:
-    return HEADER.format(lo=lo, hi=hi, ntypes=ntypes, newton=newton)
 
 
 def gran_distance(tangential="distance", mass="neighbor", hn=0.215, hs=0.215, extra="",

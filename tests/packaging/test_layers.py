@@ -1,8 +1,10 @@
-"""The package's layers (pyproject.toml, [tool.importlinter]) hold, and no module imports
-itself through others: a cycle hides which stage depends on which."""
+"""The package's layers (pyproject.toml, [tool.importlinter]) hold, no module imports
+itself through others (a cycle hides which stage depends on which), and the bench scripts
+import the package, not the tests."""
 
 from __future__ import annotations
 
+import ast
 import shutil
 import subprocess
 import sys
@@ -60,3 +62,32 @@ def test_the_cycle_finder_finds_a_cycle():
     graph.remove_import(importer="p.c", imported="p.a")
     assert _cycle(graph) is None
 
+
+
+#: the one import of tests/ a bench script keeps: the throwaway SLURM cluster that
+#: bench/slurm_overhead.py times the executor on is test infrastructure, which shearbox
+#: itself never starts (tests/executors/testcluster.py says why it lives there)
+BENCH_TEST_IMPORTS = {"slurm_overhead.py": {"tests.executors"}}
+
+
+def test_no_bench_script_imports_from_the_tests():
+    """A bench script runs on package code: one that reached into tests/ (a sys.path entry,
+    a test module imported) would break whenever a test is reorganised, and would make the
+    tests' helpers part of what the published tables depend on."""
+    test_modules = {path.stem for path in (REPO / "tests").rglob("*.py")} | {"tests"}
+    found = []
+    for script in sorted((REPO / "bench").glob("*.py")):
+        for node in ast.walk(ast.parse(script.read_text())):
+            if isinstance(node, ast.Import):
+                modules = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                modules = [node.module or ""]
+            else:
+                modules = []
+            found += [f"{script.name}:{node.lineno}: imports {module}" for module in modules
+                      if module.split(".")[0] in test_modules
+                      and module not in BENCH_TEST_IMPORTS.get(script.name, ())]
+            if (isinstance(node, ast.Attribute) and node.attr == "path"
+                    and isinstance(node.value, ast.Name) and node.value.id == "sys"):
+                found.append(f"{script.name}:{node.lineno}: changes sys.path")
+    assert not found, "\n".join(found)
