@@ -20,7 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from shearbox import deck, laws, runfolder
+from shearbox import deck, laws, rawfiles, runfolder
 from shearbox.case import parse_case
 from shearbox.runner import run_deck
 
@@ -55,7 +55,7 @@ def prepare(run_dir: Path, test_id: str, folder: Path, visual: bool, every_m: fl
 def run(folder: Path, steps: int) -> float:
     for stale in ("shear.raw", "diag.local", "stop.lmp", *folder.glob("shear.restart.*")):
         (folder / stale).unlink(missing_ok=True)
-    for stale in (folder / deck.VISUAL_DIR).glob("*.dump"):
+    for stale in (folder / rawfiles.VISUAL_DIR).glob("*.dump"):
         stale.unlink()
     # one segment ending at `steps` (the deck then checks the stop rule once and ends)
     result = run_deck(folder, "in.shear", "log.shear", progress=False,
@@ -103,7 +103,7 @@ def main(argv=None) -> int:
                 times[name].append(run(folder, args.steps))
                 print(f"  repeat {k + 1}: visual {name:3s} {times[name][-1]:7.2f} s "
                       f"(LAMMPS, s: {breakdown(folder)})", flush=True)
-        frames = sorted((on / deck.VISUAL_DIR).glob("*.dump"))
+        frames = sorted((on / rawfiles.VISUAL_DIR).glob("*.dump"))
         size = sum(p.stat().st_size for p in frames)
         best_off, best_on = min(times["off"]), min(times["on"])
         print(f"best of {args.repeats}: off {best_off:.2f} s, on {best_on:.2f} s, "

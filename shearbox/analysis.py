@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import diagnostics, microstructure, readers, runfolder, statistics, strength
+from shearbox import diagnostics, microstructure, rawfiles, readers, runfolder, statistics, strength
 
 
 @dataclass(frozen=True)
@@ -117,10 +117,11 @@ def completion(meta: dict, status: runfolder.Status | None, series: readers.Seri
     if state != "done":
         reasons.append(f"status shear={state}")
     if series is None:
-        reasons.append("no shear.csv")
+        reasons.append(f"no {rawfiles.SERIES_FILES['shear']}")
     else:
         if series.truncated:
-            reasons.append("shear.csv damaged: " + "; ".join(series.problems))
+            reasons.append(f"{rawfiles.SERIES_FILES['shear']} damaged: "
+                           + "; ".join(series.problems))
         frame = series.frame
         planned = float(meta["shear_distance_m"])
         stopped_by_rule = bool(status is not None and status.shear_stop is not None
@@ -178,7 +179,7 @@ def support_columns(output: readers.TestOutput, start_mm: float | None) -> dict:
         return {f"{name}_{label}_kpa": math.nan for name in names for label in ("compacted", "cv")} \
             | {f"side_wall_share_{label}": math.nan for label in ("compacted", "cv")}
     area = float(meta["width_m"]) * float(meta["thickness_m"])
-    atoms = output.atoms("compacted.data")
+    atoms = output.atoms(rawfiles.COMPACTED_DATA)
     weight = math.nan
     if atoms is not None:
         weight = microstructure.grain_weight_n(
@@ -209,7 +210,7 @@ def microstructure_columns(output: readers.TestOutput, start_mm: float | None) -
     with pair output only)."""
     width = float(output.meta.get("width_m", math.nan))
     out = {}
-    for label, name in (("compacted", "compacted.data"), ("end", "sheared.data")):
+    for label, name in (("compacted", rawfiles.COMPACTED_DATA), ("end", rawfiles.SHEARED_DATA)):
         try:
             atoms = output.atoms(name) if output.folder is not None else None
             described = microstructure.describe(atoms, width)
@@ -432,8 +433,8 @@ def analyze_run(run_dir: str | Path, settings: Settings = Settings(),
     for output in outputs:
         test_id = output.meta["test_id"]
         if test_id in seen:
-            raise runfolder.RunFolderError(f"{output.folder / 'test.json'}: test_id {test_id!r} "
-                                         "appears in another test folder too")
+            raise runfolder.RunFolderError(f"{output.folder / runfolder.TEST_FILE}: test_id "
+                                           f"{test_id!r} appears in another test folder too")
         seen.add(test_id)
         row = summarize_test(output, settings)
         row.update(diagnostics.result_columns(output.folder))

@@ -23,7 +23,7 @@ from typing import Any, Sequence
 
 import pandas as pd
 
-from shearbox import analysis, runfolder, statistics
+from shearbox import analysis, rawfiles, runfolder, statistics
 from shearbox.case import flatten
 from shearbox.errors import ShearboxError
 
@@ -146,8 +146,8 @@ def _same_specimens(run_dirs: Sequence[Path]) -> None:
     (a paired difference between them would be a difference between specimens)."""
     packed: dict[str, dict[str, int | None]] = {}
     for run_dir in run_dirs:
-        for folder in sorted((Path(run_dir) / "specimens").glob("*")):
-            if (folder / "packed.data").is_file():
+        for folder in sorted(runfolder.specimens_dir(run_dir).glob("*")):
+            if (folder / rawfiles.PACKED_DATA).is_file():
                 packed.setdefault(folder.name, {})[str(run_dir)] = runfolder.packed_ranks(folder)
     for specimen, ranks in packed.items():
         if len(set(ranks.values())) > 1:

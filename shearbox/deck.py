@@ -192,7 +192,8 @@ def pack_context(case: Case, specimen: SpecimenSpec) -> dict:
     ctx.update({
         "title": f"shearbox packing of specimen {specimen.specimen_id}",
         "wall_groups": [("lower", [2]), ("upper", [3]), ("walls", [2, 3])],
-        "data_in": "initial.data", "data_out": "packed.data.part", "restart_in": "",
+        "data_in": rawfiles.INITIAL_DATA, "data_out": rawfiles.part(rawfiles.PACKED_DATA),
+        "restart_in": "",
         "ke_ratio": p.ke_ratio, "min_time": p.min_time_s,
         "check_every": p.check_every_steps, "max_steps": max_steps,
         "thermo_every": _thermo_every(max_steps),
@@ -227,9 +228,11 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
             # smooth side walls: grouped here, before anything moves; the restart keeps the
             # group for the shear
             "side_slabs": side_wall_slabs(case) if m.box.side_walls == "smooth" else [],
-            "data_in": "assembled.data", "data_out": "compacted.data.part",
-            "restart_in": "", "restart_out": "compacted.restart.part",
-            "raw_file": "compact.raw", "series_csv": "compact.csv", "print_mode": "file",
+            "data_in": rawfiles.ASSEMBLED_DATA, "data_out": rawfiles.part(rawfiles.COMPACTED_DATA),
+            "restart_in": "", "restart_out": rawfiles.part(rawfiles.COMPACTED_RESTART),
+            "raw_file": rawfiles.RAW_FILES["compact"],
+            "series_csv": rawfiles.SERIES_FILES["compact"],
+            "print_mode": "file",
             "force_tolerance": c.force_tolerance, "plate_speed": c.plate_speed_m_s,
             "ramp_time": c.ramp_time_s,
             "ke_ratio": c.ke_ratio, "min_time": c.min_time_s,
@@ -241,14 +244,15 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
         plan = shear_plan(case)
         ctx.update({
             "title": f"shearbox shear of test {test.test_id}",
-            "data_in": "compacted.data",
+            "data_in": rawfiles.COMPACTED_DATA,
             # the shear in segments, one process each, the stop rule checked between them
             # (run_shear): each segment writes its outputs afresh (rawfiles.SEGMENT_FILES)
-            "restart_in": "compacted.restart", "segment_restart": rawfiles.SEGMENT_RESTART,
+            "restart_in": rawfiles.COMPACTED_RESTART, "segment_restart": rawfiles.SEGMENT_RESTART,
             "first_segment_end": plan.segment_ends()[0],
             "check_stop": s.stop == "critical_state",
-            "data_out": "sheared.data.part" if m.output.keep_final_data else "",
-            "raw_file": rawfiles.SEGMENT_FILES["shear.raw"], "series_csv": "shear.csv",
+            "data_out": rawfiles.part(rawfiles.SHEARED_DATA) if m.output.keep_final_data else "",
+            "raw_file": rawfiles.SEGMENT_FILES[rawfiles.RAW_FILES["shear"]],
+            "series_csv": rawfiles.SERIES_FILES["shear"],
             "print_mode": "file",
             "velocity": s.velocity_m_s, "shear_distance": s.distance_m,
             "segment_steps": plan.segment_steps, "max_steps": plan.max_steps,
@@ -258,7 +262,7 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
         })
         if m.output.snapshots:
             ctx["snapshot_every"] = m.output.snapshot_every_steps
-            ctx["snapshot_pattern"] = "snapshots/shear.*.dump"
+            ctx["snapshot_pattern"] = f"{rawfiles.SNAPSHOTS_DIR}/{rawfiles.SNAPSHOT_DUMPS}"
         ctx.update(visual_context(case, test, plan))   # templates/visual.lmp.j2
     return ctx
 
@@ -274,9 +278,6 @@ def diagnostics_context(max_steps: int, windows: int = rawfiles.WINDOWS,
     return {"diag_period": period, "diag_steps": steps, "diag_windows": windows,
             "diag_last_in_window": steps - 1, "diag_beyond_run": 2 * max_steps + 1,
             "diag_file": rawfiles.SEGMENT_FILES[rawfiles.DIAG_FILE]}
-
-
-VISUAL_DIR = "visual"    # tests/<id>/visual/: atoms.<step>.dump, contacts.<step>.dump
 
 
 def visual_every_steps(case: Case, plan: "ShearPlan") -> int:
@@ -299,8 +300,8 @@ def visual_context(case: Case, test: TestSpec, plan: "ShearPlan") -> dict:
         return {"visual_every": 0}
     every = visual_every_steps(case, plan)
     return {"visual_every": every, "visual_window_s": every * case.model.time.dt_s,
-            "visual_atoms": f"{VISUAL_DIR}/atoms.*.dump",
-            "visual_contacts": f"{VISUAL_DIR}/contacts.*.dump"}
+            "visual_atoms": f"{rawfiles.VISUAL_DIR}/{rawfiles.VISUAL_ATOMS.format(step='*')}",
+            "visual_contacts": f"{rawfiles.VISUAL_DIR}/{rawfiles.VISUAL_CONTACTS.format(step='*')}"}
 
 
 def compact_context(case: Case, test: TestSpec) -> dict:
@@ -360,7 +361,7 @@ def _engine_render(case: Case, template: str, context: dict, spec, stage: str) -
 
 def write_pack_deck(case: Case, specimen: SpecimenSpec, folder: Path) -> None:
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / "in.pack").write_text(_engine_render(
+    (folder / rawfiles.DECKS["pack"]).write_text(_engine_render(
         case, "pack.lmp.j2", pack_context(case, specimen),
         lambda: packing_contact_spec(case, specimen.n_particles), "pack"))
 
@@ -371,17 +372,17 @@ def write_test_decks(case: Case, test: TestSpec, folder: Path,
     which is the record of what was run."""
     folder.mkdir(parents=True, exist_ok=True)
     if "compact" not in skip:
-        (folder / "in.compact").write_text(_engine_render(
+        (folder / rawfiles.DECKS["compact"]).write_text(_engine_render(
             case, "compact.lmp.j2", compact_context(case, test),
             lambda: test_contact_spec(case, test), "compact"))
     if "shear" not in skip:
-        (folder / "in.shear").write_text(_engine_render(
+        (folder / rawfiles.DECKS["shear"]).write_text(_engine_render(
             case, "shear.lmp.j2", shear_context(case, test),
             lambda: test_contact_spec(case, test), "shear"))
     if case.model.output.snapshots:
-        (folder / "snapshots").mkdir(exist_ok=True)
+        (folder / rawfiles.SNAPSHOTS_DIR).mkdir(exist_ok=True)
     if case.visual(test.test_id):
-        (folder / VISUAL_DIR).mkdir(exist_ok=True)
+        (folder / rawfiles.VISUAL_DIR).mkdir(exist_ok=True)
 
 
 def initial_specimen(case: Case, specimen: SpecimenSpec) -> tuple[geometry.Atoms, dict]:
@@ -412,5 +413,5 @@ def areal_densities(case: Case) -> dict[int, float]:
 
 def write_initial_data(case: Case, specimen: SpecimenSpec, folder: Path) -> None:
     atoms, bounds = initial_specimen(case, specimen)
-    geometry.write_data(folder / "initial.data", atoms, bounds, areal_densities(case),
+    geometry.write_data(folder / rawfiles.INITIAL_DATA, atoms, bounds, areal_densities(case),
                         title=f"shearbox initial cloud {specimen.specimen_id} (seed {specimen.seed})")

@@ -120,7 +120,7 @@ def consecutive_windows(steps: list[int]) -> list[list[int]]:
 
 def _radii(folder: Path) -> dict[int, float] | None:
     from shearbox import readers
-    for name in ("compacted.data", "assembled.data"):
+    for name in (rawfiles.COMPACTED_DATA, rawfiles.ASSEMBLED_DATA):
         path = folder / name
         if path.exists():
             atoms = readers.read_data_file(path).atoms
@@ -223,7 +223,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     frames = read_dump_local(folder / rawfiles.DIAG_FILE) if (folder / rawfiles.DIAG_FILE).exists() else []
     result = diagnose_frames(frames, law, _radii(folder) if frames else None)
     energy = energy_peak = math.nan
-    shear_csv = folder / "shear.csv"
+    shear_csv = runfolder.series_path(folder, "shear")
     if shear_csv.exists():
         series = pd.read_csv(shear_csv)
         if "ke_j" in series.columns and len(series):
@@ -246,7 +246,7 @@ def diagnose_folder(folder: str | Path, write: bool = True) -> dict:
     compacted = status.state("compact") == runfolder.StageState.done
     settled = compacted and status.compaction_settled is not False
     # a compaction that failed (lost atoms, interrupted) has no end state to judge
-    creep = compaction_creep(folder / "compact.csv") if compacted else math.nan
+    creep = compaction_creep(runfolder.series_path(folder, "compact")) if compacted else math.nan
     static_friction = laws.law(law).static_friction
     if (static_friction and not settled and math.isfinite(creep)
             and abs(creep) > creep_limit):
@@ -307,7 +307,8 @@ def result_columns(folder: str | Path) -> dict:
     than the shear output, else computed now (and written)."""
     folder = Path(folder)
     path = folder / runfolder.DIAGNOSTICS_FILE
-    sources = [folder / n for n in ("compact.csv", "shear.csv", rawfiles.DIAG_FILE, runfolder.STATUS_FILE)
+    sources = [folder / n for n in (*rawfiles.SERIES_FILES.values(), rawfiles.DIAG_FILE,
+                                    runfolder.STATUS_FILE)
                if (folder / n).exists()]
     try:
         fresh = path.exists() and all(path.stat().st_mtime >= s.stat().st_mtime for s in sources)

@@ -56,7 +56,7 @@ def output_path(run_dir: Path, test_id: str, colour: str, out: Path | None) -> t
     """The film's path (default RUN_DIR/movie_<test>_<colour>.mp4) and a note; an .mp4
     asked for without ffmpeg becomes a .gif beside it."""
     if out is None:
-        out = Path(run_dir) / f"movie_{test_id}_{colour}.mp4"
+        out = Path(run_dir) / runfolder.MOVIE_FILE.format(test_id=test_id, colour=colour)
     out = Path(out)
     if out.suffix.lower() not in (".mp4", ".gif"):
         raise UserError(f"{out}: the film is written as .mp4 or .gif")
@@ -196,10 +196,11 @@ def write_movie(run_dir: Path, test_id: str, out: Path | None = None,
     if max_frames is not None and max_frames < 1:
         raise UserError(f"max_frames must be >= 1, not {max_frames}")
     run_dir = Path(run_dir)
-    test_dir = run_dir / "tests" / test_id
+    test_dir = runfolder.test_folder(run_dir, test_id)
     if not (test_dir / runfolder.TEST_FILE).exists():
-        known = sorted(p.name for p in (run_dir / "tests").glob("*") if p.is_dir()) \
-            if (run_dir / "tests").is_dir() else []
+        tests_dir = runfolder.tests_dir(run_dir)
+        known = sorted(p.name for p in tests_dir.glob("*") if p.is_dir()) \
+            if tests_dir.is_dir() else []
         raise MissingFileError(f"no test {test_id!r} in {run_dir}"
                                + (f" (tests: {', '.join(known[:6])}{', …' if len(known) > 6 else ''})"
                                   if known else ""))
@@ -212,9 +213,10 @@ def write_movie(run_dir: Path, test_id: str, out: Path | None = None,
     first = visual.load_frame(test_dir, steps[0], contacts=False, step_m=step_m)
     last = visual.load_frame(test_dir, steps[-1], contacts=False, step_m=step_m)
     if first is None or last is None:
-        raise visual.NoFramesError(f"{test_dir / visual.VISUAL_DIR}: its first or last frame "
+        raise visual.NoFramesError(f"{visual.visual_dir(test_dir)}: its first or last frame "
                                    "is unreadable (cut short?)")
-    series = pd.read_csv(test_dir / "shear.csv") if (test_dir / "shear.csv").exists() else \
+    shear_csv = runfolder.series_path(test_dir, "shear")
+    series = pd.read_csv(shear_csv) if shear_csv.exists() else \
         pd.DataFrame({"step": [], "disp_m": [], "tau_pa": []})
     series = series.assign(disp_m=(series["disp_m"] - series["disp_m"].iloc[0]).abs()
                            if len(series) else series["disp_m"])
@@ -270,7 +272,7 @@ def save_frame_png(run_dir: Path, test_id: str, out: Path, step: int | None = No
     exactly as the film draws it."""
     from PIL import Image
 
-    test_dir = Path(run_dir) / "tests" / test_id
+    test_dir = runfolder.test_folder(run_dir, test_id)
     steps = visual.usable_steps(test_dir)
     if not steps:
         raise visual.NoFramesError(visual.no_frames_message(test_dir))
@@ -279,7 +281,7 @@ def save_frame_png(run_dir: Path, test_id: str, out: Path, step: int | None = No
     first = visual.load_frame(test_dir, steps[0], contacts=False, step_m=step_m)
     last = visual.load_frame(test_dir, steps[-1], contacts=False, step_m=step_m)
     frame = visual.load_frame(test_dir, chosen, contacts=False, step_m=step_m)
-    series = pd.read_csv(test_dir / "shear.csv")
+    series = pd.read_csv(runfolder.series_path(test_dir, "shear"))
     series = series.assign(disp_m=(series["disp_m"] - series["disp_m"].iloc[0]).abs())
     meta = runfolder.read_test(test_dir).as_dict()
     title = (f"{test_id}: {meta.get('law')}, {meta.get('n_particles')} discs, "

@@ -277,7 +277,7 @@ def find_test_folders(run_dir: str | Path) -> list[Path]:
                              "`shearbox run` or `build` wrote")
     if not run_dir.is_dir():
         raise MissingFileError(f"{run_dir}: run folder not found")
-    tests_dir = run_dir / "tests"
+    tests_dir = runfolder.tests_dir(run_dir)
     if not tests_dir.is_dir():
         raise MissingFileError(f"{tests_dir}: no tests/ folder (is {run_dir} a run folder?)")
     folders = sorted(path for path in tests_dir.iterdir() if path.is_dir())
@@ -292,9 +292,9 @@ def read_test_output(folder: str | Path) -> TestOutput:
     meta = runfolder.read_test(folder).as_dict()
     status = runfolder.read_status(folder)
     status = status if status.known else None
-    shear_path = folder / "shear.csv"
+    shear_path = runfolder.series_path(folder, "shear")
     shear = read_series(shear_path) if shear_path.exists() else None
-    compact_path = folder / "compact.csv"
+    compact_path = runfolder.series_path(folder, "compact")
     compact = read_series(compact_path, required=()) if compact_path.exists() else None
     return TestOutput(folder=folder, meta=meta, status=status, shear=shear, compact=compact)
 
@@ -314,7 +314,7 @@ def read_run_folder(run_dir: str | Path, strict: bool = False) -> tuple[list[Tes
             warnings.warn(message, stacklevel=2)
             skipped.append(message)
     if not outputs:
-        raise RunFolderError(f"{Path(run_dir) / 'tests'}: no usable test folder "
+        raise RunFolderError(f"{runfolder.tests_dir(run_dir)}: no usable test folder "
                              f"({'; '.join(skipped)})")
     return outputs, skipped
 

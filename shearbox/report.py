@@ -11,14 +11,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, laws, paper, plots, readers, runfolder, statistics, strength, visual
+from shearbox import (analysis, laws, paper, plots, rawfiles, readers, runfolder, statistics,
+                      strength, visual)
 
 
 # --------------------------------------------------------------------------- tables on disk
 def write_tables(run_dir: Path, result: analysis.RunAnalysis, command: str) -> list[Path]:
     """results.csv, phi.csv and analysis.json (the settings and the command) into run_dir."""
     run_dir = Path(run_dir)
-    paths = [run_dir / "results.csv", run_dir / "phi.csv", run_dir / runfolder.ANALYSIS_FILE]
+    paths = [runfolder.results_path(run_dir), runfolder.phi_path(run_dir),
+             run_dir / runfolder.ANALYSIS_FILE]
     result.results.to_csv(paths[0], index=False, float_format="%.8g")
     result.phi.to_csv(paths[1], index=False, float_format="%.8g")
     runfolder.write_analysis(run_dir, {"settings": result.settings.to_dict(), "command": command,
@@ -313,11 +315,11 @@ def _matched(current: readers.DataFile, reference: readers.DataFile) -> pd.DataF
 def snapshot_panels(run_dir: Path, meta_row: pd.Series) -> list:
     """Packed (by diameter), compacted (settlement since packing), sheared (horizontal
     displacement since compaction) -- whichever of the three files exist."""
-    specimen = run_dir / "specimens" / str(meta_row["specimen_id"]) / "packed.data"
-    test_dir = run_dir / "tests" / str(meta_row["test_id"])
+    specimen = runfolder.specimen_folder(run_dir, meta_row["specimen_id"]) / rawfiles.PACKED_DATA
+    test_dir = runfolder.test_folder(run_dir, meta_row["test_id"])
     files = {}
-    for name, path in (("packed", specimen), ("compacted", test_dir / "compacted.data"),
-                       ("sheared", test_dir / "sheared.data")):
+    for name, path in (("packed", specimen), ("compacted", test_dir / rawfiles.COMPACTED_DATA),
+                       ("sheared", test_dir / rawfiles.SHEARED_DATA)):
         if path.exists():
             try:
                 files[name] = readers.read_data_file(path)
@@ -354,7 +356,7 @@ def make_figures(run_dir: Path, result: analysis.RunAnalysis, snapshots: str = "
         curves = _long_curves(result, tests)
         title = f"{int(n)} particles, σ = {sigma:g} kPa"
         figure = plots.tau_displacement_figure(curves, tests, f"τ–displacement: {title}")
-        path = _save(figure, out_dir / f"tau_n{int(n)}_s{sigma:g}.png")
+        path = _save(figure, out_dir / runfolder.TAU_FIGURE.format(n=int(n), sigma_kpa=sigma))
         figures["tau"].append((title, path))
     for n, tests in results.groupby("n_particles", sort=True):
         paper_points = paper.tau_peak_table()
@@ -362,11 +364,11 @@ def make_figures(run_dir: Path, result: analysis.RunAnalysis, snapshots: str = "
         figure = plots.mohr_coulomb_figure(tests, result.phi[result.phi["n_particles"] == n],
                                            f"σ–τ_f, {int(n)} particles", paper=paper_points)
         figures["mohr"].append((f"{int(n)} particles",
-                                _save(figure, out_dir / f"mohr_coulomb_n{int(n)}.png")))
+                                _save(figure, out_dir / runfolder.MOHR_FIGURE.format(n=int(n)))))
         figure = plots.dilatancy_figure(_long_curves(result, tests),
                                         f"dilatancy, {int(n)} particles")
-        figures["dilatancy"].append((f"{int(n)} particles",
-                                     _save(figure, out_dir / f"dilatancy_n{int(n)}.png")))
+        figures["dilatancy"].append((f"{int(n)} particles", _save(
+            figure, out_dir / runfolder.DILATANCY_FIGURE.format(n=int(n)))))
     if snapshots != "none":
         chosen = results
         if snapshots == "seed0":
@@ -379,7 +381,8 @@ def make_figures(run_dir: Path, result: analysis.RunAnalysis, snapshots: str = "
             title = (f"{row['test_id']}: {row['law']}, {int(row['n_particles'])} particles, "
                      f"σ = {row['sigma_kpa']:g} kPa")
             figure = plots.specimen_figure(panels, title)
-            path = _save(figure, out_dir / f"snapshot_{_slug(row['test_id'])}.png")
+            path = _save(figure,
+                         out_dir / runfolder.SNAPSHOT_FIGURE.format(test=_slug(row["test_id"])))
             figures["snapshots"].append((title, path))
     visual_found = visual_figures(run_dir, result, out_dir)
     if visual_found:    # (a key only when there are such figures: their sizes vary)
@@ -394,7 +397,7 @@ def visual_figures(run_dir: Path, result: analysis.RunAnalysis,
     the map of accumulated rotation at the end."""
     found = []
     for _, row in result.results.iterrows():
-        test_dir = Path(run_dir) / "tests" / str(row["test_id"])
+        test_dir = runfolder.test_folder(run_dir, row["test_id"])
         curve = result.curves.get(row["test_id"])
         if curve is None or not len(curve) or not visual.usable_steps(test_dir):
             continue
@@ -411,14 +414,15 @@ def visual_figures(run_dir: Path, result: analysis.RunAnalysis,
                  f"σ = {row['sigma_kpa']:g} kPa")
         panels = [(label, frame.atoms, visual.with_positions(frame)) for label, frame in frames]
         figure = plots.force_network_figure(panels, f"force network, {title}", split)
+        slug = _slug(row["test_id"])
         found.append((f"force network, {title}",
-                      _save(figure, out_dir / f"forces_{_slug(row['test_id'])}.png")))
+                      _save(figure, out_dir / runfolder.FORCES_FIGURE.format(test=slug))))
         label, end = frames[-1]
         atoms = visual.displacement_since(end, first)
         figure = plots.rotation_map_figure(atoms, visual.rotation_profile(atoms),
                                            f"{title}\nrotation since the start, at the {label}", split)
         found.append((f"rotation, {title}",
-                      _save(figure, out_dir / f"rotation_{_slug(row['test_id'])}.png")))
+                      _save(figure, out_dir / runfolder.ROTATION_FIGURE.format(test=slug))))
     return found
 
 
@@ -438,7 +442,8 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
     results = result.results
     lines = [f"# shearbox report: `{run_dir.name}`", ""]
     lines += ["## How this was made", "", "```"]
-    lines.append(run_cmd or f"# the run command is not recorded in {run_dir.name}/study.json")
+    lines.append(run_cmd or "# the run command is not recorded in "
+                 f"{run_dir.name}/{runfolder.STUDY_FILE}")
     lines.append(analyze_command or f"# (no {runfolder.ANALYSIS_FILE}: default analysis settings)")
     lines += [command, "```", ""]
     s = settings
@@ -546,7 +551,7 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
                   "band is where the discs turn. Film: `shearbox movie "
                   f"{run_dir} --test ID`.", ""]
         lines += [f"![{caption}]({path.name})\n" for caption, path in figures["visual"]]
-    path = run_dir / "report.md"
+    path = runfolder.report_path(run_dir)
     path.write_text("\n".join(lines).rstrip() + "\n")
     return path
 
@@ -566,7 +571,7 @@ def _conditions_note(run_dir: Path, results: pd.DataFrame) -> str:
     widths, sizes = set(), set()
     for _, row in results.iterrows():
         try:
-            meta = runfolder.read_test(run_dir / "tests" / str(row["test_id"])).as_dict()
+            meta = runfolder.read_test(runfolder.test_folder(run_dir, row["test_id"])).as_dict()
         except (FileNotFoundError, runfolder.RunFolderError):
             continue
         widths.add(round(float(meta.get("width_m", math.nan)) * 100, 3))

@@ -23,6 +23,12 @@ and one writer:
 - ``shear.csv`` / ``compact.csv`` from the raw ``fix print`` files: :func:`raw_to_series`,
   :func:`write_series` (read back by shearbox.readers.read_series).
 
+It owns the run folder's layout too: where a specimen's and a test's folder lie
+(:func:`specimen_folder`, :func:`test_folder`; the names of what they hold are
+:mod:`shearbox.rawfiles`'), and the names of what the analysis, the report and the films
+write into the run folder (:func:`results_path`, :func:`phi_path`, :func:`report_path`,
+:data:`FIGURES`, :data:`MOVIE_FILE`). No other module spells a path of a run folder.
+
 Rules kept by every writer: a file is replaced whole through a temporary file
 (:func:`shearbox.paths.write_atomically`), so no reader sees half of one; a
 read-modify-write of a record that another process may update at the same time (the
@@ -70,6 +76,74 @@ RECORD_LOCK = "record.lock"
 SPECIMEN_STAGES = ("pack",)
 TEST_STAGES = ("compact", "shear")
 STAGES = SPECIMEN_STAGES + TEST_STAGES
+
+#: DIR/specimens/<specimen_id>/ and DIR/tests/<test_id>/ (what they hold: shearbox.rawfiles)
+SPECIMENS_DIR = "specimens"
+TESTS_DIR = "tests"
+#: what `shearbox analyze` writes into DIR (and analysis.json), and `shearbox report`
+RESULTS_FILE = "results.csv"
+PHI_FILE = "phi.csv"
+REPORT_FILE = "report.md"
+#: the report's figures, beside it (shearbox.report)
+TAU_FIGURE = "tau_n{n}_s{sigma_kpa:g}.png"
+MOHR_FIGURE = "mohr_coulomb_n{n}.png"
+DILATANCY_FIGURE = "dilatancy_n{n}.png"
+SNAPSHOT_FIGURE = "snapshot_{test}.png"
+FORCES_FIGURE = "forces_{test}.png"
+ROTATION_FIGURE = "rotation_{test}.png"
+FIGURES = (TAU_FIGURE, MOHR_FIGURE, DILATANCY_FIGURE, SNAPSHOT_FIGURE, FORCES_FIGURE,
+           ROTATION_FIGURE)
+#: a test's film (`shearbox movie`; a GIF where ffmpeg is missing)
+MOVIE_FILE = "movie_{test_id}_{colour}.mp4"
+
+
+# --------------------------------------------------------------------------- paths
+def specimens_dir(run_dir: str | Path) -> Path:
+    return Path(run_dir) / SPECIMENS_DIR
+
+
+def tests_dir(run_dir: str | Path) -> Path:
+    return Path(run_dir) / TESTS_DIR
+
+
+def specimen_folder(run_dir: str | Path, specimen_id: str) -> Path:
+    return specimens_dir(run_dir) / str(specimen_id)
+
+
+def test_folder(run_dir: str | Path, test_id: str) -> Path:
+    return tests_dir(run_dir) / str(test_id)
+
+
+def run_folder_of(folder: str | Path) -> Path:
+    """The run folder a test's or a specimen's folder lies in (``DIR/tests/<id>``), as
+    the folder's path is written (resolve a path such as "." first)."""
+    return Path(folder).parent.parent
+
+
+def series_path(folder: str | Path, stage: str) -> Path:
+    """A test stage's tidy series (compact.csv, shear.csv) in the test's folder."""
+    return Path(folder) / rawfiles.SERIES_FILES[stage]
+
+
+def results_path(run_dir: str | Path) -> Path:
+    return Path(run_dir) / RESULTS_FILE
+
+
+def phi_path(run_dir: str | Path) -> Path:
+    return Path(run_dir) / PHI_FILE
+
+
+def report_path(run_dir: str | Path) -> Path:
+    return Path(run_dir) / REPORT_FILE
+
+
+def figure_paths(folder: str | Path) -> list[Path]:
+    """The report's figures in ``folder`` (the run folder, or where the report was asked
+    to put them), sorted by name."""
+    found = set()
+    for name in FIGURES:
+        found.update(Path(folder).glob(re.sub(r"\{[^}]*\}", "*", name)))
+    return sorted(found)
 
 
 class RunFolderError(ShearboxError, ValueError):
@@ -637,7 +711,7 @@ def engine_of_test(test_dir: str | Path) -> str:
     """The engine of the run folder a test folder lies in (``DIR/tests/<id>``); "lammps"
     for a lone test folder."""
     try:
-        return engine_name(Path(test_dir).resolve().parent.parent)
+        return engine_name(run_folder_of(Path(test_dir).resolve()))
     except (FileNotFoundError, RunFolderError):
         return "lammps"
 
@@ -647,7 +721,7 @@ def compaction_criteria(test_dir: str | Path) -> dict:
     ke_ratio, plate_speed_m_s, ...), from the resolved case of the run folder the test
     folder lies in (``DIR/tests/<id>``); empty where there is none (a lone test folder),
     so that the caller falls back to the case defaults."""
-    run_dir = Path(test_dir).resolve().parent.parent
+    run_dir = run_folder_of(Path(test_dir).resolve())
     if not (run_dir / CASE_FILE).is_file():
         return {}
     try:
@@ -716,7 +790,7 @@ def packed_ranks(specimen_folder: str | Path) -> int | None:
         status = read_status(folder)
     if "pack" in status.np_ranks:
         return status.np_ranks["pack"]
-    log = folder / "log.pack"
+    log = folder / rawfiles.LOGS["pack"]
     if log.is_file():
         found = _PROCESSOR_GRID.search(log.read_text(errors="replace"))
         if found:

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from shearbox import rawfiles
+
 
 def restart_files(folder: Path) -> list[tuple[int, Path]]:
     """The segment restarts (shear.restart.STEP) of a test folder, by step."""
     found = []
-    for path in Path(folder).glob("shear.restart.*"):
+    for path in Path(folder).glob(rawfiles.shear_restart("*")):
         suffix = path.name.rsplit(".", 1)[-1]
         if suffix.isdigit():
             found.append((int(suffix), path))
@@ -29,9 +31,9 @@ def check(folder: Path) -> dict:
     from shearbox import analysis, runfolder, strength
 
     record = runfolder.read_test(folder)
-    rows, _ = runfolder.raw_to_series(folder / "shear.raw", record,
+    rows, _ = runfolder.raw_to_series(folder / rawfiles.RAW_FILES["shear"], record,
                                       runfolder.sliding_source(folder, record, "shear"))
-    runfolder.write_series(rows, folder / "shear.csv")
+    runfolder.write_series(rows, runfolder.series_path(folder, "shear"))
     frame = pd.DataFrame(rows, columns=list(runfolder.SERIES_COLUMNS))
     result = strength.check_stop(analysis.shear_curve(frame), analysis.stop_rule_of(record.as_dict()))
     return {"step": int(rows[-1][0]) if rows else 0, "rule": record.shear_stop or "distance",

@@ -42,7 +42,8 @@ from shearbox import locks
 from shearbox.runfolder import ErrorKind, ShearStop, StageError, StageState, Status
 from shearbox.runner import RunError, RunInterrupted, run_deck, engine_version
 
-STAGE_OUTPUT = {"pack": "packed.data", "compact": "compacted.data", "shear": "shear.csv"}
+STAGE_OUTPUT = {"pack": rawfiles.PACKED_DATA, "compact": rawfiles.COMPACTED_DATA,
+                "shear": rawfiles.SERIES_FILES["shear"]}
 
 
 class StudyError(ShearboxError, ValueError):
@@ -51,7 +52,7 @@ class StudyError(ShearboxError, ValueError):
 
 def stage_done(folder: Path, status: Status, stage: str) -> bool:
     """Done in the status and its output on disk (a status alone may outlive its files)."""
-    outputs = [STAGE_OUTPUT[stage]] + (["compacted.restart"] if stage == "compact" else [])
+    outputs = [STAGE_OUTPUT[stage]] + ([rawfiles.COMPACTED_RESTART] if stage == "compact" else [])
     return (status.state(stage) == StageState.done
             and all((folder / f).exists() for f in outputs))
 
@@ -112,18 +113,19 @@ def manifest(case: Case, record: runfolder.TestRecord | None,
 # --------------------------------------------------------------------------- build
 def _folders_and_files(case: Case, out_dir: Path) -> tuple[list[Path], list[Path]]:
     """The folders a build creates and the records it writes in them."""
-    folders = [out_dir / "specimens", out_dir / "tests"]
+    folders = [runfolder.specimens_dir(out_dir), runfolder.tests_dir(out_dir)]
     files = [out_dir / runfolder.CASE_FILE, out_dir / runfolder.STUDY_FILE]
     for spec in case.specimens():
-        folder = out_dir / "specimens" / spec.specimen_id
+        folder = runfolder.specimen_folder(out_dir, spec.specimen_id)
         folders.append(folder)
-        files += [folder / name for name in ("in.pack", "initial.data", runfolder.MANIFEST_FILE,
-                                             runfolder.STATUS_FILE)]
-    for test in case.tests():
-        folder = out_dir / "tests" / test.test_id
-        folders.append(folder)
-        files += [folder / name for name in ("in.compact", "in.shear", runfolder.TEST_FILE,
+        files += [folder / name for name in (rawfiles.DECKS["pack"], rawfiles.INITIAL_DATA,
                                              runfolder.MANIFEST_FILE, runfolder.STATUS_FILE)]
+    for test in case.tests():
+        folder = runfolder.test_folder(out_dir, test.test_id)
+        folders.append(folder)
+        files += [folder / name for name in (rawfiles.DECKS["compact"], rawfiles.DECKS["shear"],
+                                             runfolder.TEST_FILE, runfolder.MANIFEST_FILE,
+                                             runfolder.STATUS_FILE)]
     return folders, files
 
 
@@ -192,18 +194,18 @@ def build(case: Case, out_dir: Path) -> Path:
 def _write_run_folder(case: Case, out_dir: Path, engine_line: str | None) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
     for spec in case.specimens():
-        folder = out_dir / "specimens" / spec.specimen_id
+        folder = runfolder.specimen_folder(out_dir, spec.specimen_id)
         folder.mkdir(parents=True, exist_ok=True)
         if not stage_done(folder, runfolder.read_status(folder, runfolder.SPECIMEN_STAGES), "pack"):
             deck.write_pack_deck(case, spec, folder)
-        if not (folder / "initial.data").exists():
+        if not (folder / rawfiles.INITIAL_DATA).exists():
             deck.write_initial_data(case, spec, folder)
         runfolder.write_manifest(folder, manifest(
             case, None, engine_line,
             pack_np_ranks=runfolder.packed_ranks(folder) or case.model.packing.np_ranks))
         runfolder.ensure_status(folder, runfolder.SPECIMEN_STAGES)
     for test in case.tests():
-        folder = out_dir / "tests" / test.test_id
+        folder = runfolder.test_folder(out_dir, test.test_id)
         folder.mkdir(parents=True, exist_ok=True)
         status = runfolder.read_status(folder, runfolder.TEST_STAGES)
         deck.write_test_decks(case, test, folder,
@@ -281,7 +283,7 @@ def _run_stage(case: Case, folder: Path, status: Status, stage: str, name: str, 
     what a failed stage leaves behind differs by stage, so the callers handle them."""
     status.mark_running(stage)
     runfolder.write_status(folder, status)
-    result = run_deck(folder, f"in.{stage}", f"log.{stage}", np=np_ranks,
+    result = run_deck(folder, rawfiles.DECKS[stage], rawfiles.LOGS[stage], np=np_ranks,
                       total_steps=deck.stage_steps(case, stage), label=f"{stage} {name}",
                       position=position, progress=progress, **engine_arguments(case))
     status.wall_s[stage] = round(result.wall_s, 2)
@@ -294,7 +296,7 @@ def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path,
                   progress: bool | None = None, position: int = 0) -> Outcome:
     """Pour one specimen on the case's packing.np_ranks (never on whatever cores are free:
     another rank count pours another packing)."""
-    folder = out_dir / "specimens" / spec.specimen_id
+    folder = runfolder.specimen_folder(out_dir, spec.specimen_id)
     status = runfolder.read_status(folder, runfolder.SPECIMEN_STAGES)
     if stage_done(folder, status, "pack"):
         return Outcome(spec.specimen_id, True, "already packed", status.wall_s)
@@ -315,7 +317,7 @@ def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path,
             f"not settled: the settling criterion (KE per grain < {case.model.packing.ke_ratio} "
             f"m50 g d50) was not met within packing.max_time_s = {case.model.packing.max_time_s} s; "
             "raise it or check the log"))
-    (folder / "packed.data.part").replace(folder / "packed.data")
+    (folder / rawfiles.part(rawfiles.PACKED_DATA)).replace(folder / rawfiles.PACKED_DATA)
     status.mark_done("pack")
     runfolder.write_status(folder, status)
     return Outcome(spec.specimen_id, True, f"packed in {result.wall_s:.1f} s", status.wall_s)
@@ -323,7 +325,7 @@ def pack_specimen(case: Case, spec: SpecimenSpec, out_dir: Path,
 
 #: the files of a packed specimen that another run folder may take over (and its status,
 #: read and written through the layer)
-_PACKED_FILES = ("packed.data", "log.pack")
+_PACKED_FILES = (rawfiles.PACKED_DATA, rawfiles.LOGS["pack"])
 
 
 #: deck lines of earlier versions that are known to change nothing, so that a specimen
@@ -353,7 +355,7 @@ def check_specimen_source(source_dir: Path) -> None:
     """Refuse (StudyError, one line) a --specimens-from folder that is no run folder with
     specimens, before the command builds anything."""
     source_dir = Path(source_dir)
-    if not (source_dir / "specimens").is_dir():
+    if not runfolder.specimens_dir(source_dir).is_dir():
         raise StudyError(f"--specimens-from {shlex.quote(str(source_dir))} is not a run folder "
                          "with specimens: name a folder that `shearbox run` packed specimens in")
     load_run_folder(source_dir)
@@ -369,15 +371,15 @@ def adopt_specimens(case: Case, out_dir: Path, source_dir: Path) -> list[str]:
     specimen taken or refused (specimens already packed here, or not packed there, are
     passed over in silence)."""
     out_dir, source_dir = Path(out_dir), Path(source_dir)
-    if not (source_dir / "specimens").is_dir():
+    if not runfolder.specimens_dir(source_dir).is_dir():
         raise StudyError(f"{source_dir} is not a run folder with specimens")
     source_case = load_run_folder(source_dir)
     their_specs = {s.specimen_id: s for s in source_case.specimens()}
 
     lines = []
     for spec in case.specimens():
-        mine = out_dir / "specimens" / spec.specimen_id
-        theirs = source_dir / "specimens" / spec.specimen_id
+        mine = runfolder.specimen_folder(out_dir, spec.specimen_id)
+        theirs = runfolder.specimen_folder(source_dir, spec.specimen_id)
         # under the specimen's stage lock: a second process adopting (or packing) the same
         # specimen waits, then finds it done
         with locks.stage_lock(mine, "adopt"):
@@ -396,7 +398,8 @@ def _adopt_one(case: Case, spec, mine: Path, theirs: Path, source_dir: Path,
     if (stage_done(mine, runfolder.read_status(mine, runfolder.SPECIMEN_STAGES), "pack")
             or not stage_done(theirs, runfolder.read_status(theirs, runfolder.SPECIMEN_STAGES), "pack")):
         return None   # nothing to take, or nothing to take it from
-    compared = ("initial.data",) if cross_engine else ("in.pack", "initial.data")
+    compared = ((rawfiles.INITIAL_DATA,) if cross_engine
+                else (rawfiles.DECKS["pack"], rawfiles.INITIAL_DATA))
     differs = [name for name in compared
                if not (theirs / name).is_file()
                or _without_comments(theirs / name) != _without_comments(mine / name)]
@@ -425,7 +428,7 @@ def _adopt_one(case: Case, spec, mine: Path, theirs: Path, source_dir: Path,
 def assemble(case: Case, test: TestSpec, out_dir: Path) -> geometry.BoxLayout:
     """packed.data of the test's specimen -> assembled.data (the shear box around it)."""
     m = case.model
-    packed = out_dir / "specimens" / test.specimen.specimen_id / "packed.data"
+    packed = runfolder.specimen_folder(out_dir, test.specimen.specimen_id) / rawfiles.PACKED_DATA
     atoms = readers.read_atoms(packed)
     grains = geometry.Atoms(type=atoms.type[atoms.type == geometry.GRAIN],
                             diameter=atoms.diameter[atoms.type == geometry.GRAIN],
@@ -440,17 +443,17 @@ def assemble(case: Case, test: TestSpec, out_dir: Path) -> geometry.BoxLayout:
     if layout.n_plate != expected["n_plate"] or layout.bottom_ids != (
             test.specimen.n_particles + 1, test.specimen.n_particles + layout.n_bottom):
         raise StudyError("assembled box does not match the decks (plate or bottom ids)")
-    folder = out_dir / "tests" / test.test_id
-    geometry.write_data(folder / "assembled.data", box, layout.bounds, deck.areal_densities(case),
-                        title=f"shearbox assembled box for {test.test_id}")
+    folder = runfolder.test_folder(out_dir, test.test_id)
+    geometry.write_data(folder / rawfiles.ASSEMBLED_DATA, box, layout.bounds,
+                        deck.areal_densities(case), title=f"shearbox assembled box for {test.test_id}")
     runfolder.write_layout(folder, layout.to_dict())
     runfolder.set_split_height(folder, layout.split_height_m)
     return layout
 
 
 def _specimen_ready(test: TestSpec, out_dir: Path, folder: Path, status: Status) -> str | None:
-    spec_status = runfolder.read_status(out_dir / "specimens" / test.specimen.specimen_id,
-                                        runfolder.SPECIMEN_STAGES)
+    spec_status = runfolder.read_status(
+        runfolder.specimen_folder(out_dir, test.specimen.specimen_id), runfolder.SPECIMEN_STAGES)
     if spec_status.state("pack") == StageState.done:
         return None
     text = (f"specimen {test.specimen.specimen_id} is not packed: "
@@ -465,9 +468,9 @@ def _write_series(folder: Path, record: runfolder.TestRecord, stage: str) -> tup
     """A stage's raw series (compact.raw, shear.raw) -> its tidy series (compact.csv,
     shear.csv), the sliding share from where the engine recorded it; returns the rows
     and the count of lines cut short."""
-    rows, dropped = runfolder.raw_to_series(folder / f"{stage}.raw", record,
+    rows, dropped = runfolder.raw_to_series(folder / rawfiles.RAW_FILES[stage], record,
                                             runfolder.sliding_source(folder, record, stage))
-    runfolder.write_series(rows, folder / f"{stage}.csv")
+    runfolder.write_series(rows, runfolder.series_path(folder, stage))
     return rows, dropped
 
 
@@ -475,7 +478,7 @@ def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
                    progress: bool | None = None, position: int = 0) -> Outcome:
     """The compaction stage of one test (assemble the box, load the plate until at rest);
     done already: nothing to do. A new compaction voids any earlier shear."""
-    folder = out_dir / "tests" / test.test_id
+    folder = runfolder.test_folder(out_dir, test.test_id)
     status = runfolder.read_status(folder, runfolder.TEST_STAGES)
     if stage_done(folder, status, "compact"):
         return Outcome(test.test_id, True, "already compacted", status.wall_s)
@@ -509,15 +512,16 @@ def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
                 f"{c.plate_speed_m_s} m/s, KE ratio < {c.ke_ratio}); sheared anyway")
         status.warnings.append(text)
         notes.append(text)
-    (folder / "compacted.data.part").replace(folder / "compacted.data")
-    (folder / "compacted.restart.part").replace(folder / "compacted.restart")
+    for name in (rawfiles.COMPACTED_DATA, rawfiles.COMPACTED_RESTART):
+        (folder / rawfiles.part(name)).replace(folder / name)
     status.mark_done("compact")
     runfolder.write_status(folder, status)
     return Outcome(test.test_id, True, "; ".join(notes) or "compacted", status.wall_s)
 
 
 #: what a shear leaves in its folder while it runs (removed when it starts afresh)
-_SHEAR_FILES = ("shear.raw", "shear.csv", "sheared.data.part", "diag.local",
+_SHEAR_FILES = (rawfiles.RAW_FILES["shear"], rawfiles.SERIES_FILES["shear"],
+                rawfiles.part(rawfiles.SHEARED_DATA), rawfiles.DIAG_FILE,
                 runfolder.STOP_CHECK_FILE, runfolder.SEGMENTS_FILE,
                 rawfiles.CONTACT_DUMPS["shear"], *rawfiles.SEGMENT_FILES.values(),
                 rawfiles.SEGMENT_RESTART)
@@ -563,7 +567,7 @@ def _append_segment_outputs(folder: Path) -> dict[str, int]:
     for target_name, segment_name in rawfiles.SEGMENT_FILES.items():
         target, segment = folder / target_name, folder / segment_name
         if segment.exists():
-            if target_name == "shear.raw":
+            if target_name == rawfiles.RAW_FILES["shear"]:
                 text = _rows_after(segment, _last_raw_step(target))
                 if not target.exists():   # the title line, once
                     title = next((line for line in segment.read_text(errors="replace").splitlines()
@@ -613,23 +617,24 @@ def _intact_ledger(folder: Path, ledger: runfolder.SegmentLedger) -> tuple[runfo
 
 def _segment_variables(ledger: runfolder.SegmentLedger, end: int) -> dict:
     last = ledger.segments[-1] if ledger.segments else None
-    return {"restart_in": last.restart if last else "compacted.restart",
+    return {"restart_in": last.restart if last else rawfiles.COMPACTED_RESTART,
             "first": 0 if last else 1, "segment_end": end, "restart_out": rawfiles.SEGMENT_RESTART}
 
 
 def _write_shear_series(folder: Path, record: runfolder.TestRecord) -> list:
     """shear.csv from shear.raw and the rows of a segment that stopped before its end (a
     failed or interrupted one: they show what went wrong, and a resume reruns them)."""
-    raw, partial = folder / "shear.raw", folder / rawfiles.SEGMENT_FILES["shear.raw"]
+    raw = folder / rawfiles.RAW_FILES["shear"]
+    partial = folder / rawfiles.SEGMENT_FILES[raw.name]
     source = raw
     if partial.exists():
-        source = folder / "shear.raw.with_partial"
+        source = raw.with_name(raw.name + ".with_partial")
         text = raw.read_text(errors="replace") if raw.exists() else ""
         source.write_text(text + _rows_after(partial, _last_raw_step(raw)))
     try:
         rows, _ = runfolder.raw_to_series(source, record,
                                           runfolder.sliding_source(folder, record, "shear"))
-        runfolder.write_series(rows, folder / "shear.csv")
+        runfolder.write_series(rows, runfolder.series_path(folder, "shear"))
     finally:
         if source != raw:
             source.unlink(missing_ok=True)
@@ -651,7 +656,7 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     checked between them (shearbox.stop_check). A resumed shear (after a kill or a failure)
     starts again at the last finished segment, with the test's files cut back to what that
     segment left: the same computation as one never interrupted, on the same rank count."""
-    folder = out_dir / "tests" / test.test_id
+    folder = runfolder.test_folder(out_dir, test.test_id)
     status = runfolder.read_status(folder, runfolder.TEST_STAGES)
     if stage_done(folder, status, "shear"):
         return Outcome(test.test_id, True, "already sheared", status.wall_s)
@@ -686,7 +691,7 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
         end = ends[0]
         started = time.monotonic()
         try:
-            result = run_deck(folder, "in.shear", "log.shear", np=np_ranks,
+            result = run_deck(folder, rawfiles.DECKS["shear"], rawfiles.LOGS["shear"], np=np_ranks,
                               total_steps=plan.max_steps, label=f"shear {test.test_id}",
                               position=position, progress=progress,
                               variables=_segment_variables(ledger, end), **engine_arguments(case))
@@ -722,7 +727,7 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
             return Outcome(test.test_id, False, text)
         # the segment finished: its restart, then its outputs appended, then the ledger (a
         # kill in between leaves the ledger at the segment before, whose sizes cut back)
-        restart = folder / f"shear.restart.{end}"
+        restart = folder / rawfiles.shear_restart(end)
         (folder / rawfiles.SEGMENT_RESTART).replace(restart)
         sizes = _append_segment_outputs(folder)
         ledger.segments.append(runfolder.Segment(
@@ -751,8 +756,8 @@ def run_shear(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
                 + str(found.reason))
         status.warnings.append(text)
         notes.append(text)
-    if (folder / "sheared.data.part").exists():
-        (folder / "sheared.data.part").replace(folder / "sheared.data")
+    if (folder / rawfiles.part(rawfiles.SHEARED_DATA)).exists():
+        (folder / rawfiles.part(rawfiles.SHEARED_DATA)).replace(folder / rawfiles.SHEARED_DATA)
     for _, path in stop_check.restart_files(folder):
         path.unlink()
     status.mark_done("shear")
@@ -771,7 +776,8 @@ def run_test(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
     notes = [o.message for o in (compacted, sheared)
              if o.message and o.message not in ("compacted", "already compacted", "done")]
     return Outcome(test.test_id, sheared.ok, "; ".join(notes) or "done",
-                   runfolder.read_status(out_dir / "tests" / test.test_id, runfolder.TEST_STAGES).wall_s)
+                   runfolder.read_status(runfolder.test_folder(out_dir, test.test_id),
+                                         runfolder.TEST_STAGES).wall_s)
 
 
 def _diagnose(folder: Path) -> list[str]:

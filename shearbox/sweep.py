@@ -37,7 +37,7 @@ from typing import Any, Iterable
 
 import pandas as pd
 
-from shearbox import analysis, cost, laws, paths, runfolder, statistics
+from shearbox import analysis, cost, laws, paths, rawfiles, runfolder, statistics
 from shearbox.case import Case, CaseModel, TimeStepWarning, flatten, parse_case
 from shearbox.errors import ShearboxError
 from shearbox.executors import local
@@ -330,10 +330,11 @@ def test_costs(run_dir: Path) -> pd.DataFrame:
     """Per test: LAMMPS wall seconds and steps of compaction and shear, the atom count,
     and atom-steps."""
     rows = []
-    for folder in sorted((Path(run_dir) / "tests").glob("*")):
+    for folder in sorted(runfolder.tests_dir(run_dir).glob("*")):
         status = runfolder.read_status(folder)
         meta = runfolder.read_test(folder).as_dict()
-        n_atoms = _data_atoms(folder / "assembled.data") or _data_atoms(folder / "compacted.data")
+        n_atoms = (_data_atoms(folder / rawfiles.ASSEMBLED_DATA)
+                   or _data_atoms(folder / rawfiles.COMPACTED_DATA))
         wall, steps = status.wall_s, status.steps
         total_steps = sum(int(steps.get(s, 0) or 0) for s in ("compact", "shear"))
         rows.append({
@@ -459,7 +460,7 @@ def collect(base_path: Path, variants: Iterable[Variant], out_dir: Path) -> pd.D
     rows = []
     for variant in variants:
         folder = Path(out_dir) / variant.name
-        if not (folder / "tests").is_dir():
+        if not runfolder.tests_dir(folder).is_dir():
             continue
         case = variant_case(base_path, variant)
         with warnings.catch_warnings():

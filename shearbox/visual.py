@@ -29,11 +29,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import runfolder
+from shearbox import rawfiles, runfolder
 from shearbox.errors import MissingFileError
 
-VISUAL_DIR = "visual"
-ATOMS_RE = re.compile(r"^atoms\.(\d+)\.dump$")
+#: an atoms frame's name, its step captured
+ATOMS_RE = re.compile("^" + re.escape(rawfiles.VISUAL_ATOMS).replace(re.escape("{step}"), r"(\d+)")
+                      + "$")
 ROTATION_COLUMN = "f_visual_rot"
 
 #: without a distinct peak (shearbox.strength) the key frame is the start of the plateau:
@@ -55,7 +56,7 @@ class Frame:
 
 # --------------------------------------------------------------------------- files
 def visual_dir(test_dir: Path) -> Path:
-    return Path(test_dir) / VISUAL_DIR
+    return Path(test_dir) / rawfiles.VISUAL_DIR
 
 
 def frame_steps(test_dir: Path) -> list[int]:
@@ -71,8 +72,8 @@ def no_frames_message(test_dir: Path) -> str:
     """One line: this test has no frames, and how to get them."""
     test_dir = Path(test_dir)
     test_id = test_dir.name
-    run_dir = test_dir.parent.parent
-    return (f"test {test_id} has no visual frames ({test_dir / VISUAL_DIR}/ is empty or "
+    run_dir = runfolder.run_folder_of(test_dir)
+    return (f"test {test_id} has no visual frames ({visual_dir(test_dir)}/ is empty or "
             f"missing): its case did not ask for them; add visual_tests = [\"{test_id}\"] to "
             f"the [output] table of the case file and shear it again into a new folder, e.g. "
             f"`shearbox run CASE.toml -o NEW_DIR --tests {shlex.quote(test_id)} "
@@ -145,7 +146,7 @@ def step_length_m(test_dir: Path) -> float:
 
 def last_series_step(test_dir: Path) -> int | None:
     """The last step of shear.csv (frames beyond it are left over from an earlier shear)."""
-    path = Path(test_dir) / "shear.csv"
+    path = runfolder.series_path(test_dir, "shear")
     if not path.exists():
         return None
     try:
@@ -167,13 +168,13 @@ def usable_steps(test_dir: Path) -> list[int]:
 def load_frame(test_dir: Path, step: int, contacts: bool = True,
                step_m: float | None = None) -> Frame | None:
     folder = visual_dir(test_dir)
-    found = read_atoms(folder / f"atoms.{step}.dump")
+    found = read_atoms(folder / rawfiles.VISUAL_ATOMS.format(step=step))
     if found is None:
         return None
     step_m = step_length_m(test_dir) if step_m is None else step_m
     frame = Frame(step=step, disp_m=step * step_m, atoms=found[1])
     if contacts:
-        path = folder / f"contacts.{step}.dump"
+        path = folder / rawfiles.VISUAL_CONTACTS.format(step=step)
         frame.contacts = read_contacts(path) if path.exists() else None
     return frame
 

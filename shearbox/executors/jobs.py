@@ -21,14 +21,15 @@ from pathlib import Path
 
 from shearbox import paths
 from shearbox.locks import file_lock
+from shearbox.runfolder import SPECIMENS_DIR, TESTS_DIR
 
 JOBS_FILE = "slurm.json"
 
 
 def stage_key(kind: str, ident: str, stage: str) -> str:
     """'specimens/<id>/pack' or 'tests/<id>/<stage>'."""
-    if kind not in ("specimens", "tests"):
-        raise ValueError(f"kind must be 'specimens' or 'tests', not {kind!r}")
+    if kind not in (SPECIMENS_DIR, TESTS_DIR):
+        raise ValueError(f"kind must be {SPECIMENS_DIR!r} or {TESTS_DIR!r}, not {kind!r}")
     return f"{kind}/{ident}/{stage}"
 
 

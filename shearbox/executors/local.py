@@ -9,7 +9,7 @@ import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from shearbox import study
+from shearbox import runfolder, study
 from shearbox.case import Case
 from shearbox import locks
 from shearbox.executors import stages
@@ -89,13 +89,13 @@ def run_study(case: Case, out_dir: Path, jobs: int | None = None, np_ranks: int 
 
     try:
         outcomes += _run_all(
-            pool, jobs, specimens, lambda s: stages.specimen_folder(out_dir, s.specimen_id),
+            pool, jobs, specimens, lambda s: runfolder.specimen_folder(out_dir, s.specimen_id),
             lambda s, slot: stages.pack(case, s, out_dir, progress, slot, log),
             said("specimen"))
         if STOP.is_set():
             raise KeyboardInterrupt
         outcomes += _run_all(
-            pool, jobs, tests, lambda t: stages.test_folder(out_dir, t.test_id),
+            pool, jobs, tests, lambda t: runfolder.test_folder(out_dir, t.test_id),
             lambda t, slot: stages.run_test(case, t, out_dir, np_ranks, progress, slot, log),
             said("test"))
     except KeyboardInterrupt:

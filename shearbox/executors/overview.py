@@ -17,7 +17,7 @@ from pathlib import Path
 from shearbox import runfolder, study
 from shearbox.executors import jobs as jobfile
 from shearbox import locks
-from shearbox.executors.stages import specimen_folder, test_folder
+from shearbox.runfolder import SPECIMENS_DIR, TESTS_DIR, specimen_folder, test_folder
 
 STATES = ("pending", "queued", "running", "done", "failed")
 
@@ -123,9 +123,9 @@ def stage_rows(out_dir: Path, use_slurm: bool | None = None, full: bool = False)
             known = {}
     now = time.time()
     rows = []
-    items = [("specimen", "specimens", s, specimen_folder(out_dir, s), runfolder.SPECIMEN_STAGES)
+    items = [("specimen", SPECIMENS_DIR, s, specimen_folder(out_dir, s), runfolder.SPECIMEN_STAGES)
              for s in record.specimens]
-    items += [("test", "tests", t.test_id, test_folder(out_dir, t.test_id), runfolder.TEST_STAGES)
+    items += [("test", TESTS_DIR, t.test_id, test_folder(out_dir, t.test_id), runfolder.TEST_STAGES)
               for t in record.tests]
     for kind, plural, ident, folder, stages in items:
         status = runfolder.read_status(folder, stages)

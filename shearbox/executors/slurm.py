@@ -33,7 +33,7 @@ from shearbox import paths, runfolder, study
 from shearbox.case import Case
 from shearbox.errors import ShearboxError
 from shearbox.executors import jobs as jobfile
-from shearbox.executors.stages import specimen_folder, test_folder
+from shearbox.runfolder import SPECIMENS_DIR, TESTS_DIR, specimen_folder, test_folder
 
 SETTINGS_ENV = "SHEARBOX_SLURM_SETTINGS"
 DEFAULT_SETTINGS = Path("~/.config/shearbox/slurm.toml")
@@ -267,7 +267,7 @@ def submit_study(case: Case, out_dir: Path, settings: Settings, np_ranks: int = 
         folder = specimen_folder(out_dir, spec.specimen_id)
         done = study.stage_done(folder, runfolder.read_status(folder, runfolder.SPECIMEN_STAGES), "pack")
         pack_jobs[spec.specimen_id] = stage_job(
-            jobfile.stage_key("specimens", spec.specimen_id, "pack"), folder, "pack", done,
+            jobfile.stage_key(SPECIMENS_DIR, spec.specimen_id, "pack"), folder, "pack", done,
             spec.specimen_id, [str(out_dir), "--specimen", spec.specimen_id],
             pack_np, [])
     for test in tests:
@@ -276,7 +276,7 @@ def submit_study(case: Case, out_dir: Path, settings: Settings, np_ranks: int = 
         previous = pack_jobs.get(test.specimen.specimen_id)
         for stage in runfolder.TEST_STAGES:
             previous = stage_job(
-                jobfile.stage_key("tests", test.test_id, stage), folder, stage,
+                jobfile.stage_key(TESTS_DIR, test.test_id, stage), folder, stage,
                 study.stage_done(folder, status, stage), test.test_id,
                 [str(out_dir), "--test", test.test_id, "--stage", stage],
                 np_ranks, [previous] if previous else [])

@@ -13,15 +13,8 @@ from pathlib import Path
 from shearbox import study
 from shearbox.case import Case, SpecimenSpec, TestSpec
 from shearbox.locks import LockWaitStopped, stage_lock
+from shearbox.runfolder import specimen_folder, test_folder
 from shearbox.runner import STOP
-
-
-def specimen_folder(out_dir: Path, specimen_id: str) -> Path:
-    return Path(out_dir) / "specimens" / specimen_id
-
-
-def test_folder(out_dir: Path, test_id: str) -> Path:
-    return Path(out_dir) / "tests" / test_id
 
 
 def _locked(folder: Path, stage: str, name: str, call, log=None) -> study.Outcome:

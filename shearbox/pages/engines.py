@@ -40,7 +40,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from shearbox import analysis, readers, report, statistics, strength, study  # noqa: E402
+from shearbox import analysis, readers, report, runfolder, statistics, strength, study  # noqa: E402
 # the study page's selection and φ per specimen (one rule: shearbox.statistics.specimen_phis)
 from shearbox.pages.maru2019 import sheared_only, specimen_phis  # noqa: E402
 
@@ -69,7 +69,7 @@ def load(folders: list[Path], seeds: set[int], loads: set[float]):
     """The check's tests of every folder (analysed afresh) and their curves."""
     frames, curves = [], {}
     for folder in folders:
-        if not (folder / "case.json").is_file():
+        if not (folder / runfolder.CASE_FILE).is_file():
             print(f"(skipped {folder}: not built yet)")
             continue
         engine = study.load_run_folder(folder).model.engine.name
@@ -97,7 +97,8 @@ def agitation(results: pd.DataFrame, folders: dict[str, Path], stretch: tuple[fl
     low, high = stretch
     ke, tau_sd = [], []
     for _, test in results.iterrows():
-        series = readers.read_series(folders[test["run"]] / "tests" / test["test_id"] / "shear.csv").frame
+        test_dir = runfolder.test_folder(folders[test["run"]], test["test_id"])
+        series = readers.read_series(runfolder.series_path(test_dir, "shear")).frame
         disp_mm = (series["disp_m"] - series["disp_m"].iloc[0]).abs() * 1e3
         part = series[(disp_mm >= low) & (disp_mm <= high)]
         reached = len(part) > 0 and disp_mm.max() >= high
