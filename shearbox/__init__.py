@@ -3,6 +3,11 @@
 Data flow: case file -> Case (case.py) -> deck folder (deck.py, templates/) ->
 lmp_shearbox (runner.py) -> raw output -> tidy tables (readers.py, analysis.py) ->
 figures and report (plots.py, report.py).
+
+The public interface is what this package exports (``__all__``; docs/api.md): the case
+file and the run folder for notebooks (:func:`load_case`, :func:`open_run`, :class:`Run`),
+the window mean of a correlated series, and the version. Every module is internal and may
+change.
 """
 
 from shearbox.provenance import version as _version
@@ -14,4 +19,20 @@ __version__ = _version()
 # the library function a user applies to any correlated series (numpy and scipy only)
 from shearbox.window import WindowMean, window_mean  # noqa: E402
 
-__all__ = ["WindowMean", "window_mean", "__version__"]
+#: the notebook interface (shearbox.api), imported on first use: it brings in pandas,
+#: pydantic and the whole case and run-folder stack, which `import shearbox` (the window
+#: mean, every command's start) does not need
+_API = ("Run", "load_case", "open_run")
+
+__all__ = ["Run", "WindowMean", "load_case", "open_run", "window_mean", "__version__"]
+
+
+def __getattr__(name: str):
+    if name in _API:
+        from shearbox import api
+        return getattr(api, name)
+    raise AttributeError(f"module 'shearbox' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_API))
