@@ -12,6 +12,16 @@ running counts with what it has, and its row says how far it got) it prints and 
   to the second; and the shipped stop rule replayed look by look (every segment, as a run
   checks it, up to 15 mm): where it would have stopped, its tau_cv there and whether that
   lies within 5 % of the long-run mean;
+* ``stop_rules.csv``: the shipped rule and the two variants the synthetic study left
+  (``RULES``, fixed by that study before these shears were read) replayed look by look
+  to 15 and to 30 mm: per rule and horizon the stops, the false stops (tau_cv more than
+  5 % from the long-run mean) with their Clopper-Pearson interval, the mean length at the
+  stop and the shear time saved against shearing every test to the horizon;
+* ``shear_length.csv``: the variance budget as a function of shear length L: per L the
+  critical-state window [L/2, L] (the shipped window_fraction), phi through the origin per
+  specimen from its 100 and 400 kPa tests, the within-test error of that phi (the two
+  windows' standard errors carried through the fit), the spread across specimens, and
+  from them the specimens and core hours for phi_cv to +-0.5 degree (95 %);
 * ``long_shears.png``: tau against displacement per load, the two windows' means as bars;
 * ``long_shears.md``: the same as markdown, with the count of stops within 5 % and its
   Clopper-Pearson interval, and phi through the origin per specimen from the long-run
@@ -24,6 +34,7 @@ extrapolated.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 from pathlib import Path
 
@@ -40,6 +51,37 @@ LONG_MM = (15.0, 30.0)
 REPLAY_LIMIT_MM = 15.0
 #: how close the stopped tau_cv must come to the long-run mean
 TOLERANCE = 0.05
+#: the horizons at which the replayed rules are judged: the study's hard limit and the
+#: long shears' own
+HORIZONS_MM = (15.0, 30.0)
+#: the shear lengths of the variance budget (the window is the last half of each)
+LENGTHS_MM = (7.5, 10.0, 15.0, 20.0, 30.0)
+#: the precision the budget is for: phi_cv to +-0.5 degree at 95 %
+TARGET_DEG = 0.5
+
+
+@dataclasses.dataclass(frozen=True)
+class Rule:
+    """A stop rule to replay: the [shear] settings it changes from the test's own, and the
+    number of consecutive looks at which it must be met."""
+
+    name: str
+    changes: dict
+    consecutive: int = 1
+
+    def of(self, shipped: strength.StopRule) -> strength.StopRule:
+        return dataclasses.replace(shipped, **self.changes)
+
+
+#: the shipped rule and the two variants the synthetic study (docs/analysis.md, "The stop
+#: rule on synthetic shears") found best at the full-size noise: its reachable tolerances,
+#: and those from 12 mm with two consecutive looks
+RULES = (
+    Rule("shipped", {}),
+    Rule("reachable tolerances", {"tau_trend": 0.3, "tau_se_fraction": 0.04}),
+    Rule("reachable, 12 mm, two consecutive looks",
+         {"tau_trend": 0.3, "tau_se_fraction": 0.04, "min_distance_m": 0.012}, 2),
+)
 
 
 def window_figures(disp_mm: np.ndarray, tau: np.ndarray, span: tuple[float, float]) -> dict:
@@ -54,17 +96,131 @@ def window_figures(disp_mm: np.ndarray, tau: np.ndarray, span: tuple[float, floa
 
 
 def replay(curve: pd.DataFrame, rule: strength.StopRule, segment_mm: float,
-           limit_mm: float) -> tuple[float, float]:
-    """Where the shipped rule, checked after every segment, first stops the curve (NaN
-    where it never does by ``limit_mm``), and its tau_cv there."""
+           limit_mm: float, consecutive: int = 1) -> tuple[float, float]:
+    """Where the rule, checked after every segment as a run checks it, is first met at
+    ``consecutive`` looks in a row (NaN where that never happens by ``limit_mm``), and the
+    tau_cv of the last of those looks."""
     end = min(float(curve["disp_mm"].iloc[-1]), limit_mm)
+    in_a_row = 0
     for stop in np.arange(segment_mm, end + 1e-9, segment_mm):
         part = curve[curve["disp_mm"] <= stop + 1e-9]
-        if strength.check_stop(part, rule).met:
+        in_a_row = in_a_row + 1 if strength.check_stop(part, rule).met else 0
+        if in_a_row == consecutive:
             found = strength.strength(part, rule)
             tau_cv = found.critical.tau_kpa if found.critical else math.nan
             return float(stop), tau_cv
     return math.nan, math.nan
+
+
+def clopper_pearson(hits: int, n: int) -> tuple[float, float]:
+    if n == 0:
+        return math.nan, math.nan
+    ci = stats.binomtest(hits, n).proportion_ci(0.95, method="exact")
+    return float(ci.low), float(ci.high)
+
+
+def replayed_rules(outputs: list, table: pd.DataFrame, segment_mm: float) -> pd.DataFrame:
+    """Every rule of RULES replayed on every test that reached a horizon, judged against
+    the test's 15-30 mm mean; one row per rule and horizon."""
+    long_run = dict(zip(table["test"], table["tau_15_30_kpa"]))
+    stops = {}
+    for output in outputs:
+        curve = analysis.shear_curve(output.shear.frame)
+        shipped = analysis.stop_rule_of(output.meta)
+        for rule in RULES:
+            stops[rule.name, output.meta["test_id"]] = replay(
+                curve, rule.of(shipped), segment_mm, max(HORIZONS_MM), rule.consecutive)
+    reached = dict(zip(table["test"], table["reached_mm"]))
+    rows = []
+    for rule in RULES:
+        for horizon in HORIZONS_MM:
+            tests = [t for t in reached if reached[t] >= horizon - 1e-6
+                     and math.isfinite(long_run[t])]
+            stopped = [(t, *stops[rule.name, t]) for t in tests
+                       if stops[rule.name, t][0] <= horizon + 1e-9]
+            false = [t for t, _, tau_cv in stopped
+                     if not abs(tau_cv / long_run[t] - 1) <= TOLERANCE]
+            low, high = clopper_pearson(len(false), len(stopped))
+            sheared = sum(at for _, at, _ in stopped) + horizon * (len(tests) - len(stopped))
+            rows.append({"rule": rule.name, "horizon_mm": horizon, "tests": len(tests),
+                         "stops": len(stopped), "false_stops": len(false),
+                         "false_rate": len(false) / len(stopped) if stopped else math.nan,
+                         "false_rate_low": low, "false_rate_high": high,
+                         "mean_stop_mm": (float(np.mean([at for _, at, _ in stopped]))
+                                          if stopped else math.nan),
+                         "shear_saved_pct": (100 * (1 - sheared / (horizon * len(tests)))
+                                             if tests else math.nan)})
+    return pd.DataFrame(rows)
+
+
+def shear_length_budget(outputs: list, core_s_per_mm: float) -> pd.DataFrame:
+    """phi through the origin of the window [L/2, L] per specimen (100 and 400 kPa), its
+    within-test standard error (the windows' standard errors through the fit) and the
+    spread across specimens, per shear length L; the specimens n with
+    t(0.975, n - 1) SD / sqrt(n) <= TARGET_DEG at the measured SD, and their core hours
+    (two tests a specimen, L mm each)."""
+    by_specimen: dict[str, dict[float, readers.TestOutput]] = {}
+    for o in outputs:
+        by_specimen.setdefault(o.meta["specimen_id"], {})[float(o.meta["sigma_pa"]) / 1e3] = o
+    rows = []
+    for length in LENGTHS_MM:
+        phis, errors = [], []
+        for tests in by_specimen.values():
+            if not {100.0, 400.0} <= set(tests):
+                continue
+            sigma, mean, se = [], [], []
+            for load in (100.0, 400.0):
+                curve = analysis.shear_curve(tests[load].shear.frame)
+                d, tau = curve["disp_mm"].to_numpy(float), curve["tau_kpa"].to_numpy(float)
+                if d[-1] < length - 1e-6:
+                    break
+                found = window.window_mean(tau[(d >= length / 2) & (d <= length)])
+                sigma.append(load)
+                mean.append(found.mean)
+                se.append(found.standard_error)
+            if len(sigma) < 2:
+                continue
+            sigma, mean, se = np.array(sigma), np.array(mean), np.array(se)
+            slope = float(sigma @ mean) / float(sigma @ sigma)
+            slope_se = math.sqrt(float((sigma ** 2) @ (se ** 2))) / float(sigma @ sigma)
+            phis.append(math.degrees(math.atan(slope)))
+            errors.append(math.degrees(slope_se / (1 + slope ** 2)))
+        n = len(phis)
+        sd = float(np.std(phis, ddof=1)) if n >= 2 else math.nan
+        needed = specimens_for(sd) if math.isfinite(sd) else None
+        rows.append({"shear_mm": length, "window_mm": f"{length / 2:g}-{length:g}",
+                     "specimens": n, "phi_mean_deg": float(np.mean(phis)) if n else math.nan,
+                     "phi_sd_deg": sd,
+                     "within_test_sd_deg": (math.sqrt(float(np.mean(np.square(errors))))
+                                            if n else math.nan),
+                     "specimens_for_target": needed,
+                     "core_h_for_target": (needed * 2 * length * core_s_per_mm / 3600
+                                           if needed else math.nan)})
+    return pd.DataFrame(rows)
+
+
+def specimens_for(sd: float) -> int:
+    """The least n >= 2 with t(0.975, n - 1) sd / sqrt(n) <= TARGET_DEG."""
+    n = 2
+    while stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n) > TARGET_DEG and n < 10_000:
+        n += 1
+    return n
+
+
+def core_s_per_mm(outputs: list) -> float:
+    """The measured core-seconds per mm of shear over the tests (one rank each; wall time
+    on this shared machine, so an upper bound)."""
+    seconds = millimetres = 0.0
+    for o in outputs:
+        if o.status is None:
+            continue
+        steps = o.status.steps.get("shear", 0)
+        wall = o.status.wall_s.get("shear", 0.0)
+        ranks = o.status.np_ranks.get("shear", 1) or 1
+        if steps and wall:
+            seconds += wall * ranks
+            millimetres += steps * float(o.meta["dt_s"]) * float(o.meta["velocity_m_s"]) * 1e3
+    return seconds / millimetres if millimetres else math.nan
 
 
 def figure(outputs: list, path: Path) -> None:
@@ -129,16 +285,23 @@ def one_test(output: readers.TestOutput, segment_mm: float) -> dict:
 
 
 def specimen_phis(table: pd.DataFrame) -> pd.DataFrame:
+    """phi through the origin of the 15-30 mm means per specimen: from 100 and 400 kPa (as
+    for every specimen), and from all its loads where it has more."""
     rows = []
     for specimen, tests in table.groupby("specimen"):
         done = tests[np.isfinite(tests["tau_15_30_kpa"])]
-        if set(done["sigma_kpa"]) >= {100.0, 400.0}:
-            fit = statistics.fit_through_origin(done["sigma_kpa"], done["tau_15_30_kpa"])
-            rows.append({"specimen": specimen, "loads": len(done), "phi_15_30_deg": fit.phi_deg})
-    return pd.DataFrame(rows, columns=["specimen", "loads", "phi_15_30_deg"])
+        ends = done[done["sigma_kpa"].isin([100.0, 400.0])]
+        if set(ends["sigma_kpa"]) >= {100.0, 400.0}:
+            fit = statistics.fit_through_origin(ends["sigma_kpa"], ends["tau_15_30_kpa"])
+            every = statistics.fit_through_origin(done["sigma_kpa"], done["tau_15_30_kpa"])
+            rows.append({"specimen": specimen, "phi_15_30_deg": fit.phi_deg, "loads": len(done),
+                         "phi_15_30_all_loads_deg": every.phi_deg if len(done) > 2 else math.nan})
+    return pd.DataFrame(rows, columns=["specimen", "phi_15_30_deg", "loads",
+                                       "phi_15_30_all_loads_deg"])
 
 
-def markdown(table: pd.DataFrame, phis: pd.DataFrame, command: str) -> str:
+def markdown(table: pd.DataFrame, phis: pd.DataFrame, rules: pd.DataFrame,
+             lengths: pd.DataFrame, rate: float, command: str) -> str:
     from shearbox.report import markdown_table
 
     def f(x, spec=".1f"):
@@ -189,9 +352,43 @@ def markdown(table: pd.DataFrame, phis: pd.DataFrame, command: str) -> str:
                      f"{int((over.abs() > 100 * TOLERANCE).sum())} by more than "
                      f"{100 * TOLERANCE:g} %.")
     if len(phis):
-        lines += ["", "φ through the origin of the 15–30 mm means, per specimen with 100 and "
-                  "400 kPa:", "", markdown_table(phis.assign(
-                      phi_15_30_deg=phis["phi_15_30_deg"].map(lambda x: f(x, ".2f"))))]
+        lines += ["", "φ through the origin of the 15–30 mm means, per specimen: from its 100 and "
+                  "400 kPa tests, and from all its loads where it has more:", "",
+                  markdown_table(pd.DataFrame({
+                      "specimen": phis["specimen"],
+                      "φ, 100 and 400 kPa (°)": phis["phi_15_30_deg"].map(lambda x: f(x, ".2f")),
+                      "loads": phis["loads"],
+                      "φ, all loads (°)": phis["phi_15_30_all_loads_deg"].map(lambda x: f(x, ".2f"))}))]
+        if len(phis) >= 2:
+            spread = statistics.mean_interval(phis["phi_15_30_deg"])
+            lines.append(f"\nOver the {spread.n} specimens: φ = {spread.mean:.2f}° (95 % t "
+                         f"interval {spread.low:.2f}–{spread.high:.2f}°, SD {spread.sd:.2f}°).")
+    lines += ["", "The rules replayed look by look (every segment), judged against each test's "
+              "15–30 mm mean; a false stop is a τ_cv more than "
+              f"{100 * TOLERANCE:g} % from it; *shear saved* against shearing every test to "
+              "the horizon:", "", markdown_table(pd.DataFrame({
+                  "rule": rules["rule"], "horizon (mm)": rules["horizon_mm"].map(lambda x: f(x, "g")),
+                  "stops": [f"{s} of {t}" for s, t in zip(rules["stops"], rules["tests"])],
+                  "false stops [95 % CP]": [
+                      f"{k} of {s}" + (f" ({100 * r:.0f} % [{100 * a:.0f}, {100 * b:.0f} %])" if s else "")
+                      for k, s, r, a, b in zip(rules["false_stops"], rules["stops"], rules["false_rate"],
+                                               rules["false_rate_low"], rules["false_rate_high"])],
+                  "mean stop (mm)": rules["mean_stop_mm"].map(f),
+                  "shear saved (%)": rules["shear_saved_pct"].map(lambda x: f(x, ".0f"))}))]
+    lines += ["", "φ of the window [L/2, L] per specimen (100 and 400 kPa through the origin) "
+              "against the shear length L: its mean and SD across specimens, the within-test "
+              "SD (the windows' standard errors through the fit), and the specimens and core "
+              f"hours (two tests a specimen, L mm each, at {f(rate, '.0f')} core-s per mm "
+              f"measured here) for φ_cv to ±{TARGET_DEG:g}° (95 %) at that SD:", "",
+              markdown_table(pd.DataFrame({
+                  "L (mm)": lengths["shear_mm"].map(lambda x: f(x, "g")),
+                  "window (mm)": lengths["window_mm"], "specimens": lengths["specimens"],
+                  "φ mean (°)": lengths["phi_mean_deg"].map(lambda x: f(x, ".2f")),
+                  "SD across specimens (°)": lengths["phi_sd_deg"].map(lambda x: f(x, ".2f")),
+                  "within-test SD (°)": lengths["within_test_sd_deg"].map(lambda x: f(x, ".2f")),
+                  "specimens for ±0.5°": lengths["specimens_for_target"].map(
+                      lambda x: "–" if pd.isna(x) else str(int(x))),
+                  "core hours": lengths["core_h_for_target"].map(f)}))]
     return "\n".join(lines) + "\n"
 
 
@@ -206,13 +403,18 @@ def main() -> int:
     rows = [one_test(o, args.segment_mm) for o in outputs]
     table = pd.DataFrame(rows).sort_values(["specimen", "sigma_kpa"]).reset_index(drop=True)
     phis = specimen_phis(table)
+    rules = replayed_rules(outputs, table, args.segment_mm)
+    rate = core_s_per_mm(outputs)
+    lengths = shear_length_budget(outputs, rate)
     command = f"python bench/calibration_long.py {args.run_dir}" + (
         f" -o {args.output}" if args.output else "")
-    text = markdown(table, phis, command)
+    text = markdown(table, phis, rules, lengths, rate, command)
     print(text)
     if args.output:
         args.output.mkdir(parents=True, exist_ok=True)
         table.to_csv(args.output / "long_shears.csv", index=False, float_format="%.6g")
+        rules.to_csv(args.output / "stop_rules.csv", index=False, float_format="%.6g")
+        lengths.to_csv(args.output / "shear_length.csv", index=False, float_format="%.6g")
         (args.output / "long_shears.md").write_text(text)
         figure(outputs, args.output / "long_shears.png")
     return 0
