@@ -42,8 +42,6 @@ import numpy as np
 import pandas as pd
 
 from shearbox import cost, laws, particles, rawfiles, readers, runfolder, stability
-# diagnostics.json's reader of the dump, under the name it has always had here
-from shearbox.readers import read_dump_local  # noqa: F401
 
 
 #: the columns shearbox analyze carries into results.csv
@@ -280,7 +278,8 @@ def result_columns(folder: str | Path) -> dict:
     than the shear output, else computed now (and written)."""
     folder = Path(folder)
     path = folder / runfolder.DIAGNOSTICS_FILE
-    sources = [folder / n for n in ("compact.csv", "shear.csv", rawfiles.DIAG_FILE, runfolder.STATUS_FILE)
+    sources = [folder / n for n in (*rawfiles.SERIES_FILES.values(), rawfiles.DIAG_FILE,
+                                    runfolder.STATUS_FILE)
                if (folder / n).exists()]
     try:
         fresh = path.exists() and all(path.stat().st_mtime >= s.stat().st_mtime for s in sources)

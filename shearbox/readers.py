@@ -279,7 +279,7 @@ def find_test_folders(run_dir: str | Path) -> list[Path]:
                              "`shearbox run` or `build` wrote")
     if not run_dir.is_dir():
         raise MissingFileError(f"{run_dir}: run folder not found")
-    tests_dir = run_dir / "tests"
+    tests_dir = runfolder.tests_dir(run_dir)
     if not tests_dir.is_dir():
         raise MissingFileError(f"{tests_dir}: no tests/ folder (is {run_dir} a run folder?)")
     folders = sorted(path for path in tests_dir.iterdir() if path.is_dir())
@@ -294,9 +294,9 @@ def read_test_output(folder: str | Path) -> TestOutput:
     meta = runfolder.read_test(folder).as_dict()
     status = runfolder.read_status(folder)
     status = status if status.known else None
-    shear_path = folder / "shear.csv"
+    shear_path = runfolder.series_path(folder, "shear")
     shear = read_series(shear_path) if shear_path.exists() else None
-    compact_path = folder / "compact.csv"
+    compact_path = runfolder.series_path(folder, "compact")
     compact = read_series(compact_path, required=()) if compact_path.exists() else None
     return TestOutput(folder=folder, meta=meta, status=status, shear=shear, compact=compact)
 
@@ -316,7 +316,7 @@ def read_run_folder(run_dir: str | Path, strict: bool = False) -> tuple[list[Tes
             warnings.warn(message, stacklevel=2)
             skipped.append(message)
     if not outputs:
-        raise RunFolderError(f"{Path(run_dir) / 'tests'}: no usable test folder "
+        raise RunFolderError(f"{runfolder.tests_dir(run_dir)}: no usable test folder "
                              f"({'; '.join(skipped)})")
     return outputs, skipped
 
@@ -374,11 +374,9 @@ def read_dump_local(path: Path) -> list[tuple[int, pd.DataFrame]]:
     return frames
 
 
-
-
 def _radii(folder: Path) -> dict[int, float] | None:
     """Each atom's radius by id, from the compacted state (else the assembled box)."""
-    for name in ("compacted.data", "assembled.data"):
+    for name in (rawfiles.COMPACTED_DATA, rawfiles.ASSEMBLED_DATA):
         path = folder / name
         if path.exists():
             atoms = read_data_file(path).atoms
@@ -406,12 +404,12 @@ def read_stability_files(folder: str | Path, status: runfolder.Status) -> Stabil
     diag = folder / rawfiles.DIAG_FILE
     frames = read_dump_local(diag) if diag.exists() else []
     radii = _radii(folder) if frames else None
-    shear_csv = folder / "shear.csv"
+    shear_csv = runfolder.series_path(folder, "shear")
     shear = pd.read_csv(shear_csv) if shear_csv.exists() else None
     compact = None
     if status.state("compact") == runfolder.StageState.done:
         try:
-            compact = pd.read_csv(folder / "compact.csv")
+            compact = pd.read_csv(runfolder.series_path(folder, "compact"))
         except (FileNotFoundError, pd.errors.EmptyDataError):
             compact = None
     return StabilityFiles(frames, radii, shear, compact)

@@ -27,7 +27,8 @@ from shearbox.runfolder import ErrorKind, ShearStop, Status
 from shearbox.runner import RunError, RunInterrupted, engine_arguments, run_deck
 
 #: what a shear leaves in its folder while it runs (removed when it starts afresh)
-_SHEAR_FILES = ("shear.raw", "shear.csv", "sheared.data.part", "diag.local",
+_SHEAR_FILES = (rawfiles.RAW_FILES["shear"], rawfiles.SERIES_FILES["shear"],
+                rawfiles.part(rawfiles.SHEARED_DATA), rawfiles.DIAG_FILE,
                 runfolder.STOP_CHECK_FILE, runfolder.SEGMENTS_FILE,
                 rawfiles.CONTACT_DUMPS["shear"], *rawfiles.SEGMENT_FILES.values(),
                 rawfiles.SEGMENT_RESTART)
@@ -36,7 +37,7 @@ _SHEAR_FILES = ("shear.raw", "shear.csv", "sheared.data.part", "diag.local",
 def _restart_files(folder: Path) -> list[tuple[int, Path]]:
     """The segment restarts (shear.restart.STEP) of a test folder, by step."""
     found = []
-    for path in Path(folder).glob("shear.restart.*"):
+    for path in Path(folder).glob(rawfiles.shear_restart("*")):
         suffix = path.name.rsplit(".", 1)[-1]
         if suffix.isdigit():
             found.append((int(suffix), path))
@@ -83,7 +84,7 @@ def _append_segment_outputs(folder: Path) -> dict[str, int]:
     for target_name, segment_name in rawfiles.SEGMENT_FILES.items():
         target, segment = folder / target_name, folder / segment_name
         if segment.exists():
-            if target_name == "shear.raw":
+            if target_name == rawfiles.RAW_FILES["shear"]:
                 text = _rows_after(segment, _last_raw_step(target))
                 if not target.exists():   # the title line, once
                     title = next((line for line in segment.read_text(errors="replace").splitlines()
@@ -133,23 +134,24 @@ def _intact_ledger(folder: Path, ledger: runfolder.SegmentLedger) -> tuple[runfo
 
 def _segment_variables(ledger: runfolder.SegmentLedger, end: int) -> dict:
     last = ledger.segments[-1] if ledger.segments else None
-    return {"restart_in": last.restart if last else "compacted.restart",
+    return {"restart_in": last.restart if last else rawfiles.COMPACTED_RESTART,
             "first": 0 if last else 1, "segment_end": end, "restart_out": rawfiles.SEGMENT_RESTART}
 
 
 def _write_shear_series(folder: Path, record: runfolder.TestRecord) -> list:
     """shear.csv from shear.raw and the rows of a segment that stopped before its end (a
     failed or interrupted one: they show what went wrong, and a resume reruns them)."""
-    raw, partial = folder / "shear.raw", folder / rawfiles.SEGMENT_FILES["shear.raw"]
+    raw = folder / rawfiles.RAW_FILES["shear"]
+    partial = folder / rawfiles.SEGMENT_FILES[raw.name]
     source = raw
     if partial.exists():
-        source = folder / "shear.raw.with_partial"
+        source = raw.with_name(raw.name + ".with_partial")
         text = raw.read_text(errors="replace") if raw.exists() else ""
         source.write_text(text + _rows_after(partial, _last_raw_step(raw)))
     try:
         rows, _ = runfolder.raw_to_series(source, record,
                                           runfolder.sliding_source(folder, record, "shear"))
-        runfolder.write_series(rows, folder / "shear.csv")
+        runfolder.write_series(rows, runfolder.series_path(folder, "shear"))
     finally:
         if source != raw:
             source.unlink(missing_ok=True)
@@ -194,7 +196,7 @@ def _record_segment(folder: Path, ledger: runfolder.SegmentLedger, status: Statu
     """A finished segment: its restart, then its outputs appended, then the ledger (a kill
     in between leaves the ledger at the segment before, whose sizes cut back), then the
     status with its time and step."""
-    restart = folder / f"shear.restart.{end}"
+    restart = folder / rawfiles.shear_restart(end)
     (folder / rawfiles.SEGMENT_RESTART).replace(restart)
     sizes = _append_segment_outputs(folder)
     ledger.segments.append(runfolder.Segment(
@@ -264,7 +266,7 @@ def shear(case: Case, test: TestSpec, folder: Path, status: Status, np_ranks: in
         end = ends[0]
         started = time.monotonic()
         try:
-            result = run_deck(folder, "in.shear", "log.shear", np=np_ranks,
+            result = run_deck(folder, rawfiles.DECKS["shear"], rawfiles.LOGS["shear"], np=np_ranks,
                               total_steps=plan.max_steps, label=f"shear {test.test_id}",
                               position=position, progress=progress,
                               variables=_segment_variables(ledger, end), **engine_arguments(case))
@@ -317,8 +319,8 @@ def _finished(folder: Path, record: runfolder.TestRecord, status: Status,
                 + str(found.reason))
         status.warnings.append(text)
         notes.append(text)
-    if (folder / "sheared.data.part").exists():
-        (folder / "sheared.data.part").replace(folder / "sheared.data")
+    if (folder / rawfiles.part(rawfiles.SHEARED_DATA)).exists():
+        (folder / rawfiles.part(rawfiles.SHEARED_DATA)).replace(folder / rawfiles.SHEARED_DATA)
     for _, path in _restart_files(folder):
         path.unlink()
     status.mark_done("shear")

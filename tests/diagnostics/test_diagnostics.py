@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shearbox import deck, diagnostics, laws, runfolder, stability
+from shearbox import deck, diagnostics, laws, readers, runfolder, stability
 
 
 def diag_lines(law, max_steps, **kw):
@@ -91,7 +91,7 @@ ITEM: ENTRIES index c_diag_ids[1] c_diag_ids[2] c_diag_pair[1] c_diag_pair[2]
 def test_read_dump_local_drops_a_cut_frame(tmp_path):
     path = tmp_path / "diag.local"
     path.write_text(DUMP)
-    frames = diagnostics.read_dump_local(path)
+    frames = readers.read_dump_local(path)
     assert [s for s, _ in frames] == [10, 11]
     assert list(frames[0][1].columns) == ["index", "c_diag_ids[1]", "c_diag_ids[2]",
                                           "c_diag_pair[1]", "c_diag_pair[2]"]
