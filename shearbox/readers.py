@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import geometry, paths, rawfiles, runfolder
+from shearbox import dumps, geometry, paths, rawfiles, runfolder
 from shearbox.errors import MissingFileError, TextFileError
 from shearbox.runfolder import RunFolderError
 
@@ -346,34 +346,6 @@ def loop_times(log_text: str) -> list[Loop]:
 
 
 # --------------------------------------------------------------------------- stability files
-def read_dump_local(path: Path) -> list[tuple[int, pd.DataFrame]]:
-    """A LAMMPS ``dump local`` text file -> [(step, table)], columns named from the
-    ENTRIES header. A frame cut short by a killed run is dropped."""
-    frames = []
-    lines = Path(path).read_text(errors="replace").splitlines()
-    i, n = 0, len(lines)
-    while i < n:
-        if not lines[i].startswith("ITEM: TIMESTEP"):
-            i += 1
-            continue
-        try:
-            step = int(lines[i + 1])
-            count = int(lines[i + 3])
-            j = i + 4
-            while not lines[j].startswith("ITEM: ENTRIES"):
-                j += 1
-            columns = lines[j].split()[2:]
-            body = lines[j + 1:j + 1 + count]
-        except (IndexError, ValueError):
-            break
-        if len(body) < count:
-            break
-        data = np.array([row.split() for row in body], dtype=float).reshape(count, len(columns))
-        frames.append((step, pd.DataFrame(data, columns=columns)))
-        i = j + 1 + count
-    return frames
-
-
 def _radii(folder: Path) -> dict[int, float] | None:
     """Each atom's radius by id, from the compacted state (else the assembled box)."""
     for name in (rawfiles.COMPACTED_DATA, rawfiles.ASSEMBLED_DATA):
@@ -402,7 +374,7 @@ def read_stability_files(folder: str | Path, status: runfolder.Status) -> Stabil
     ``status`` is the test's (a compaction that is not done has no end state to judge)."""
     folder = Path(folder)
     diag = folder / rawfiles.DIAG_FILE
-    frames = read_dump_local(diag) if diag.exists() else []
+    frames = dumps.read_frames(diag) if diag.exists() else []
     radii = _radii(folder) if frames else None
     shear_csv = runfolder.series_path(folder, "shear")
     shear = pd.read_csv(shear_csv) if shear_csv.exists() else None

@@ -19,7 +19,6 @@ at V from there, so a frame's shear displacement is step x V x dt.
 
 from __future__ import annotations
 
-import io
 import math
 import re
 import shlex
@@ -29,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import rawfiles, runfolder
+from shearbox import dumps, rawfiles, runfolder
 from shearbox.errors import MissingFileError
 
 #: an atoms frame's name, its step captured
@@ -80,35 +79,8 @@ def no_frames_message(test_dir: Path) -> str:
             f"--specimens-from {shlex.quote(str(run_dir))}`")
 
 
-def read_dump(path: Path) -> tuple[int, pd.DataFrame] | None:
-    """One LAMMPS text dump (custom or local, one frame) -> (step, table with the
-    header's column names); None when the file is cut short (a killed run)."""
-    text = Path(path).read_text(errors="replace")
-    lines = text.split("\n", 9)
-    if len(lines) < 9 or not lines[0].startswith("ITEM: TIMESTEP"):
-        return None
-    try:
-        step = int(lines[1])
-        count = int(lines[3])
-    except ValueError:
-        return None
-    header = lines[8].split()
-    if len(header) < 3 or header[0] != "ITEM:":
-        return None
-    columns = header[2:]
-    body = lines[9] if len(lines) > 9 else ""
-    if count == 0:
-        return step, pd.DataFrame({c: pd.Series(dtype=float) for c in columns})
-    table = pd.read_csv(io.StringIO(body), sep=" ", header=None, usecols=range(len(columns)),
-                        names=columns, skipinitialspace=True, engine="c")
-    table = table.dropna()
-    if len(table) < count:
-        return None
-    return step, table
-
-
 def read_atoms(path: Path) -> tuple[int, pd.DataFrame] | None:
-    found = read_dump(path)
+    found = dumps.read_frame(path)
     if found is None:
         return None
     step, raw = found
@@ -124,7 +96,7 @@ def read_atoms(path: Path) -> tuple[int, pd.DataFrame] | None:
 
 
 def read_contacts(path: Path) -> pd.DataFrame | None:
-    found = read_dump(path)
+    found = dumps.read_frame(path)
     if found is None:
         return None
     _, raw = found

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shearbox import deck, diagnostics, laws, readers, runfolder, stability
+from shearbox import deck, diagnostics, dumps, laws, runfolder, stability
 
 
 def diag_lines(law, max_steps, **kw):
@@ -88,14 +88,35 @@ ITEM: ENTRIES index c_diag_ids[1] c_diag_ids[2] c_diag_pair[1] c_diag_pair[2]
 """
 
 
-def test_read_dump_local_drops_a_cut_frame(tmp_path):
+def test_a_dump_frame_cut_short_is_dropped(tmp_path):
     path = tmp_path / "diag.local"
     path.write_text(DUMP)
-    frames = readers.read_dump_local(path)
+    frames = dumps.read_frames(path)
     assert [s for s, _ in frames] == [10, 11]
     assert list(frames[0][1].columns) == ["index", "c_diag_ids[1]", "c_diag_ids[2]",
                                           "c_diag_pair[1]", "c_diag_pair[2]"]
     assert frames[0][1]["c_diag_pair[2]"].tolist() == [0.5, -0.25]
+
+
+def test_a_dump_row_of_the_wrong_length_ends_the_reading(tmp_path):
+    """A row with a field missing (a write cut mid-line, then more frames appended by a
+    resumed run) is not read as numbers shifted into the wrong columns."""
+    lines = DUMP.splitlines()
+    at = next(k for k, line in enumerate(lines) if line.startswith("1 1 2 0.0019 0.5"))
+    lines[at] = "1 1 2 0.0019"
+    path = tmp_path / "diag.local"
+    path.write_text("\n".join(lines) + "\n")
+    assert [s for s, _ in dumps.read_frames(path)] == []
+
+
+def test_a_custom_dump_is_read_by_its_atoms_header(tmp_path):
+    path = tmp_path / "frame.dump"
+    path.write_text("ITEM: TIMESTEP\n7\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n"
+                    "0 1\n0 1\n-1 1\nITEM: ATOMS id x y\n1 0.1 0.2\n2 0.3 0.4\n")
+    ((step, frame),) = dumps.read_frames(path)
+    assert step == 7 and frame["y"].tolist() == [0.2, 0.4]
+    one_step, one = dumps.read_frame(path)
+    assert one_step == 7 and one["x"].tolist() == [0.1, 0.3]
 
 
 def _frame(rows, law="distance"):
