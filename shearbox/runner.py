@@ -37,6 +37,8 @@ _HALT_PRINTED = re.compile(r"^shearbox: criterion (\S+) met on step (\d+)", re.M
 #: what the log of a finished run holds when no engine is named: the default engine's
 #: (each engine has its own, Engine.end_marker)
 END_MARKER = engines.default().end_marker
+#: how messages name the engine that ran (Engine.title)
+ENGINE_TITLE = engines.default().title
 #: the variables that name each engine's binary, for a binary the runner was given
 #: without its engine ("$SHEARBOX_LMP, $SHEARBOX_LIGGGHTS")
 _ENGINE_VARIABLES = ", ".join(f"${engines.get(name).env_var}" for name in engines.names())
@@ -80,16 +82,17 @@ def log_tail(path: Path, lines: int = LOG_TAIL_LINES) -> str:
     return "\n".join(text[-lines:])
 
 
-def diagnose(log_text: str, returncode: int | None, end_marker: str = END_MARKER) -> str | None:
+def diagnose(log_text: str, returncode: int | None, end_marker: str = END_MARKER,
+             engine_title: str = ENGINE_TITLE) -> str | None:
     """Why a run failed, in plain words; None if the log shows a clean finish."""
-    found = failure(log_text, returncode, end_marker)
+    found = failure(log_text, returncode, end_marker, engine_title)
     return None if found is None else found[1]
 
 
-def failure(log_text: str, returncode: int | None,
-            end_marker: str = END_MARKER) -> tuple[str, str] | None:
-    """(kind, diagnosis) of a failed run (kinds: shearbox.runfolder.ErrorKind's values);
-    None if the log shows a clean finish."""
+def failure(log_text: str, returncode: int | None, end_marker: str = END_MARKER,
+            engine_title: str = ENGINE_TITLE) -> tuple[str, str] | None:
+    """(kind, diagnosis) of a failed run (kinds: shearbox.runfolder.ErrorKind's values),
+    the engine called by ``engine_title``; None if the log shows a clean finish."""
     for line in log_text.splitlines():
         if "ERROR" in line and "Lost atoms" in line:
             numbers = re.findall(r"original (\d+) current (\d+)", line)
@@ -101,16 +104,17 @@ def failure(log_text: str, returncode: int | None,
                                   "(escaped the shear box, or the run blew up): " + line.strip())
     for line in log_text.splitlines():
         if line.startswith("ERROR") or " ERROR:" in line or line.startswith("ERROR on proc"):
-            return "engine_error", "LAMMPS error: " + line.strip()
+            return "engine_error", f"{engine_title} error: " + line.strip()
     for line in log_text.splitlines():
         if _THERMO.match(line) and _NONFINITE.search(line):
             return "blow_up", ("blow-up: NaN/inf in the thermo output (the time step is too "
                                "large for the contacts, or a contact law diverged): " + line.strip())
     if returncode not in (0, None):
-        return "engine_exit", (f"LAMMPS exited with code {returncode} and no ERROR line "
+        return "engine_exit", (f"{engine_title} exited with code {returncode} and no ERROR line "
                                "(killed, out of memory, or an MPI failure)")
     if end_marker not in log_text:
-        return "engine_incomplete", f"LAMMPS stopped before the end of its input (no {end_marker!r} in the log)"
+        return "engine_incomplete", (f"{engine_title} stopped before the end of its input (no "
+                                     f"{end_marker!r} in the log)")
     return None
 
 
@@ -150,17 +154,19 @@ def engine_arguments(case: Case) -> dict:
     missing or wrong one is said in the engine's own words (Engine.checked_executable),
     and the line its finished log holds."""
     engine = case.engine
-    return {"engine": engine.checked_executable(), "end_marker": engine.end_marker}
+    return {"engine": engine.checked_executable(), "end_marker": engine.end_marker,
+            "engine_title": engine.title}
 
 
 def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | None = None,
              label: str = "", position: int = 0, progress: bool | None = None,
              engine: Path | None = None, variables: dict | None = None,
-             end_marker: str = END_MARKER) -> RunResult:
+             end_marker: str = END_MARKER, engine_title: str = ENGINE_TITLE) -> RunResult:
     """Run ``folder/deck`` with the engine (cwd = folder), writing ``folder/log``;
     ``variables`` are given to LAMMPS as ``-var NAME VALUE...`` (a list: several values);
-    ``engine``/``end_marker``: the binary of the case's engine and the line its finished
-    log holds (:func:`engine_arguments`; without them, the default engine's).
+    ``engine``/``end_marker``/``engine_title``: the binary of the case's engine, the line
+    its finished log holds and its name in messages (:func:`engine_arguments`; without
+    them, the default engine's).
 
     Raises RunError with a diagnosis and the log tail on failure; MissingFileError (a
     FileNotFoundError) when no engine is found."""
@@ -233,7 +239,7 @@ def run_deck(folder: Path, deck: str, log: str, np: int = 1, total_steps: int | 
     wall = time.monotonic() - start
     log_path = folder / log
     text = log_path.read_text(errors="replace") if log_path.exists() else ""
-    found = failure(text, returncode, end_marker)
+    found = failure(text, returncode, end_marker, engine_title)
     if found is not None:
         raise RunError(found[1], log_tail(log_path), log_path, kind=found[0])
     halted = _HALT.search(text) or _HALT_PRINTED.search(text)

@@ -8,7 +8,7 @@ import warnings
 
 import pytest
 
-from shearbox import deck, laws
+from shearbox import deck, engines, laws
 from shearbox.engines import liggghts
 from shearbox.case import CaseError, TimeStepWarning, parse_case
 
@@ -100,6 +100,12 @@ def test_runner_reads_liggghts_markers():
     assert runner.diagnose(done, 0, liggghts.END_MARKER) is None
     assert "stopped before the end" in runner.diagnose("run 1000\n", 0, liggghts.END_MARKER)
     assert runner.diagnose(done, 0) is not None          # LAMMPS's marker is another
+    # a failed LIGGGHTS run is said to be LIGGGHTS's, as engine_arguments passes its title
+    title = engines.get(liggghts.NAME).title
+    assert runner.diagnose("ERROR: Illegal fix command\n", 1, liggghts.END_MARKER, title) \
+        == "LIGGGHTS error: ERROR: Illegal fix command"
+    assert runner.diagnose("run 1000\n", 0, liggghts.END_MARKER, title).startswith(
+        "LIGGGHTS stopped before the end")
     halted = "print 'shearbox: criterion settled met on step $(step)'\n" \
              "shearbox: criterion settled met on step 673000\n"
     assert runner._HALT_PRINTED.search(halted).group(2) == "673000"
