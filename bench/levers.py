@@ -75,7 +75,9 @@ def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
             continue
         curve = analysis.shear_curve(o.shear.frame)
         d, tau = curve["disp_mm"].to_numpy(float), curve["tau_kpa"].to_numpy(float)
-        if d[-1] < WINDOW_MM[1] - 1e-6:
+        # reached the window's end within the analysis' completion tolerance (1 %): the
+        # last record of a step that does not divide the length falls just short of it
+        if d[-1] < WINDOW_MM[1] * (1 - analysis.Settings().completion_tolerance):
             continue
         inside = (d >= WINDOW_MM[0]) & (d <= WINDOW_MM[1])
         found = window.window_mean(tau[inside])
