@@ -43,6 +43,8 @@ import pandas as pd
 from scipy import stats
 
 from shearbox import analysis, readers, statistics, strength, window
+from shearbox.pages import performance
+from shearbox.pages.stop_rule_simulation import clopper_pearson
 
 #: the windows, fixed before the runs: the plateau of a 15 mm shear, and the long run
 FIRST_MM = (7.5, 15.0)
@@ -110,13 +112,6 @@ def replay(curve: pd.DataFrame, rule: strength.StopRule, segment_mm: float,
             tau_cv = found.critical.tau_kpa if found.critical else math.nan
             return float(stop), tau_cv
     return math.nan, math.nan
-
-
-def clopper_pearson(hits: int, n: int) -> tuple[float, float]:
-    if n == 0:
-        return math.nan, math.nan
-    ci = stats.binomtest(hits, n).proportion_ci(0.95, method="exact")
-    return float(ci.low), float(ci.high)
 
 
 def replayed_rules(outputs: list, table: pd.DataFrame, segment_mm: float) -> pd.DataFrame:
@@ -187,7 +182,7 @@ def shear_length_budget(outputs: list, core_s_per_mm: float) -> pd.DataFrame:
             errors.append(math.degrees(slope_se / (1 + slope ** 2)))
         n = len(phis)
         sd = float(np.std(phis, ddof=1)) if n >= 2 else math.nan
-        needed = specimens_for(sd) if math.isfinite(sd) else None
+        needed = statistics.specimens_for(sd, TARGET_DEG) if math.isfinite(sd) else None
         rows.append({"shear_mm": length, "window_mm": f"{length / 2:g}-{length:g}",
                      "specimens": n, "phi_mean_deg": float(np.mean(phis)) if n else math.nan,
                      "phi_sd_deg": sd,
@@ -197,30 +192,6 @@ def shear_length_budget(outputs: list, core_s_per_mm: float) -> pd.DataFrame:
                      "core_h_for_target": (needed * 2 * length * core_s_per_mm / 3600
                                            if needed else math.nan)})
     return pd.DataFrame(rows)
-
-
-def specimens_for(sd: float) -> int:
-    """The least n >= 2 with t(0.975, n - 1) sd / sqrt(n) <= TARGET_DEG."""
-    n = 2
-    while stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n) > TARGET_DEG and n < 10_000:
-        n += 1
-    return n
-
-
-def core_s_per_mm(outputs: list) -> float:
-    """The measured core-seconds per mm of shear over the tests (one rank each; wall time
-    on this shared machine, so an upper bound)."""
-    seconds = millimetres = 0.0
-    for o in outputs:
-        if o.status is None:
-            continue
-        steps = o.status.steps.get("shear", 0)
-        wall = o.status.wall_s.get("shear", 0.0)
-        ranks = o.status.np_ranks.get("shear", 1) or 1
-        if steps and wall:
-            seconds += wall * ranks
-            millimetres += steps * float(o.meta["dt_s"]) * float(o.meta["velocity_m_s"]) * 1e3
-    return seconds / millimetres if millimetres else math.nan
 
 
 def figure(outputs: list, path: Path) -> None:
@@ -404,7 +375,7 @@ def main() -> int:
     table = pd.DataFrame(rows).sort_values(["specimen", "sigma_kpa"]).reset_index(drop=True)
     phis = specimen_phis(table)
     rules = replayed_rules(outputs, table, args.segment_mm)
-    rate = core_s_per_mm(outputs)
+    rate = performance.core_s_per_mm(outputs)
     lengths = shear_length_budget(outputs, rate)
     command = f"python bench/calibration_long.py {args.run_dir}" + (
         f" -o {args.output}" if args.output else "")

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, readers, statistics, sweep, window
+from shearbox import analysis, rawfiles, readers, statistics, sweep, window
 from shearbox.report import markdown_table
 
 REPO = Path(__file__).resolve().parents[1]
@@ -50,19 +50,6 @@ def lever_of(variant: sweep.Variant) -> str:
         if key in variant.overrides:
             return lever
     return "base"
-
-
-def atoms_of(folder: Path) -> int | None:
-    """The atom count in the header of the test's compacted.data."""
-    path = folder / "compacted.data"
-    if not path.is_file():
-        return None
-    with path.open() as lines:
-        for line in lines:
-            parts = line.split()
-            if len(parts) == 2 and parts[1] == "atoms":
-                return int(parts[0])
-    return None
 
 
 def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
@@ -89,7 +76,8 @@ def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
         # a protocol shear longer than 15 mm is charged for its first 15 mm only
         shear_share = min(1.0, WINDOW_MM[1] * 1e-3 / reached_m) if reached_m else math.nan
         core_s = wall.get("compact", 0.0) + wall.get("shear", 0.0) * shear_share
-        atoms = atoms_of(o.folder)
+        compacted = o.atoms(rawfiles.COMPACTED_DATA)
+        atoms = len(compacted) if compacted is not None else None
         shear_steps = WINDOW_MM[1] * 1e-3 / (velocity * dt)
         rows.append({"setting": setting, "specimen": meta["specimen_id"],
                      "sigma_kpa": float(meta["sigma_pa"]) / 1e3, "tau_cv_kpa": found.mean,

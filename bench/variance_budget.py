@@ -22,12 +22,14 @@ hours for four loads per specimen at shear lengths of 7.5, 15 and 30 mm.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 
 import pandas as pd
 from scipy import stats
+
+from shearbox import readers, statistics
+from shearbox.pages import performance
 
 REPO = Path(__file__).resolve().parents[1]
 FIGURES = REPO / "docs" / "results" / "maru2019_figures"
@@ -72,29 +74,6 @@ def pooled(table: pd.DataFrame) -> dict:
             "between_sd": math.sqrt(max(var - within, 0.0))}
 
 
-def specimens_for(sd: float, target: float = TARGET_DEG) -> int:
-    n = 2
-    while stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n) > target:
-        n += 1
-        if n > 10_000:
-            return n
-    return n
-
-
-def core_s_per_mm(run_dir: Path) -> float:
-    """Measured core-seconds per mm of shear over the folder's tests (one rank each)."""
-    seconds = millimetres = 0.0
-    for status_file in sorted(run_dir.glob("tests/*/status.json")):
-        status = json.loads(status_file.read_text())
-        meta = json.loads((status_file.parent / "test.json").read_text())
-        steps = status.get("steps", {}).get("shear", 0)
-        wall = status.get("wall_s", {}).get("shear", 0.0)
-        if steps and wall:
-            seconds += wall
-            millimetres += steps * meta["dt_s"] * meta["velocity_m_s"] * 1e3
-    return seconds / millimetres if millimetres else math.nan
-
-
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cost-from", type=Path, default=None, metavar="RUN_DIR")
@@ -106,13 +85,15 @@ def main() -> int:
         f" -o {args.output}" if args.output else "")
     lines = [f"`{command}`", "", "Made from tables made by shearbox 0.1.0 "
              "(docs/results/VERSIONS.md).", ""]
-    rate = core_s_per_mm(args.cost_from) if args.cost_from else math.nan
+    rate = (performance.core_s_per_mm(readers.read_run_folder(args.cost_from)[0])
+            if args.cost_from else math.nan)
     out_rows = []
     for admit, label in (("critical_state", "default rule"),
                          ("finished", "sensitivity: flagged tests included")):
         part = table[table["admit"] == admit]
         p = pooled(part)
-        n_mid, n_high = specimens_for(p["sd"]), specimens_for(p["sd_high"])
+        n_mid = statistics.specimens_for(p["sd"], TARGET_DEG)
+        n_high = statistics.specimens_for(p["sd_high"], TARGET_DEG)
         out_rows.append({"rule": admit, **p, "specimens_for_0.5deg": n_mid,
                          "specimens_for_0.5deg_at_upper_sd": n_high})
         per_series = ", ".join(f"{name} {len(g)}" for name, g in part.groupby("series"))

@@ -463,3 +463,13 @@ def measured_rate_difference(phis: pd.DataFrame, protocol: float, target: float,
     both = data.groupby("specimen")[rate].agg(lambda v: {protocol, target} <= set(v))
     return {"dphi": float(model.params[term]), "low": float(low), "high": float(high),
             "specimens_at_both": int(both.sum()), "df": int(model.df_resid)}
+
+
+def specimens_for(sd: float, half_width: float, level: float = 0.95) -> int:
+    """The least number of specimens n >= 2 whose mean, at an SD of ``sd`` across
+    specimens, has a t interval at ``level`` of at most +-``half_width`` (10 000 at most)."""
+    n = 2
+    while (stats.t.ppf(0.5 + level / 2, n - 1) * sd / math.sqrt(n) > half_width
+           and n < 10_000):
+        n += 1
+    return n

@@ -42,3 +42,20 @@ def tiled_grains(packed: Path, k: int, width_m: float, clearance_m: float) -> ge
     n = len(d) * k * k
     return geometry.Atoms(type=np.full(n, geometry.GRAIN), diameter=np.tile(d, k * k),
                           x=np.concatenate(xs), y=np.concatenate(ys))
+
+
+def core_s_per_mm(outputs: list[readers.TestOutput]) -> float:
+    """Measured core-seconds per mm of shear over the tests: each test's recorded shear wall
+    time times its rank count, over the shear it ran (steps x dt x V). Wall time on a
+    machine that may be shared, so an upper bound."""
+    seconds = millimetres = 0.0
+    for o in outputs:
+        if o.status is None:
+            continue
+        steps = o.status.steps.get("shear", 0)
+        wall = o.status.wall_s.get("shear", 0.0)
+        ranks = o.status.np_ranks.get("shear", 1) or 1
+        if steps and wall:
+            seconds += wall * ranks
+            millimetres += steps * float(o.meta["dt_s"]) * float(o.meta["velocity_m_s"]) * 1e3
+    return seconds / millimetres if millimetres else float("nan")
