@@ -238,3 +238,12 @@ def test_the_equivalence_test_is_the_ninety_percent_interval_inside_the_margin()
     assert statistics.verdict(wide, 1.0) == "not resolved"
     shifted = statistics.paired_difference([2.0, 2.2, 1.9, 2.1], np.zeros(4))
     assert statistics.verdict(shifted, 1.0) == "resolved"
+
+
+def test_specimens_for_a_half_width_against_t_tables():
+    # t(0.975, 5) / sqrt(6) = 2.571 / 2.449 = 1.050 > 1; t(0.975, 6) / sqrt(7) = 2.447 / 2.646
+    # = 0.925 <= 1: seven specimens hold an SD of 0.5 degree to +-0.5 degree
+    assert statistics.specimens_for(0.5, 0.5) == 7
+    # an SD as large as the half-width over sqrt(2) needs fewer; a zero SD the least, 2
+    assert statistics.specimens_for(0.5 / 2 ** 0.5, 0.5) < 7
+    assert statistics.specimens_for(0.0, 0.5) == 2
