@@ -335,8 +335,10 @@ def test_costs(run_dir: Path) -> pd.DataFrame:
 
 
 def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path | None,
-                jobs: int = 1, log=print) -> dict:
-    """Write, build and run one variant; returns its record (also variant.json)."""
+                jobs: int = 1, log=print, specimens_from: Path | None = None) -> dict:
+    """Write, build and run one variant; returns its record (also variant.json).
+    ``specimens_from``: a run folder offered after the shared packing, for the specimens
+    the shared packing does not hold (a variant with seeds of its own)."""
     from shearbox import study   # late: keeps the pure helpers importable without it
 
     folder = Path(out_dir) / variant.name
@@ -355,6 +357,10 @@ def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path |
         for line in study.adopt_specimens(case, folder, shared):
             if "will pack" in line:
                 log(f"{variant.name}: {line}")
+    if specimens_from is not None:
+        # specimens already taken from the shared packing are passed over in silence
+        for line in study.adopt_specimens(case, folder, Path(specimens_from)):
+            log(f"{variant.name}: {line}")
     start = time.monotonic()
     outcomes = local.run_study(case, folder, jobs=jobs, progress=False, log=lambda *_: None)
     elapsed = time.monotonic() - start
@@ -491,7 +497,8 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
         # is its own (study.adopt_specimens compares the decks), so a variant that changes
         # the contact stiffness and scales the pour's back (packing.stiffness_scale) is
         # sheared on the same packed specimens
-        run_variant(base_path, variant, out_dir, shared, jobs=jobs, log=log)
+        run_variant(base_path, variant, out_dir, shared, jobs=jobs, log=log,
+                    specimens_from=specimens_from)
     if not write_table:
         return None
     table = collect(base_path, variants, out_dir)

@@ -155,3 +155,28 @@ def test_a_variant_takes_the_shared_packing_only_when_its_pour_is_the_same(tmp_p
     assert not (tmp_path / "looser" / "specimens" / spec.specimen_id / "packed.data").exists()
     assert any(line.startswith("looser:") and "will pack" in line for line in lines)
     assert not any(line.startswith(("faster:", "softer:")) for line in lines if "will pack" in line)
+
+
+def test_a_variant_with_seeds_of_its_own_takes_them_from_the_specimens_folder(tmp_path, monkeypatch):
+    """The shared packing holds the common seeds only; a variant with other seeds takes
+    those from the folder given as specimens_from (the sweep's --specimens-from) instead
+    of packing them. No engine: only the hand-over is checked."""
+    from shearbox import runfolder, study
+    monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
+    shared = study.build(sweep.variant_case(QUICK, sweep.Variant("base", {"study.seeds": [1]})),
+                         tmp_path / "_specimens")
+    donor_case = sweep.variant_case(QUICK, sweep.Variant("donor", {"study.seeds": [1, 2]}))
+    donor = study.build(donor_case, tmp_path / "donor")
+    for spec in donor_case.specimens():
+        folder = donor / "specimens" / spec.specimen_id
+        (folder / "packed.data").write_text(f"the donor's {spec.specimen_id}")
+        status = runfolder.read_status(folder, runfolder.SPECIMEN_STAGES)
+        status.mark_done("pack")
+        status.np_ranks["pack"] = donor_case.model.packing.np_ranks
+        runfolder.write_status(folder, status)
+    second = sweep.Variant("second", {"study.seeds": [2], "output.visual_tests": []})
+    lines = []
+    sweep.run_variant(QUICK, second, tmp_path, shared, log=lines.append, specimens_from=donor)
+    (spec,) = sweep.variant_case(QUICK, second).specimens()
+    packed = tmp_path / "second" / "specimens" / spec.specimen_id / "packed.data"
+    assert packed.read_text() == f"the donor's {spec.specimen_id}"
