@@ -21,8 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from shearbox import laws, readers
-from shearbox.laws import ContactSpec, pair_commands
+from shearbox.physics import laws
+from shearbox.storage import readers
+from shearbox.physics.laws import ContactSpec, pair_commands
 from shearbox.engines.lammps import LAMMPS
 
 KN, KS, MU, H = 1.0e8, 2.5e7, 0.51, 0.215

@@ -42,9 +42,10 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from shearbox import analysis, readers, statistics, strength, window
-from shearbox.pages import performance
-from shearbox.pages.stop_rule_simulation import clopper_pearson
+from shearbox.storage import readers
+from shearbox.reduction import analysis, statistics, strength, window
+from shearbox.studies.pages import performance
+from shearbox.studies.pages.stop_rule_simulation import clopper_pearson
 
 #: the windows, fixed before the runs: the plateau of a 15 mm shear, and the long run
 FIRST_MM = (7.5, 15.0)
@@ -202,7 +203,7 @@ def figure(outputs: list, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from shearbox import report
+    from shearbox.output import report
 
     loads = sorted({float(o.meta["sigma_pa"]) / 1e3 for o in outputs})
     fig, axes = plt.subplots(1, len(loads), figsize=(5.2 * len(loads), 3.8), squeeze=False)
@@ -273,7 +274,7 @@ def specimen_phis(table: pd.DataFrame) -> pd.DataFrame:
 
 def markdown(table: pd.DataFrame, phis: pd.DataFrame, rules: pd.DataFrame,
              lengths: pd.DataFrame, rate: float, command: str) -> str:
-    from shearbox.report import markdown_table
+    from shearbox.output.report import markdown_table
 
     def f(x, spec=".1f"):
         return "–" if not (isinstance(x, (int, float)) and math.isfinite(x)) else format(x, spec)

@@ -6,7 +6,7 @@ under the constant plate load a specimen of a law *with* static friction keeps s
 (creep), which it must not. This script compacts the 1500-disc specimen of
 cases/maru2019_cs.toml (seed 1) under 400 kPa, the worst load, at several time steps per
 law, shears it a fixed 0.2 mm only (so that every stage and check runs), and reports the plate's
-sinking speed over the last 5 ms of the compaction (shearbox.diagnostics.compaction_creep),
+sinking speed over the last 5 ms of the compaction (shearbox.reduction.diagnostics.compaction_creep),
 whether the compaction criterion was met, and the verdict of every check.
 
     .venv/bin/python bench/creep_limit.py --out runs/creep_limit --specimens-from runs/maru2019_cs
@@ -21,14 +21,17 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import cost, diagnostics, runfolder, sweep
-from shearbox.report import markdown_table
-from shearbox.sweep import Variant
+from shearbox.model import cost
+from shearbox.storage import runfolder
+from shearbox.reduction import diagnostics
+from shearbox.studies import sweep
+from shearbox.output.report import markdown_table
+from shearbox.studies.sweep import Variant
 
 ROOT = Path(__file__).resolve().parent.parent
 BASE = ROOT / "cases" / "maru2019_cs.toml"
 #: sqrt(m_min / kn) of the case: 2 mm discs, 1 cm thick, 2650 kg/m3, kn 1e8 N/m (9.12e-7 s),
-#: computed where every dt ratio is (shearbox.cost)
+#: computed where every dt ratio is (shearbox.model.cost)
 UNIT_S = cost.case_contact_time_unit_s(sweep.variant_case(BASE, Variant("base")))
 RATIOS = {"spring": [0.44, 0.5, 0.6, 0.7, 0.75, 0.8], "hertz_mindlin": [0.22, 0.3, 0.4]}
 

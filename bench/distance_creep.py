@@ -2,7 +2,7 @@
 
     nice -n 5 .venv/bin/python bench/distance_creep.py
 
-Part 1 runs the tiny lmp_shearbox cases of shearbox.pages.distance_creep (one disc on a
+Part 1 runs the tiny lmp_shearbox cases of shearbox.studies.pages.distance_creep (one disc on a
 fixed one, pushed along the contact below the Coulomb cap; a few seconds in all) and prints
 the analytic and measured figures as Markdown tables. Part 2 is arithmetic only: the
 tangential force the distance law gives a contact slipping at the shear velocity V,
@@ -16,8 +16,8 @@ import tempfile
 from pathlib import Path
 
 from shearbox.engines.lammps import LAMMPS
-from shearbox.pages import distance_creep as tdc
-from shearbox.pages.two_discs import KN, KS, MU
+from shearbox.studies.pages import distance_creep as tdc
+from shearbox.studies.pages.two_discs import KN, KS, MU
 
 
 def part1(engine: Path, work: Path) -> None:

@@ -2,7 +2,7 @@
 
     nice -n 5 .venv/bin/python bench/distance_rolling.py
 
-Runs the tiny lmp_shearbox cases of shearbox.pages.distance_rolling (one disc with
+Runs the tiny lmp_shearbox cases of shearbox.studies.pages.distance_rolling (one disc with
 free rotation on a fixed disc of radius 1 m, under a central load of 1000 N; about ten
 seconds in all) and prints the analytic and measured figures as Markdown tables.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from shearbox.engines.lammps import LAMMPS
-from shearbox.pages import distance_rolling as tdr
+from shearbox.studies.pages import distance_rolling as tdr
 
 
 def first_steps(engine: Path, work: Path) -> None:

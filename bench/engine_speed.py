@@ -27,8 +27,10 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import readers, runfolder, study, sweep
-from shearbox.report import markdown_table
+from shearbox.storage import readers, runfolder
+from shearbox.run import study
+from shearbox.studies import sweep
+from shearbox.output.report import markdown_table
 
 def loop_totals(log: Path) -> tuple[float, int, int]:
     """(seconds, steps, atom-steps) summed over every run of a log."""

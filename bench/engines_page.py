@@ -1,9 +1,9 @@
-"""The cross-engine check of docs/engines.md (shearbox.pages.engines: the command line
+"""The cross-engine check of docs/engines.md (shearbox.studies.pages.engines: the command line
 and what it writes)."""
 
 import sys
 
-from shearbox.pages.engines import main
+from shearbox.studies.pages.engines import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,5 +1,5 @@
 """Which interval of a critical-state window's mean means its 95 %? Coverage of every
-estimator tried, on synthetic windows with known answers (shearbox.calibration).
+estimator tried, on synthetic windows with known answers (shearbox.reduction.calibration).
 
 Prints what the synthetic windows are fitted to (the committed results.csv windows and
 tau series), the coverage table and its summary, the chosen estimator's valid range and
@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import calibration, window
+from shearbox.reduction import calibration, window
 
 OUT = Path("docs/results/calibration")
 #: the tau series to which the ARMA(1,1) is fitted: the former quick case's golden series

@@ -1,7 +1,7 @@
 """The levers' settings before they run: for every variant of a sweep (default
 sweeps/levers_cs.toml) and for the protocol itself (cases/calibration_long.toml, cut at
 the levers' 15 mm), the dimensionless numbers that say whether the setting should move
-phi_cv (shearbox.regimes: the inertial number I, the stiffness number kappa, the damping
+phi_cv (shearbox.physics.regimes: the inertial number I, the stiffness number kappa, the damping
 number 2 h I sqrt(kappa), at the smallest and largest load) and the atom-steps of one
 test, with their ratio to the protocol's.
 
@@ -18,9 +18,11 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import cost, regimes, sweep
-from shearbox.case import load_case
-from shearbox.report import markdown_table
+from shearbox.physics import regimes
+from shearbox.model import cost
+from shearbox.studies import sweep
+from shearbox.model.case import load_case
+from shearbox.output.report import markdown_table
 
 REPO = Path(__file__).resolve().parents[1]
 PROTOCOL = REPO / "cases" / "calibration_long.toml"

@@ -9,7 +9,7 @@ for the protocol's own shears (``--protocol``: the calibration shears, cut at 15
 test tau_cv is shearbox.window_mean over 7.5-15 mm, the window fixed in the plan; per
 specimen phi_cv is fitted through the origin of its 100 and 400 kPa tau_cv; per setting
 Delta phi_cv is the paired difference against the base variant over the specimens both
-have (shearbox.statistics.paired_difference, 95 %), with the one wording of
+have (shearbox.reduction.statistics.paired_difference, 95 %), with the one wording of
 statistics.verdict against the protocol margin of 0.5 degree. Cost per test: the measured
 core seconds (compaction and shear, one rank each, on a machine that may be shared) and
 the atom-steps (atoms x steps, independent of the machine).
@@ -29,8 +29,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import analysis, rawfiles, readers, statistics, sweep, window
-from shearbox.report import markdown_table
+from shearbox.io import rawfiles
+from shearbox.storage import readers
+from shearbox.reduction import analysis, statistics, window
+from shearbox.studies import sweep
+from shearbox.output.report import markdown_table
 
 REPO = Path(__file__).resolve().parents[1]
 #: the window of tau_cv, the same for every setting (fixed in the plan)

@@ -17,8 +17,8 @@ import tomllib
 import warnings
 from pathlib import Path
 
-from shearbox import study
-from shearbox.case import parse_case
+from shearbox.run import study
+from shearbox.model.case import parse_case
 
 
 def main(argv=None) -> int:

@@ -9,7 +9,7 @@ same omega dt, so the same distance from the damped stability limit at h = 1); a
 already pours softer is taken back to the full stiffness at dt x sqrt(its scale). Then it
 prints the wall and loop times, their ratio, and the packed state of each pour: the
 area fraction of a band of the bed clear of its bottom and its surface, the coordination
-number (shearbox.microstructure), and their mean and spread over the seeds, with Welch's
+number (shearbox.reduction.microstructure), and their mean and spread over the seeds, with Welch's
 test of the difference. Why a softer pour does not change the packed state: gravity loads
 a contact by F ~ rho g H d t (~0.06 N at the bottom of a 7 cm bed), an overlap of
 F/k_n ~ 1e-9 m at k_n = 1e8 N/m and ~1e-8 m at k_n/16, both ~1e-6 of a diameter: the
@@ -27,9 +27,12 @@ from pathlib import Path
 import pandas as pd
 from scipy import stats
 
-from shearbox import microstructure, readers, study, sweep
-from shearbox.readers import read_data_file
-from shearbox.report import markdown_table
+from shearbox.storage import readers
+from shearbox.reduction import microstructure
+from shearbox.run import study
+from shearbox.studies import sweep
+from shearbox.storage.readers import read_data_file
+from shearbox.output.report import markdown_table
 
 def packed_state(path: Path, width_m: float, d_max_m: float) -> dict[str, float]:
     """Area fraction of the band from 3 d_max above the bottom's face (y = 0) to 3 d_max

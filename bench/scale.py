@@ -28,9 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
-from shearbox import geometry, readers, runfolder, runner, study, sweep, units
-from shearbox.report import markdown_table
-from shearbox.pages.performance import deck_lines, loop_time, tiled_grains
+from shearbox import units
+from shearbox.physics import geometry
+from shearbox.storage import readers, runfolder
+from shearbox.run import runner, study
+from shearbox.studies import sweep
+from shearbox.output.report import markdown_table
+from shearbox.studies.pages.performance import deck_lines, loop_time, tiled_grains
 
 
 def prepare(source: Path, packed: Path, k: int, compaction_s: float, out: Path):

@@ -34,7 +34,7 @@ import tempfile
 from pathlib import Path
 
 from shearbox.engines.lammps import LAMMPS
-from shearbox.pages.performance import deck_lines, loop_time
+from shearbox.studies.pages.performance import deck_lines, loop_time
 
 PHYSICS_FIXES = ("integrate", "shear_move", "flat", "gravity", "plate_nve", "hold", "load",
                  "plate")
@@ -59,7 +59,7 @@ def physics_only(lines: list[str], fixes: tuple[str, ...]) -> list[str]:
 
 def current_deck(test_folder: Path, scratch: Path) -> Path:
     """in.shear of this test as the code writes it today (from the run folder's case.json)."""
-    from shearbox import deck, study
+    from shearbox.run import deck, study
 
     case = study.load_run_folder(test_folder.parents[1])
     test = next(t for t in case.tests() if t.test_id == test_folder.name)

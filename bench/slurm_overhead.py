@@ -35,8 +35,9 @@ import time
 import tomllib
 from pathlib import Path
 
-from shearbox import runfolder, study
-from shearbox.executors import jobs, overview, slurm
+from shearbox.storage import runfolder
+from shearbox.run import study
+from shearbox.run import jobs, overview, slurm
 # the test suite's cluster: the repository root is on sys.path through the editable install
 # of make setup, and tests/ is a namespace package
 from tests.executors import testcluster

@@ -6,10 +6,10 @@ For each law (spring, spring_builtin, spring_literal, hertz_mindlin, distance) a
 the distance law, each coefficient xi and mass option, the time step dt = ratio x
 sqrt(m_min/kn) is swept; the spring and distance laws also under the paper's stiffness read
 as f_n = k_n delta^1.5 (normal_reading "power15", docs/stability.md), where kn on the axis is
-the tangent stiffness at the working force sigma d50 t (shearbox.cost), and the paper's own
+the tangent stiffness at the working force sigma d50 t (shearbox.model.cost), and the paper's own
 dt = 1e-6 s is added to their sweep. Every run is one short test on one specimen of cases/quick.toml's grains (300 discs, packed once
 and shared): compaction to 200 kPa at that dt, then 0.3 mm of shear at 10 mm/s.
-Failure is detected automatically by every run's diagnostics (shearbox.diagnostics):
+Failure is detected automatically by every run's diagnostics (shearbox.reduction.diagnostics):
 lost atoms / blow-up / failed stage, sustained grain kinetic energy above 100 x that of
 the specimen moving at V, overlaps above 5% of the smaller diameter, tangential chatter
 above 5% of the persistent contacts. Writes OUT/sweep.csv, OUT/stability_map.csv and
@@ -26,14 +26,15 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import cost, sweep
-from shearbox.sweep import Variant
+from shearbox.model import cost
+from shearbox.studies import sweep
+from shearbox.studies.sweep import Variant
 
 ROOT = Path(__file__).resolve().parent.parent
 BASE = ROOT / "cases" / "quick.toml"
 RATIOS = (0.2, 0.5, 0.8, 1.1, 1.4, 1.8)
 # sqrt(m_min / kn) of quick.toml's grains (d_min 2 mm, 1 cm thick, 2650 kg/m3, kn 1e8 N/m:
-# 9.12e-7 s), computed where every dt ratio is (shearbox.cost)
+# 9.12e-7 s), computed where every dt ratio is (shearbox.model.cost)
 COMMON = {"study.normal_stresses_pa": [2e5], "shear.distance_m": 3e-4, "shear.stop": "distance",
           # the map's specimen as it was made: one of 300 discs in a 6 cm box (the demo's
           # specimen then; cases/quick.toml has five smaller ones since)
@@ -111,7 +112,7 @@ def map_table(table: pd.DataFrame) -> pd.DataFrame:
     t = table.copy()
     t["config"] = t["variant"].str.replace(r"_(r[0-9.]+|paper)$", "", regex=True)
     # judge on the measured checks only: the "time step: beyond the mapped boundary"
-    # warning comes from this map itself (each law's stable_dt_ratio in shearbox.laws)
+    # warning comes from this map itself (each law's stable_dt_ratio in shearbox.physics.laws)
     def measured(text):
         parts = re.split(r" \| |; ", text) if isinstance(text, str) else []
         return [p for p in parts if p and not p.startswith("time step:")]
@@ -178,7 +179,7 @@ def _pct(x, digits=1):
 
 def markdown(m: pd.DataFrame, b: pd.DataFrame) -> str:
     """The tables of docs/stability.md."""
-    from shearbox.report import markdown_table
+    from shearbox.output.report import markdown_table
     rows = []
     for _, r in m.iterrows():
         why = str(r["warnings"]) if isinstance(r["warnings"], str) else ""

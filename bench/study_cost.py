@@ -14,7 +14,7 @@ import argparse
 from collections import defaultdict
 from pathlib import Path
 
-from shearbox import runfolder
+from shearbox.storage import runfolder
 
 
 def stage_rows(run_dir: Path):

@@ -28,8 +28,9 @@ from pathlib import Path
 import pandas as pd
 from scipy import stats
 
-from shearbox import readers, statistics
-from shearbox.pages import performance
+from shearbox.storage import readers
+from shearbox.reduction import statistics
+from shearbox.studies.pages import performance
 
 REPO = Path(__file__).resolve().parents[1]
 FIGURES = REPO / "docs" / "results" / "maru2019_figures"

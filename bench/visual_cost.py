@@ -20,9 +20,12 @@ import sys
 import tempfile
 from pathlib import Path
 
-from shearbox import deck, laws, rawfiles, runfolder
-from shearbox.case import parse_case
-from shearbox.runner import run_deck
+from shearbox.io import rawfiles
+from shearbox.physics import laws
+from shearbox.storage import runfolder
+from shearbox.run import deck
+from shearbox.model.case import parse_case
+from shearbox.run.runner import run_deck
 
 COPIED = ("test.json", "layout.json", "compacted.restart", "compacted.data", "compact.csv")
 

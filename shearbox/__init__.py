@@ -1,8 +1,9 @@
 """shearbox: the 2D direct shear test of sand with DEM on LAMMPS.
 
-Data flow: case file -> Case (case.py) -> deck folder (deck.py, templates/) ->
-lmp_shearbox (runner.py) -> raw output -> tidy tables (readers.py, analysis.py) ->
-figures and report (plots.py, report.py).
+Data flow, one folder each (docs/CONTRACTS.md, "The folders"): case file -> Case
+(model/) -> deck folder (run/deck.py, templates/) -> lmp_shearbox (run/runner.py, engines/)
+-> raw output in the run folder (storage/) -> tidy tables (reduction/) -> figures and
+report (output/).
 
 The public interface is what this package exports (``__all__``; docs/api.md): the case
 file and the run folder for notebooks (:func:`load_case`, :func:`open_run`, :class:`Run`),
@@ -17,7 +18,7 @@ from shearbox.provenance import version as _version
 __version__ = _version()
 
 # the library function a user applies to any correlated series (numpy and scipy only)
-from shearbox.window import WindowMean, window_mean  # noqa: E402
+from shearbox.reduction.window import WindowMean, window_mean  # noqa: E402
 
 #: the notebook interface (shearbox.api), imported on first use: it brings in pandas,
 #: pydantic and the whole case and run-folder stack, which `import shearbox` (the window

@@ -2,8 +2,8 @@
 read and checked, and a run folder opened with its case, its tests, the tables of
 `shearbox analyze`, each test's τ–displacement curve and the report's figures.
 
-Everything here reads through the modules that the commands use (shearbox.case,
-shearbox.study, shearbox.readers, shearbox.analysis, shearbox.runfolder), so a notebook
+Everything here reads through the modules that the commands use (shearbox.model.case,
+shearbox.run.study, shearbox.storage.readers, shearbox.reduction.analysis, shearbox.storage.runfolder), so a notebook
 sees what `shearbox analyze` and `shearbox report` see, and nothing is written. What is
 public is what ``shearbox`` exports (:data:`shearbox.__all__`); every other module is
 internal and may change.
@@ -17,15 +17,18 @@ from pathlib import Path
 
 import pandas as pd
 
-from shearbox import analysis, readers, report, runfolder, study
-from shearbox.case import Case
-from shearbox.case import load_case as _load_case
+from shearbox.storage import readers, runfolder
+from shearbox.reduction import analysis
+from shearbox.output import report
+from shearbox.run import study
+from shearbox.model.case import Case
+from shearbox.model.case import load_case as _load_case
 from shearbox.errors import MissingFileError
 
 
 def load_case(path: str | Path) -> Case:
     """A case file (TOML) read and checked as `shearbox build` reads it: a
-    :class:`~shearbox.case.Case`, whose ``model`` holds every table with its defaults
+    :class:`~shearbox.model.case.Case`, whose ``model`` holds every table with its defaults
     filled in (SI), ``specimens()`` and ``tests()`` the study's specimens and tests, and
     ``warnings`` what the checks warned about. A bad file raises one error naming the
     file, the field and the value."""
@@ -80,7 +83,7 @@ class Run:
 
     def curve(self, test_id: str) -> pd.DataFrame:
         """One test's τ–displacement curve as the analysis reduces its shear.csv
-        (shearbox.analysis.shear_curve, with the settings `shearbox analyze` used, else
+        (shearbox.reduction.analysis.shear_curve, with the settings `shearbox analyze` used, else
         the defaults): disp_mm, tau_kpa, tau_smooth_kpa, dh_mm, dh_smooth_mm, psi_deg, a
         row per record, by displacement."""
         series = readers.read_series(runfolder.series_path(self._test_folder(test_id), "shear"))

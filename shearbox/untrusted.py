@@ -4,7 +4,7 @@ LAMMPS reads a deck line by line: a line break inside a value written into a dec
 comment included) starts a command of its own. Tried: a case file named
 ``a<newline>shell touch x<newline>#.toml`` put ``shell touch x`` on a line of its own in
 every deck written from it. So every string that reaches a deck is checked by
-:func:`control_characters` (shearbox.deck.render checks the whole template context) and
+:func:`control_characters` (shearbox.run.deck.render checks the whole template context) and
 refused when it holds any control character (Unicode category Cc: line feed, carriage
 return, tab, form feed, NUL, ...; and the line and paragraph separators U+2028, U+2029).
 """

@@ -20,7 +20,8 @@ import pytest
 
 import shearbox
 from analysis.synthetic import make_run, write_case
-from shearbox import analysis, report
+from shearbox.reduction import analysis
+from shearbox.output import report
 from shearbox.errors import MissingFileError
 
 REPO = Path(__file__).resolve().parents[1]

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from shearbox.case import (HARD_DT_RATIO, CaseError, TimeStepWarning, dt_figures, load_case,
+from shearbox.model.case import (HARD_DT_RATIO, CaseError, TimeStepWarning, dt_figures, load_case,
                            parse_case)
 from shearbox.units import parse_quantity
 
@@ -64,7 +64,7 @@ def test_paper_time_step_is_allowed_with_a_warning_giving_the_figures():
 
 
 def test_time_step_warning_names_the_laws_it_is_unstable_for():
-    from shearbox.laws import law
+    from shearbox.physics.laws import law
     spring, hertz = law("spring").stable_dt_ratio, law("hertz_mindlin").stable_dt_ratio
     # a ratio between the two laws' limits: inside for spring, beyond for hertz_mindlin
     ratio = 0.5 * (spring + hertz)
@@ -79,7 +79,7 @@ def test_time_step_warning_names_the_laws_it_is_unstable_for():
 
 
 def test_time_step_warning_follows_each_laws_stable_ratio():
-    from shearbox.laws import LAWS
+    from shearbox.physics.laws import LAWS
     m_min = 2650 * 0.01 * math.pi * 0.001**2
     for name, record in LAWS.items():
         raw = {"study": {"laws": [name]}, "packing": {"dt_s": 2e-7}}
@@ -96,7 +96,7 @@ def test_on_liggghts_hertz_mindlin_is_warned_about_at_its_own_smaller_limit():
     """LIGGGHTS's Mindlin spring is 3.4 x stiffer (docs/engines.md): its Hertz/Mindlin lost
     atoms at ratio 0.44 where LAMMPS's ran, and its limit is the 0.33 at which it ran
     clean. A ratio between that and LAMMPS's 0.4 is warned about on LIGGGHTS only."""
-    from shearbox.laws import law
+    from shearbox.physics.laws import law
     on_liggghts = law("hertz_mindlin").stable_ratio("linear", "liggghts")
     assert on_liggghts == 0.33 < law("hertz_mindlin").stable_ratio("linear", "lammps") == 0.4
     m_min = 2650 * 0.01 * math.pi * 0.001**2
@@ -112,7 +112,7 @@ def test_on_liggghts_hertz_mindlin_is_warned_about_at_its_own_smaller_limit():
 def test_under_power15_the_warning_follows_the_power15_map():
     """Under normal_reading power15 the limits are the records' stable_dt_ratio_power15,
     on the ratio with the tangent stiffness at sigma_max d50 t, computed here by hand."""
-    from shearbox.laws import law
+    from shearbox.physics.laws import law
     spring15, distance15 = (law("spring").stable_dt_ratio_power15,
                             law("distance").stable_dt_ratio_power15)
     assert distance15 < spring15 < law("spring").stable_dt_ratio
@@ -133,7 +133,7 @@ def test_under_power15_the_warning_follows_the_power15_map():
 
 
 def test_packing_time_step_is_judged_by_the_packing_law():
-    from shearbox.laws import law
+    from shearbox.physics.laws import law
     m_min = 2650 * 0.01 * math.pi * 0.001**2
     # hertz_mindlin packs (h = 0.2, so the damped limit is far): beyond its own limit
     dt = 1.05 * law("hertz_mindlin").stable_dt_ratio * math.sqrt(m_min / 1e8)
@@ -397,7 +397,7 @@ def test_implausible_values_are_refused_with_their_reason(raw, field, value, rea
 def test_every_shipped_case_and_sweep_variant_is_inside_the_bounds(repo):
     """The bounds are set around the shipped studies: a shipped case that failed one would
     mean the bound is wrong."""
-    from shearbox import sweep
+    from shearbox.studies import sweep
     for path in sorted((repo / "cases").glob("*.toml")):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", TimeStepWarning)

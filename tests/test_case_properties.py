@@ -18,8 +18,10 @@ from pathlib import Path
 
 from hypothesis import HealthCheck, event, given, settings, strategies as st
 
-from shearbox import cost, deck, units
-from shearbox.case import CaseError, CaseModel, TimeStepWarning, load_case, parse_case
+from shearbox import units
+from shearbox.model import cost
+from shearbox.run import deck
+from shearbox.model.case import CaseError, CaseModel, TimeStepWarning, load_case, parse_case
 from shearbox.errors import ShearboxError
 
 ROOT = Path(__file__).resolve().parents[1]

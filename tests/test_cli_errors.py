@@ -11,8 +11,8 @@ import argparse
 import pytest
 
 from shearbox import cli, errors
-from shearbox.case import CaseError
-from shearbox.commands import status as status_command
+from shearbox.model.case import CaseError
+from shearbox.cli import status as status_command
 
 
 def one_line_error(capsys, command: str) -> str:
@@ -79,13 +79,13 @@ def test_traceback_re_raises_a_shearbox_error(tmp_path):
 
 def test_the_project_errors_keep_their_built_in_bases():
     """Callers that catch ValueError or FileNotFoundError keep working."""
-    from shearbox.compare import CompareError
-    from shearbox.deck import DeckError
-    from shearbox.executors.slurm import SlurmError
-    from shearbox.runfolder import RunFolderError
-    from shearbox.study import StudyError
-    from shearbox.sweep import SweepError
-    from shearbox.visual import NoFramesError
+    from shearbox.studies.compare import CompareError
+    from shearbox.run.deck import DeckError
+    from shearbox.run.slurm import SlurmError
+    from shearbox.storage.runfolder import RunFolderError
+    from shearbox.run.study import StudyError
+    from shearbox.studies.sweep import SweepError
+    from shearbox.output.visual import NoFramesError
 
     for error, base in ((CaseError, ValueError), (DeckError, ValueError),
                         (StudyError, ValueError), (RunFolderError, ValueError),

@@ -1,4 +1,4 @@
-"""shearbox.cost: atoms counted from the geometry, the one dt ratio, atom-steps."""
+"""shearbox.model.cost: atoms counted from the geometry, the one dt ratio, atom-steps."""
 
 import math
 import warnings
@@ -6,8 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import cost, diagnostics, geometry
-from shearbox.case import TimeStepWarning, dt_figures, load_case
+from shearbox.physics import geometry
+from shearbox.model import cost
+from shearbox.reduction import diagnostics
+from shearbox.model.case import TimeStepWarning, dt_figures, load_case
 
 ROOT = Path(__file__).resolve().parents[1]
 

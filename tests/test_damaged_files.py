@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from shearbox import readers, runfolder
+from shearbox.storage import readers, runfolder
 from shearbox.errors import ShearboxError
 
 from analysis.synthetic import data_text, series_text, specimen_atoms
@@ -142,7 +142,7 @@ def test_two_hundred_copied_rows_are_not_a_critical_state(tmp_path):
     were analysed as a critical state; the test is now skipped as damaged."""
     import warnings
 
-    from shearbox import analysis
+    from shearbox.reduction import analysis
 
     from analysis.synthetic import make_run
 
@@ -222,7 +222,7 @@ def test_a_damaged_record_is_refused_in_one_line(tmp_path, data):
 
 def test_raw_records_whose_steps_repeat_are_refused_as_the_tidy_series_is(tmp_path):
     """One rule and one message for the engine's records and the series read back."""
-    from shearbox import rawfiles
+    from shearbox.io import rawfiles
 
     def row(step):
         return " ".join(str(step) if name == "step" else "1.0" for name in rawfiles.RAW_COLUMNS)

@@ -10,8 +10,10 @@ import warnings
 
 import pytest
 
-from shearbox import deck, laws, templating
-from shearbox.case import CaseError, TimeStepWarning, parse_case
+from shearbox.io import templating
+from shearbox.physics import laws
+from shearbox.run import deck
+from shearbox.model.case import CaseError, TimeStepWarning, parse_case
 from shearbox.paths import templates_dir
 
 SMALL = {

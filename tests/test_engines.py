@@ -9,10 +9,10 @@ import typing
 import pytest
 
 from shearbox import engines
-from shearbox.case import EngineTable
+from shearbox.model.case import EngineTable
 from shearbox.engines.base import Engine
 from shearbox.errors import MissingFileError
-from shearbox.laws import LAWS
+from shearbox.physics.laws import LAWS
 from shearbox.paths import templates_dir
 
 #: what every engine sets (template_dir too, "" for templates/ itself)

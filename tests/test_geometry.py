@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from shearbox import geometry as g
-from shearbox import readers
+from shearbox.physics import geometry as g
+from shearbox.storage import readers
 
 
 def brute_min_gap(x, y, d, mask_i=None, mask_j=None):
@@ -152,7 +152,7 @@ def test_data_file_round_trip_and_masses(tmp_path, assembled):
     back = readers.read_atoms(path)
     assert np.array_equal(back.type, atoms.type)
     assert np.allclose(back.x, atoms.x, rtol=0, atol=0) and np.allclose(back.y, atoms.y, rtol=0, atol=0)
-    from shearbox.readers import read_data_file
+    from shearbox.storage.readers import read_data_file
 
     frame = read_data_file(path).atoms
     r = frame["diameter_m"] / 2

@@ -1,4 +1,4 @@
-"""The one record per contact law (shearbox.laws.LAWS): every law has one, it is
+"""The one record per contact law (shearbox.physics.laws.LAWS): every law has one, it is
 consistent with itself and its templates, and the case validation, the option refusals,
 the engines' refusals, the time-step warning and the paper's columns all read it (checked
 by changing a record and seeing them follow)."""
@@ -12,11 +12,11 @@ from types import MappingProxyType
 
 import pytest
 
-from shearbox import case as case_module
-from shearbox import laws, paper
+from shearbox.model import case as case_module
+from shearbox.physics import laws, paper
 from shearbox.engines import liggghts
-from shearbox.case import CaseError, TimeStepWarning, parse_case
-from shearbox.laws import LAWS, ContactSpec, pair_commands
+from shearbox.model.case import CaseError, TimeStepWarning, parse_case
+from shearbox.physics.laws import LAWS, ContactSpec, pair_commands
 from shearbox.paths import templates_dir
 
 KN, KS, MU = 1e8, 2.5e7, 0.51
@@ -134,7 +134,7 @@ def test_paper_columns_read_the_records(monkeypatch):
 def test_a_resolved_case_loads_again_whatever_its_laws():
     """case.json (Case.to_dict) writes every contact key, defaults included: rebuilding a
     run folder's case from it refuses nothing the case file did not set."""
-    from shearbox.case import case_from_dict
+    from shearbox.model.case import case_from_dict
     for names in (["spring"], ["hertz_mindlin"], ["spring_builtin", "spring_literal"]):
         case = quiet({"study": {"laws": names}, "packing": {"law": names[0]}})
         again = case_from_dict(case.to_dict())

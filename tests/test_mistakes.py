@@ -15,8 +15,11 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import cli, cost, paths, runfolder, study
-from shearbox.case import TimeStepWarning, load_case
+from shearbox import cli, paths
+from shearbox.model import cost
+from shearbox.storage import runfolder
+from shearbox.run import study
+from shearbox.model.case import TimeStepWarning, load_case
 
 ROOT = Path(__file__).resolve().parents[1]
 QUICK = ROOT / "cases" / "quick.toml"
@@ -192,7 +195,7 @@ def test_a_full_disk_is_one_line_and_leaves_no_folder_behind(tmp_path, case_file
 def test_a_full_disk_during_a_run_is_one_line(tmp_path, monkeypatch, capsys):
     """An ENOSPC out of any command (a record written while running) is one line naming the
     file; other OSErrors stay a bug's traceback."""
-    from shearbox.commands import status as status_command
+    from shearbox.cli import status as status_command
 
     def full(args):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(tmp_path / "status.json"))
@@ -251,7 +254,7 @@ def test_a_refused_case_leaves_a_run_folder_as_it_was(tmp_path, case_file, capsy
 def test_a_build_that_fails_half_way_takes_its_new_folder_away(tmp_path, monkeypatch):
     """Whatever the checks could not know (here a deck writer that fails on the third
     test) leaves no half-built folder a corrected case would be refused from."""
-    from shearbox import deck
+    from shearbox.run import deck
 
     real, calls = deck.write_test_decks, []
 
@@ -297,7 +300,7 @@ def test_a_missing_or_wrong_engine_is_one_line_before_anything_is_built(
 
 
 def test_run_deck_refuses_an_engine_that_is_a_folder(tmp_path):
-    from shearbox import runner
+    from shearbox.run import runner
     from shearbox.errors import MissingFileError
 
     with pytest.raises(MissingFileError, match="is a folder"):
@@ -346,7 +349,7 @@ def test_accept_cost_builds_a_study_above_the_limit(tmp_path, case_file, monkeyp
 def test_every_shipped_case_and_sweep_is_within_the_cost_limit_or_accepted_by_make(repo):
     """The limit is set above every shipped study; a Makefile target that runs one above
     it passes --accept-cost."""
-    from shearbox import sweep
+    from shearbox.studies import sweep
 
     makefile = (repo / "Makefile").read_text()
     for path in sorted((repo / "cases").glob("*.toml")):
@@ -380,7 +383,7 @@ def test_compare_names_the_folders_case_json_not_the_file_it_was_built_from(tmp_
 
 
 def test_the_rerun_hint_is_shell_quoted(tmp_path, case_file, monkeypatch, capsys):
-    from shearbox.executors import local
+    from shearbox.run import local
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
@@ -395,7 +398,7 @@ def test_the_rerun_hint_is_shell_quoted(tmp_path, case_file, monkeypatch, capsys
 
 
 def test_the_reports_run_command_is_shell_quoted(tmp_path):
-    from shearbox import report
+    from shearbox.output import report
 
     run = tmp_path / "a run"
     run.mkdir()

@@ -14,9 +14,11 @@ import warnings
 import pytest
 
 from sim_helpers import engine_has_pair, engine_styles
-from shearbox import laws, runfolder, study
-from shearbox.executors import local
-from shearbox.case import TimeStepWarning, parse_case
+from shearbox.physics import laws
+from shearbox.storage import runfolder
+from shearbox.run import study
+from shearbox.run import local
+from shearbox.model.case import TimeStepWarning, parse_case
 
 pytestmark = pytest.mark.lammps
 

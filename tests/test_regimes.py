@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from shearbox import regimes
+from shearbox.physics import regimes
 
 D50, RHO, KN, T, H = 3e-3, 2650.0, 1.0e8, 0.01, 0.215
 

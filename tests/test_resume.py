@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
-from shearbox.sweep import to_toml
+from shearbox.studies.sweep import to_toml
 
 from executors.executor_helpers import tiny_case_dict
 from sim_helpers import engine_has_pair
@@ -110,7 +110,8 @@ def test_a_killed_and_resumed_test_gives_the_uninterrupted_files(case_file, tmp_
     times = [float(line.split(",")[1]) for line in (folder / "shear.csv").read_text().splitlines()[1:]]
     assert all(b > a for a, b in zip(times, times[1:]))
     # and results.csv says that the shear was resumed (twice: killed in two segments)
-    from shearbox import analysis, readers
+    from shearbox.storage import readers
+    from shearbox.reduction import analysis
     assert analysis.summarize_test(readers.read_test_output(folder))["shear_resumes"] == 2
 
 

@@ -1,4 +1,4 @@
-"""The run-folder layer (shearbox.runfolder): each record survives a write and a read, a
+"""The run-folder layer (shearbox.storage.runfolder): each record survives a write and a read, a
 folder written by the code before the layer still loads, and a bad file is refused with
 the file and the field named."""
 
@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import runfolder
-from shearbox.runfolder import ErrorKind, RunFolderError, StageState
+from shearbox.storage import runfolder
+from shearbox.storage.runfolder import ErrorKind, RunFolderError, StageState
 
 RECORD = {
     "test_id": "n300-s1-spring-100kpa", "specimen_id": "n300-s1", "law": "spring",
@@ -262,7 +262,7 @@ def test_analysis_record_round_trip_and_a_bad_one(tmp_path):
 
 def test_a_test_folder_knows_its_run_folders_engine(tmp_path):
     """The diagnostics judge a time step by the law's limit on the engine that ran it
-    (shearbox.laws.Law.stable_ratio): the engine comes from the run folder's case."""
+    (shearbox.physics.laws.Law.stable_ratio): the engine comes from the run folder's case."""
     run = tmp_path / "run"
     (run / "tests" / "t1").mkdir(parents=True)
     runfolder.write_case(run, {"engine": {"name": "liggghts"}, "study": {}})

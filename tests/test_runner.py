@@ -12,11 +12,12 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import runfolder, study
-from shearbox.executors import local
-from shearbox.case import TimeStepWarning, parse_case
+from shearbox.storage import runfolder
+from shearbox.run import study
+from shearbox.run import local
+from shearbox.model.case import TimeStepWarning, parse_case
 from shearbox.cli import main as cli_main
-from shearbox.runner import RunError, diagnose, run_deck
+from shearbox.run.runner import RunError, diagnose, run_deck
 
 CLEAN = "LAMMPS (29 Sep 2021)\nStep Time\n 0 0\n 100 1e-4\nLoop time of 1\nTotal wall time: 0:00:01\n"
 
@@ -56,7 +57,7 @@ def test_diagnose_killed_and_unfinished():
 
 def test_each_failure_has_a_kind_the_status_records():
     """The runner names the kind, so no module has to read the diagnosis text."""
-    from shearbox.runner import failure
+    from shearbox.run.runner import failure
     lost = CLEAN.replace("Loop time", "ERROR: Lost atoms: original 532 current 473\nLoop")
     cases = [(lost, 1, "lost_atoms"), ("ERROR: Unrecognized pair style\n", 1, "engine_error"),
              (CLEAN.replace(" 100 1e-4", " 100 nan"), 0, "blow_up"),
@@ -123,7 +124,7 @@ def test_liggghts_sliding_shares_count_contacts_at_the_cap_from_the_contact_dump
     frame 1000 has 3 contacts (|f_n| = 5, 10, 2; the fourth pair has no force), one of them
     at the cap (|f_t| = 0.5 * 10 = 5 along x and y: 3, 4); step 2000 is dumped twice (a resumed
     shear): the last counts; the frame cut short by a killed run is left out."""
-    from shearbox import dumps, rawfiles
+    from shearbox.io import dumps, rawfiles
     dump = tmp_path / rawfiles.CONTACT_DUMPS["shear"]
     dump.write_text(
         _dump_frame(1000, ["3 4 0.1 0.2", "6 8 3 4", "0 2 0.5 0", "0 0 0 0"])
@@ -428,7 +429,7 @@ def test_ctrl_c_stops_a_running_study_at_once(tmp_path, monkeypatch):
 
     exe = fake_engine(tmp_path, 'if [ "$1" = "-h" ]; then echo "LAMMPS (fake)"; exit 0; fi\nsleep 60\n')
     case_file = tmp_path / "small.toml"
-    from shearbox.sweep import to_toml
+    from shearbox.studies.sweep import to_toml
     case_file.write_text(to_toml(SMALL))
     env = {**os.environ, "SHEARBOX_LMP": str(exe)}
     # a shell starts background jobs with SIGINT ignored, and a child inherits that (Python

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import deck, study
-from shearbox.case import CaseError, TimeStepWarning, load_case, parse_case
+from shearbox.run import deck, study
+from shearbox.model.case import CaseError, TimeStepWarning, load_case, parse_case
 from shearbox.cli import main as cli_main
 from shearbox.untrusted import control_characters, shown
 

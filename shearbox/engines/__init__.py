@@ -4,8 +4,8 @@ name a case file or ``--engine`` may give.
 
 Adding an engine (docs/CONTRACTS.md, "Engines"): a module here with one Engine instance,
 listed in :data:`_ENGINES`; its templates/<template_dir>/ folder; and an entry in the
-``engines`` of each law it runs (shearbox.laws), with the case schema's list of names
-(shearbox.case.EngineTable) made to match.
+``engines`` of each law it runs (shearbox.physics.laws), with the case schema's list of names
+(shearbox.model.case.EngineTable) made to match.
 """
 
 from __future__ import annotations

@@ -11,21 +11,21 @@ tests/packaging/test_engine_names.py). What an engine answers:
 * :meth:`Engine.executable` and :meth:`Engine.checked_executable`: where the binary is,
   and the same checked to be a program, a missing or wrong one refused in one line that
   names this engine, its binary and its variable;
-* :attr:`Engine.end_marker`: the line its finished log holds (shearbox.runner);
+* :attr:`Engine.end_marker`: the line its finished log holds (shearbox.run.runner);
 * :meth:`Engine.refusal`: what in a case it cannot run (a law, a feature, a damping
-  ratio), as the field, the value and the reason, or None; shearbox.case raises it as a
+  ratio), as the field, the value and the reason, or None; shearbox.model.case raises it as a
   CaseError when the case is read;
 * :meth:`Engine.template` and :meth:`Engine.adapt_context`: how a stage's deck is
   rendered, the folder of its templates under templates/ and what it changes in the
-  context shearbox.deck computed;
+  context shearbox.run.deck computed;
 * :attr:`Engine.atom_steps_per_core_s`: the rate the cost estimate assumes
-  (shearbox.cost);
+  (shearbox.model.cost);
 * :attr:`Engine.not_measured`: what its run folders' reports cannot measure
-  (shearbox.report), or None.
+  (shearbox.output.report), or None.
 
 The engines sit below the case in the package's layers (pyproject.toml): the case
-consults their refusals when it is read, so an engine never imports shearbox.case; the
-``case`` an engine receives is a shearbox.case.Case.
+consults their refusals when it is read, so an engine never imports shearbox.model.case; the
+``case`` an engine receives is a shearbox.model.case.Case.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any, Callable, NamedTuple
 
 from shearbox import paths
-from shearbox.laws import ContactSpec
+from shearbox.physics.laws import ContactSpec
 
 
 class Refusal(NamedTuple):
@@ -65,7 +65,7 @@ class Engine(ABC):
     template_dir: str
     #: the line the log of a finished run holds; a log without it stopped early
     end_marker: str
-    #: atom-steps per second of one core that the cost estimate assumes (shearbox.cost)
+    #: atom-steps per second of one core that the cost estimate assumes (shearbox.model.cost)
     atom_steps_per_core_s: float
     #: what a report of its run folders says it does not measure, or None
     not_measured: str | None = None
@@ -92,7 +92,7 @@ class Engine(ABC):
 
     @abstractmethod
     def refusal(self, model: Any) -> Refusal | None:
-        """What in a case's model (shearbox.case.CaseModel) this engine cannot run, or
+        """What in a case's model (shearbox.model.case.CaseModel) this engine cannot run, or
         None: the laws, features and damping ratios it has no way to build."""
 
     def template(self, name: str) -> str:
@@ -102,10 +102,10 @@ class Engine(ABC):
 
     def adapt_context(self, case: Any, context: dict, contact_spec: Callable[[], ContactSpec],
                       stage: str) -> dict:
-        """The context of a stage's deck (shearbox.deck: ``stage`` is "pack", "compact" or
+        """The context of a stage's deck (shearbox.run.deck: ``stage`` is "pack", "compact" or
         "shear") made this engine's; ``contact_spec`` gives the stage's ContactSpec, for an
         engine that writes its own contact lines. By default the context is taken as
-        shearbox.deck computed it: the templates/ decks are written for it."""
+        shearbox.run.deck computed it: the templates/ decks are written for it."""
         return context
 
 

@@ -2,7 +2,7 @@
 ``make setup``): the default engine, which runs every law.
 
 Its decks are the templates at the top of templates/, rendered from the context
-shearbox.deck computes as it is; a finished run's log ends with "Total wall time".
+shearbox.run.deck computes as it is; a finished run's log ends with "Total wall time".
 """
 
 from __future__ import annotations
@@ -10,7 +10,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from shearbox import laws, paths
+from shearbox import paths
+from shearbox.physics import laws
 from shearbox.engines.base import Engine, Refusal, damping_ratios
 from shearbox.errors import MissingFileError
 
@@ -44,7 +45,7 @@ class Lammps(Engine):
 
     def refusal(self, model) -> Refusal | None:
         """pair granular's ``damping tsuji`` (the laws other than gran/distance's) gives no
-        damping ratio between 0 and TSUJI_ALPHA_MIN / 2 (shearbox.laws.granular_damping):
+        damping ratio between 0 and TSUJI_ALPHA_MIN / 2 (shearbox.physics.laws.granular_damping):
         such a ratio is refused when the case is read, not later by the deck writer."""
         for field, name, h in damping_ratios(model):
             if not laws.law(name).gran_distance and 0 < 2 * h < laws.TSUJI_ALPHA_MIN:

@@ -5,7 +5,7 @@ A case picks it with ``[engine] name = "liggghts"``. Everything engine-specific 
 
 * the executable (``liggghts`` on PATH, or ``$SHEARBOX_LIGGGHTS``);
 * the one-line refusal of the laws it does not run (:func:`law_refusal`; which laws it
-  runs is each law's record, ``engines``, in shearbox.laws), and of what else in a case
+  runs is each law's record, ``engines``, in shearbox.physics.laws), and of what else in a case
   it cannot build (:meth:`Liggghts.refusal`);
 * the numbers of its contact lines (``pair_style gran`` + ``fix property/global`` tables,
   :func:`contact_context`), written by templates/liggghts/laws/<law>.lmp.j2, and the
@@ -27,7 +27,7 @@ Laws on LIGGGHTS
     tangential dashpot while sliding and rescales only the elastic part at the cap.
 ``hertz_mindlin``
     ``model hertz tangential history`` with the E and ν of the LAMMPS law
-    (shearbox.laws.hertz_material; ``hard_particles yes``) and the restitution
+    (shearbox.physics.laws.hertz_material; ``hard_particles yes``) and the restitution
     coefficient the LAMMPS law gives ``damping tsuji`` (the e with α(e) = 2h), so the
     normal law and the restitution are the same. It differs from LAMMPS in the tangential
     stiffness: LIGGGHTS takes Mindlin's 8 G* a from E and ν (k_t/k_n about 0.86 at
@@ -44,11 +44,13 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from shearbox import geometry, laws, rawfiles, paths, units
+from shearbox import paths, units
+from shearbox.io import rawfiles
+from shearbox.physics import geometry, laws
 from shearbox.engines.base import Engine, Refusal, damping_ratios
 from shearbox.errors import MissingFileError
-from shearbox.laws import ContactSpec, hertz_material, tsuji_alpha, tsuji_input_for_alpha
-from shearbox.templating import render_lines
+from shearbox.physics.laws import ContactSpec, hertz_material, tsuji_alpha, tsuji_input_for_alpha
+from shearbox.io.templating import render_lines
 
 NAME = "liggghts"
 TEMPLATE_DIR = "liggghts"          # templates/liggghts/*.lmp.j2
@@ -207,7 +209,7 @@ class Liggghts(Engine):
         return None
 
     def adapt_context(self, case, context: dict, contact_spec, stage: str) -> dict:
-        """The context of a stage (shearbox.deck) made LIGGGHTS's: its contact lines,
+        """The context of a stage (shearbox.run.deck) made LIGGGHTS's: its contact lines,
         contacts counted by contact/atom and the contact-force dumps the sliding share is
         counted from, the rotational energy of discs, no stability windows or visual
         frames, and the criteria loops' counts."""

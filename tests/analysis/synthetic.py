@@ -1,5 +1,5 @@
 """Synthetic run folders with known answers, written in the layout of docs/CONTRACTS.md
-through the run-folder layer (shearbox.runfolder), as shearbox itself writes them."""
+through the run-folder layer (shearbox.storage.runfolder), as shearbox itself writes them."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shearbox import runfolder
+from shearbox.storage import runfolder
 
 SERIES_HEADER = ("step,time_s,disp_m,fx_box_n,fx_upper_n,tau_pa,fy_plate_n,sigma_plate_pa,"
                  "fy_bottom_n,plate_y_m,ke_j,contacts,sliding_fraction")
@@ -158,7 +158,7 @@ def write_case(run_dir: Path, overrides: dict | None = None) -> dict:
     """case.json (the resolved case) of a synthetic folder: cases/quick.toml with dotted-key
     ``overrides``, resolved as `shearbox build` writes it (for `shearbox compare`, which
     compares the folders' cases)."""
-    from shearbox import sweep
+    from shearbox.studies import sweep
     root = Path(__file__).resolve().parents[2]
     case = sweep.variant_case(root / "cases" / "quick.toml",
                               sweep.Variant("synthetic", dict(overrides or {})))

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from shearbox import analysis, statistics
+from shearbox.reduction import analysis, statistics
 
 SIGMA = np.array([100.0, 200.0, 300.0, 400.0])
 
@@ -124,7 +124,7 @@ def test_friction_angles_pool_seeds_and_exclude_incomplete_tests():
     assert "1 incomplete test(s) excluded" in row["note"]
     assert row["phi_origin_deg"] == pytest.approx(20.0, abs=0.3)
     assert row["phi_free_deg"] == pytest.approx(20.0, abs=0.5)
-    # the one per-specimen rule (shearbox.statistics.specimen_phis): seed 2,
+    # the one per-specimen rule (shearbox.reduction.statistics.specimen_phis): seed 2,
     # without a usable test at 300 kPa, is kept out of the seed interval (it used to enter
     # with a fit over its other three loads)
     assert row["n_seeds"] == 2

@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from shearbox import analysis, readers, runfolder
+from shearbox.storage import readers, runfolder
+from shearbox.reduction import analysis
 
 from .synthetic import data_text, make_run, series_text, write_test
 
@@ -172,7 +173,7 @@ def test_data_file_without_image_flags_and_wrong_style(tmp_path):
 def test_loop_times_reads_every_run_of_either_engine():
     """The benchmarks' one reader of run times: LAMMPS's and LIGGGHTS's "Loop time"
     lines as the two engines print them, one entry per run (a segmented shear has several)."""
-    from shearbox.readers import loop_times
+    from shearbox.storage.readers import loop_times
     log = ("Loop time of 42.4729 on 1 procs for 250000 steps with 2141 atoms\n"
            "some thermo line 1 2 3\n"
            "Loop time of 7.75832 on 2 procs for 167000 steps with 563 atoms, finish time "

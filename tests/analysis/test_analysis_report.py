@@ -9,7 +9,9 @@ import pandas as pd
 import pytest
 from matplotlib import image
 
-from shearbox import analysis, plots, regimes, report
+from shearbox.physics import regimes
+from shearbox.reduction import analysis
+from shearbox.output import plots, report
 from shearbox.cli import main
 
 TRUE_PHI = {"spring": 20.0, "distance": 25.0}

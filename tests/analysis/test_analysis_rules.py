@@ -8,7 +8,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shearbox import analysis, regimes
+from shearbox.physics import regimes
+from shearbox.reduction import analysis
 
 from .synthetic import SPACING_M, plate_shape, tau_shape
 
@@ -61,7 +62,7 @@ def test_window_widens_for_sparse_samples_so_a_spike_still_cannot_win():
 
 
 def summary_of(d, tau, plate, shear_distance_m=5e-3):
-    from shearbox import readers, runfolder
+    from shearbox.storage import readers, runfolder
 
     meta = {"test_id": "t", "law": "spring", "n_particles": 10, "seed": 1, "sigma_pa": 1e5,
             "velocity_m_s": 1e-3, "d50_m": 3e-3, "grain_density_kg_m3": 2650.0,
@@ -77,7 +78,7 @@ RULE = {"min_distance_m": 4e-3, "post_peak_m": 2e-3, "window_fraction": 0.5, "wi
 
 
 def test_critical_state_is_the_mean_over_the_last_half_and_the_peak_is_distinct():
-    from shearbox import strength
+    from shearbox.reduction import strength
 
     d, tau, plate = noisy_curve(3)
     rule = strength.StopRule(**RULE)
@@ -93,7 +94,7 @@ def test_critical_state_is_the_mean_over_the_last_half_and_the_peak_is_distinct(
 
 
 def test_without_a_distinct_peak_the_strength_is_the_plateau():
-    from shearbox import strength
+    from shearbox.reduction import strength
 
     d, tau, plate = noisy_curve(4, noise=0.03)
     flat = tau_shape(d, TAU_RESIDUAL, TAU_RESIDUAL) + np.random.default_rng(4).normal(0, 0.03 * TAU_RESIDUAL, len(d))

@@ -7,7 +7,9 @@ import shutil
 import numpy as np
 import pytest
 
-from shearbox import cli, compare, statistics
+from shearbox import cli
+from shearbox.reduction import statistics
+from shearbox.studies import compare
 
 from .synthetic import make_run, write_case
 
@@ -43,7 +45,7 @@ def test_pools_two_velocities_and_pairs_by_specimen(tmp_path):
     found = compare.compare(pooled)
     assert len(found.specimens) == 6 and not found.left_out
     # independently: each folder's per-seed phi, then the paired t-interval by hand
-    from shearbox import analysis
+    from shearbox.reduction import analysis
     a = _phi_by_hand(analysis.analyze_run(slow))
     b = _phi_by_hand(analysis.analyze_run(fast))
     d = np.array([a[s] - b[s] for s in (1, 2, 3)])

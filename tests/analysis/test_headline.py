@@ -1,4 +1,4 @@
-"""The headline of a run (shearbox.report.headline): φ_cv with its interval over
+"""The headline of a run (shearbox.output.report.headline): φ_cv with its interval over
 specimens, and every other law against the spring law on the same specimens in the one
 wording of statistics.verdict, or "no steady strength"."""
 
@@ -9,7 +9,8 @@ import math
 import pandas as pd
 from scipy import stats
 
-from shearbox import analysis, report
+from shearbox.reduction import analysis
+from shearbox.output import report
 
 
 def results(laws: dict[str, list[tuple[float, str]]], sigma_kpa: float = 100.0) -> pd.DataFrame:

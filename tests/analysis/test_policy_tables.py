@@ -1,4 +1,4 @@
-"""The policy tables (shearbox.pages.policy_tables, printed by bench/policy_tables.py) on
+"""The policy tables (shearbox.studies.pages.policy_tables, printed by bench/policy_tables.py) on
 the committed tables: its headline figure for the study's spring series agrees with a hand
 computation from maru2019_figures/specimens.csv, and the committed policy_tables.md is its
 output."""
@@ -11,7 +11,7 @@ from pathlib import Path
 import pandas as pd
 from scipy import stats
 
-from shearbox.pages import policy_tables
+from shearbox.studies.pages import policy_tables
 
 ROOT = Path(__file__).resolve().parents[2]
 FIGURES = ROOT / "docs" / "results" / "maru2019_figures"

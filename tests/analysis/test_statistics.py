@@ -1,4 +1,4 @@
-"""shearbox.statistics against independent calculations: by hand, by scipy's own
+"""shearbox.reduction.statistics against independent calculations: by hand, by scipy's own
 functions on the same numbers, on synthetic sets whose answer is known."""
 
 import math
@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 from scipy import stats as scipy_stats
 
-from shearbox import statistics
+from shearbox.reduction import statistics
 
 SIGMA = (100.0, 200.0, 300.0, 400.0)
 

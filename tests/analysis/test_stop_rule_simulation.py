@@ -1,5 +1,5 @@
 """The stop rule simulation's screen of the trend criterion
-(shearbox.pages.stop_rule_simulation), on white-noise plateaux, against the pass rate
+(shearbox.studies.pages.stop_rule_simulation), on white-noise plateaux, against the pass rate
 computed without the code: for white noise the four batch means are independent normals, so
 the change c of the line through them is normal and its squared standard error is that
 normal's variance times chi2(2)/2, independent of c; the window passes when
@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 from scipy import integrate, stats
 
-from shearbox import strength
-from shearbox.case import ShearTable
-from shearbox.pages import stop_rule_simulation
+from shearbox.reduction import strength
+from shearbox.model.case import ShearTable
+from shearbox.studies.pages import stop_rule_simulation
 
 REPLICATES = 4000
 SAMPLES = 4001                # 0-4 mm at 1 um; the window is its last half, 2001 samples

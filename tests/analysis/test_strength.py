@@ -1,4 +1,4 @@
-"""The strength rules (shearbox.strength) on series with known answers: the error of a
+"""The strength rules (shearbox.reduction.strength) on series with known answers: the error of a
 correlated mean against the exact AR(1) value, trends, the stop rule, no steady strength."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shearbox import analysis, strength
+from shearbox.reduction import analysis, strength
 
 RULE = strength.StopRule(min_distance_m=4e-3, post_peak_m=2e-3, window_fraction=0.5,
                          window_m=2e-3, tau_trend=0.05, tau_se_fraction=0.03,

@@ -1,4 +1,4 @@
-"""The interval of a window's mean and of its change (shearbox.window), against answers
+"""The interval of a window's mean and of its change (shearbox.reduction.window), against answers
 known without the code: the exact variance of an AR(1) mean, a drift put in by hand."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import pytest
 from scipy import signal, stats
 
 import shearbox
-from shearbox import strength, window
+from shearbox.reduction import strength, window
 
 
 def ar1_windows(replicates: int, n: int, phi: float, rng: np.random.Generator) -> np.ndarray:

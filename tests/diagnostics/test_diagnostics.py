@@ -1,4 +1,4 @@
-"""shearbox.diagnostics without LAMMPS: the dump window schedule, the dump reader, the
+"""shearbox.reduction.diagnostics without LAMMPS: the dump window schedule, the dump reader, the
 reduction of frames and of a test folder."""
 
 import json
@@ -9,7 +9,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shearbox import deck, diagnostics, dumps, laws, runfolder, stability
+from shearbox.io import dumps
+from shearbox.physics import laws
+from shearbox.storage import runfolder
+from shearbox.reduction import diagnostics, stability
+from shearbox.run import deck
 
 
 def diag_lines(law, max_steps, **kw):
@@ -220,8 +224,8 @@ def test_diagnose_folder_calm_run_without_dump_is_noted_unmeasured_not_unstable(
 
 def test_every_shear_deck_carries_the_diagnostics_window():
     import warnings
-    from shearbox import deck
-    from shearbox.case import TimeStepWarning, parse_case
+    from shearbox.run import deck
+    from shearbox.model.case import TimeStepWarning, parse_case
     raw = {"study": {"sizes": [150], "normal_stresses_pa": [1e5],
                      "laws": ["spring", "distance", "hertz_mindlin", "spring_literal"]},
            "box": {"width_m": 0.04, "height_m": 0.05}, "time": {"dt_s": 4e-7},

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from shearbox import stability as dg
+from shearbox.reduction import stability as dg
 
 
 def frames_from(forces_by_pair):

@@ -1,5 +1,5 @@
 """Writing tiny decks, running lmp_shearbox on them and reading what they print: the deck
-header, runner and thermo reader are the package's (shearbox.pages.two_discs, which the
+header, runner and thermo reader are the package's (shearbox.studies.pages.two_discs, which the
 distance-law measurements of bench/ run on too); the dump reader and the pair lines are
 the engine tests' own."""
 
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shearbox.pages.two_discs import (AREAL_DENSITY, KN, KS, MU, EngineError,  # noqa: F401
+from shearbox.studies.pages.two_discs import (AREAL_DENSITY, KN, KS, MU, EngineError,  # noqa: F401
                                       disc_mass, header, run_lammps, thermo_table)
 
 

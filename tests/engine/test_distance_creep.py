@@ -1,7 +1,7 @@
 """No static friction in the distance conversion: a loaded contact creeps at a set speed.
 
 The set-up, the cases and the formulas (v = F / G below the cap, the two-step cycle at the
-paper's xi = 2, the spring law's bound F / k_s) are shearbox.pages.distance_creep's, which
+paper's xi = 2, the spring law's bound F / k_s) are shearbox.studies.pages.distance_creep's, which
 bench/distance_creep.py prints as the tables of docs/distance_law.md; here each is checked
 against the runs.
 
@@ -14,11 +14,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shearbox.pages.distance_creep import (CREEP_CASES, CYCLE_CASES, F_PUSH, SPRING_CASES, Case,
+from shearbox.studies.pages.distance_creep import (CREEP_CASES, CYCLE_CASES, F_PUSH, SPRING_CASES, Case,
                                            creep_speed, creep_speed_without_dashpot,
                                            cycle_speed, drag, law_masses, mean_speed,
                                            measure_creep, run_case)
-from shearbox.pages.two_discs import FN, KS, M_A, MU
+from shearbox.studies.pages.two_discs import FN, KS, M_A, MU
 
 pytestmark = pytest.mark.lammps
 

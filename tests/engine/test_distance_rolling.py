@@ -1,7 +1,7 @@
 """The distance conversion resists pure rolling; its xi term vanishes at twice the rolling spin.
 
 The set-up, the analytic map of eq. (7)-(8) under velocity Verlet, its fixed point and
-the runs are shearbox.pages.distance_rolling's, which bench/distance_rolling.py prints as
+the runs are shearbox.studies.pages.distance_rolling's, which bench/distance_rolling.py prints as
 the tables of docs/distance_law.md; here each is checked against the runs.
 
 Figures: ``.venv/bin/python -m pytest tests/engine/test_distance_rolling.py -q -s``
@@ -13,10 +13,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from shearbox.pages.distance_rolling import (CAP, DT, SETUPS, SPRING_LAWS, V, below_cap_steps,
+from shearbox.studies.pages.distance_rolling import (CAP, DT, SETUPS, SPRING_LAWS, V, below_cap_steps,
                                              coefficients, fixed_point, kinetic_energy,
                                              predicted, rolling, spring_run, twice_rolling)
-from shearbox.pages.two_discs import M_A
+from shearbox.studies.pages.two_discs import M_A
 
 pytestmark = pytest.mark.lammps
 

@@ -20,7 +20,7 @@ from scipy.integrate import solve_ivp
 from scipy.special import beta
 
 from engine_helpers import KN, KS, MU, disc_mass, header, run_lammps, thermo_table
-from shearbox.laws import ContactSpec, hertz_material, pair_commands
+from shearbox.physics.laws import ContactSpec, hertz_material, pair_commands
 
 pytestmark = pytest.mark.lammps
 

@@ -1,4 +1,4 @@
-"""shearbox.laws without the engine: damping inversion and the Hertz match, against formulas."""
+"""shearbox.physics.laws without the engine: damping inversion and the Hertz match, against formulas."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from shearbox.laws import (LAWS, laws_reading, TSUJI_ALPHA_MAX, ContactSpec, hertz_material,
+from shearbox.physics.laws import (LAWS, laws_reading, TSUJI_ALPHA_MAX, ContactSpec, hertz_material,
                            pair_commands, tangent_stiffness, tsuji_alpha,
                            tsuji_input_for_alpha)
 

@@ -15,9 +15,10 @@ import warnings
 
 import pytest
 
-from shearbox import deck, diagnostics
-from shearbox.case import CaseError, TimeStepWarning, dt_stiffness, parse_case
-from shearbox.laws import pair_commands
+from shearbox.reduction import diagnostics
+from shearbox.run import deck
+from shearbox.model.case import CaseError, TimeStepWarning, dt_stiffness, parse_case
+from shearbox.physics.laws import pair_commands
 
 M_MIN = 2650 * 0.01 * math.pi * 1e-3**2
 PAPER_DT = {"time": {"dt_s": 1e-6}}

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from engine_helpers import KN, KS, MU, read_dump, run_lammps
-from shearbox.laws import ContactSpec, pair_commands
+from shearbox.physics.laws import ContactSpec, pair_commands
 
 pytestmark = pytest.mark.lammps
 

@@ -20,7 +20,7 @@ import pytest
 from scipy.special import beta
 
 from engine_helpers import MU, disc_mass
-from shearbox.laws import ContactSpec, pair_commands
+from shearbox.physics.laws import ContactSpec, pair_commands
 from test_head_on import RADIUS, head_on, hertz_reference
 from test_sliding import RA, RB, slide
 

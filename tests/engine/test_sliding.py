@@ -17,8 +17,8 @@ import math
 import pytest
 
 from engine_helpers import KN, KS, MU, disc_mass, header, run_lammps, thermo_table
-from shearbox import laws
-from shearbox.laws import ContactSpec, pair_commands
+from shearbox.physics import laws
+from shearbox.physics.laws import ContactSpec, pair_commands
 
 pytestmark = pytest.mark.lammps
 

@@ -11,7 +11,7 @@ import math
 import pytest
 
 from engine_helpers import AREAL_DENSITY, KN, KS, MU, run_lammps, thermo_table
-from shearbox.laws import ContactSpec, pair_commands
+from shearbox.physics.laws import ContactSpec, pair_commands
 
 pytestmark = pytest.mark.lammps
 

@@ -45,7 +45,7 @@ import pytest
 from scipy.optimize import brentq
 
 from engine_helpers import KN, KS, MU, disc_mass, header, read_dump, run_lammps, thermo_table
-from shearbox.laws import ContactSpec, pair_commands
+from shearbox.physics.laws import ContactSpec, pair_commands
 from test_parallel_momentum import data_file, packing
 
 pytestmark = pytest.mark.lammps

@@ -1,6 +1,6 @@
 """Wall and plate contacts: the dashpots use the real reduced mass of the two discs.
 
-The rule (custom_pair/README.md, "Walls"; shearbox/laws.py, "Wall and plate contacts"):
+The rule (custom_pair/README.md, "Walls"; shearbox/physics/laws.py, "Wall and plate contacts"):
 every law damps a contact with m_eff = m_i m_j / (m_i + m_j) of the two discs, walls and
 plate included; only eq. (7) of the distance law (mass neighbor) lets a wall neighbour count
 as having the grain's own mass. So a grain bouncing head-on on a free disc of any mass,
@@ -22,7 +22,7 @@ import math
 import pytest
 
 from engine_helpers import KN, KS, MU, disc_mass, header, run_lammps, thermo_table
-from shearbox.laws import ContactSpec, pair_commands
+from shearbox.physics.laws import ContactSpec, pair_commands
 
 pytestmark = pytest.mark.lammps
 

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import study
+from shearbox.run import study
 from executor_helpers import small_case_dict
-from shearbox.case import TimeStepWarning, parse_case
+from shearbox.model.case import TimeStepWarning, parse_case
 
 FAKE = Path(__file__).with_name("fake_engine.py")
 
@@ -54,7 +54,7 @@ def slurm_cluster(tmp_path_factory):
 @pytest.fixture
 def no_site_settings(tmp_path, monkeypatch):
     """No user's or site's SLURM settings file leaks into a test."""
-    from shearbox.executors import slurm
+    from shearbox.run import slurm
 
     monkeypatch.delenv(slurm.SETTINGS_ENV, raising=False)
     monkeypatch.setenv("HOME", str(tmp_path / "home"))

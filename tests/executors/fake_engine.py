@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """A stand-in for lmp_shearbox in the executor tests: it 'runs' a packing deck in a second
-(the halt line, 'Total wall time' and packed.data.part, which is all shearbox.study reads
+(the halt line, 'Total wall time' and packed.data.part, which is all shearbox.run.study reads
 of it; with $FAKE_ENGINE_RELEASE, not before that file exists), and appends one line per run to $FAKE_ENGINE_RUNS so the tests count the runs."""
 import os
 import sys

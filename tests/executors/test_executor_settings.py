@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from shearbox import runner
-from shearbox.executors import jobs, local, slurm
+from shearbox.run import runner
+from shearbox.run import jobs, local, slurm
 
 
 def test_jobs_default_to_cores_over_np(monkeypatch):
@@ -35,7 +35,7 @@ def test_settings_file_then_options(tmp_path, monkeypatch):
     assert lines[0] == "#!/bin/bash" and "module load openmpi/4.1" in lines
     assert "export SHEARBOX_MPIEXEC='srun --mpi=pmix -n {np}'" in lines
     assert lines[-1].startswith("exec ") and lines[-1].endswith("--stage shear --np 4")
-    assert "-m shearbox.commands.stage /r --test t1" in lines[-1]
+    assert "-m shearbox.cli.stage /r --test t1" in lines[-1]
     s2 = slurm.load_settings(None, shearbox=["/opt/venv/bin/shearbox"])
     assert slurm.job_script(s2, ["/r", "--specimen", "n1"], 1, "t").splitlines()[-1] == \
         "exec /opt/venv/bin/shearbox stage /r --specimen n1 --np 1"

@@ -12,10 +12,11 @@ import warnings
 from pathlib import Path
 
 from executor_helpers import small_case_dict
-from shearbox import runfolder, study
-from shearbox.case import TimeStepWarning, parse_case
-from shearbox import locks
-from shearbox.executors import overview, stages
+from shearbox.storage import runfolder
+from shearbox.run import study
+from shearbox.model.case import TimeStepWarning, parse_case
+from shearbox.storage import locks
+from shearbox.run import overview, stages
 
 
 def test_lock_excludes_threads_of_one_process(tmp_path):
@@ -156,7 +157,7 @@ def test_a_second_process_takes_a_stage_nobody_holds_instead_of_waiting(tmp_path
     """Two `shearbox run` processes on one folder spread over its stages: the second one,
     started while the first holds specimen 1's packing, packs specimen 2 rather than
     queueing behind the first one's lock, and each is packed once. The tests use the same
-    work list (shearbox.executors.local.WorkList); the fake engine only packs."""
+    work list (shearbox.run.local.WorkList); the fake engine only packs."""
     raw = small_case_dict()
     raw["study"]["seeds"] = [1, 2]
     with warnings.catch_warnings():
@@ -196,7 +197,7 @@ def test_a_second_process_takes_a_stage_nobody_holds_instead_of_waiting(tmp_path
 
 
 def test_the_work_list_gives_free_items_first_and_a_held_one_last(tmp_path):
-    from shearbox.executors.local import WorkList
+    from shearbox.run.local import WorkList
 
     folders = [tmp_path / name for name in ("a", "b", "c")]
     for folder in folders:

@@ -3,7 +3,8 @@ resumes from its last segment and its cost is reported (results.csv, docs/perfor
 
 from __future__ import annotations
 
-from shearbox import runfolder, shear_stage, study
+from shearbox.storage import runfolder
+from shearbox.run import shear_stage, study
 
 
 def _compacted_test(case, out):

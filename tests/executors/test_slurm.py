@@ -15,9 +15,10 @@ from pathlib import Path
 import pytest
 
 from executor_helpers import tiny_case_dict
-from shearbox import cli, study
-from shearbox.case import TimeStepWarning, parse_case
-from shearbox.executors import jobs, local, overview, slurm
+from shearbox import cli
+from shearbox.run import study
+from shearbox.model.case import TimeStepWarning, parse_case
+from shearbox.run import jobs, local, overview, slurm
 
 pytestmark = pytest.mark.slurm
 

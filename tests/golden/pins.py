@@ -35,9 +35,9 @@ def _digest(text: str) -> str:
 
 def case_pins(case_file: Path, out_dir: Path) -> dict[str, str]:
     """{file in the run folder: sha256 of its pinned content} for one case built afresh."""
-    from shearbox import study
-    from shearbox.executors import local
-    from shearbox.case import load_case
+    from shearbox.run import study
+    from shearbox.run import local
+    from shearbox.model.case import load_case
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -66,9 +66,9 @@ SERIES_FILE = GOLDEN / "quick_series.csv"
 
 def run_series(out_dir: Path) -> str:
     """The shear series of the quick case's spring test at 100 kPa, run for real (serial)."""
-    from shearbox import study
-    from shearbox.executors import local
-    from shearbox.case import load_case
+    from shearbox.run import study
+    from shearbox.run import local
+    from shearbox.model.case import load_case
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

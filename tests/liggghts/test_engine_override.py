@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import study
-from shearbox.case import CaseError, load_case
+from shearbox.run import study
+from shearbox.model.case import CaseError, load_case
 
 CASE_TEXT = """
 [study]

@@ -8,9 +8,11 @@ import warnings
 
 import pytest
 
-from shearbox import deck, engines, laws
+from shearbox import engines
+from shearbox.physics import laws
+from shearbox.run import deck
 from shearbox.engines import liggghts
-from shearbox.case import CaseError, TimeStepWarning, parse_case
+from shearbox.model.case import CaseError, TimeStepWarning, parse_case
 
 SMALL = {"study": {"sizes": [300], "normal_stresses_pa": [1e5], "laws": ["spring"]},
          "box": {"width_m": 0.06, "height_m": 0.06}, "time": {"dt_s": 4e-7},
@@ -94,7 +96,7 @@ def test_restitution_matches_the_lammps_tsuji_input():
 
 
 def test_runner_reads_liggghts_markers():
-    from shearbox import runner
+    from shearbox.run import runner
 
     done = f"run 1000\n{liggghts.END_MARKER}\n"
     assert runner.diagnose(done, 0, liggghts.END_MARKER) is None

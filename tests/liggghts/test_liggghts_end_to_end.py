@@ -1,6 +1,6 @@
 """A tiny study on LIGGGHTS, every stage (pack, compact, shear in segments with the stop
 check between them): it writes shear.csv and the rest of the run folder as on LAMMPS, and
-shearbox.analysis reads it."""
+shearbox.reduction.analysis reads it."""
 
 from __future__ import annotations
 
@@ -9,8 +9,10 @@ import warnings
 
 import pytest
 
-from shearbox import analysis, readers, study
-from shearbox.case import TimeStepWarning, parse_case
+from shearbox.storage import readers
+from shearbox.reduction import analysis
+from shearbox.run import study
+from shearbox.model.case import TimeStepWarning, parse_case
 
 pytestmark = pytest.mark.liggghts
 
@@ -63,7 +65,7 @@ def test_tiny_study_on_liggghts(liggghts_exe, tmp_path):
     assert list(dumped["disp_m"].round(7)) == [1e-4, 2e-4]
     assert ((dumped["sliding_fraction"] > 0) & (dumped["sliding_fraction"] < 1)).all()
     # the report says what LIGGGHTS does not measure
-    from shearbox import report
+    from shearbox.output import report
     from shearbox.engines import liggghts
     text = report.build_report(out, "shearbox report run").read_text()
     assert liggghts.LIGGGHTS.not_measured in text
@@ -74,7 +76,7 @@ def test_the_engine_writes_no_log_into_the_working_directory(liggghts_exe, tmp_p
     """LIGGGHTS opens log.liggghts in its working directory unless told `-log`, even for
     `-h`: the version probe and a whole study (building it probes the version) leave
     the working directory as it was; every stage's log is its own file in its folder."""
-    from shearbox.runner import engine_version
+    from shearbox.run.runner import engine_version
 
     work = tmp_path / "cwd"
     work.mkdir()

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from shearbox.engines import liggghts
-from shearbox.laws import ContactSpec, hertz_material
+from shearbox.physics.laws import ContactSpec, hertz_material
 
 pytestmark = pytest.mark.liggghts
 

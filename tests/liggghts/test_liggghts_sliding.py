@@ -13,10 +13,10 @@ import subprocess
 import numpy as np
 import pytest
 
-from shearbox import dumps
+from shearbox.io import dumps
 from shearbox.engines import liggghts
-from shearbox.laws import ContactSpec
-from shearbox.templating import render_lines
+from shearbox.physics.laws import ContactSpec
+from shearbox.io.templating import render_lines
 
 pytestmark = pytest.mark.liggghts
 

@@ -2,7 +2,7 @@
 
 Budgets, and why these numbers:
 
-* **a figure: 300 kB** (``shearbox.report.FIGURE_BUDGET_BYTES``, the figure the report
+* **a figure: 300 kB** (``shearbox.output.report.FIGURE_BUDGET_BYTES``, the figure the report
   code saves under). A report folder holds dozens of figures (snapshots, force networks
   and rotation maps per test), so their size is what makes a repository slow to clone.
   ``report.save_png`` writes 256-colour PNGs, a third the size of matplotlib's RGBA ones
@@ -22,7 +22,7 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
-from shearbox.report import FIGURE_BUDGET_BYTES
+from shearbox.output.report import FIGURE_BUDGET_BYTES
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS_BUDGET_BYTES = 30_000_000
@@ -46,7 +46,7 @@ def test_every_figure_is_under_its_budget():
     over = [f"{p.relative_to(ROOT)}: {p.stat().st_size / 1e3:.0f} kB" for p in docs_files()
             if p.suffix.lower() in FIGURE_SUFFIXES and p.stat().st_size > FIGURE_BUDGET_BYTES]
     assert not over, (f"figures over {FIGURE_BUDGET_BYTES / 1e3:.0f} kB (save them with "
-                      "shearbox.report.save_png): " + "; ".join(over))
+                      "shearbox.output.report.save_png): " + "; ".join(over))
 
 
 def test_docs_in_all_is_under_its_budget():

@@ -15,11 +15,11 @@ module-level constant that holds one, or an engine instance's ``.name``:
   engine (``dict(lammps=...)``).
 
 Allowed: shearbox/engines/ itself; the case schema's field, ``Literal[...]`` in
-shearbox.case.EngineTable (a test of tests/test_engines.py holds it equal to the
+shearbox.model.case.EngineTable (a test of tests/test_engines.py holds it equal to the
 registry); the law entries, a ``Law`` record's ``engines=`` and ``stable_dt_ratio_on=``
-in shearbox/laws.py (what an engine makes of a law: part of adding an engine,
+in shearbox/physics/laws.py (what an engine makes of a law: part of adding an engine,
 docs/CONTRACTS.md). An engine name inside a tuple used as a key, as the cross-engine
-page's series ``("spring", "liggghts")`` (shearbox.pages.engines), labels results of
+page's series ``("spring", "liggghts")`` (shearbox.studies.pages.engines), labels results of
 runs on that engine, not a branch on it, and is not flagged.
 """
 
@@ -29,7 +29,7 @@ import ast
 import typing
 from pathlib import Path
 
-from shearbox.case import EngineTable
+from shearbox.model.case import EngineTable
 
 PACKAGE = Path(__file__).resolve().parents[2] / "shearbox"
 #: the folder whose modules are the engines (allowed to know their own names)
@@ -109,7 +109,7 @@ class _Finder(ast.NodeVisitor):
 
     # ------------------------------------------------------------------ exemptions
     def visit_ClassDef(self, node: ast.ClassDef) -> None:
-        if self.module == "case.py" and node.name == SCHEMA_CLASS:
+        if self.module == "model/case.py" and node.name == SCHEMA_CLASS:
             for sub in ast.walk(node):
                 if isinstance(sub, ast.Subscript) and ast.unparse(sub.value).endswith("Literal"):
                     self._allowed.update(id(n) for n in ast.walk(sub))
@@ -117,7 +117,7 @@ class _Finder(ast.NodeVisitor):
 
     def visit_Call(self, node: ast.Call) -> None:
         func = node.func
-        if self.module == "laws.py" and isinstance(func, ast.Name) and func.id == "Law":
+        if self.module == "physics/laws.py" and isinstance(func, ast.Name) and func.id == "Law":
             for keyword in node.keywords:
                 if keyword.arg in LAW_ENTRY_KEYWORDS:
                     self._allowed.update(id(n) for n in ast.walk(keyword.value))
@@ -223,9 +223,9 @@ def test_the_scanner_lets_through_what_it_allows(tmp_path):
         # the engines themselves
         "engines/lammps.py": 'def refusal(name):\n    return name == "lammps"\n',
         # the case schema's field and its default
-        "case.py": ('class EngineTable:\n    name: Literal["lammps", "liggghts"] = "lammps"\n'),
+        "model/case.py": ('class EngineTable:\n    name: Literal["lammps", "liggghts"] = "lammps"\n'),
         # the law entries
-        "laws.py": ('SPRING = Law(name="spring", engines={"lammps": "a", "liggghts": "b"},\n'
+        "physics/laws.py": ('SPRING = Law(name="spring", engines={"lammps": "a", "liggghts": "b"},\n'
                     '             stable_dt_ratio_on={"liggghts": 0.33})\n'),
         # a series label of results, a value passed on, words in a message
         "pages.py": ('STYLE = {("spring", "liggghts"): "--"}\n'
@@ -235,6 +235,6 @@ def test_the_scanner_lets_through_what_it_allows(tmp_path):
     assert _scan(tmp_path, allowed) == []
     # the exemptions hold only where they are: the schema's Literal in another class, a
     # law entry's dict outside a Law record
-    elsewhere = {"case.py": 'class Other:\n    ok = {"lammps": 1}\n',
-                 "laws.py": 'TABLE = {"liggghts": 0.33}\n'}
+    elsewhere = {"model/case.py": 'class Other:\n    ok = {"lammps": 1}\n',
+                 "physics/laws.py": 'TABLE = {"liggghts": 0.33}\n'}
     assert len(_scan(tmp_path / "elsewhere", elsewhere)) == 2

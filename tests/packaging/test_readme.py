@@ -11,7 +11,7 @@ import re
 import warnings
 from pathlib import Path
 
-from shearbox.case import load_case
+from shearbox.model.case import load_case
 from shearbox.cli import COMMANDS, make_parser
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -1,6 +1,6 @@
 """Every name of a run folder's layout is spelled in the layout modules only:
-shearbox.runfolder (the run folder, its records, the analysis' tables, the report's
-figures, the films) and shearbox.rawfiles (what a specimen's and a test's folder hold).
+shearbox.storage.runfolder (the run folder, its records, the analysis' tables, the report's
+figures, the films) and shearbox.io.rawfiles (what a specimen's and a test's folder hold).
 Another module that wrote ``folder / "shear.csv"`` or ``f"in.{stage}"`` by hand would keep
 its own copy of the layout, which a change of the layout would leave behind.
 
@@ -17,7 +17,8 @@ import ast
 import re
 from pathlib import Path
 
-from shearbox import rawfiles, runfolder
+from shearbox.io import rawfiles
+from shearbox.storage import runfolder
 
 REPO = Path(__file__).resolve().parents[2]
 PACKAGE = REPO / "shearbox"
@@ -30,9 +31,9 @@ FIELD = re.compile(r"\{[^}]*\}")
 
 #: strings spelled like a layout's name that name another file, and why
 NOT_THE_LAYOUTS = {
-    ("pages/engines.py", "phi.csv"): "the cross-engine page's own φ table "
+    ("studies/pages/engines.py", "phi.csv"): "the cross-engine page's own φ table "
                                      "(docs/results/engines/phi.csv), not a run folder's",
-    ("pages/policy_tables.py", "phi.csv"): "reads that page's table",
+    ("studies/pages/policy_tables.py", "phi.csv"): "reads that page's table",
 }
 
 
@@ -124,7 +125,7 @@ def test_no_module_spells_out_a_run_folder_name():
                 excused.add((where, name.strip("'")))
                 continue
             found.append(f"shearbox/{where}:{line}: {name}")
-    assert not found, ("spelled out by hand (use shearbox.runfolder / shearbox.rawfiles):\n"
+    assert not found, ("spelled out by hand (use shearbox.storage.runfolder / shearbox.io.rawfiles):\n"
                        + "\n".join(found))
     assert excused == set(NOT_THE_LAYOUTS), f"no longer there: {set(NOT_THE_LAYOUTS) - excused}"
 

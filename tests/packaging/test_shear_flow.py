@@ -28,20 +28,35 @@ pytestmark = pytest.mark.lammps
 REPO = Path(__file__).resolve().parents[2]
 #: the run-folder layer and the layers below it: the code that opens a folder's files
 #: (with the runner, whose engine process runs in the folder)
-FILE_LAYERS_FROM = "shearbox.readers"
+FILE_LAYERS_FROM = "shearbox.storage.readers"
 #: the records a shear stage reads once and then holds
 RECORD_READERS = ("read_test", "read_status", "read_segments")
 
 
-def layer_ranks() -> dict[str, int]:
-    """shearbox module (or package) -> its layer, 0 the top (pyproject's contract)."""
+def layer_ranks() -> dict[str, tuple[int, int]]:
+    """shearbox module (or package) -> (its folder's layer, its layer inside the folder),
+    0 the top: pyproject's contracts, the first on the folders, the others inside them."""
     config = tomllib.loads((REPO / "pyproject.toml").read_text())
-    contract = next(c for c in config["tool"]["importlinter"]["contracts"] if c["type"] == "layers")
-    return {name.strip(): rank for rank, layer in enumerate(contract["layers"])
-            for name in layer.split(":")}
+    contracts = [c for c in config["tool"]["importlinter"]["contracts"] if c["type"] == "layers"]
+
+    def names(layer: str) -> list[str]:
+        return [name.strip() for name in layer.replace("|", ":").split(":")]
+
+    folders = {name: rank for rank, layer in enumerate(contracts[0]["layers"])
+               for name in names(layer)}
+    # inside engines/ the interface calls its engine's methods (Engine.checked_executable
+    # calls executable()): a dispatch through the interface, not a climb, so the engines
+    # are one layer here
+    inner = {name: rank for contract in contracts[1:]
+             if not contract["name"].startswith("engines/")
+             for rank, layer in enumerate(contract["layers"]) for name in names(layer)}
+    ranks = {name: (rank, 0) for name, rank in folders.items()}
+    for name, rank in inner.items():
+        ranks[name] = (rank_of(name, ranks)[0], rank)
+    return ranks
 
 
-def rank_of(module: str, ranks: dict[str, int]) -> int:
+def rank_of(module: str, ranks: dict[str, tuple[int, int]]) -> tuple[int, int]:
     while module not in ranks:
         module = module.rpartition(".")[0]
         assert module, "a shearbox module outside every layer"
@@ -96,8 +111,8 @@ def trace(call, root: Path) -> list[Call]:
 def shear_trace(tmp_path_factory):
     if not engine_has_pair("gran/distance"):
         pytest.skip("engine has no pair style gran/distance (build lmp_shearbox)")
-    from shearbox import study
-    from shearbox.case import TimeStepWarning, parse_case
+    from shearbox.run import study
+    from shearbox.model.case import TimeStepWarning, parse_case
 
     raw = tiny_case_dict(stresses=("100 kPa",))
     root = tmp_path_factory.mktemp("flow")
@@ -120,7 +135,7 @@ def _shown(calls: list[Call]) -> str:
 
 def _stage_module(calls: list[Call]) -> str:
     """The module that owns the segment loop: the one that starts the engine."""
-    return next(c.caller for c in calls if c.callee == "shearbox.runner" and c.function == "run_deck")
+    return next(c.caller for c in calls if c.callee == "shearbox.run.runner" and c.function == "run_deck")
 
 
 def test_no_call_climbs_to_a_higher_layer_or_back_into_a_module_on_the_stack(shear_trace):
@@ -136,7 +151,7 @@ def test_only_the_stage_and_the_file_layers_are_handed_the_folder(shear_trace):
     stage = _stage_module(shear_trace)
     # the stage, the runner (its engine process runs in the folder) and the file layers;
     # the stop rule and the diagnostics are handed what the stage read
-    allowed = {stage, "shearbox.study", "shearbox.runner"}
+    allowed = {stage, "shearbox.run.study", "shearbox.run.runner"}
 
     def handles_files(module: str) -> bool:
         return module in allowed or rank_of(module, ranks) >= ranks[FILE_LAYERS_FROM]
@@ -148,7 +163,7 @@ def test_only_the_stage_and_the_file_layers_are_handed_the_folder(shear_trace):
 
 def test_each_record_is_read_once(shear_trace):
     reads = Counter(c.function for c in shear_trace
-                    if c.callee == "shearbox.runfolder" and c.function in RECORD_READERS)
+                    if c.callee == "shearbox.storage.runfolder" and c.function in RECORD_READERS)
     assert all(n <= 1 for n in reads.values()), reads
 
 

@@ -6,8 +6,9 @@ import math
 import pandas as pd
 import pytest
 
-from shearbox import geometry, microstructure
-from shearbox.pages import engines, maru2019, performance
+from shearbox.physics import geometry
+from shearbox.reduction import microstructure
+from shearbox.studies.pages import engines, maru2019, performance
 
 
 def test_the_band_area_is_the_circle_segment_area():
@@ -40,7 +41,7 @@ def test_scale_tiles_keep_every_grain_and_stack_without_overlap(tmp_path):
 
 
 def test_the_study_page_fits_no_envelope_to_a_law_without_steady_strength():
-    """The study page's envelopes (shearbox.pages.maru2019) take what every φ takes (statistics.usable): one
+    """The study page's envelopes (shearbox.studies.pages.maru2019) take what every φ takes (statistics.usable): one
     test in the critical state of a specimen that has no steady strength at another load
     gives no line (it drew φ = 31.5° through the distance law's one 400 kPa test)."""
     page = maru2019
@@ -75,7 +76,7 @@ def test_the_size_series_is_compared_with_the_first_folder_by_welch():
 
 
 def test_two_curves_track_each_other_until_they_part_by_a_tenth_of_sigma():
-    """shearbox.pages.engines.tracking_mm on hand-made curves: equal up to 2 mm, then 30 kPa
+    """shearbox.studies.pages.engines.tracking_mm on hand-made curves: equal up to 2 mm, then 30 kPa
     apart at sigma = 200 kPa (more than 0.1 sigma = 20 kPa): they part at the first
     displacement past 2 mm; curves that never part track to the end of the shorter one."""
     disp = [i * 0.25 for i in range(41)]                      # 0 to 10 mm

@@ -7,8 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import study, sweep
-from shearbox.case import load_case
+from shearbox.run import study
+from shearbox.studies import sweep
+from shearbox.model.case import load_case
 
 REPO = Path(__file__).resolve().parents[2]
 SWEEP = REPO / "sweeps" / "levers_cs.toml"
@@ -16,7 +17,7 @@ CALIBRATION = REPO / "cases" / "calibration_long.toml"
 
 #: the step ratio dt / sqrt(m_min / k_n) each variant is meant to have (the protocol: 0.438)
 PROTOCOL_RATIO = 4.0e-7 / math.sqrt(2650.0 * math.pi * 0.002 ** 2 / 4 * 0.01 / 1.0e8)
-INTENDED_RATIO = {"dt0p2": 0.2, "dt0p65": 0.65}
+INTENDED_RATIO = {"dt0p2": 0.2, "dt0p65": 0.65, "dt0p65_s34": 0.65}
 
 
 def step_ratio(case) -> float:

@@ -1,4 +1,4 @@
-"""shearbox.sweep without LAMMPS: overrides, the TOML round trip, the table."""
+"""shearbox.studies.sweep without LAMMPS: overrides, the TOML round trip, the table."""
 
 import math
 import tomllib
@@ -7,10 +7,10 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from shearbox import sweep
+from shearbox.studies import sweep
 import warnings
 
-from shearbox.case import TimeStepWarning, parse_case
+from shearbox.model.case import TimeStepWarning, parse_case
 
 ROOT = Path(__file__).resolve().parents[2]
 QUICK = ROOT / "cases" / "quick.toml"
@@ -126,7 +126,8 @@ def test_a_variant_takes_the_shared_packing_only_when_its_pour_is_the_same(tmp_p
     (study.adopt_specimens): a variant that changes only the shear takes them; one that
     changes the pour keeps none and says it will pack. No engine: the runs themselves fail,
     which is not what is checked here."""
-    from shearbox import runfolder, study
+    from shearbox.storage import runfolder
+    from shearbox.run import study
     monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
     one = sweep.Variant("base", {"study.seeds": [1]})   # one specimen is enough here
     base = sweep.variant_case(QUICK, one)
@@ -161,7 +162,8 @@ def test_a_variant_with_seeds_of_its_own_takes_them_from_the_specimens_folder(tm
     """The shared packing holds the common seeds only; a variant with other seeds takes
     those from the folder given as specimens_from (the sweep's --specimens-from) instead
     of packing them. No engine: only the hand-over is checked."""
-    from shearbox import runfolder, study
+    from shearbox.storage import runfolder
+    from shearbox.run import study
     monkeypatch.setenv("SHEARBOX_LMP", str(tmp_path / "no-engine"))
     shared = study.build(sweep.variant_case(QUICK, sweep.Variant("base", {"study.seeds": [1]})),
                          tmp_path / "_specimens")

@@ -1,4 +1,4 @@
-"""Sweep files (shearbox.sweep.load_sweep, `shearbox sweep`): the format, its errors, and
+"""Sweep files (shearbox.studies.sweep.load_sweep, `shearbox sweep`): the format, its errors, and
 the shipped sweep files."""
 
 import textwrap
@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from shearbox import cli, sweep
+from shearbox import cli
+from shearbox.studies import sweep
 
 ROOT = Path(__file__).resolve().parents[2]
 QUICK = ROOT / "cases" / "quick.toml"
@@ -188,7 +189,7 @@ def test_every_shipped_sweep_file_and_its_variants_load(path):
     comes, hours into a sweep)."""
     import warnings as _warnings
 
-    from shearbox.case import TimeStepWarning
+    from shearbox.model.case import TimeStepWarning
 
     found = sweep.load_sweep(path)
     assert found.variants

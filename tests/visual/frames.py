@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from shearbox import runfolder
+from shearbox.storage import runfolder
 
 BOX = "ITEM: BOX BOUNDS ff ff pp\n-0.01 0.07\n-0.01 0.07\n-0.002 0.002\n"
 

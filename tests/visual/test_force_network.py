@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from matplotlib.collections import LineCollection
 
-from shearbox import plots, visual
+from shearbox.output import plots, visual
 
 from .frames import grid_atoms, make_run
 
@@ -60,7 +60,7 @@ def test_force_widths_scale():
 def test_report_frames_pick_the_plateau_start_and_the_end(tmp_path):
     run = make_run(tmp_path)
     test = run / "tests" / "n36-s1-spring-100kpa"
-    from shearbox import analysis
+    from shearbox.reduction import analysis
     curve = analysis.shear_curve(pd.read_csv(test / "shear.csv"))
     plateau = float(curve["tau_smooth_kpa"].iloc[-20:].mean())
     frames = visual.report_frames(test, curve, False, float("nan"), plateau)
@@ -77,7 +77,7 @@ def test_key_displacement_peak_or_plateau(peaked):
     if peaked:
         tau = tau + 20 * np.exp(-((d - 1.0) / 0.3) ** 2)
     curve = pd.DataFrame({"disp_mm": d, "tau_smooth_kpa": tau})
-    # where the peak is distinct is shearbox.strength's call (results.csv): given here
+    # where the peak is distinct is shearbox.reduction.strength's call (results.csv): given here
     where, label = visual.key_displacement(curve, peaked, 1.0 if peaked else float("nan"), 50.0)
     if peaked:
         assert label == "peak" and abs(where - 1.0) < 0.1
@@ -88,7 +88,8 @@ def test_key_displacement_peak_or_plateau(peaked):
 
 
 def test_report_draws_forces_and_rotation_for_tests_with_frames(tmp_path):
-    from shearbox import analysis, report
+    from shearbox.reduction import analysis
+    from shearbox.output import report
     run = make_run(tmp_path)
     test_id = "n36-s1-spring-100kpa"
     curve = analysis.shear_curve(pd.read_csv(run / "tests" / test_id / "shear.csv"))
@@ -138,7 +139,7 @@ def test_a_dense_force_network_is_saved_under_the_figure_budget(tmp_path):
     report.FIGURE_BUDGET_BYTES, which docs/ is held to (tests/packaging/test_docs_size.py)."""
     from PIL import Image
 
-    from shearbox import report
+    from shearbox.output import report
 
     atoms, contacts = _dense_network()
     frame = visual.Frame(step=0, disp_m=0.0, atoms=atoms, contacts=contacts)

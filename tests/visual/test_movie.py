@@ -9,7 +9,8 @@ import subprocess
 import pytest
 from PIL import Image
 
-from shearbox import cli, movie, visual
+from shearbox import cli
+from shearbox.output import movie, visual
 
 from .frames import make_run
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from shearbox import plots, visual
+from shearbox.output import plots, visual
 
 from .frames import grid_atoms
 

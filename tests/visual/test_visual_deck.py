@@ -10,8 +10,8 @@ import warnings
 import pytest
 
 from sim_helpers import engine_styles
-from shearbox import deck
-from shearbox.case import CaseError, TimeStepWarning, parse_case
+from shearbox.run import deck
+from shearbox.model.case import CaseError, TimeStepWarning, parse_case
 
 CASE = {
     "study": {"name": "tiny", "sizes": [120], "normal_stresses_pa": [1e5, 2e5],
@@ -116,7 +116,7 @@ def test_rotation_carries_on_across_a_restart(tmp_path):
                                                          restart=restart))
         subprocess.run([exe, "-in", f"in.{name}", "-log", f"log.{name}", "-nocite"],
                        cwd=tmp_path, check=True, capture_output=True, timeout=120)
-    from shearbox import visual
+    from shearbox.output import visual
     steps = visual.frame_steps(tmp_path)
     assert steps == [0, 100, 200, 300, 400, 500]
     _, atoms = visual.read_atoms(tmp_path / "visual" / "atoms.500.dump")
