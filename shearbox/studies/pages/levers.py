@@ -24,7 +24,7 @@ import pandas as pd
 from shearbox import paths
 from shearbox.io import rawfiles
 from shearbox.model import cost
-from shearbox.storage import readers
+from shearbox.storage import readers, runfolder
 from shearbox.reduction import analysis, statistics, window
 from shearbox.output.report import markdown_table
 from shearbox.studies import sweep
@@ -145,7 +145,7 @@ def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None
     planned = settings_of(parsed.variants)
     for name, variants in planned.items():
         found = [test_rows(run_dir / v.name, name) for v in variants
-                 if (run_dir / v.name / "tests").is_dir()]
+                 if runfolder.tests_dir(run_dir / v.name).is_dir()]
         found = [rows for rows in found if len(rows)]
         if found:
             settings[name] = (lever_of(variants[0]), pd.concat(found, ignore_index=True))
