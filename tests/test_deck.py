@@ -237,3 +237,51 @@ def test_smooth_side_walls_group_their_columns_and_reach_the_pair_style():
     raw["study"]["laws"] = ["hertz_mindlin"]
     with pytest.raises(CaseError, match="box.side_walls = 'smooth'.*cannot make the side walls frictionless"):
         parse_case(raw, "smooth.toml")
+
+
+def test_the_tangential_dashpot_takes_its_own_ratio_in_compaction_and_shear_only():
+    """shear.tangential_damping_ratio: h_s of the compaction's and shear's pair style
+    (gran/distance's fourth number; pair granular's x_gammat = (h_s/h_n) sqrt(k_s/k_n)),
+    h_n unchanged, the pour's pair style as before; unset, h_s = shear.damping_ratio."""
+    laws_given = ["spring", "spring_builtin"]
+    raw = {**SMALL, "study": {**SMALL["study"], "laws": laws_given},
+           "shear": {**SMALL["shear"], "tangential_damping_ratio": 0.0}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        off = parse_case(raw, "off.toml")
+        same = parse_case({**SMALL, "study": {**SMALL["study"], "laws": laws_given}}, "same.toml")
+    for text in decks_of(off, "spring")[:2]:
+        words = next(line for line in text.splitlines() if line.startswith("pair_style")).split()
+        assert (float(words[4]), float(words[5])) == (0.215, 0.0)
+    for text in decks_of(same, "spring")[:2]:
+        words = next(line for line in text.splitlines() if line.startswith("pair_style")).split()
+        assert (float(words[4]), float(words[5])) == (0.215, 0.215)
+    builtin = next(line for line in decks_of(off, "spring_builtin")[1].splitlines()
+                   if line.startswith("pair_coeff"))
+    assert float(builtin.split()[9]) == 0.0          # x_gammat
+    same_builtin = next(line for line in decks_of(same, "spring_builtin")[1].splitlines()
+                        if line.startswith("pair_coeff"))
+    assert float(same_builtin.split()[9]) == pytest.approx(math.sqrt(2.5e7 / 1e8))
+    pack_off = deck.render("pack.lmp.j2", deck.pack_context(off, off.specimens()[0]))
+    pack_same = deck.render("pack.lmp.j2", deck.pack_context(same, same.specimens()[0]))
+    assert pack_off.split("\n", 3)[3] == pack_same.split("\n", 3)[3]   # after the title lines
+    # a folder built before the key existed is the same study while the key is unset
+    assert same.digest() in same.accepted_digests()
+    assert "tangential_damping_ratio" not in json.dumps(same.to_dict())
+    assert off.digest() != same.digest()
+
+
+def test_a_tangential_ratio_pair_granular_cannot_build_is_refused_when_read():
+    raw = {**SMALL, "study": {**SMALL["study"], "laws": ["spring_builtin"]},
+           "shear": {**SMALL["shear"], "damping_ratio": 0.0, "tangential_damping_ratio": 0.1}}
+    with pytest.raises(CaseError, match=r"shear.tangential_damping_ratio = 0.1.*multiple of the normal"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", TimeStepWarning)
+            parse_case(raw, "bad.toml")
+    raw["engine"] = {"name": "liggghts"}
+    raw["study"] = {**SMALL["study"], "laws": ["hertz_mindlin"]}
+    raw["shear"] = {**SMALL["shear"], "tangential_damping_ratio": 0.1}
+    with pytest.raises(CaseError, match=r"shear.tangential_damping_ratio.*restitution"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", TimeStepWarning)
+            parse_case(raw, "bad.toml")

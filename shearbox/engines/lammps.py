@@ -52,6 +52,14 @@ class Lammps(Engine):
                 return Refusal(field, h, f"law {name!r} runs on pair granular, whose damping "
                                          f"tsuji gives no ratio between 0 and "
                                          f"{laws.TSUJI_ALPHA_MIN / 2:.3g}: use 0 or a larger one")
+        hs = getattr(model.shear, "tangential_damping_ratio", None)
+        if hs and model.shear.damping_ratio == 0.0:
+            for name in model.study.laws:
+                if not laws.law(name).gran_distance:
+                    return Refusal("shear.tangential_damping_ratio", hs,
+                                   f"law {name!r} runs on pair granular, whose tangential "
+                                   "dashpot is a multiple of the normal one: with "
+                                   "shear.damping_ratio = 0 it can only be 0")
         return None
 
 

@@ -199,6 +199,11 @@ class Liggghts(Engine):
             ("output.visual_tests", model.output.visual_tests, bool(model.output.visual_tests),
              "the visual frames need LAMMPS's compute pair/local; not available on engine "
              "'liggghts'"),
+            ("shear.tangential_damping_ratio", getattr(model.shear, "tangential_damping_ratio", None),
+             getattr(model.shear, "tangential_damping_ratio", None) is not None
+             and any(laws.law(name).takes("hertz_working_force_n") for name in model.study.laws),
+             "LIGGGHTS's Hertz damping is one restitution coefficient for both dashpots: "
+             "a tangential ratio of its own is not built on engine 'liggghts'"),
         )
         for field, value, bad, reason in refused:
             if bad:

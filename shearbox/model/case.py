@@ -283,6 +283,10 @@ class ShearTable(_Table):
     is built for it, so where the rule stops never changes the specimen."""
 
     damping_ratio: Ratio = 0.215
+    # the tangential dashpot's own damping ratio h_s in compaction and shear; unset, h_s is
+    # damping_ratio (the paper's one h for both dashpots). 0 takes the tangential dashpot
+    # out, which tells how much of a rate effect it carries (docs/speed_accuracy.md)
+    tangential_damping_ratio: Ratio | None = None
     velocity_m_s: Velocity = 1.0e-3   # Table 1: 1 mm/s
     distance_m: Length = 0.015        # the largest shear displacement (hard limit)
     # "critical_state": stop once the peak has been passed and a critical-state window
@@ -483,7 +487,8 @@ class Case:
 #: those folders stay the same study (box.side_walls was written for a while: folders of
 #: that time are accepted too, Case.accepted_digests)
 ADDED_LATER: dict[tuple[str, str], object] = {("packing", "stiffness_scale"): 1.0,
-                                              ("box", "side_walls"): "rough"}
+                                              ("box", "side_walls"): "rough",
+                                              ("shear", "tangential_damping_ratio"): None}
 
 
 def working_force_n(case: Case) -> float:
@@ -635,7 +640,8 @@ def _check_ranges(case: Case, raw: Any) -> None:
         refuse("contact.xi", c.xi, f"above {MAX_XI:g}, ten times the paper's 2")
     for field, h in (("packing.damping_ratio", m.packing.damping_ratio),
                      ("compaction.damping_ratio", m.compaction.damping_ratio),
-                     ("shear.damping_ratio", st.damping_ratio)):
+                     ("shear.damping_ratio", st.damping_ratio),
+                     ("shear.tangential_damping_ratio", st.tangential_damping_ratio or 0.0)):
         if h > MAX_DAMPING_RATIO:
             refuse(field, h, f"above {MAX_DAMPING_RATIO:g}: ten times critical damping "
                    "(a percentage? the paper's h is 0.215)")

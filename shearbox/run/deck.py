@@ -88,19 +88,22 @@ def ke_scale(case: Case, n: int, gravity: float) -> float:
     return n * case.grain_mass(case.d50_m) * gravity * case.d50_m
 
 
-def contact_spec(case: Case, law: str, damping: float, working_force_n: float | None) -> ContactSpec:
+def contact_spec(case: Case, law: str, damping: float, working_force_n: float | None,
+                 tangential_damping: float | None = None) -> ContactSpec:
     """The law's ContactSpec, with only the options that act under it (its record's
     ``options``; ContactSpec refuses the others): mass, xi and the walls group for the
     distance law (the walls group with mass neighbor only), the Hertz match for
     hertz_mindlin, the reference mass for the pair granular laws. The case file refuses a
-    contact key that no law of its study uses (shearbox.model.case)."""
+    contact key that no law of its study uses (shearbox.model.case). ``tangential_damping``:
+    the tangential dashpot's ratio where it is not ``damping``."""
     c = case.model.contact
     takes = laws.law(law).takes
     hertz_force = c.hertz_working_force_n or working_force_n
     radius = c.hertz_reference_radius_m or case.d50_m / 2
     return ContactSpec(
         law=law, kn_n_per_m=c.kn_n_per_m, ks_n_per_m=c.ks_n_per_m, mu=c.mu,
-        damping_ratio_normal=damping, damping_ratio_tangential=damping,
+        damping_ratio_normal=damping,
+        damping_ratio_tangential=damping if tangential_damping is None else tangential_damping,
         max_contact_distance_m=case.model.particles.d_max_m,
         mass=c.mass if takes("mass") else None, xi=c.xi if takes("xi") else None,
         cohesion_n=c.cohesion_n,
@@ -125,7 +128,8 @@ def test_contact_spec(case: Case, test: TestSpec) -> ContactSpec:
     """Compaction and shear: the test's law, h otherwise, hertz matched at sigma d50 t;
     smooth side walls where the case asks for them."""
     force = test.sigma_pa * case.d50_m * case.model.particles.thickness_m
-    spec = contact_spec(case, test.law, case.model.shear.damping_ratio, force)
+    shear = case.model.shear
+    spec = contact_spec(case, test.law, shear.damping_ratio, force, shear.tangential_damping_ratio)
     if case.model.box.side_walls == "smooth":
         spec = dataclasses.replace(spec, smooth_group=SIDE_WALL_GROUP)
     return spec

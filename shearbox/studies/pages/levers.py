@@ -40,6 +40,7 @@ LEVER_OF_KEY = (("contact.kn_n_per_m", "contact stiffness"),
                 ("shear.velocity_m_s", "shear velocity"),
                 ("time.dt_s", "time-step ratio"),
                 ("shear.damping_ratio", "damping ratio"),
+                ("shear.tangential_damping_ratio", "tangential dashpot"),
                 ("box.plate_mass_kg", "plate mass"))
 #: the override that adds specimens without changing the setting
 SPECIMENS_KEY = "study.seeds"
