@@ -50,7 +50,7 @@ def variants() -> list[Variant]:
 def table(out_dir: Path) -> pd.DataFrame:
     rows = []
     for v in variants():
-        for folder in sorted((out_dir / v.name / "tests").glob("*")):
+        for folder in sorted(runfolder.tests_dir(out_dir / v.name).glob("*")):
             meta = runfolder.read_test(folder).as_dict()
             status = runfolder.read_status(folder)
             if status.state("compact") != runfolder.StageState.done:

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from shearbox.io import rawfiles
 from shearbox.storage import readers, runfolder
 from shearbox.run import study
 from shearbox.studies import sweep
@@ -70,17 +71,18 @@ def main(argv=None) -> int:
     folders = {engine: study.build(case, args.output / engine) for engine, case in cases.items()}
     (spec,) = cases["lammps"].specimens()
     if args.specimen is not None:
-        source = args.specimen / "packed.data"
+        source = args.specimen / rawfiles.PACKED_DATA
     else:
         packed = study.pack_specimen(cases[args.pack_on], spec, folders[args.pack_on])
         if not packed.ok:
             raise SystemExit(f"packing failed: {packed.message}")
-        source = folders[args.pack_on] / "specimens" / spec.specimen_id / "packed.data"
+        source = (runfolder.specimen_folder(folders[args.pack_on], spec.specimen_id)
+                  / rawfiles.PACKED_DATA)
     # the same specimen on both engines: its packed grains, and the pack marked done
     for folder in folders.values():
-        mine = folder / "specimens" / spec.specimen_id
-        if mine / "packed.data" != source:
-            shutil.copy(source, mine / "packed.data")
+        mine = runfolder.specimen_folder(folder, spec.specimen_id)
+        if mine / rawfiles.PACKED_DATA != source:
+            shutil.copy(source, mine / rawfiles.PACKED_DATA)
         status = runfolder.read_status(mine, runfolder.SPECIMEN_STAGES)
         status.mark_done("pack")
         runfolder.write_status(mine, status)
@@ -90,7 +92,7 @@ def main(argv=None) -> int:
             order = list(cases) if repeat % 2 == 0 else list(cases)[::-1]
             for engine, case in ((name, cases[name]) for name in order):
                 test = next(t for t in case.tests() if t.law == law)
-                folder = folders[engine] / "tests" / test.test_id
+                folder = runfolder.test_folder(folders[engine], test.test_id)
                 # afresh: a new compaction voids the shear (study.run_compaction)
                 status = runfolder.read_status(folder, runfolder.TEST_STAGES)
                 status.stages["compact"] = runfolder.StageState.pending
@@ -99,7 +101,7 @@ def main(argv=None) -> int:
                     outcome = run(case, test, folders[engine])
                     if not outcome.ok:
                         raise SystemExit(f"{engine} {law} {stage}: {outcome.message}")
-                    seconds, steps, atom_steps = loop_totals(folder / f"log.{stage}")
+                    seconds, steps, atom_steps = loop_totals(folder / rawfiles.LOGS[stage])
                     rows.append({"engine": engine, "law": law, "stage": stage, "repeat": repeat,
                                  "steps": steps, "atoms": atom_steps // max(steps, 1),
                                  "loop_s": seconds, "Matom_steps_per_s": atom_steps / seconds / 1e6})

@@ -27,7 +27,8 @@ from pathlib import Path
 import pandas as pd
 from scipy import stats
 
-from shearbox.storage import readers
+from shearbox.io import rawfiles
+from shearbox.storage import readers, runfolder
 from shearbox.reduction import microstructure
 from shearbox.run import study
 from shearbox.studies import sweep
@@ -65,10 +66,10 @@ def pour(source: Path, seed: int, label: str, packing: dict, out: Path,
     outcome = study.pack_specimen(case, spec, folder)
     wall = time.monotonic() - start
     row = {"variant": label, "seed": seed, "ok": outcome.ok, "wall_s": wall}
-    specimen = folder / "specimens" / spec.specimen_id
-    row["loop_s"] = loop_time_s(specimen / "log.pack")
+    specimen = runfolder.specimen_folder(folder, spec.specimen_id)
+    row["loop_s"] = loop_time_s(specimen / rawfiles.LOGS["pack"])
     if outcome.ok:
-        row.update(packed_state(specimen / "packed.data", case.model.box.width_m,
+        row.update(packed_state(specimen / rawfiles.PACKED_DATA, case.model.box.width_m,
                                 case.model.particles.d_max_m))
     else:
         row["message"] = outcome.message.splitlines()[0]
@@ -81,7 +82,8 @@ def pour(source: Path, seed: int, label: str, packing: dict, out: Path,
         compacted = study.run_compaction(case, test, folder)
         row["compacted"] = compacted.ok
         if compacted.ok:
-            atoms = read_data_file(folder / "tests" / test.test_id / "compacted.data").atoms
+            compacted_data = runfolder.test_folder(folder, test.test_id) / rawfiles.COMPACTED_DATA
+            atoms = read_data_file(compacted_data).atoms
             state = microstructure.describe(atoms, case.model.box.width_m)
             row["area_fraction_compacted"] = state["area_fraction"]
             row["coordination_compacted"] = state["coordination"]

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from shearbox import units
+from shearbox.io import rawfiles
 from shearbox.physics import geometry
 from shearbox.storage import readers, runfolder
 from shearbox.run import runner, study
@@ -53,7 +54,7 @@ def prepare(source: Path, packed: Path, k: int, compaction_s: float, out: Path):
     study.build(case, folder)
     (spec,) = case.specimens()
     (test,) = case.tests()
-    specimen = folder / "specimens" / spec.specimen_id
+    specimen = runfolder.specimen_folder(folder, spec.specimen_id)
     status = runfolder.read_status(specimen, runfolder.SPECIMEN_STAGES)
     if not study.stage_done(specimen, status, "pack"):
         m = case.model
@@ -64,14 +65,14 @@ def prepare(source: Path, packed: Path, k: int, compaction_s: float, out: Path):
                   "zlo": -0.5, "zhi": 0.5}
         density = {geometry.GRAIN: units.areal_density(m.particles.density_kg_m3,
                                                        m.particles.thickness_m)}
-        geometry.write_data(specimen / "packed.data", grains, bounds, density,
+        geometry.write_data(specimen / rawfiles.PACKED_DATA, grains, bounds, density,
                             title=f"{k} x {k} tiles of {packed}")
         status.mark_done("pack")
         runfolder.write_status(specimen, status)
     outcome = study.run_compaction(case, test, folder)
     if not outcome.ok:
         raise SystemExit(f"k = {k}: compaction failed: {outcome.message}")
-    return case, test, folder / "tests" / test.test_id
+    return case, test, runfolder.test_folder(folder, test.test_id)
 
 
 def atom_count(log: Path) -> int:
@@ -103,9 +104,9 @@ def main(argv=None) -> int:
     for k, (_, _, folder) in tests.items():
         work = args.output / f"timing-k{k}"
         shutil.rmtree(work, ignore_errors=True)
-        (work / "visual").mkdir(parents=True)
-        shutil.copy(folder / "compacted.restart", work)
-        (work / "in.segment").write_text("\n".join(deck_lines(folder / "in.shear")
+        (work / rawfiles.VISUAL_DIR).mkdir(parents=True)
+        shutil.copy(folder / rawfiles.COMPACTED_RESTART, work)
+        (work / "in.segment").write_text("\n".join(deck_lines(folder / rawfiles.DECKS["shear"])
                                                    + [f"run {args.steps}"]) + "\n")
     for _ in range(args.repeats):
         for k in tests:

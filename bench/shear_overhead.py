@@ -34,6 +34,7 @@ import tempfile
 from pathlib import Path
 
 from shearbox.engines.lammps import LAMMPS
+from shearbox.io import rawfiles
 from shearbox.studies.pages.performance import deck_lines, loop_time
 
 PHYSICS_FIXES = ("integrate", "shear_move", "flat", "gravity", "plate_nve", "hold", "load",
@@ -64,7 +65,7 @@ def current_deck(test_folder: Path, scratch: Path) -> Path:
     case = study.load_run_folder(test_folder.parents[1])
     test = next(t for t in case.tests() if t.test_id == test_folder.name)
     deck.write_test_decks(case, test, scratch, skip=("compact",))
-    return scratch / "in.shear"
+    return scratch / rawfiles.DECKS["shear"]
 
 
 def section_times(log: Path) -> dict[str, float]:
@@ -86,10 +87,10 @@ def main(argv=None) -> int:
                         help="write in.shear with today's code instead of the folder's own")
     args = parser.parse_args(argv)
     source = args.test_folder
-    for name in ("compacted.restart", "in.shear"):
+    for name in (rawfiles.COMPACTED_RESTART, rawfiles.DECKS["shear"]):
         if not (source / name).exists():
             parser.error(f"{source / name} not found: compact the test first")
-    in_shear = source / "in.shear"
+    in_shear = source / rawfiles.DECKS["shear"]
     if args.current_deck:
         in_shear = current_deck(source, Path(tempfile.mkdtemp()))
     lines = deck_lines(in_shear)
@@ -101,8 +102,8 @@ def main(argv=None) -> int:
     neighbours: dict[str, int] = {}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        shutil.copy(source / "compacted.restart", work)
-        for sub in ("visual",):
+        shutil.copy(source / rawfiles.COMPACTED_RESTART, work)
+        for sub in (rawfiles.VISUAL_DIR,):
             (work / sub).mkdir()
         for name, body in decks.items():
             (work / f"in.{name}").write_text("\n".join(body + [f"run {args.steps}"]) + "\n")

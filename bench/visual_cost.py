@@ -27,7 +27,8 @@ from shearbox.run import deck
 from shearbox.model.case import parse_case
 from shearbox.run.runner import run_deck
 
-COPIED = ("test.json", "layout.json", "compacted.restart", "compacted.data", "compact.csv")
+COPIED = (runfolder.TEST_FILE, runfolder.LAYOUT_FILE, rawfiles.COMPACTED_RESTART,
+          rawfiles.COMPACTED_DATA, rawfiles.SERIES_FILES["compact"])
 
 
 def case_with(run_dir: Path, test_id: str, visual: bool, every_m: float | None):
@@ -38,14 +39,14 @@ def case_with(run_dir: Path, test_id: str, visual: bool, every_m: float | None):
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return parse_case(raw, str(run_dir / "case.json"), resolved=True)
+        return parse_case(raw, str(run_dir / runfolder.CASE_FILE), resolved=True)
 
 
 def prepare(run_dir: Path, test_id: str, folder: Path, visual: bool, every_m: float | None,
             steps: int) -> tuple[Path, int]:
     case = case_with(run_dir, test_id, visual, every_m)
     test = next(t for t in case.tests() if t.test_id == test_id)
-    source = run_dir / "tests" / test_id
+    source = runfolder.test_folder(run_dir, test_id)
     folder.mkdir(parents=True, exist_ok=True)
     for name in COPIED:
         if (source / name).exists():
@@ -56,12 +57,13 @@ def prepare(run_dir: Path, test_id: str, folder: Path, visual: bool, every_m: fl
 
 
 def run(folder: Path, steps: int) -> float:
-    for stale in ("shear.raw", "diag.local", "stop.lmp", *folder.glob("shear.restart.*")):
+    for stale in (rawfiles.RAW_FILES["shear"], rawfiles.DIAG_FILE,
+                  *folder.glob(rawfiles.shear_restart("*"))):
         (folder / stale).unlink(missing_ok=True)
     for stale in (folder / rawfiles.VISUAL_DIR).glob("*.dump"):
         stale.unlink()
     # one segment ending at `steps` (the deck then checks the stop rule once and ends)
-    result = run_deck(folder, "in.shear", "log.shear", progress=False,
+    result = run_deck(folder, rawfiles.DECKS["shear"], rawfiles.LOGS["shear"], progress=False,
                       variables={"segment_end": str(steps)})
     return result.wall_s
 
@@ -69,7 +71,7 @@ def run(folder: Path, steps: int) -> float:
 def breakdown(folder: Path) -> str:
     """LAMMPS's own timing breakdown of the last run (seconds per section)."""
     parts = []
-    for line in (folder / "log.shear").read_text(errors="replace").splitlines():
+    for line in (folder / rawfiles.LOGS["shear"]).read_text(errors="replace").splitlines():
         words = line.split("|")
         if len(words) >= 6 and words[0].strip() in ("Pair", "Neigh", "Comm", "Output",
                                                       "Modify", "Other"):
@@ -88,14 +90,15 @@ def main(argv=None) -> int:
     parser.add_argument("--keep", type=Path, default=None,
                         help="keep the last 'on' run as a run folder here")
     args = parser.parse_args(argv)
-    if not (args.run_dir / "tests" / args.test_id / "compacted.restart").exists():
+    compacted = runfolder.test_folder(args.run_dir, args.test_id) / rawfiles.COMPACTED_RESTART
+    if not compacted.exists():
         print(f"{args.run_dir}/tests/{args.test_id} is not compacted", file=sys.stderr)
         return 2
     with tempfile.TemporaryDirectory(prefix="visual_cost_") as tmp:
         tmp = Path(tmp)
-        on, every = prepare(args.run_dir, args.test_id, tmp / "on" / "tests" / args.test_id,
+        on, every = prepare(args.run_dir, args.test_id, runfolder.test_folder(tmp / "on", args.test_id),
                             True, args.every_m, args.steps)
-        off, _ = prepare(args.run_dir, args.test_id, tmp / "off" / "tests" / args.test_id,
+        off, _ = prepare(args.run_dir, args.test_id, runfolder.test_folder(tmp / "off", args.test_id),
                          False, args.every_m, args.steps)
         meta = runfolder.read_test(on).as_dict()
         print(f"{args.test_id}: {meta['n_particles']} grains, {args.steps} steps of shear, "
@@ -114,13 +117,13 @@ def main(argv=None) -> int:
               f"{len(frames)} files, {size / 1e6:.1f} MB ({size / max(1, len(frames)) / 2e3:.0f} kB a frame)")
         if args.keep:
             keep = Path(args.keep)
-            (keep / "tests").mkdir(parents=True, exist_ok=True)
-            target = keep / "tests" / args.test_id
+            runfolder.tests_dir(keep).mkdir(parents=True, exist_ok=True)
+            target = runfolder.test_folder(keep, args.test_id)
             if target.exists():
                 shutil.rmtree(target)
-            rows, _ = runfolder.raw_to_series(on / "shear.raw", meta,
+            rows, _ = runfolder.raw_to_series(on / rawfiles.RAW_FILES["shear"], meta,
                                               laws.law(meta["law"]).pair_output)
-            runfolder.write_series(rows, on / "shear.csv")
+            runfolder.write_series(rows, runfolder.series_path(on, "shear"))
             shutil.copytree(on, target)
             print(f"kept the 'on' run in {target}")
     return 0

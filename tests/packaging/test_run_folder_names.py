@@ -4,7 +4,8 @@ figures, the films) and shearbox.io.rawfiles (what a specimen's and a test's fol
 Another module that wrote ``folder / "shear.csv"`` or ``f"in.{stage}"`` by hand would keep
 its own copy of the layout, which a change of the layout would leave behind.
 
-What is looked for, in every module of the package but those two: a string that is one of
+What is looked for, in every module of the package but those two and in every benchmark
+script (bench/*.py, which reach run folders through the same layout): a string that is one of
 the layout's file names, or fits one of its name templates (``shear.restart.{step}``); an
 f-string that makes one (``f"log.{stage}"``, ``f"tau_n{n}_s{sigma:g}.png"``); and a folder
 of the layout joined by hand (``run_dir / "tests"``). Docstrings are prose and are not
@@ -22,6 +23,7 @@ from shearbox.storage import runfolder
 
 REPO = Path(__file__).resolve().parents[2]
 PACKAGE = REPO / "shearbox"
+BENCH = REPO / "bench"
 LAYOUT = (runfolder, rawfiles)
 
 #: a file name, or a glob of one: words joined by dots
@@ -29,11 +31,19 @@ FILE_NAME = re.compile(r"[\w*-]+(\.[\w*-]+)+")
 #: a template's field, ``{step}`` or ``{sigma_kpa:g}``
 FIELD = re.compile(r"\{[^}]*\}")
 
-#: strings spelled like a layout's name that name another file, and why
+#: (file, as the finder names it) of what is spelled like a layout's name but names
+#: another file, and why
 NOT_THE_LAYOUTS = {
-    ("studies/pages/engines.py", "phi.csv"): "the cross-engine page's own φ table "
+    ("shearbox/studies/pages/engines.py", "phi.csv"): "the cross-engine page's own φ table "
                                      "(docs/results/engines/phi.csv), not a run folder's",
-    ("studies/pages/policy_tables.py", "phi.csv"): "reads that page's table",
+    ("shearbox/studies/pages/policy_tables.py", "phi.csv"): "reads that page's table",
+    ("bench/bench_laws.py", "f'in.{}'"): "the benchmark's own decks in its scratch folder "
+                                         "(in.settle, in.<law>_np<n>_<repeat>), no stage's",
+    ("bench/bench_laws.py", "f'log.{}'"): "the logs of those decks",
+    ("bench/shear_overhead.py", "f'in.{}'"): "the three timing decks cut from a test's "
+                                             "in.shear (in.stage, in.loaded, in.baseline), "
+                                             "in a scratch folder",
+    ("bench/shear_overhead.py", "f'log.{}'"): "the logs of those decks",
 }
 
 
@@ -112,22 +122,46 @@ def spelled_out(source: str, files: set[str], folders: set[str],
     return sorted(found)
 
 
-def test_no_module_spells_out_a_run_folder_name():
+def _excuse_key(name: str) -> str:
+    """A found name as NOT_THE_LAYOUTS keys it: a string without its quotes (``phi.csv``),
+    an f-string's shape or a joined folder as the finder writes them (``f'in.{}'``)."""
+    return name[1:-1] if name.startswith("'") else name
+
+
+def assert_no_name_spelled_out(paths: list[Path]) -> None:
+    """No file of ``paths`` (the layout modules aside) spells out a layout's name but those
+    NOT_THE_LAYOUTS excuses, and every excuse for one of them is still needed."""
     files, folders, templates = layout_names()
     layout = {Path(module.__file__).resolve() for module in LAYOUT}
     found, excused = [], set()
-    for path in sorted(PACKAGE.rglob("*.py")):
+    for path in paths:
         if path.resolve() in layout:
             continue
-        where = path.relative_to(PACKAGE).as_posix()
+        where = path.relative_to(REPO).as_posix()
         for line, name in spelled_out(path.read_text(), files, folders, templates):
-            if (where, name.strip("'")) in NOT_THE_LAYOUTS:
-                excused.add((where, name.strip("'")))
+            if (where, _excuse_key(name)) in NOT_THE_LAYOUTS:
+                excused.add((where, _excuse_key(name)))
                 continue
-            found.append(f"shearbox/{where}:{line}: {name}")
+            found.append(f"{where}:{line}: {name}")
     assert not found, ("spelled out by hand (use shearbox.storage.runfolder / shearbox.io.rawfiles):\n"
                        + "\n".join(found))
-    assert excused == set(NOT_THE_LAYOUTS), f"no longer there: {set(NOT_THE_LAYOUTS) - excused}"
+    checked = {path.relative_to(REPO).as_posix() for path in paths}
+    expected = {key for key in NOT_THE_LAYOUTS if key[0] in checked}
+    assert excused == expected, f"no longer there: {expected - excused}"
+
+
+def test_no_module_spells_out_a_run_folder_name():
+    assert_no_name_spelled_out(sorted(PACKAGE.rglob("*.py")))
+
+
+def test_no_benchmark_spells_out_a_run_folder_name():
+    assert_no_name_spelled_out(sorted(BENCH.glob("*.py")))
+
+
+def test_every_excuse_names_a_file_that_is_looked_at():
+    looked_at = {path.relative_to(REPO).as_posix()
+                 for path in [*PACKAGE.rglob("*.py"), *BENCH.glob("*.py")]}
+    assert {where for where, _ in NOT_THE_LAYOUTS} <= looked_at
 
 
 def test_the_layout_has_the_names_looked_for():
