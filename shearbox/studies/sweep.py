@@ -49,6 +49,9 @@ from shearbox.errors import ShearboxError
 from shearbox.run import local
 from shearbox.untrusted import control_characters, shown
 
+#: the sweep's table of every variant found on disk, in its output folder
+SWEEP_TABLE = "sweep.csv"
+
 #: a variant's name becomes a folder name and enters the decks' source line: letters,
 #: digits and . _ + - only, not starting with '_' (OUT/_specimens is the shared packing)
 VARIANT_NAME = re.compile(r"[A-Za-z0-9.+-][A-Za-z0-9._+-]*")
@@ -507,7 +510,7 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
     if not write_table:
         return None
     table = collect(base_path, variants, out_dir)
-    table.to_csv(out_dir / "sweep.csv", index=False)
+    table.to_csv(out_dir / SWEEP_TABLE, index=False)
     return table
 
 
@@ -521,7 +524,7 @@ def sweep_table(base_path: str | Path, every: list[Variant], chosen: list[Varian
         run_sweep(base_path, chosen, out_dir, jobs=jobs, write_table=False,
                   specimens_from=specimens_from)
     table = collect(Path(base_path), every, out_dir)
-    table.to_csv(out_dir / "sweep.csv", index=False)
+    table.to_csv(out_dir / SWEEP_TABLE, index=False)
     return table
 
 

@@ -90,3 +90,16 @@ def test_the_chart_is_written(tmp_path):
                           "ci_low_deg": [math.nan, -0.8], "ci_high_deg": [math.nan, 2.0]})
     path = levers.chart(table, tmp_path / "levers.png")
     assert path.stat().st_size > 10_000
+
+
+def test_a_setting_carries_the_worst_stability_figures_of_its_variants(tmp_path):
+    sweep_file = levers.shipped_sweep()
+    pd.DataFrame({"variant": ["v15", "v15_s34", "k0p1", "elsewhere"],
+                  "max_overlap_share": [0.001, 0.002, 0.01, 0.5],
+                  "chatter_share": [0.0, 0.003, 0.0, 0.9], "energy_ratio": [1.1, 1.2, 1.3, 50.0],
+                  "stable": [True, False, True, False]}).to_csv(tmp_path / "sweep.csv", index=False)
+    found = levers.stability_of(tmp_path, sweep_file).set_index("setting")
+    assert list(found.index) == ["v15", "k0p1"]
+    assert found.loc["v15", "max_overlap_share"] == 0.002 and found.loc["v15", "chatter_share"] == 0.003
+    assert not found.loc["v15", "stable"] and found.loc["k0p1", "stable"]
+    assert levers.stability_of(tmp_path / "none", sweep_file).empty

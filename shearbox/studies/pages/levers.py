@@ -155,6 +155,27 @@ def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None
     return settings, list(planned)
 
 
+#: the stability figures of the sweep's table (shearbox.reduction.diagnostics, per variant)
+STABILITY_COLUMNS = ("max_overlap_share", "chatter_share", "energy_ratio", "stable")
+
+
+def stability_of(run_dir: Path, sweep_file: Path) -> pd.DataFrame:
+    """Per setting, the worst of its variants' stability figures in the sweep's own table
+    (RUN_DIR/sweep.csv, written by every `shearbox sweep`): the largest overlap (a share of
+    the smaller diameter), tangential chatter and kinetic-energy ratio, and whether every
+    variant is stable. Empty where the sweep has not written its table."""
+    table_path = Path(run_dir) / sweep.SWEEP_TABLE
+    if not table_path.is_file():
+        return pd.DataFrame(columns=["setting", *STABILITY_COLUMNS])
+    table = pd.read_csv(table_path)
+    owner = {v.name: name for name, variants in
+             settings_of(sweep.load_sweep(sweep_file).variants).items() for v in variants}
+    table = table[table["variant"].isin(owner)].assign(setting=lambda t: t["variant"].map(owner))
+    return table.groupby("setting", sort=False).agg(
+        max_overlap_share=("max_overlap_share", "max"), chatter_share=("chatter_share", "max"),
+        energy_ratio=("energy_ratio", "max"), stable=("stable", "all")).reset_index()
+
+
 def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
     def f(x, spec=".2f"):
         return "–" if not (isinstance(x, (int, float)) and math.isfinite(x)) else format(x, spec)
@@ -172,6 +193,10 @@ def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
                                                 table["ci_high_deg"])],
         "verdict (±0.5°)": table["verdict"],
         "valid windows": [f"{v} of {t}" for v, t in zip(table["windows_valid"], table["tests"])],
+        "largest overlap (% of d)": (table["max_overlap_share"] * 100).map(f)
+        if "max_overlap_share" in table else "–",
+        "stable": table["stable"].map(lambda x: "–" if pd.isna(x) else ("yes" if x else "no"))
+        if "stable" in table else "–",
         "core s a test": table["core_s_per_test"].map(lambda x: f(x, ".0f")),
         "atom-steps a test": table["atom_steps_per_test"].map(lambda x: f(x, ".3g"))}))]
     return "\n".join(lines) + "\n"
@@ -276,6 +301,7 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str
     if BASE_SETTING not in settings:
         raise FileNotFoundError(f"{Path(run_dir) / BASE_SETTING}: the base's tests are not there yet")
     table = lever_table(settings, BASE_SETTING)
+    table = table.merge(stability_of(run_dir, sweep_file), on="setting", how="left")
     parsed = sweep.load_sweep(sweep_file)
     factor = study_factor(sweep.variant_case(parsed.base, parsed.variants[0]))
     table["study_core_hours"] = table["core_s_per_test"] * factor / 3600
