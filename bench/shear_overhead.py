@@ -15,6 +15,12 @@ compacted state:
   load and guide — with no compute, record, dump or thermo output;
 * ``baseline``: the pair style, the integrator and the moving box alone.
 
+Each deck is given the -var set of the shear's first segment, as the shear stage builds it
+(shearbox.run.shear_stage.segment_variables: the state to start from, ``first``, the
+segment's end, its restart), and the two cut-down decks keep the deck's own parameters
+(its index-style variables, which -var sets; its equal- and atom-style ones feed only the
+outputs).
+
 The three run interleaved ``--repeats`` times (the machine may be busy: interleaving
 spreads its load over all three); the fastest and the median of LAMMPS's loop times and
 their ratios baseline/stage and loaded/stage are printed (on a busy machine the fastest
@@ -35,6 +41,8 @@ from pathlib import Path
 
 from shearbox.engines.lammps import LAMMPS
 from shearbox.io import rawfiles
+from shearbox.run import runner, shear_stage
+from shearbox.storage import runfolder
 from shearbox.studies.pages.performance import deck_lines, loop_time
 
 PHYSICS_FIXES = ("integrate", "shear_move", "flat", "gravity", "plate_nve", "hold", "load",
@@ -44,13 +52,21 @@ OUTPUT_COMMANDS = ("compute", "dump", "dump_modify", "thermo", "thermo_style",
                    "thermo_modify", "restart")
 
 
+def segment_variables(steps: int) -> dict:
+    """The -var set the shear stage gives the first segment of a shear, ending at ``steps``."""
+    return shear_stage.segment_variables(runfolder.SegmentLedger(np_ranks=1), steps)
+
+
 def physics_only(lines: list[str], fixes: tuple[str, ...]) -> list[str]:
+    """The deck without its outputs and with only ``fixes``: its parameters (``variable
+    NAME index ...``: the restart to read, ``first``, an older deck's ``resume``) stay, its
+    computed variables go with the computes they read."""
     kept = []
     for line in lines:
         words = line.split()
         if words[0] in OUTPUT_COMMANDS:
             continue
-        if words[0] == "variable" and words[1] not in ("restart_in", "resume"):
+        if words[0] == "variable" and words[2:3] != ["index"]:
             continue
         if words[0] in ("fix", "unfix") and words[1] not in fixes:
             continue
@@ -62,10 +78,22 @@ def current_deck(test_folder: Path, scratch: Path) -> Path:
     """in.shear of this test as the code writes it today (from the run folder's case.json)."""
     from shearbox.run import deck, study
 
-    case = study.load_run_folder(test_folder.parents[1])
+    case = study.load_run_folder(runfolder.run_folder_of(test_folder.resolve()))
     test = next(t for t in case.tests() if t.test_id == test_folder.name)
     deck.write_test_decks(case, test, scratch, skip=("compact",))
     return scratch / rawfiles.DECKS["shear"]
+
+
+def run_timed(engine: str, work: Path, name: str, variables: dict) -> Path:
+    """Run the timing deck ``name`` in ``work`` with the segment's -var set; its log."""
+    log = work / f"log.{name}"
+    done = subprocess.run(runner.command(f"in.{name}", log.name, engine=Path(engine),
+                                         variables=variables) + ["-screen", "none"],
+                          cwd=work, capture_output=True, text=True)
+    if done.returncode != 0:
+        tail = log.read_text(errors="replace").splitlines()[-8:] if log.exists() else []
+        sys.exit(f"the {name!r} deck failed (exit {done.returncode}):\n" + "\n".join(tail))
+    return log
 
 
 def section_times(log: Path) -> dict[str, float]:
@@ -90,18 +118,20 @@ def main(argv=None) -> int:
     for name in (rawfiles.COMPACTED_RESTART, rawfiles.DECKS["shear"]):
         if not (source / name).exists():
             parser.error(f"{source / name} not found: compact the test first")
-    in_shear = source / rawfiles.DECKS["shear"]
-    if args.current_deck:
-        in_shear = current_deck(source, Path(tempfile.mkdtemp()))
-    lines = deck_lines(in_shear)
-    decks = {"stage": lines, "loaded": physics_only(lines, PHYSICS_FIXES),
-             "baseline": physics_only(lines, BASELINE_FIXES)}
     engine = str(LAMMPS.executable())
-    times: dict[str, list[float]] = {name: [] for name in decks}
-    sections: dict[str, list[dict[str, float]]] = {name: [] for name in decks}
-    neighbours: dict[str, int] = {}
+    variables = segment_variables(args.steps)
     with tempfile.TemporaryDirectory() as tmp:
-        work = Path(tmp)
+        work = Path(tmp) / "work"
+        work.mkdir()
+        in_shear = source / rawfiles.DECKS["shear"]
+        if args.current_deck:
+            in_shear = current_deck(source, Path(tmp) / "deck")
+        lines = deck_lines(in_shear)
+        decks = {"stage": lines, "loaded": physics_only(lines, PHYSICS_FIXES),
+                 "baseline": physics_only(lines, BASELINE_FIXES)}
+        times: dict[str, list[float]] = {name: [] for name in decks}
+        sections: dict[str, list[dict[str, float]]] = {name: [] for name in decks}
+        neighbours: dict[str, int] = {}
         shutil.copy(source / rawfiles.COMPACTED_RESTART, work)
         for sub in (rawfiles.VISUAL_DIR,):
             (work / sub).mkdir()
@@ -109,12 +139,11 @@ def main(argv=None) -> int:
             (work / f"in.{name}").write_text("\n".join(body + [f"run {args.steps}"]) + "\n")
         for _ in range(args.repeats):
             for name in decks:
-                subprocess.run([engine, "-in", f"in.{name}", "-log", f"log.{name}",
-                                "-screen", "none"], cwd=work, check=True)
-                times[name].append(loop_time(work / f"log.{name}"))
-                found = re.findall(r"Total # of neighbors = (\d+)", (work / f"log.{name}").read_text())
+                log = run_timed(engine, work, name, variables)
+                times[name].append(loop_time(log))
+                found = re.findall(r"Total # of neighbors = (\d+)", log.read_text())
                 neighbours[name] = int(found[-1]) if found else 0
-                sections[name].append(section_times(work / f"log.{name}"))
+                sections[name].append(section_times(log))
     print(f"{source}: {args.steps} steps, {args.repeats} interleaved repeats, engine {engine}")
     for name, values in times.items():
         spread = ", ".join(f"{v:.3f}" for v in values)

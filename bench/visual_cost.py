@@ -10,6 +10,12 @@ case with output.visual_tests = [TEST_ID] (on) or [] (off); the frame interval i
 case's (default shear.distance_m / 250) unless --every-m is given. --keep DIR keeps the
 last "on" run as a run folder with one sheared test (frames, shear.csv, test.json), e.g.
 to time `shearbox movie` on it. Nothing in RUN_DIR is written.
+
+Each run is one shear segment (templates/shear.lmp.j2) from the compacted state, given the
+-var set the shear stage gives a shear's first segment, in a folder cleared as the stage
+clears it when a shear starts afresh (shearbox.run.shear_stage); the kept run's segment
+outputs are then appended to the test's files as the stage appends them (shear.raw,
+diag.local, ...), and shear.csv is made from them.
 """
 
 from __future__ import annotations
@@ -21,9 +27,8 @@ import tempfile
 from pathlib import Path
 
 from shearbox.io import rawfiles
-from shearbox.physics import laws
 from shearbox.storage import runfolder
-from shearbox.run import deck
+from shearbox.run import deck, shear_stage
 from shearbox.model.case import parse_case
 from shearbox.run.runner import run_deck
 
@@ -57,15 +62,30 @@ def prepare(run_dir: Path, test_id: str, folder: Path, visual: bool, every_m: fl
 
 
 def run(folder: Path, steps: int) -> float:
-    for stale in (rawfiles.RAW_FILES["shear"], rawfiles.DIAG_FILE,
-                  *folder.glob(rawfiles.shear_restart("*"))):
-        (folder / stale).unlink(missing_ok=True)
+    # what an earlier run left goes, as when the shear stage starts a shear afresh: the
+    # segment's outputs and restart, the test's appended records, the series, the ledger
+    ledger = shear_stage.started_afresh(folder, np_ranks=1)
     for stale in (folder / rawfiles.VISUAL_DIR).glob("*.dump"):
         stale.unlink()
-    # one segment ending at `steps` (the deck then checks the stop rule once and ends)
+    # the shear's first segment, ending at `steps`
     result = run_deck(folder, rawfiles.DECKS["shear"], rawfiles.LOGS["shear"], progress=False,
-                      variables={"segment_end": str(steps)})
+                      variables=shear_stage.segment_variables(ledger, steps))
     return result.wall_s
+
+
+def finish(folder: Path, record: runfolder.TestRecord) -> int:
+    """A folder after its run as the shear stage leaves a sheared test: the segment's
+    outputs appended to the test's files, the sheared state in place, the segment's restart
+    gone, shear.csv made from shear.raw; the rows of shear.csv."""
+    shear_stage.append_segment_outputs(folder)
+    sheared = folder / rawfiles.part(rawfiles.SHEARED_DATA)
+    if sheared.exists():
+        sheared.replace(folder / rawfiles.SHEARED_DATA)
+    (folder / rawfiles.SEGMENT_RESTART).unlink(missing_ok=True)
+    rows, _ = runfolder.raw_to_series(folder / rawfiles.RAW_FILES["shear"], record,
+                                      runfolder.sliding_source(folder, record, "shear"))
+    runfolder.write_series(rows, runfolder.series_path(folder, "shear"))
+    return len(rows)
 
 
 def breakdown(folder: Path) -> str:
@@ -100,7 +120,8 @@ def main(argv=None) -> int:
                             True, args.every_m, args.steps)
         off, _ = prepare(args.run_dir, args.test_id, runfolder.test_folder(tmp / "off", args.test_id),
                          False, args.every_m, args.steps)
-        meta = runfolder.read_test(on).as_dict()
+        record = runfolder.read_test(on)
+        meta = record.as_dict()
         print(f"{args.test_id}: {meta['n_particles']} grains, {args.steps} steps of shear, "
               f"frames every {every} steps ({args.steps // every + 1} frames)")
         times = {"off": [], "on": []}
@@ -121,11 +142,10 @@ def main(argv=None) -> int:
             target = runfolder.test_folder(keep, args.test_id)
             if target.exists():
                 shutil.rmtree(target)
-            rows, _ = runfolder.raw_to_series(on / rawfiles.RAW_FILES["shear"], meta,
-                                              laws.law(meta["law"]).pair_output)
-            runfolder.write_series(rows, runfolder.series_path(on, "shear"))
+            rows = finish(on, record)
             shutil.copytree(on, target)
-            print(f"kept the 'on' run in {target}")
+            print(f"kept the 'on' run in {target} ({rows} rows in "
+                  f"{runfolder.series_path(target, 'shear').name})")
     return 0
 
 

@@ -80,7 +80,7 @@ def _rows_after(segment_raw: Path, step: int | None) -> str:
     return "".join(kept)
 
 
-def _append_segment_outputs(folder: Path) -> dict[str, int]:
+def append_segment_outputs(folder: Path) -> dict[str, int]:
     """Append what a finished segment wrote afresh (rawfiles.SEGMENT_FILES) to the test's files;
     returns their sizes after it, which the ledger keeps so that a resume can cut them back."""
     sizes = {}
@@ -135,7 +135,12 @@ def _intact_ledger(folder: Path, ledger: runfolder.SegmentLedger) -> tuple[runfo
     return ledger, notes
 
 
-def _segment_variables(ledger: runfolder.SegmentLedger, end: int) -> dict:
+def segment_variables(ledger: runfolder.SegmentLedger, end: int) -> dict:
+    """The -var set of the segment that ends at step ``end`` after the finished segments of
+    ``ledger`` (templates/shear.lmp.j2): the state it starts from (the last segment's
+    restart, else the compacted state), whether it is the first (its step counter reset),
+    its last step and the restart it ends with. With an empty ledger, the first segment's:
+    what a benchmark that runs the shear deck by hand (bench/) passes too."""
     last = ledger.segments[-1] if ledger.segments else None
     return {"restart_in": last.restart if last else rawfiles.COMPACTED_RESTART,
             "first": 0 if last else 1, "segment_end": end, "restart_out": rawfiles.SEGMENT_RESTART}
@@ -161,7 +166,10 @@ def _write_shear_series(folder: Path, record: runfolder.TestRecord) -> list:
     return rows
 
 
-def _started_afresh(folder: Path, np_ranks: int) -> runfolder.SegmentLedger:
+def started_afresh(folder: Path, np_ranks: int) -> runfolder.SegmentLedger:
+    """The test's folder as the compacted state left it: every file a shear writes there
+    removed (the segments' outputs and restarts, the appended records, the series, the
+    ledger); an empty ledger for ``np_ranks``."""
     for stale in _SHEAR_FILES:
         (folder / stale).unlink(missing_ok=True)
     for _, path in _restart_files(folder):
@@ -185,7 +193,7 @@ def _resume_point(folder: Path, ledger: runfolder.SegmentLedger | None, status: 
         ledger, notes = _intact_ledger(folder, ledger)
         status.warnings += notes
     if ledger is None or not ledger.segments:
-        ledger = _started_afresh(folder, np_ranks)
+        ledger = started_afresh(folder, np_ranks)
         status.wall_s["shear"] = 0.0
     else:
         _cut_back(folder, ledger.segments[-1].sizes)
@@ -201,7 +209,7 @@ def _record_segment(folder: Path, ledger: runfolder.SegmentLedger, status: Statu
     status with its time and step."""
     restart = folder / rawfiles.shear_restart(end)
     (folder / rawfiles.SEGMENT_RESTART).replace(restart)
-    sizes = _append_segment_outputs(folder)
+    sizes = append_segment_outputs(folder)
     ledger.segments.append(runfolder.Segment(
         end_step=end, restart=restart.name, restart_sha256=_sha256(restart), sizes=sizes,
         wall_s=round(wall_s, 2)))
@@ -272,7 +280,7 @@ def shear(case: Case, test: TestSpec, folder: Path, status: Status, np_ranks: in
             result = run_deck(folder, rawfiles.DECKS["shear"], rawfiles.LOGS["shear"], np=np_ranks,
                               total_steps=plan.max_steps, label=f"shear {test.test_id}",
                               position=position, progress=progress,
-                              variables=_segment_variables(ledger, end), **engine_arguments(case))
+                              variables=segment_variables(ledger, end), **engine_arguments(case))
         except (KeyboardInterrupt, RunInterrupted):
             # the finished segments are kept (they resume), and so is the time spent
             _added_seconds(status, time.monotonic() - started)
