@@ -30,6 +30,7 @@ __all__ = ["Run", "WindowMean", "load_case", "open_run", "window_mean", "__versi
 
 def __getattr__(name: str):
     if name in _API:
+        # lazy (see _API): shearbox.api brings pandas and pydantic into `import shearbox`
         from shearbox import api
         return getattr(api, name)
     raise AttributeError(f"module 'shearbox' has no attribute {name!r}")

@@ -39,6 +39,8 @@ class OutputError(ShearboxError, OSError):
 
 import errno as _errno
 
+from shearbox.untrusted import shown
+
 #: what to do, by the errno of a failed write
 _HINTS = {
     _errno.ENOSPC: "the disk is full: free some space (or choose another folder) and run "
@@ -65,8 +67,6 @@ ENVIRONMENT_ERRNOS = frozenset(_HINTS) - {_errno.ENOENT}
 def os_error_line(error: OSError, path: object = None, doing: str = "") -> str:
     """One line for a failed file operation: what was done (``doing``, e.g. "cannot
     write"), the path (the error's own, else ``path``), the system's reason and what to do."""
-    from shearbox.untrusted import shown
-
     where = error.filename if error.filename is not None else path
     reason = error.strerror or str(error)
     hint = _HINTS.get(error.errno, "choose another folder")

@@ -11,6 +11,7 @@ import threading
 from pathlib import Path
 
 from shearbox.errors import MissingFileError, OutputError, TextFileError, os_error_line
+from shearbox.untrusted import shown
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 REPO_DIR = PACKAGE_DIR.parent
@@ -44,7 +45,6 @@ def read_text(path: Path, what: str = "file") -> str:
     except UnicodeDecodeError as error:
         line = data.count(b"\n", 0, error.start) + 1
         column = error.start - (data.rfind(b"\n", 0, error.start) + 1) + 1
-        from shearbox.untrusted import shown
         raise TextFileError(f"{shown(str(path))}: not UTF-8 text: byte 0x{data[error.start]:02x} "
                             f"on line {line}, column {column} (save the {what} as UTF-8)") from None
 

@@ -9,6 +9,9 @@ import argparse
 from pathlib import Path
 
 from shearbox import engines
+from shearbox.errors import UserError
+from shearbox.model.case import TimeStepWarning
+from shearbox.model.cost import COST_LIMIT_CORE_HOURS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -22,8 +25,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def add_accept_cost(parser: argparse.ArgumentParser) -> None:
-    from shearbox.model.cost import COST_LIMIT_CORE_HOURS
-
     parser.add_argument("--accept-cost", action="store_true",
                         help="build and run a study estimated above the cost limit "
                              f"({COST_LIMIT_CORE_HOURS:g} core-hours; the estimate is printed)")
@@ -32,8 +33,7 @@ def add_accept_cost(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     import warnings
 
-    from shearbox.model.case import TimeStepWarning
-    from shearbox.errors import UserError
+    # lazy: keeps the parser light (shearbox.cli imports every command)
     from shearbox.run.study import resolve
 
     if args.case.is_dir():

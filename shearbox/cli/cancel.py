@@ -8,6 +8,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from shearbox.errors import MissingFileError
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("folder", type=Path, help="a run folder")
@@ -16,8 +18,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    # lazy: keeps the parser light (shearbox.cli imports every command)
     from shearbox.storage import runfolder
-    from shearbox.errors import MissingFileError
     from shearbox.run import jobs, slurm
 
     if not runfolder.is_run_folder(args.folder):

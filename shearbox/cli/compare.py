@@ -8,10 +8,10 @@ import argparse
 import math
 from pathlib import Path
 
+from shearbox.reduction import statistics
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from shearbox.reduction import statistics
-
     parser.add_argument("run_dirs", type=Path, nargs="+", metavar="DIR",
                         help="run folders made by `shearbox run` (analysed here)")
     parser.add_argument("--compare", action="append", default=[], metavar="KEY",
@@ -55,6 +55,7 @@ def _f(value, spec: str) -> str:
 def main(args: argparse.Namespace) -> int:
     import pandas as pd
 
+    # lazy: keeps the parser light (shearbox.cli imports every command)
     from shearbox.studies import compare
     from shearbox.output.report import markdown_table
 

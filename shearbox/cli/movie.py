@@ -25,6 +25,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    # lazy: keeps matplotlib out of the parser (shearbox.cli imports every command)
     from shearbox.output import movie
 
     # bad values and a test without frames are shearbox.errors types: one line

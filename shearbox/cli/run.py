@@ -10,6 +10,9 @@ import shlex
 from pathlib import Path
 
 from shearbox import engines
+from shearbox.cli.build import add_accept_cost
+from shearbox.errors import UserError
+from shearbox.model.case import TimeStepWarning
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -38,7 +41,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="run a case file on this engine instead of the one its [engine] "
                              "table names (default folder runs/<study name>-<engine>)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
-    from shearbox.cli.build import add_accept_cost
     add_accept_cost(parser)
     parser.add_argument("--tests", nargs="+", metavar="GLOB", default=None,
                         help="run only the tests whose id matches (e.g. 'n2000-*'), and the "
@@ -53,8 +55,8 @@ def main(args: argparse.Namespace) -> int:
     import time
     import warnings
 
-    from shearbox.model.case import TimeStepWarning
-    from shearbox.errors import UserError
+    # lazy: keeps the parser light (shearbox.cli imports every command)
+    from shearbox.run import slurm
     from shearbox.run.local import default_jobs, run_study
     from shearbox.run.study import adopt_specimens, check_specimen_source, prepare, target
 
@@ -64,7 +66,6 @@ def main(args: argparse.Namespace) -> int:
         raise UserError(f"--jobs and --np must be >= 1 (got {args.jobs}, {args.np})")
     settings = None
     if args.executor == "slurm":
-        from shearbox.run import slurm
         # SlurmError (a shearbox.errors type): one line
         settings = slurm.load_settings(args.slurm_settings, partition=args.partition,
                                        account=args.account, time=args.time,
@@ -111,6 +112,7 @@ def main(args: argparse.Namespace) -> int:
 
 def _submit(case, out, settings, args) -> int:
     """--executor slurm: submit what is neither done nor queued, print the job ids."""
+    # lazy: keeps the parser light (shearbox.cli imports every command)
     from shearbox.run import slurm
 
     # SlurmError (a shearbox.errors type): one line

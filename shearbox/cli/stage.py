@@ -8,6 +8,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from shearbox.errors import ShearboxError, UserError
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("folder", type=Path, help="a built run folder")
@@ -23,8 +25,8 @@ def main(args: argparse.Namespace) -> int:
     import signal
     import warnings
 
+    # lazy: keeps the parser light (shearbox.cli imports every command)
     from shearbox.model.case import TimeStepWarning
-    from shearbox.errors import UserError
     from shearbox.run import stages
     from shearbox.run.study import load_run_folder
 
@@ -70,8 +72,6 @@ if __name__ == "__main__":
     # what a SLURM job runs (`python -m shearbox.cli.stage ...`): this command's parser
     # alone, without importing every other command (plots, reports) as shearbox.cli does
     import sys
-
-    from shearbox.errors import ShearboxError
 
     _parser = argparse.ArgumentParser(prog="shearbox stage", description=__doc__.splitlines()[0])
     add_arguments(_parser)

@@ -8,6 +8,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from shearbox.errors import UserError
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("folder", type=Path, help="a run folder")
@@ -23,8 +25,8 @@ def main(args: argparse.Namespace) -> int:
     import sys
     import time
 
+    # lazy: keeps the parser light (shearbox.cli imports every command)
     from shearbox.storage import runfolder
-    from shearbox.errors import UserError
     from shearbox.run.overview import finished, format_table, stage_rows
 
     if args.watch is not None and not args.watch > 0:

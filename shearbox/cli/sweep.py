@@ -9,6 +9,11 @@ import math
 import shlex
 from pathlib import Path
 
+from shearbox import paths
+from shearbox.cli.build import add_accept_cost
+from shearbox.errors import UserError
+from shearbox.model import cost
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("sweep_file", type=Path, metavar="SWEEP.toml",
@@ -27,7 +32,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--specimens-from", type=Path, default=None,
                         help="a run folder whose packed specimens the shared packing takes "
                              "over where they are the base case's")
-    from shearbox.cli.build import add_accept_cost
     add_accept_cost(parser)
 
 
@@ -37,8 +41,9 @@ def _fmt(value, spec: str) -> str:
 
 
 def main(args: argparse.Namespace) -> int:
+    # lazy: keeps pandas out of the parser (shearbox.cli imports every command)
+    from shearbox.run.study import check_specimen_source
     from shearbox.studies import sweep
-    from shearbox.errors import UserError
 
     if args.jobs < 1:
         raise UserError(f"--jobs must be >= 1 (got {args.jobs})")
@@ -65,7 +70,6 @@ def main(args: argparse.Namespace) -> int:
     if not args.report:
         # the cost of every variant to be run, before anything is written (a finished
         # variant costs nothing when run again, but its estimate cannot know that)
-        from shearbox.model import cost
         estimates = [cost.study_estimate(sweep.variant_case(found.base, v)) for v in chosen]
         hours = sum(e.core_hours for e in estimates)
         print(f"estimated cost: at most {hours:.3g} core-hours for {len(chosen)} variant(s) "
@@ -73,10 +77,8 @@ def main(args: argparse.Namespace) -> int:
               "core-hours")
         # refused before anything is built: a folder that cannot be written, a
         # --specimens-from that is no run folder, an engine that is missing or no program
-        from shearbox import paths
         paths.check_writable(out)
         if args.specimens_from is not None:
-            from shearbox.run.study import check_specimen_source
             check_specimen_source(args.specimens_from)
         used = {case.model.engine.name: case.engine
                 for case in (sweep.variant_case(found.base, v) for v in chosen)}

@@ -126,6 +126,8 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Mapping
 
+from shearbox.io.templating import render_lines
+
 MASS_OPTIONS = ("neighbor", "reduced")
 NORMAL_READINGS = ("linear", "power15")
 #: the engine every law runs on (lmp_shearbox: LAMMPS with custom_pair/)
@@ -588,5 +590,4 @@ def pair_commands(spec: ContactSpec) -> list[str]:
     """The LAMMPS lines of the law (comm_modify vel yes, which every law here needs for the
     velocity and spin of ghost atoms; pair_style; pair_coeff), rendered from its template
     templates/laws/<Law.template>."""
-    from shearbox.io.templating import render_lines
     return render_lines(f"laws/{spec.record.template}", pair_context(spec))

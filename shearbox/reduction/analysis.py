@@ -15,6 +15,7 @@ from shearbox.io import rawfiles
 from shearbox.physics import regimes
 from shearbox.storage import readers, runfolder
 from shearbox.reduction import diagnostics, microstructure, statistics, strength
+from shearbox.model.case import ShearTable
 
 
 @dataclass(frozen=True)
@@ -138,7 +139,6 @@ def stop_rule_of(meta: dict) -> strength.StopRule:
     today's defaults."""
     if "stop_rule" in meta:
         return strength.StopRule.from_record(meta)
-    from shearbox.model.case import ShearTable
     return strength.StopRule.from_shear_table(ShearTable(), float(meta["d50_m"]))
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 from shearbox.storage import runfolder
 from shearbox.run import study
 from shearbox.run import jobs as jobfile
+from shearbox.run import slurm
 from shearbox.storage import locks
 from shearbox.storage.runfolder import SPECIMENS_DIR, TESTS_DIR, specimen_folder, test_folder
 
@@ -117,7 +118,6 @@ def stage_rows(out_dir: Path, use_slurm: bool | None = None, full: bool = False)
         use_slurm = bool(recorded["jobs"])
     known, asked = {}, False
     if use_slurm and recorded["jobs"]:
-        from shearbox.run import slurm
         try:
             known, asked = slurm.query([e["job_id"] for e in recorded["jobs"].values()]), True
         except slurm.SlurmError:

@@ -93,7 +93,6 @@ def load_settings(path: Path | None = None, **overrides) -> Settings:
     raw: dict = {}
     source = settings_path(path)
     if source is not None:
-        from shearbox import paths
         try:
             raw = tomllib.loads(paths.read_text(Path(source), "settings file"))
         except FileNotFoundError:

@@ -9,15 +9,15 @@ stops the shear only where the case's shear.stop is ``critical_state``.
 
 from __future__ import annotations
 
+import pandas as pd
+
+from shearbox.storage import runfolder
+from shearbox.reduction import analysis, strength
+
 
 def check(rows: list[list[float]], meta: dict) -> dict:
     """The stop rule on the tidy series' rows, for the test record ``meta`` (test.json's
     keys): {step, rule, met, reason}."""
-    import pandas as pd
-
-    from shearbox.storage import runfolder
-    from shearbox.reduction import analysis, strength
-
     frame = pd.DataFrame(rows, columns=list(runfolder.SERIES_COLUMNS))
     result = strength.check_stop(analysis.shear_curve(frame), analysis.stop_rule_of(meta))
     return {"step": int(rows[-1][0]) if rows else 0, "rule": meta.get("shear_stop") or "distance",

@@ -27,6 +27,7 @@ from shearbox.io import rawfiles
 from shearbox.storage import runfolder
 from shearbox.reduction import analysis, statistics
 from shearbox.model.case import flatten
+from shearbox.run import study
 from shearbox.errors import ShearboxError
 
 #: keys of the resolved case that may differ between pooled folders without being named:
@@ -54,7 +55,6 @@ def is_named(key: str, names: Sequence[str]) -> bool:
 def resolved_case(run_dir: Path) -> dict:
     """The folder's resolved case (case.json through shearbox.run.study, with every default
     filled in, so that a folder written with an explicit default equals one without)."""
-    from shearbox.run import study
     return study.load_run_folder(Path(run_dir)).to_dict()
 
 

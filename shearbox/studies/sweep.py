@@ -44,9 +44,10 @@ from shearbox.physics import laws
 from shearbox.model import cost
 from shearbox.storage import runfolder
 from shearbox.reduction import analysis, statistics
-from shearbox.model.case import Case, CaseModel, TimeStepWarning, flatten, parse_case
+from shearbox.model.case import (CONTACT_OPTIONS, Case, CaseModel, TimeStepWarning, flatten,
+                                 parse_case)
 from shearbox.errors import ShearboxError
-from shearbox.run import local
+from shearbox.run import local, stages, study
 from shearbox.untrusted import control_characters, shown
 
 #: the sweep's table of every variant found on disk, in its output folder
@@ -105,15 +106,14 @@ def _without_unused_contact_keys(raw: dict, overrides: dict[str, Any]) -> dict:
     law); a variant that narrows ``study.laws`` leaves out those that none of its own laws
     uses, which the case check would otherwise refuse. A key the variant sets itself stays,
     and is refused there if it acts under none of the variant's laws."""
-    from shearbox.model.case import CONTACT_OPTIONS
-
     contact = raw.get("contact")
     if not isinstance(contact, dict):
         return raw
     defaults = CaseModel()
-    study = raw.get("study", {}) if isinstance(raw.get("study"), dict) else {}
+    study_table = raw.get("study", {}) if isinstance(raw.get("study"), dict) else {}
     packing = raw.get("packing", {}) if isinstance(raw.get("packing"), dict) else {}
-    names = [*study.get("laws", defaults.study.laws), packing.get("law", defaults.packing.law)]
+    names = [*study_table.get("laws", defaults.study.laws),
+             packing.get("law", defaults.packing.law)]
     try:
         records = [laws.law(name) for name in names]
     except ValueError:
@@ -347,8 +347,6 @@ def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path |
     """Write, build and run one variant; returns its record (also variant.json).
     ``specimens_from``: a run folder offered after the shared packing, for the specimens
     the shared packing does not hold (a variant with seeds of its own)."""
-    from shearbox.run import study   # late: keeps the pure helpers importable without it
-
     folder = Path(out_dir) / variant.name
     folder.mkdir(parents=True, exist_ok=True)
     raw = variant_raw(base_path, variant.overrides)
@@ -488,7 +486,6 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
     out_dir.mkdir(parents=True, exist_ok=True)
     shared = None
     if share_packing:
-        from shearbox.run import study
         base = variant_case(base_path, Variant("base", dict(common or {})))
         shared = out_dir / "_specimens"
         pack_case = base
@@ -496,7 +493,6 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
         if specimens_from is not None:
             for line in study.adopt_specimens(pack_case, shared, Path(specimens_from)):
                 log(line)
-        from shearbox.run import stages
         for spec in pack_case.specimens():   # under its lock: sweeps may share the folder
             stages.pack(pack_case, spec, shared, progress=False)
     for variant in variants:

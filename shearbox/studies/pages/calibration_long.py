@@ -203,6 +203,7 @@ def figure(outputs: list, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    # with matplotlib, here only: output.report brings it (output.plots)
     from shearbox.output import report
 
     loads = sorted({float(o.meta["sigma_pa"]) / 1e3 for o in outputs})
@@ -274,6 +275,7 @@ def specimen_phis(table: pd.DataFrame) -> pd.DataFrame:
 
 def markdown(table: pd.DataFrame, phis: pd.DataFrame, rules: pd.DataFrame,
              lengths: pd.DataFrame, rate: float, command: str) -> str:
+    # lazy: output.report brings matplotlib (output.plots), which the tables do not need
     from shearbox.output.report import markdown_table
 
     def f(x, spec=".1f"):

@@ -42,6 +42,7 @@ from shearbox.model import case
 from shearbox.reduction import analysis, statistics, strength
 from shearbox.output import plots, report
 from shearbox.studies import compare
+from shearbox.run import study
 
 LINE_STYLES = ["-", "--", ":", "-."]
 
@@ -215,8 +216,6 @@ def size_series(folders: list[Path], analysed: pd.DataFrame) -> tuple[pd.DataFra
     specimen: n_particles, box width, φ_cv ± SE, whether flagged tests entered it.
     ``analysed``: the pooled results :func:`load` made (a folder among them is not
     analysed again)."""
-    from shearbox.run import study
-
     rows, tests = [], []
     for folder in folders:
         if folder.name in set(analysed["run"]):

@@ -179,6 +179,7 @@ def _pct(x, digits=1):
 
 def markdown(m: pd.DataFrame, b: pd.DataFrame) -> str:
     """The tables of docs/stability.md."""
+    # lazy: output.report brings matplotlib (output.plots), which the tables do not need
     from shearbox.output.report import markdown_table
     rows = []
     for _, r in m.iterrows():
