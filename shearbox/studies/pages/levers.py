@@ -260,7 +260,9 @@ def chart(table: pd.DataFrame, path: Path) -> Path:
     margin = statistics.MARGIN_PROTOCOL_DEG
     ax.axhspan(-margin, margin, color="0.9", zorder=0, label=f"±{margin:g}° margin")
     ax.axhline(0.0, color="0.5", lw=0.8)
-    for _, row in table.iterrows():
+    # labels of settings that cost about the same would overlap: stagger them
+    offsets = ((12, 30), (12, -34), (12, 52), (12, -56), (12, 74), (12, -78))
+    for place, (_, row) in enumerate(table.sort_values("study_core_hours").iterrows()):
         x, y = row["study_core_hours"], row["delta_phi_cv_deg"]
         if not math.isfinite(x):
             continue
@@ -271,7 +273,8 @@ def chart(table: pd.DataFrame, path: Path) -> Path:
         else:
             ax.plot(x, y, "s", color="k")
         ax.annotate(f"{row['setting']} (n={row['n_specimens']})", (x, y),
-                    textcoords="offset points", xytext=(5, 4), fontsize=8)
+                    textcoords="offset points", xytext=offsets[place % len(offsets)], fontsize=8,
+                    arrowprops={"arrowstyle": "-", "lw": 0.5, "color": "0.4"})
     front = table.set_index("setting").loc[pareto_front(table)].sort_values("study_core_hours")
     ax.plot(front["study_core_hours"], front["delta_phi_cv_deg"], "--", color="C3", lw=1,
             label="Pareto front (|Δφ_cv| against cost)")
@@ -319,5 +322,12 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str
         text += (f"\nThe SD of the paired differences, pooled over every setting against the "
                  f"base: {sd:.2f}° ({dof} degrees of freedom). A combination measured against "
                  f"the protocol to ±{COMBINATION_HALF_WIDTH_DEG:g}° (95 %) needs n = {n} "
-                 "specimens at that SD.\n")
+                 "specimens at that SD.")
+        protocol = table[table["setting"] == PROTOCOL_SETTING]
+        if len(protocol):
+            hours = n * len(LOADS_KPA) * float(protocol["core_s_per_test"].iloc[0]) / 3600
+            text += (f" Its protocol side alone is {n} x {len(LOADS_KPA)} tests at "
+                     f"{float(protocol['core_s_per_test'].iloc[0]):.0f} core s: "
+                     f"{hours:.0f} core-hours, the combination's own tests and the pours on top.")
+        text += "\n"
     return table, text
