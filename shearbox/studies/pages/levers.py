@@ -193,10 +193,8 @@ def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
                                                 table["ci_high_deg"])],
         "verdict (±0.5°)": table["verdict"],
         "valid windows": [f"{v} of {t}" for v, t in zip(table["windows_valid"], table["tests"])],
-        "largest overlap (% of d)": (table["max_overlap_share"] * 100).map(f)
-        if "max_overlap_share" in table else "–",
-        "stable": table["stable"].map(lambda x: "–" if pd.isna(x) else ("yes" if x else "no"))
-        if "stable" in table else "–",
+        "largest overlap (% of d)": (table["max_overlap_share"] * 100).map(f),
+        "stable": table["stable"].map(lambda x: "–" if pd.isna(x) else ("yes" if x else "no")),
         "core s a test": table["core_s_per_test"].map(lambda x: f(x, ".0f")),
         "atom-steps a test": table["atom_steps_per_test"].map(lambda x: f(x, ".3g"))}))]
     return "\n".join(lines) + "\n"
