@@ -363,3 +363,20 @@ def strength(curve: pd.DataFrame, rule: StopRule) -> Strength:
         result.state = UNFINISHED
         result.reason = "hard limit reached before the stop rule was met: " + check.reason()
     return result
+
+
+def replay_stop_rule(curve: pd.DataFrame, rule: StopRule, segment_mm: float,
+                     limit_mm: float, consecutive: int = 1) -> tuple[float, float]:
+    """Where the rule, checked after every segment as a run checks it, is first met at
+    ``consecutive`` looks in a row (NaN where that never happens by ``limit_mm``), and the
+    tau_cv of the last of those looks."""
+    end = min(float(curve["disp_mm"].iloc[-1]), limit_mm)
+    in_a_row = 0
+    for stop in np.arange(segment_mm, end + 1e-9, segment_mm):
+        part = curve[curve["disp_mm"] <= stop + 1e-9]
+        in_a_row = in_a_row + 1 if check_stop(part, rule).met else 0
+        if in_a_row == consecutive:
+            found = strength(part, rule)
+            tau_cv = found.critical.tau_kpa if found.critical else math.nan
+            return float(stop), tau_cv
+    return math.nan, math.nan

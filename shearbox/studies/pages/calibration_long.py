@@ -98,23 +98,6 @@ def window_figures(disp_mm: np.ndarray, tau: np.ndarray, span: tuple[float, floa
             "n_effective": found.n_effective}
 
 
-def replay(curve: pd.DataFrame, rule: strength.StopRule, segment_mm: float,
-           limit_mm: float, consecutive: int = 1) -> tuple[float, float]:
-    """Where the rule, checked after every segment as a run checks it, is first met at
-    ``consecutive`` looks in a row (NaN where that never happens by ``limit_mm``), and the
-    tau_cv of the last of those looks."""
-    end = min(float(curve["disp_mm"].iloc[-1]), limit_mm)
-    in_a_row = 0
-    for stop in np.arange(segment_mm, end + 1e-9, segment_mm):
-        part = curve[curve["disp_mm"] <= stop + 1e-9]
-        in_a_row = in_a_row + 1 if strength.check_stop(part, rule).met else 0
-        if in_a_row == consecutive:
-            found = strength.strength(part, rule)
-            tau_cv = found.critical.tau_kpa if found.critical else math.nan
-            return float(stop), tau_cv
-    return math.nan, math.nan
-
-
 def replayed_rules(outputs: list, table: pd.DataFrame, segment_mm: float) -> pd.DataFrame:
     """Every rule of RULES replayed on every test that reached a horizon, judged against
     the test's 15-30 mm mean; one row per rule and horizon."""
@@ -124,7 +107,7 @@ def replayed_rules(outputs: list, table: pd.DataFrame, segment_mm: float) -> pd.
         curve = analysis.shear_curve(output.shear.frame)
         shipped = analysis.stop_rule_of(output.meta)
         for rule in RULES:
-            stops[rule.name, output.meta["test_id"]] = replay(
+            stops[rule.name, output.meta["test_id"]] = strength.replay_stop_rule(
                 curve, rule.of(shipped), segment_mm, max(HORIZONS_MM), rule.consecutive)
     reached = dict(zip(table["test"], table["reached_mm"]))
     rows = []
@@ -249,7 +232,8 @@ def one_test(output: readers.TestOutput, segment_mm: float) -> dict:
                 row[f"n_eff_{label}"] = w["n_effective"]
         row[f"change{name}_pct"] = 100 * (row[f"tau{name}_15_30_kpa"] / row[f"tau{name}_7.5_15_kpa"] - 1)
     rule = analysis.stop_rule_of(meta)
-    row["stop_mm"], row["tau_cv_stop_kpa"] = replay(curve, rule, segment_mm, REPLAY_LIMIT_MM)
+    row["stop_mm"], row["tau_cv_stop_kpa"] = strength.replay_stop_rule(curve, rule, segment_mm,
+                                                                   REPLAY_LIMIT_MM)
     long_run = row["tau_15_30_kpa"]
     row["stop_within_5pct"] = (abs(row["tau_cv_stop_kpa"] / long_run - 1) <= TOLERANCE
                                if math.isfinite(row["tau_cv_stop_kpa"]) and math.isfinite(long_run)
