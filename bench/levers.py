@@ -6,7 +6,9 @@
 
 Writes ``levers.csv`` (one row per setting: lever, setting, n_specimens,
 delta_phi_cv_deg, ci_low_deg, ci_high_deg, verdict, core_s_per_test,
-atom_steps_per_test, study_core_hours, ...), ``levers.md`` and ``levers.png``. A setting
+atom_steps_per_test, study_core_hours, ...; the columns ending in ``_all`` are the
+sensitivity with the flagged tests included), ``rate_law.csv`` (the rate law over the
+velocities), ``levers.md`` and ``levers.png``. A setting
 whose runs are not all at 15 mm enters with the specimens it has, and the page says how
 many.
 """
@@ -25,16 +27,20 @@ def main() -> int:
     parser.add_argument("--protocol", type=Path, default=None,
                         help="the protocol's run folder (its shears are cut at 15 mm)")
     parser.add_argument("--sweep", type=Path, default=levers.shipped_sweep())
+    parser.add_argument("--variance-budget", type=Path, default=levers.shipped_variance_budget(),
+                        help="the variance budget whose specimens the study's cost is for")
     parser.add_argument("-o", "--output", type=Path, default=None)
     args = parser.parse_args()
     command = " ".join(["python bench/levers.py", str(args.run_dir)]
                        + ([f"--protocol {args.protocol}"] if args.protocol else [])
                        + ([f"-o {args.output}"] if args.output else []))
-    table, text = levers.page(args.run_dir, args.sweep, args.protocol, command)
+    table, fits, text = levers.page(args.run_dir, args.sweep, args.protocol, command,
+                                      args.variance_budget)
     print(text)
     if args.output:
         args.output.mkdir(parents=True, exist_ok=True)
         table.to_csv(args.output / "levers.csv", index=False, float_format="%.6g")
+        fits.to_csv(args.output / "rate_law.csv", index=False, float_format="%.6g")
         (args.output / "levers.md").write_text(text)
         levers.chart(table, args.output / "levers.png")
     return 0

@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
+from shearbox.reduction import analysis, strength
 from shearbox.studies import sweep
 from shearbox.studies.pages import levers
 
@@ -85,9 +86,14 @@ def test_the_whole_study_counts_two_sizes_three_laws_four_loads():
 
 
 def test_the_chart_is_written(tmp_path):
-    table = pd.DataFrame({"setting": ["v15", "x"], "n_specimens": [4, 4],
-                          "study_core_hours": [3.0, 1.0], "delta_phi_cv_deg": [0.0, 0.6],
-                          "ci_low_deg": [math.nan, -0.8], "ci_high_deg": [math.nan, 2.0]})
+    table = pd.DataFrame({"setting": ["v15", "x", "y"], "n_specimens": [4, 4, 0],
+                          "study_core_hours": [3.0, 1.0, 2.0],
+                          "delta_phi_cv_deg": [0.0, 0.6, math.nan],
+                          "ci_low_deg": [math.nan, -0.8, math.nan],
+                          "ci_high_deg": [math.nan, 2.0, math.nan],
+                          "n_specimens_all": [4, 4, 2], "delta_phi_cv_deg_all": [0.0, 0.5, 1.0],
+                          "ci_low_deg_all": [math.nan, -0.9, -3.0],
+                          "ci_high_deg_all": [math.nan, 1.9, 5.0]})
     path = levers.chart(table, tmp_path / "levers.png")
     assert path.stat().st_size > 10_000
 
@@ -103,3 +109,104 @@ def test_a_setting_carries_the_worst_stability_figures_of_its_variants(tmp_path)
     assert found.loc["v15", "max_overlap_share"] == 0.002 and found.loc["v15", "chatter_share"] == 0.003
     assert not found.loc["v15", "stable"] and found.loc["k0p1", "stable"]
     assert levers.stability_of(tmp_path / "none", sweep_file).empty
+
+
+# --------------------------------------------------------------------------- which tests count
+
+#: the shipped rule at d50 = 3 mm (cases/levers_cs.toml's test.json records)
+RULE = strength.StopRule(min_distance_m=0.005, post_peak_m=0.003, window_fraction=0.5,
+                         window_m=0.003, tau_trend=0.05, tau_se_fraction=0.03,
+                         height_trend_d50=0.1, d50_m=0.003)
+
+
+def _curve(d_mm, tau_kpa):
+    frame = pd.DataFrame({"disp_m": np.asarray(d_mm) / 1e3, "tau_pa": np.asarray(tau_kpa) * 1e3,
+                          "plate_y_m": 0.1 + 0 * np.asarray(d_mm)})
+    return analysis.shear_curve(frame)
+
+
+def test_a_plateau_stops_at_the_first_look_past_the_least_distance():
+    rng = np.random.default_rng(3)
+    d = np.arange(0, 20.0001, 0.01)
+    tau = 50.0 * np.minimum(d / 1.0, 1.0) + rng.normal(0, 0.3, len(d))
+    judged = levers.study_strength(_curve(d, tau), RULE)
+    # every criterion holds on a flat plateau from 1 mm, so the rule is met at the first
+    # look at or past min_distance (5 mm), and the window there is 2-5 mm (at least 3 mm)
+    assert judged.state == strength.CRITICAL_STATE
+    assert judged.stop_mm == pytest.approx(5.0)
+    assert judged.tau_cv_kpa == pytest.approx(tau[(d >= 2.0) & (d <= 5.0 + 1e-9)].mean(), rel=1e-3)
+
+
+def test_a_curve_still_rising_at_15_mm_is_unfinished_and_read_up_to_15_mm_only():
+    d = np.arange(0, 20.0001, 0.01)
+    judged = levers.study_strength(_curve(d, 10.0 + 5.0 * d), RULE)
+    assert judged.state == strength.UNFINISHED and math.isnan(judged.stop_mm)
+    # the window is the last half of the 15 mm: the mean of 10 + 5 d over 7.5-15 mm
+    assert judged.tau_cv_kpa == pytest.approx(10.0 + 5.0 * 11.25, rel=1e-3)
+
+
+def test_a_flagged_test_takes_its_specimen_out_of_the_headline_only():
+    tests = _tests("x", {"s1": 20.0, "s2": 22.0}).assign(counts=True)
+    tests.loc[(tests["specimen"] == "s2") & (tests["sigma_kpa"] == 400.0), "counts"] = False
+    assert list(levers.specimen_phis(tests).index) == ["s1"]
+    assert list(levers.specimen_phis(tests, flagged_included=True).index) == ["s1", "s2"]
+    base = _tests("v15", {"s1": 19.0, "s2": 21.5}).assign(counts=True)
+    row = levers.lever_table({"v15": ("base", base), "x": ("time-step ratio", tests)}
+                             ).set_index("setting").loc["x"]
+    assert row["n_specimens"] == 1 and row["delta_phi_cv_deg"] == pytest.approx(1.0)
+    assert row["n_specimens_all"] == 2 and row["delta_phi_cv_deg_all"] == pytest.approx(0.75)
+    assert row["tests_counted"] == 3 and row["tests"] == 4
+
+
+def test_the_stop_rule_lever_reads_the_study_tau_cv_and_the_cost_to_the_stop():
+    tests = pd.DataFrame({"specimen": ["s1"], "sigma_kpa": [100.0], "tau_cv_kpa": [40.0],
+                          "tau_cv_study_kpa": [41.0], "core_s": [300.0],
+                          "core_s_to_stop": [150.0], "atom_steps": [2e9],
+                          "atom_steps_to_stop": [1e9]})
+    read = levers.read_with_stop_rule(tests, "v15 + stop rule")
+    assert read.loc[0, "tau_cv_kpa"] == 41.0 and read.loc[0, "core_s"] == 150.0
+    assert read.loc[0, "atom_steps"] == 1e9 and read.loc[0, "setting"] == "v15 + stop rule"
+
+
+def test_the_rate_law_fits_the_base_and_the_velocities_of_the_levers_box_only():
+    def at(setting, velocity, phis):
+        return _tests(setting, phis).assign(velocity_mm_s=velocity, counts=True)
+
+    # phi = specimen + 0.1 deg per mm/s, exactly: the linear law's slope is 0.1, so
+    # phi(5) - phi(1) = 0.4 deg; the protocol (another box) is left out, or the 9 deg
+    # offset would show
+    settings = {"v15": ("base", at("v15", 15.0, {"s1": 21.5, "s2": 23.5})),
+                "v5": ("shear velocity", at("v5", 5.0, {"s1": 20.5, "s2": 22.5})),
+                "v2p5": ("shear velocity", at("v2p5", 2.5, {"s1": 20.25, "s2": 22.25})),
+                "protocol": ("shear velocity", at("protocol", 5.0, {"s1": 29.5, "s2": 31.5}))}
+    fits = levers.rate_law(settings)
+    linear = fits[(fits["model"] == "linear in V") & (fits["tests"] == "default rule")].iloc[0]
+    assert linear["velocities"] == "2.5 5 15" and linear["specimens"] == 2
+    # phi through the origin of tau = tan(phi) sigma is phi itself, so the slope is exact
+    assert linear["dphi"] == pytest.approx(0.4, abs=1e-9)
+
+
+def test_the_study_budget_multiplies_specimens_loads_and_the_cost_of_a_test():
+    parsed = sweep.load_sweep(levers.shipped_sweep())
+    case = sweep.variant_case(parsed.base, parsed.variants[0])
+    budget = pd.DataFrame({"rule": ["critical_state"], "specimens_for_0.5deg": [7],
+                           "specimens_for_0.5deg_at_upper_sd": [18]})
+    found = levers.study_budget(1000.0, case, budget).set_index(["law", "n_particles", "sd_from"])
+    spring = found.loc[("spring", 1500, "pooled SD")]
+    assert spring["core_s_per_test"] == 1000.0 and spring["specimens"] == 7
+    assert spring["core_hours"] == pytest.approx(7 * 4 * 1000.0 / 3600)
+    # Hertz/Mindlin at half the step: twice the steps on the same atoms
+    assert found.loc[("hertz_mindlin", 1500, "its upper bound"), "core_hours"] == pytest.approx(
+        18 * 4 * 2000.0 / 3600)
+    bigger = found.loc[("distance", 2000, "pooled SD"), "core_s_per_test"]
+    assert 1000.0 < bigger < 1000.0 * 4 / 3
+
+
+def test_the_missed_criteria_are_read_from_the_strength_reason():
+    reason = ("hard limit reached before the stop rule was met: tau's change, +3 kPa over the "
+              "window (90% interval -1 to +7), is not yet shown within +-2 kPa; the window's "
+              "mean tau 40 ± 3 kPa is not yet precise to 3%; plate height changes by +0.5 mm "
+              "over the window (limit 0.3 mm)")
+    assert levers.missed_criteria(reason) == [
+        "tau's change not shown within the tolerance",
+        "the window's mean not precise to the target", "the plate height still changes"]

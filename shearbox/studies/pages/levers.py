@@ -16,16 +16,19 @@ added to a screened setting without rebuilding the folders it ran in."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from shearbox import paths
 from shearbox.io import rawfiles
 from shearbox.model import cost
+from shearbox.model.case import ShearTable
 from shearbox.storage import readers, runfolder
-from shearbox.reduction import analysis, statistics, window
+from shearbox.reduction import analysis, statistics, strength, window
 from shearbox.output.report import markdown_table
 from shearbox.studies import sweep
 
@@ -44,6 +47,13 @@ LEVER_OF_KEY = (("contact.kn_n_per_m", "contact stiffness"),
                 ("box.plate_mass_kg", "plate mass"))
 #: the override that adds specimens without changing the setting
 SPECIMENS_KEY = "study.seeds"
+#: the stop rule is replayed after every segment of the shipped length, as a run checks
+#: it (no lever changes the segment)
+SEGMENT_MM = ShearTable().segment_m * 1e3
+#: the settings read with the study's own tau_cv at the replayed stop (the stop rule as a
+#: lever): the name of the setting it reads, and its own name
+STOP_RULE_LEVER = "stop rule"
+STOP_RULE_SUFFIX = " + stop rule"
 
 
 def lever_of(variant: sweep.Variant) -> str:
@@ -82,6 +92,7 @@ def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
             continue
         inside = (d >= WINDOW_MM[0]) & (d <= WINDOW_MM[1])
         found = window.window_mean(tau[inside])
+        judged = study_strength(curve, analysis.stop_rule_of(o.meta))
         meta = o.meta
         dt, velocity = float(meta["dt_s"]), float(meta["velocity_m_s"])
         steps = o.status.steps if o.status else {}
@@ -90,21 +101,88 @@ def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
         # a protocol shear longer than 15 mm is charged for its first 15 mm only
         shear_share = min(1.0, WINDOW_MM[1] * 1e-3 / reached_m) if reached_m else math.nan
         core_s = wall.get("compact", 0.0) + wall.get("shear", 0.0) * shear_share
+        stop_mm = judged.stop_mm if math.isfinite(judged.stop_mm) else WINDOW_MM[1]
         compacted = o.atoms(rawfiles.COMPACTED_DATA)
         atoms = len(compacted) if compacted is not None else None
         shear_steps = WINDOW_MM[1] * 1e-3 / (velocity * dt)
         rows.append({"setting": setting, "specimen": meta["specimen_id"],
-                     "sigma_kpa": float(meta["sigma_pa"]) / 1e3, "tau_cv_kpa": found.mean,
-                     "tau_cv_valid": found.valid, "core_s": core_s,
+                     "sigma_kpa": float(meta["sigma_pa"]) / 1e3,
+                     "velocity_mm_s": velocity * 1e3, "tau_cv_kpa": found.mean,
+                     "tau_cv_valid": found.valid, "state": judged.state,
+                     "counts": judged.state == strength.CRITICAL_STATE,
+                     "stop_mm": judged.stop_mm, "tau_cv_study_kpa": judged.tau_cv_kpa,
+                     "reason": judged.reason,
+                     "core_s": core_s,
+                     "core_s_to_stop": (wall.get("compact", 0.0) + wall.get("shear", 0.0)
+                                        * shear_share * stop_mm / WINDOW_MM[1]),
                      "atom_steps": (atoms * (steps.get("compact", 0) + shear_steps)
-                                    if atoms else math.nan)})
-    return pd.DataFrame(rows, columns=["setting", "specimen", "sigma_kpa", "tau_cv_kpa",
-                                       "tau_cv_valid", "core_s", "atom_steps"])
+                                    if atoms else math.nan),
+                     "atom_steps_to_stop": (atoms * (steps.get("compact", 0) + shear_steps
+                                                     * stop_mm / WINDOW_MM[1])
+                                            if atoms else math.nan)})
+    return pd.DataFrame(rows, columns=TEST_COLUMNS)
 
 
-def specimen_phis(tests: pd.DataFrame) -> pd.Series:
-    """phi_cv through the origin per specimen with both loads."""
+TEST_COLUMNS = ["setting", "specimen", "sigma_kpa", "velocity_mm_s", "tau_cv_kpa", "tau_cv_valid", "state",
+                "counts", "stop_mm", "tau_cv_study_kpa", "reason", "core_s", "core_s_to_stop",
+                "atom_steps", "atom_steps_to_stop"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Judged:
+    """A test as the study judges it at a 15 mm hard limit: its strength state, where the
+    replayed stop rule stopped (NaN: never, the shear ran to the limit) and the study's
+    tau_cv there."""
+
+    state: str
+    stop_mm: float
+    tau_cv_kpa: float
+    reason: str = ""
+
+
+def study_strength(curve: pd.DataFrame, rule: strength.StopRule) -> Judged:
+    """The study's verdict on a shear cut at the window's end: the stop rule replayed after
+    every segment; the strength of the shear up to the stop, or up to the cut where the
+    rule was never met (a hard limit reached)."""
+    curve = curve[curve["disp_mm"] <= WINDOW_MM[1] + 1e-9]
+    stop_mm, _ = strength.replay_stop_rule(curve, rule, SEGMENT_MM, WINDOW_MM[1])
+    if math.isfinite(stop_mm):
+        curve = curve[curve["disp_mm"] <= stop_mm + 1e-9]
+    found = strength.strength(curve, rule)
+    tau_cv = found.critical.tau_kpa if found.critical is not None else math.nan
+    return Judged(found.state, stop_mm, tau_cv, found.reason)
+
+
+#: the stop rule's criteria, by how strength.check_stop begins each missed one
+CRITERIA = (("the window's mean tau", "the window's mean not precise to the target"),
+            ("the window holds", "fewer effective samples than the interval needs"),
+            ("tau's change", "tau's change not shown within the tolerance"),
+            ("tau changes by", "tau changes beyond the tolerance"),
+            ("plate height changes", "the plate height still changes"),
+            ("the smoothed tau rose", "a new maximum within the post-peak length"))
+
+
+def missed_criteria(reason: str) -> list[str]:
+    """The criteria a flagged test missed, read from its strength reason."""
+    parts = reason.split(": ", 1)[-1].split("; ")
+    return [next((name for start, name in CRITERIA if part.startswith(start)), "other")
+            for part in parts if part]
+
+
+def read_with_stop_rule(tests: pd.DataFrame, setting: str) -> pd.DataFrame:
+    """The same tests as the stop rule lever reads them: the study's tau_cv at the
+    replayed stop, and the cost up to it."""
+    return tests.assign(setting=setting, tau_cv_kpa=tests["tau_cv_study_kpa"],
+                        core_s=tests["core_s_to_stop"], atom_steps=tests["atom_steps_to_stop"])
+
+
+def specimen_phis(tests: pd.DataFrame, flagged_included: bool = False) -> pd.Series:
+    """phi_cv through the origin per specimen with both loads: the loads' tests that count
+    (the study's default rule), or every test with ``flagged_included``."""
     phis = {}
+    if not flagged_included and "counts" in tests:
+        tests = tests[tests["counts"].astype(bool)]
+    tests = tests[np.isfinite(tests["tau_cv_kpa"].to_numpy(float))]
     for specimen, rows in tests.groupby("specimen"):
         rows = rows[rows["sigma_kpa"].isin(LOADS_KPA)]
         if set(rows["sigma_kpa"]) >= set(LOADS_KPA):
@@ -113,25 +191,39 @@ def specimen_phis(tests: pd.DataFrame) -> pd.Series:
     return pd.Series(phis, dtype=float)
 
 
+def paired_figures(phis: pd.Series, base_phis: pd.Series, is_base: bool, suffix: str = "") -> dict:
+    """Delta phi_cv against the base on the specimens both have, its 95 % interval, SD and
+    verdict (the base itself: zero, no interval)."""
+    both = sorted(set(phis.index) & set(base_phis.index))
+    diff = statistics.paired_difference(phis[both].to_numpy(), base_phis[both].to_numpy())
+    return {f"n_specimens{suffix}": diff.n, f"specimens{suffix}": " ".join(both),
+            f"phi_cv_deg{suffix}": float(phis[both].mean()) if both else math.nan,
+            f"delta_phi_cv_deg{suffix}": 0.0 if is_base else diff.mean,
+            f"ci_low_deg{suffix}": math.nan if is_base else diff.low,
+            f"ci_high_deg{suffix}": math.nan if is_base else diff.high,
+            f"sd_paired_deg{suffix}": math.nan if is_base else diff.sd,
+            f"verdict{suffix}": ("base" if is_base else
+                                 statistics.verdict(diff, statistics.MARGIN_PROTOCOL_DEG))}
+
+
 def lever_table(settings: dict[str, tuple[str, pd.DataFrame]], base: str = BASE_SETTING) -> pd.DataFrame:
     """One row per setting (name -> (lever, test rows)): Delta phi_cv against ``base`` on
-    the specimens both have, with its 95 % paired interval and verdict, and the cost."""
-    base_phis = specimen_phis(settings[base][1])
+    the specimens both have, with its 95 % paired interval and verdict, under the default
+    rule and (columns ``*_all``) with the flagged tests included; and the cost."""
+    base_tests = settings[base][1]
+    base_counted = specimen_phis(base_tests)
+    base_all = specimen_phis(base_tests, flagged_included=True)
     rows = []
     for name, (lever, tests) in settings.items():
-        phis = specimen_phis(tests)
-        both = sorted(set(phis.index) & set(base_phis.index))
-        diff = statistics.paired_difference(phis[both].to_numpy(), base_phis[both].to_numpy())
+        counted = (tests["counts"].astype(bool) if "counts" in tests
+                   else pd.Series(True, index=tests.index))
         rows.append({
-            "lever": lever, "setting": name, "n_specimens": diff.n,
-            "specimens": " ".join(both), "phi_cv_deg": float(phis[both].mean()) if both else math.nan,
-            "delta_phi_cv_deg": diff.mean if name != base else 0.0,
-            "ci_low_deg": diff.low if name != base else math.nan,
-            "ci_high_deg": diff.high if name != base else math.nan,
-            "sd_paired_deg": diff.sd if name != base else math.nan,
-            "verdict": (statistics.verdict(diff, statistics.MARGIN_PROTOCOL_DEG)
-                        if name != base else "base"),
-            "tests": len(tests), "windows_valid": int(tests["tau_cv_valid"].sum()),
+            "lever": lever, "setting": name,
+            **paired_figures(specimen_phis(tests), base_counted, name == base),
+            **paired_figures(specimen_phis(tests, flagged_included=True), base_all,
+                             name == base, "_all"),
+            "tests": len(tests), "tests_counted": int(counted.sum()),
+            "windows_valid": int(tests["tau_cv_valid"].sum()),
             "core_s_per_test": float(tests["core_s"].mean()) if len(tests) else math.nan,
             "atom_steps_per_test": float(tests["atom_steps"].mean()) if len(tests) else math.nan})
     return pd.DataFrame(rows)
@@ -150,6 +242,10 @@ def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None
         found = [rows for rows in found if len(rows)]
         if found:
             settings[name] = (lever_of(variants[0]), pd.concat(found, ignore_index=True))
+    if BASE_SETTING in settings:
+        # the stop rule as a lever: the base's own tests, read where the rule stops them
+        name = BASE_SETTING + STOP_RULE_SUFFIX
+        settings[name] = (STOP_RULE_LEVER, read_with_stop_rule(settings[BASE_SETTING][1], name))
     if protocol is not None:
         settings[PROTOCOL_SETTING] = ("shear velocity", test_rows(protocol, PROTOCOL_SETTING))
     return settings, list(planned)
@@ -176,6 +272,26 @@ def stability_of(run_dir: Path, sweep_file: Path) -> pd.DataFrame:
         energy_ratio=("energy_ratio", "max"), stable=("stable", "all")).reset_index()
 
 
+def flagged_markdown(settings: dict[str, tuple[str, pd.DataFrame]]) -> str:
+    """How many tests count, per load, and the criteria the flagged ones missed (the
+    stop rule's own rows, which read the base's tests again, left out)."""
+    tests = pd.concat([t for lever, t in settings.values() if lever != STOP_RULE_LEVER],
+                      ignore_index=True)
+    if tests.empty:
+        return ""
+    flagged = tests[~tests["counts"].astype(bool)]
+    states = flagged["state"].value_counts()
+    missed = pd.Series([c for reason in flagged["reason"] for c in missed_criteria(reason)],
+                       dtype=object).value_counts()
+    per_load = "; ".join(f"{sigma:g} kPa {int(g['counts'].sum())} of {len(g)}"
+                         for sigma, g in tests.groupby("sigma_kpa"))
+    return ("\nTests in the critical state, the protocol's included: "
+            f"{int(tests['counts'].sum())} of {len(tests)} ({per_load}). The flagged ones: "
+            + ", ".join(f"{n} {state}" for state, n in states.items())
+            + "; the criteria they missed (a test may miss several): "
+            + "; ".join(f"{name} {n}" for name, n in missed.items()) + ".\n")
+
+
 def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
     def f(x, spec=".2f"):
         return "–" if not (isinstance(x, (int, float)) and math.isfinite(x)) else format(x, spec)
@@ -184,20 +300,85 @@ def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
     lines = [f"`{command}`", ""]
     if missing:
         lines += [f"**Partial**: not run yet: {', '.join(missing)}.", ""]
+    def interval(suffix: str) -> list[str]:
+        return [f"{f(m, '+.2f')} [{f(a, '+.2f')}, {f(b, '+.2f')}]" if math.isfinite(a)
+                else f(m, "+.2f")
+                for m, a, b in zip(table[f"delta_phi_cv_deg{suffix}"], table[f"ci_low_deg{suffix}"],
+                                   table[f"ci_high_deg{suffix}"])]
+
     lines += [markdown_table(pd.DataFrame({
         "lever": table["lever"], "setting": table["setting"],
         "specimens": table["n_specimens"], "φ_cv (°)": table["phi_cv_deg"].map(f),
-        "Δφ_cv (°) [95 %]": [f"{f(m, '+.2f')} [{f(a, '+.2f')}, {f(b, '+.2f')}]"
-                             if math.isfinite(a) else f(m, "+.2f")
-                             for m, a, b in zip(table["delta_phi_cv_deg"], table["ci_low_deg"],
-                                                table["ci_high_deg"])],
-        "verdict (±0.5°)": table["verdict"],
+        "Δφ_cv (°) [95 %]": interval(""), "verdict (±0.5°)": table["verdict"],
+        "tests counted": [f"{c} of {t}" for c, t in zip(table["tests_counted"], table["tests"])],
+        "stopped before 15 mm": table["stops_before_15_mm"],
         "valid windows": [f"{v} of {t}" for v, t in zip(table["windows_valid"], table["tests"])],
         "largest overlap (% of d)": (table["max_overlap_share"] * 100).map(f),
         "stable": table["stable"].map(lambda x: "–" if pd.isna(x) else ("yes" if x else "no")),
         "core s a test": table["core_s_per_test"].map(lambda x: f(x, ".0f")),
         "atom-steps a test": table["atom_steps_per_test"].map(lambda x: f(x, ".3g"))}))]
+    lines += ["", "Sensitivity, flagged tests included (every test that reached 15 mm, "
+              "unfinished ones and those without steady strength among them):", ""]
+    lines += [markdown_table(pd.DataFrame({
+        "lever": table["lever"], "setting": table["setting"],
+        "specimens": table["n_specimens_all"], "φ_cv (°)": table["phi_cv_deg_all"].map(f),
+        "Δφ_cv (°) [95 %], flagged included": interval("_all"),
+        "verdict (±0.5°)": table["verdict_all"]}))]
     return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- the rate law
+
+#: the rate law's velocities are the settings of the velocity lever sheared in the levers'
+#: own box (the protocol's shears ran in the calibration's longer box); it is extrapolated
+#: to the reference velocity of `shearbox compare` and, where g(0) = 0, to V -> 0
+RATE_PROTOCOL_MM_S = 5.0
+RATE_TARGET_MM_S = 1.0
+
+
+def rate_law(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
+    """statistics.rate_fits over the velocity settings of the levers' box (one intercept
+    per specimen; g = V, sqrt V, ln V), under the default rule and with the flagged tests
+    included (column ``tests``)."""
+    frames = []
+    for label, flagged in (("default rule", False), ("flagged included", True)):
+        rows = []
+        for name, (lever, tests) in settings.items():
+            # the base is the velocity lever's 15 mm/s
+            if (lever not in ("shear velocity", "base") or name == PROTOCOL_SETTING
+                    or not len(tests)):
+                continue
+            velocity = float(tests["velocity_mm_s"].iloc[0])
+            for specimen, phi in specimen_phis(tests, flagged_included=flagged).items():
+                rows.append({"specimen": specimen, "velocity_mm_s": velocity, "phi_deg": phi})
+        phis = pd.DataFrame(rows, columns=["specimen", "velocity_mm_s", "phi_deg"])
+        fits = (statistics.rate_fits(phis, RATE_PROTOCOL_MM_S, RATE_TARGET_MM_S)
+                if phis["velocity_mm_s"].nunique() >= 2 else pd.DataFrame())
+        if len(fits):
+            frames.append(fits.assign(tests=label,
+                                      velocities=" ".join(f"{v:g}" for v in
+                                                          sorted(phis["velocity_mm_s"].unique()))))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
+def rate_markdown(fits: pd.DataFrame) -> str:
+    if fits.empty:
+        return ("\nThe rate law: no specimen counts at two velocities of the levers' box "
+                "under either rule yet.\n")
+    rows = [{"tests": r["tests"], "velocities (mm/s)": r["velocities"], "g(V)": r["model"],
+             "specimens": r["specimens"], "φ values": r["phis"],
+             f"φ({RATE_PROTOCOL_MM_S:g}) − φ({RATE_TARGET_MM_S:g}) (°) [95 %]":
+                 f"{r['dphi']:+.2f} [{r['low']:+.2f}, {r['high']:+.2f}]",
+             "slope p": f"{r['slope_p']:.2g}",
+             "lack of fit p": "–" if not math.isfinite(r["lack_of_fit_p"]) else f"{r['lack_of_fit_p']:.2g}",
+             "fastest V within 0.5° of V → 0 (mm/s)":
+                 "–" if not math.isfinite(r["v_quasi_static"]) else f"{r['v_quasi_static']:.3g}"}
+            for _, r in fits.iterrows()]
+    return ("\nThe rate law (statistics.rate_fits: φ = specimen + b g(V), one intercept per "
+            "specimen, over the velocity settings sheared in the levers' box), extrapolated "
+            f"from the protocol's {RATE_PROTOCOL_MM_S:g} mm/s to {RATE_TARGET_MM_S:g} mm/s; the "
+            "fastest V is read on the steeper bound of b's interval:\n\n"
+            + markdown_table(pd.DataFrame(rows)) + "\n")
 
 
 # --------------------------------------------------------------------------- the chart
@@ -236,55 +417,128 @@ def pareto_front(table: pd.DataFrame) -> list[str]:
     return front
 
 
-def pooled_paired_sd(table: pd.DataFrame) -> tuple[float, int]:
+def pooled_paired_sd(table: pd.DataFrame, suffix: str = "") -> tuple[float, int]:
     """The SD of the paired differences pooled over every setting against the base
-    (weighted by degrees of freedom), and those degrees of freedom."""
-    rows = table[(table["setting"] != BASE_SETTING) & (table["n_specimens"] >= 2)]
-    dof = (rows["n_specimens"] - 1).to_numpy(float)
+    (weighted by degrees of freedom), and those degrees of freedom; ``suffix`` "_all" for
+    the flagged tests included. The stop rule's rows are left out: they read the base's
+    own runs again, not another realisation of them."""
+    n, sd = f"n_specimens{suffix}", f"sd_paired_deg{suffix}"
+    rows = table[(table["setting"] != BASE_SETTING) & (table["lever"] != STOP_RULE_LEVER)
+                 & (table[n] >= 2)]
+    dof = (rows[n] - 1).to_numpy(float)
     if not dof.sum():
         return math.nan, 0
-    return float(math.sqrt((dof * rows["sd_paired_deg"].to_numpy(float) ** 2).sum() / dof.sum())), int(dof.sum())
+    return float(math.sqrt((dof * rows[sd].to_numpy(float) ** 2).sum() / dof.sum())), int(dof.sum())
 
 
 def chart(table: pd.DataFrame, path: Path) -> Path:
     """Cost of the paper's whole study (core-hours, log axis) against Delta phi_cv with its
-    95 % interval, each setting labelled, the Pareto front joined and the +-0.5 degree
-    margin shaded."""
+    95 % interval: the headline (the default rule) filled, the flagged tests included
+    open and a little to the right; each setting labelled with both specimen counts, the
+    headline's Pareto front joined and the +-0.5 degree margin shaded."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.0, 4.2))
+    fig, ax = plt.subplots(figsize=(7.5, 4.6))
     margin = statistics.MARGIN_PROTOCOL_DEG
     ax.axhspan(-margin, margin, color="0.9", zorder=0, label=f"±{margin:g}° margin")
     ax.axhline(0.0, color="0.5", lw=0.8)
+
+    def point(x, y, low, high, filled: bool, label: str | None):
+        style = ({"fmt": "o", "color": "C0"} if filled
+                 else {"fmt": "o", "color": "0.45", "mfc": "white"})
+        if math.isfinite(low):
+            ax.errorbar(x, y, yerr=[[y - max(low, -10)], [min(high, 10) - y]], capsize=3,
+                        lw=1, label=label, **style)
+        else:
+            ax.plot(x, y, style["fmt"], color=style["color"], mfc=style.get("mfc"), label=label)
+
     # labels of settings that cost about the same would overlap: stagger them
     offsets = ((12, 30), (12, -34), (12, 52), (12, -56), (12, 74), (12, -78))
+    labelled = {True: "default rule (headline)", False: "flagged included (sensitivity)"}
     for place, (_, row) in enumerate(table.sort_values("study_core_hours").iterrows()):
-        x, y = row["study_core_hours"], row["delta_phi_cv_deg"]
+        x = row["study_core_hours"]
         if not math.isfinite(x):
             continue
-        low, high = row["ci_low_deg"], row["ci_high_deg"]
-        if math.isfinite(low):
-            ax.errorbar(x, y, yerr=[[y - max(low, -10)], [min(high, 10) - y]], fmt="o",
-                        color="C0", capsize=3, lw=1)
-        else:
-            ax.plot(x, y, "s", color="k")
-        ax.annotate(f"{row['setting']} (n={row['n_specimens']})", (x, y),
-                    textcoords="offset points", xytext=offsets[place % len(offsets)], fontsize=8,
-                    arrowprops={"arrowstyle": "-", "lw": 0.5, "color": "0.4"})
+        shown = []
+        for filled, suffix, at in ((True, "", x), (False, "_all", x * 1.06)):
+            y = row[f"delta_phi_cv_deg{suffix}"]
+            if math.isfinite(y):
+                point(at, y, row[f"ci_low_deg{suffix}"], row[f"ci_high_deg{suffix}"], filled,
+                      labelled.pop(filled, None))
+                shown.append((at, y))
+        if shown:
+            ax.annotate(f"{row['setting']} (n={row['n_specimens']}/{row['n_specimens_all']})",
+                        shown[0], textcoords="offset points", xytext=offsets[place % len(offsets)],
+                        fontsize=7, arrowprops={"arrowstyle": "-", "lw": 0.5, "color": "0.4"})
     front = table.set_index("setting").loc[pareto_front(table)].sort_values("study_core_hours")
     ax.plot(front["study_core_hours"], front["delta_phi_cv_deg"], "--", color="C3", lw=1,
-            label="Pareto front (|Δφ_cv| against cost)")
+            label="Pareto front of the headline")
     ax.set_xscale("log")
     ax.set_ylim(-4, 4)
     ax.set_xlabel("shears of the paper's whole study (core-hours, log)")
     ax.set_ylabel("Δφ_cv against the base (°), 95 % interval")
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+# --------------------------------------------------------------------------- the study's budget
+
+def shipped_variance_budget() -> Path:
+    """The variance budget of the critical-state answer (bench/variance_budget.py)."""
+    return paths.REPO_DIR / "docs" / "results" / "calibration" / "variance_budget.csv"
+
+
+def study_budget(protocol_core_s: float, case, budget: pd.DataFrame) -> pd.DataFrame:
+    """Per law and size of the paper's study under the protocol: the specimens that give
+    phi_cv to +-0.5 degree (95 %) by the variance budget (its pooled SD across specimens,
+    and at that SD's upper 95 % bound), the core seconds of a test (the protocol's measured
+    1500-disc spring test, in proportion to atoms and steps) and the core-hours of the
+    four loads on those specimens. One row per rule of the budget (the default rule, and
+    the flagged tests included)."""
+    one = cost.box_atoms(case, PAPER_SIZES[0])
+    rows = []
+    for _, rule in budget.iterrows():
+        for law, steps in PAPER_LAW_STEPS.items():
+            for size in PAPER_SIZES:
+                core_s = protocol_core_s * steps * cost.box_atoms(case, size) / one
+                for label, n in (("pooled SD", int(rule["specimens_for_0.5deg"])),
+                                 ("its upper bound", int(rule["specimens_for_0.5deg_at_upper_sd"]))):
+                    rows.append({"rule": rule["rule"], "sd_from": label, "law": law,
+                                 "n_particles": size, "specimens": n, "core_s_per_test": core_s,
+                                 "core_hours": n * PAPER_LOADS * core_s / 3600})
+    return pd.DataFrame(rows)
+
+
+def budget_markdown(budget: pd.DataFrame) -> str:
+    """One row per law and size, a column pair (specimens, core-hours) per rule and SD,
+    and the whole study's total."""
+    names = {(strength.CRITICAL_STATE, "pooled SD"): "default rule",
+             (strength.CRITICAL_STATE, "its upper bound"): "default rule, SD's upper bound",
+             ("finished", "pooled SD"): "flagged included",
+             ("finished", "its upper bound"): "flagged included, SD's upper bound"}
+    table = budget.assign(column=[names.get((r, f), f"{r}, {f}")
+                                  for r, f in zip(budget["rule"], budget["sd_from"])])
+    rows = []
+    for (law, size), group in table.groupby(["law", "n_particles"], sort=False):
+        row = {"law": law, "discs": size,
+               "core s a test": f"{group['core_s_per_test'].iloc[0]:.0f}"}
+        for _, r in group.iterrows():
+            row[f"{r['column']}: specimens, core-h"] = f"{r['specimens']}, {r['core_hours']:.1f}"
+        rows.append(row)
+    total = {"law": "the whole study", "discs": "", "core s a test": ""}
+    for column, group in table.groupby("column", sort=False):
+        total[f"{column}: specimens, core-h"] = f"–, {group['core_hours'].sum():.0f}"
+    rows.append(total)
+    return ("\nThe paper's study to ±0.5° (95 %) under the protocol, by the variance budget "
+            "(docs/results/calibration/variance_budget.csv: it pools the specimens' spread "
+            "over its series, so every law and size gets the same n), each test at the "
+            f"protocol's measured cost in proportion to atoms and steps, {PAPER_LOADS} loads "
+            "a specimen:\n\n" + markdown_table(pd.DataFrame(rows)) + "\n")
 
 
 # --------------------------------------------------------------------------- the page
@@ -294,15 +548,30 @@ def chart(table: pd.DataFrame, path: Path) -> Path:
 COMBINATION_HALF_WIDTH_DEG = 0.25
 
 
-def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str
-         ) -> tuple[pd.DataFrame, str]:
-    """The levers' table (with the whole study's cost and the Pareto front) and its
-    Markdown page."""
+def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
+         variance_budget: Path | None = None) -> tuple[pd.DataFrame, pd.DataFrame, str]:
+    """The levers' table (with the whole study's cost and the Pareto front), the rate law
+    fitted over the velocities, and their Markdown page."""
     settings, planned = collect(Path(run_dir), Path(sweep_file), protocol)
     if BASE_SETTING not in settings:
         raise FileNotFoundError(f"{Path(run_dir) / BASE_SETTING}: the base's tests are not there yet")
     table = lever_table(settings, BASE_SETTING)
+    table["stops_before_15_mm"] = [int(np.isfinite(settings[name][1]["stop_mm"].to_numpy(float)).sum())
+                                   for name in table["setting"]]
+    # a stop rule that stops no test before the window's end reads the base's own window:
+    # its difference is zero by construction, not a measured one
+    never = (table["lever"] == STOP_RULE_LEVER) & (table["stops_before_15_mm"] == 0)
+    for suffix in ("", "_all"):
+        table.loc[never, [f"ci_low_deg{suffix}", f"ci_high_deg{suffix}",
+                          f"sd_paired_deg{suffix}"]] = math.nan
+        table.loc[never, f"verdict{suffix}"] = "stops no test before 15 mm"
     table = table.merge(stability_of(run_dir, sweep_file), on="setting", how="left")
+    # the stop rule's rows are the base's own runs: their stability is the base's
+    reread = table["lever"] == STOP_RULE_LEVER
+    base_row = table.index[table["setting"] == BASE_SETTING][0]
+    for column in STABILITY_COLUMNS:
+        if column in table:
+            table.loc[reread, column] = table.at[base_row, column]
     parsed = sweep.load_sweep(sweep_file)
     factor = study_factor(sweep.variant_case(parsed.base, parsed.variants[0]))
     table["study_core_hours"] = table["core_s_per_test"] * factor / 3600
@@ -310,6 +579,7 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str
     table["pareto"] = table["setting"].isin(front)
     sd, dof = pooled_paired_sd(table)
     text = markdown(table, command, planned)
+    text += flagged_markdown(settings)
     n = statistics.specimens_for(sd, COMBINATION_HALF_WIDTH_DEG) if math.isfinite(sd) else None
     text += (f"\nThe whole study's cost is the cost of a test times {factor:.1f}: the paper's "
              f"{len(PAPER_SIZES)} sizes x {len(PAPER_LAW_STEPS)} laws x {PAPER_LOADS} loads, "
@@ -318,9 +588,9 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str
              f"the base): {', '.join(s for s in table.sort_values('study_core_hours')['setting'] if s in front)}.\n")
     if n is not None:
         text += (f"\nThe SD of the paired differences, pooled over every setting against the "
-                 f"base: {sd:.2f}° ({dof} degrees of freedom). A combination measured against "
-                 f"the protocol to ±{COMBINATION_HALF_WIDTH_DEG:g}° (95 %) needs n = {n} "
-                 "specimens at that SD.")
+                 f"base (the stop rule's rows aside): {sd:.2f}° ({dof} degrees of freedom). A "
+                 f"combination measured against the protocol to ±{COMBINATION_HALF_WIDTH_DEG:g}° "
+                 f"(95 %) needs n = {n} specimens at that SD.")
         protocol = table[table["setting"] == PROTOCOL_SETTING]
         if len(protocol):
             hours = n * len(LOADS_KPA) * float(protocol["core_s_per_test"].iloc[0]) / 3600
@@ -328,4 +598,16 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str
                      f"{float(protocol['core_s_per_test'].iloc[0]):.0f} core s: "
                      f"{hours:.0f} core-hours, the combination's own tests and the pours on top.")
         text += "\n"
-    return table, text
+    sd_all, dof_all = pooled_paired_sd(table, "_all")
+    if math.isfinite(sd_all):
+        text += (f"\nSensitivity, flagged tests included: pooled paired SD {sd_all:.2f}° "
+                 f"({dof_all} degrees of freedom), n = "
+                 f"{statistics.specimens_for(sd_all, COMBINATION_HALF_WIDTH_DEG)} specimens.\n")
+    fits = rate_law(settings)
+    text += rate_markdown(fits)
+    protocol_row = table[table["setting"] == PROTOCOL_SETTING]
+    if variance_budget is not None and Path(variance_budget).is_file() and len(protocol_row):
+        case = sweep.variant_case(parsed.base, parsed.variants[0])
+        text += budget_markdown(study_budget(float(protocol_row["core_s_per_test"].iloc[0]), case,
+                                             pd.read_csv(variance_budget)))
+    return table, fits, text
