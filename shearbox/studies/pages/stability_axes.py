@@ -16,8 +16,9 @@ setting (k_n = 1e8 N/m, h = 0.215):
   the law's study value and only the stiffness number kappa = k_n / (sigma t) moves; the
   pour's stiffness is scaled back (packing.stiffness_scale = 1 / scale) so that every
   variant is sheared on the same specimen;
-* damping: the shear's ratio h (shear.damping_ratio, both dashpots) over DAMPING_RATIOS at
-  the study's stiffness and step.
+* damping: the ratio h of both dashpots (shear.damping_ratio, which compaction and shear
+  share: they run the test's one pair style, shearbox.run.deck.test_contact_spec) over
+  DAMPING_RATIOS at the study's stiffness and step.
 
 The laws and their study steps: spring and distance (xi = 2, neighbour mass) at the
 protocol's step ratio 0.438, hertz_mindlin at half of it (its time-step map stops at
@@ -94,16 +95,17 @@ def axes_table(table: pd.DataFrame) -> pd.DataFrame:
         label, axis = variant.note.split("|")
         figures = judged.loc[variant.name].to_dict()
         if axis == "stiffness":
-            rows.append({"law": label, "axis": axis,
+            # the label names the law with its options (the map's "law" column does not)
+            rows.append({**figures, "law": label, "axis": axis,
                          "value": variant.overrides["contact.kn_n_per_m"] / KN,
-                         "variant": variant.name, **figures})
+                         "variant": variant.name})
             if variant.overrides["contact.kn_n_per_m"] == KN:
-                rows.append({"law": label, "axis": "damping", "value": STUDY_H,
-                             "variant": variant.name, **figures})
+                rows.append({**figures, "law": label, "axis": "damping", "value": STUDY_H,
+                             "variant": variant.name})
         else:
-            rows.append({"law": label, "axis": axis,
+            rows.append({**figures, "law": label, "axis": axis,
                          "value": variant.overrides["shear.damping_ratio"],
-                         "variant": variant.name, **figures})
+                         "variant": variant.name})
     columns = ["law", "axis", "value", "variant", "stable", "dt_s", "max_overlap_share",
                "chatter_share", "energy_ratio", "warnings"]
     if not rows:
@@ -121,7 +123,7 @@ def figure(m: pd.DataFrame, path: Path) -> None:
     laws = [label for label, *_ in LAWS if label in set(m["law"])]
     fig, axes = plt.subplots(1, 2, figsize=(10, 0.6 * len(laws) + 2.0), dpi=100)
     for ax, axis, xlabel in ((axes[0], "stiffness", "k_n, k_s x scale (dt x sqrt(1/scale))"),
-                             (axes[1], "damping", "shear damping ratio h")):
+                             (axes[1], "damping", "damping ratio h of compaction and shear")):
         for y, law in enumerate(laws):
             g = m[(m["law"] == law) & (m["axis"] == axis)]
             for _, r in g.iterrows():
@@ -129,7 +131,7 @@ def figure(m: pd.DataFrame, path: Path) -> None:
                 ax.scatter(r["value"], y, s=120, marker="o" if stable else "X",
                            c="tab:green" if stable else "tab:red", edgecolors="k", linewidths=0.5)
                 overlap = r.get("max_overlap_share", math.nan)
-                if isinstance(overlap, float) and math.isfinite(overlap):
+                if axis == "stiffness" and isinstance(overlap, float) and math.isfinite(overlap):
                     ax.annotate(f"{100 * overlap:.2g}", (r["value"], y), xytext=(0, 8),
                                 textcoords="offset points", ha="center", fontsize=7)
         # the protocol's own setting, and the screen's cheapest candidate (k x 0.3)
@@ -173,6 +175,8 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="*", help="variant names to run (default: all)")
     ap.add_argument("--report", action="store_true")
     ap.add_argument("--figure", default=str(paths.REPO_DIR / "docs" / "figures" / "stability_axes.png"))
+    ap.add_argument("--results", type=Path, default=None,
+                    help="also write stability_axes.{csv,md} and the sweep's table here")
     args = ap.parse_args(argv)
     every = variants()
     chosen = [v for v in every if not args.only or v.name in args.only]
@@ -182,7 +186,14 @@ def main(argv=None) -> int:
     m = axes_table(table)
     m.to_csv(out / "stability_axes.csv", index=False)
     figure(m, Path(args.figure))
-    command = "python bench/stability_axes.py" + (f" --out {args.out}" if args.out else "")
-    (out / "stability_axes.md").write_text(f"`{command}`\n\n" + markdown(m))
-    print(markdown(m))
+    command = ("python bench/stability_axes.py" + (f" --out {args.out}" if args.out else "")
+               + (f" --results {args.results}" if args.results else ""))
+    text = f"`{command}`\n\n" + markdown(m)
+    (out / "stability_axes.md").write_text(text)
+    if args.results:
+        args.results.mkdir(parents=True, exist_ok=True)
+        m.to_csv(args.results / "stability_axes.csv", index=False)
+        table.to_csv(args.results / sweep.SWEEP_TABLE, index=False)
+        (args.results / "stability_axes.md").write_text(text)
+    print(text)
     return 0
