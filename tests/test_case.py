@@ -224,6 +224,16 @@ def test_non_positive_or_out_of_range_values_are_refused(raw, field, value):
     refused(raw, field, value)
 
 
+def test_a_compaction_damping_ratio_of_its_own_is_refused_not_ignored():
+    # compaction and shear run one pair style, whose dashpots take shear.damping_ratio
+    refused({"compaction": {"damping_ratio": 0.5}}, "compaction.damping_ratio", "0.5",
+            "shear.damping_ratio = 0.215")
+    both = quiet_parse({"compaction": {"damping_ratio": 0.5}, "shear": {"damping_ratio": 0.5}})
+    assert both.model.shear.damping_ratio == 0.5
+    # the shear's own ratio alone is the one of both stages: accepted
+    assert quiet_parse({"shear": {"damping_ratio": 0.05}}).model.shear.damping_ratio == 0.05
+
+
 def test_impossible_geometry_is_refused():
     refused({"box": {"width_m": 0.03}}, "box.width_m", "0.03", "narrower than 10 largest diameters")
     refused({"study": {"sizes": [5000]}}, "box.height_m", "0.1", "cannot fit")

@@ -263,7 +263,9 @@ class PackingTable(_Table):
 
 
 class CompactionTable(_Table):
-    damping_ratio: Ratio = 0.215      # Table 1: h otherwise
+    # Table 1: h otherwise. Compaction and shear run one pair style, whose dashpots take
+    # shear.damping_ratio; this one must equal it where it is set (refused otherwise)
+    damping_ratio: Ratio = 0.215
     force_tolerance: Fraction = 0.01  # |plate contact force / (sigma W t) - 1| below this
     plate_speed_m_s: Velocity = 1e-4  # |mean plate speed over the window| below this
     # KE per grain / (m50 g d50) below this; loose on purpose: caged grains (rattlers)
@@ -638,6 +640,13 @@ def _check_ranges(case: Case, raw: Any) -> None:
                "would never act (a percentage? 0.51 is tan 27 deg)")
     if c.xi > MAX_XI:
         refuse("contact.xi", c.xi, f"above {MAX_XI:g}, ten times the paper's 2")
+    # compaction and shear run one pair style (shearbox.run.deck.test_contact_spec), whose
+    # dashpots take shear.damping_ratio: a compaction ratio of its own would be ignored
+    compaction_h, shear_h = m.compaction.damping_ratio, st.damping_ratio
+    if compaction_h != CompactionTable().damping_ratio and compaction_h != shear_h:
+        refuse("compaction.damping_ratio", compaction_h,
+               f"differs from shear.damping_ratio = {shear_h:g}: compaction and shear run one "
+               "pair style, whose dashpots take shear.damping_ratio (set that, for both)")
     for field, h in (("packing.damping_ratio", m.packing.damping_ratio),
                      ("compaction.damping_ratio", m.compaction.damping_ratio),
                      ("shear.damping_ratio", st.damping_ratio),
