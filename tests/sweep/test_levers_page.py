@@ -210,3 +210,17 @@ def test_the_missed_criteria_are_read_from_the_strength_reason():
     assert levers.missed_criteria(reason) == [
         "tau's change not shown within the tolerance",
         "the window's mean not precise to the target", "the plate height still changes"]
+
+
+def test_each_setting_carries_its_dimensionless_numbers_by_hand():
+    found = levers.setting_numbers(levers.shipped_sweep(),
+                                   ["v15", "k0p3", "protocol", "v15 + stop rule"]).set_index("setting")
+    # kappa = k_n / (sigma t): 1e8 / (1e5 Pa x 0.01 m) = 1e5, and 0.3 of it for k x 0.3
+    assert found.loc["v15", "kappa_100kpa"] == pytest.approx(1e5)
+    assert found.loc["k0p3", "kappa_100kpa"] == pytest.approx(3e4)
+    # I = gamma_dot d50 sqrt(rho / sigma), gamma_dot = V / (10 d50): V / 10 sqrt(rho / sigma)
+    assert found.loc["protocol", "inertial_100kpa"] == pytest.approx(
+        0.005 / 10 * math.sqrt(2650 / 1e5), rel=1e-6)
+    # the stiffness lever keeps the step ratio; the stop rule's row is the base's setting
+    assert found.loc["k0p3", "dt_ratio"] == pytest.approx(found.loc["v15", "dt_ratio"], rel=1e-3)
+    assert found.loc["v15 + stop rule"].equals(found.loc["v15"])

@@ -26,11 +26,12 @@ import pandas as pd
 from shearbox import paths
 from shearbox.io import rawfiles
 from shearbox.model import cost
-from shearbox.model.case import ShearTable
+from shearbox.model.case import ShearTable, load_case
 from shearbox.storage import readers, runfolder
 from shearbox.reduction import analysis, statistics, strength, window
 from shearbox.output.report import markdown_table
 from shearbox.studies import sweep
+from shearbox.studies.pages import lever_settings
 
 #: the window of tau_cv, the same for every setting (fixed in the plan)
 WINDOW_MM = (7.5, 15.0)
@@ -315,6 +316,10 @@ def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
         "valid windows": [f"{v} of {t}" for v, t in zip(table["windows_valid"], table["tests"])],
         "largest overlap (% of d)": (table["max_overlap_share"] * 100).map(f),
         "stable": table["stable"].map(lambda x: "–" if pd.isna(x) else ("yes" if x else "no")),
+        "I, κ, 2hI√κ at 100 kPa; step ratio": [
+            f"{f(i, '.2g')}, {f(k, '.2g')}, {f(d, '.2g')}; {f(r, '.3f')}" for i, k, d, r in
+            zip(table["inertial_100kpa"], table["kappa_100kpa"],
+                table["damping_number_100kpa"], table["dt_ratio"])],
         "core s a test": table["core_s_per_test"].map(lambda x: f(x, ".0f")),
         "atom-steps a test": table["atom_steps_per_test"].map(lambda x: f(x, ".3g"))}))]
     lines += ["", "Sensitivity, flagged tests included (every test that reached 15 mm, "
@@ -325,6 +330,35 @@ def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
         "Δφ_cv (°) [95 %], flagged included": interval("_all"),
         "verdict (±0.5°)": table["verdict_all"]}))]
     return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- the numbers
+
+#: the dimensionless numbers that say whether a setting should move phi_cv, at the
+#: smaller load (shearbox.physics.regimes; lever_settings.py has both loads)
+NUMBER_COLUMNS = {"inertial_100kpa": "I", "kappa_100kpa": "κ", "damping_number_100kpa": "2hI√κ",
+                  "dt_ratio": "step ratio"}
+
+
+def setting_numbers(sweep_file: Path, names: list[str]) -> pd.DataFrame:
+    """Per setting: I, kappa and 2 h I sqrt(kappa) at 100 kPa and the step ratio
+    dt / sqrt(m_min / k_n), from its case (the first of its variants; the protocol's is
+    calibration_long, the stop rule's row the base's)."""
+    parsed = sweep.load_sweep(sweep_file)
+    first = {name: variants[0] for name, variants in settings_of(parsed.variants).items()}
+    rows = []
+    for name in names:
+        if name == PROTOCOL_SETTING:
+            case = load_case(lever_settings.PROTOCOL)
+        else:
+            owner = BASE_SETTING if name.endswith(STOP_RULE_SUFFIX) else name
+            if owner not in first:
+                continue
+            case = sweep.variant_case(parsed.base, first[owner])
+        found = lever_settings.figures(name, "", case, WINDOW_MM[1] * 1e-3)
+        rows.append({"setting": name, **{k: found[k] for k in NUMBER_COLUMNS if k in found},
+                     "dt_ratio": cost.case_dt_ratio(case)})
+    return pd.DataFrame(rows, columns=["setting", *NUMBER_COLUMNS])
 
 
 # --------------------------------------------------------------------------- the rate law
@@ -566,6 +600,8 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
                           f"sd_paired_deg{suffix}"]] = math.nan
         table.loc[never, f"verdict{suffix}"] = "stops no test before 15 mm"
     table = table.merge(stability_of(run_dir, sweep_file), on="setting", how="left")
+    table = table.merge(setting_numbers(Path(sweep_file), list(table["setting"])),
+                        on="setting", how="left")
     # the stop rule's rows are the base's own runs: their stability is the base's
     reread = table["lever"] == STOP_RULE_LEVER
     base_row = table.index[table["setting"] == BASE_SETTING][0]
