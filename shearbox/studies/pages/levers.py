@@ -622,23 +622,30 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
              "each test in proportion to its atoms and steps (Hertz/Mindlin at half the step), "
              "the pours left out. On the Pareto front (cheaper than every setting closer to "
              f"the base): {', '.join(s for s in table.sort_values('study_core_hours')['setting'] if s in front)}.\n")
+    protocol = table[table["setting"] == PROTOCOL_SETTING]
+
+    def protocol_side(specimens: int) -> str:
+        if not len(protocol):
+            return ""
+        core_s = float(protocol["core_s_per_test"].iloc[0])
+        return (f" Its protocol side alone is {specimens} x {len(LOADS_KPA)} tests at "
+                f"{core_s:.0f} core s: {specimens * len(LOADS_KPA) * core_s / 3600:.0f} "
+                "core-hours, the combination's own tests and the pours on top.")
+
     if n is not None:
         text += (f"\nThe SD of the paired differences, pooled over every setting against the "
                  f"base (the stop rule's rows aside): {sd:.2f}° ({dof} degrees of freedom). A "
                  f"combination measured against the protocol to ±{COMBINATION_HALF_WIDTH_DEG:g}° "
-                 f"(95 %) needs n = {n} specimens at that SD.")
-        protocol = table[table["setting"] == PROTOCOL_SETTING]
-        if len(protocol):
-            hours = n * len(LOADS_KPA) * float(protocol["core_s_per_test"].iloc[0]) / 3600
-            text += (f" Its protocol side alone is {n} x {len(LOADS_KPA)} tests at "
-                     f"{float(protocol['core_s_per_test'].iloc[0]):.0f} core s: "
-                     f"{hours:.0f} core-hours, the combination's own tests and the pours on top.")
-        text += "\n"
+                 f"(95 %) needs n = {n} specimens at that SD." + protocol_side(n) + "\n")
+    else:
+        text += ("\nUnder the default rule no setting has two counted specimens paired with "
+                 "counted base specimens, so the paired SD has no degrees of freedom.\n")
     sd_all, dof_all = pooled_paired_sd(table, "_all")
     if math.isfinite(sd_all):
+        n_all = statistics.specimens_for(sd_all, COMBINATION_HALF_WIDTH_DEG)
         text += (f"\nSensitivity, flagged tests included: pooled paired SD {sd_all:.2f}° "
-                 f"({dof_all} degrees of freedom), n = "
-                 f"{statistics.specimens_for(sd_all, COMBINATION_HALF_WIDTH_DEG)} specimens.\n")
+                 f"({dof_all} degrees of freedom), n = {n_all} specimens."
+                 + protocol_side(n_all) + "\n")
     fits = rate_law(settings)
     text += rate_markdown(fits)
     protocol_row = table[table["setting"] == PROTOCOL_SETTING]
