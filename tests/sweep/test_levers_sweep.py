@@ -17,7 +17,9 @@ CALIBRATION = REPO / "cases" / "calibration_long.toml"
 
 #: the step ratio dt / sqrt(m_min / k_n) each variant is meant to have (the protocol: 0.438)
 PROTOCOL_RATIO = 4.0e-7 / math.sqrt(2650.0 * math.pi * 0.002 ** 2 / 4 * 0.01 / 1.0e8)
-INTENDED_RATIO = {"dt0p2": 0.2, "dt0p65": 0.65, "dt0p65_s34": 0.65}
+INTENDED_RATIO = {"dt0p2": 0.2, "dt0p65": 0.65, "dt0p65_s34": 0.65,
+                  # Hertz/Mindlin at half the protocol's step, where it is stable
+                  "hm_v15": PROTOCOL_RATIO / 2, "hm_k0p3": PROTOCOL_RATIO / 2}
 
 
 def step_ratio(case) -> float:
