@@ -224,3 +224,23 @@ def test_each_setting_carries_its_dimensionless_numbers_by_hand():
     # the stiffness lever keeps the step ratio; the stop rule's row is the base's setting
     assert found.loc["k0p3", "dt_ratio"] == pytest.approx(found.loc["v15", "dt_ratio"], rel=1e-3)
     assert found.loc["v15 + stop rule"].equals(found.loc["v15"])
+
+
+def test_a_setting_of_another_law_is_paired_against_that_law_s_own_base():
+    hm_base = sweep.Variant("hm_v15", {"study.laws": ["hertz_mindlin"], "time.dt_s": 2e-7})
+    hm_soft = sweep.Variant("hm_k0p3", {"study.laws": ["hertz_mindlin"], "time.dt_s": 3.65e-7,
+                                        "contact.kn_n_per_m": 3e7})
+    # the half step is Hertz/Mindlin's base, not a time-step lever
+    assert levers.lever_of(hm_base, hm_base) == "base"
+    assert levers.lever_of(hm_soft, hm_base) == "contact stiffness"
+    spring = {"s1": 20.0, "s2": 21.0}
+    settings = {"v15": ("base", _tests("v15", spring).assign(law="spring")),
+                "hm_v15": ("base", _tests("hm_v15", {"s1": 22.0, "s2": 24.0}).assign(law="hertz_mindlin")),
+                "hm_k0p3": ("contact stiffness",
+                            _tests("hm_k0p3", {"s1": 22.5, "s2": 24.5}).assign(law="hertz_mindlin"))}
+    table = levers.lever_table(settings).set_index("setting")
+    assert table.loc["hm_k0p3", "base"] == "hm_v15"
+    assert table.loc["hm_k0p3", "delta_phi_cv_deg"] == pytest.approx(0.5)
+    assert table.loc["hm_v15", "verdict"] == "base"
+    # the bases are not differences: the pooled SD has only hm_k0p3's pairs (SD 0)
+    assert levers.pooled_paired_sd(table.reset_index()) == (pytest.approx(0.0), 1)

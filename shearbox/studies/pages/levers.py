@@ -37,6 +37,11 @@ from shearbox.studies.pages import lever_settings
 WINDOW_MM = (7.5, 15.0)
 LOADS_KPA = (100.0, 400.0)
 BASE_SETTING = "v15"
+#: each law's settings are paired against that law's own base (Hertz/Mindlin runs at half
+#: the step, so its base is another setting); the spring law's is the study's
+BASE_OF_LAW = {"spring": BASE_SETTING, "hertz_mindlin": "hm_v15"}
+#: the override that picks the law of a variant
+LAWS_KEY = "study.laws"
 #: the protocol's own shears (the calibration's, cut at 15 mm) enter under this name
 PROTOCOL_SETTING = "protocol"
 #: the lever a variant belongs to, from the first key it overrides in this order
@@ -57,11 +62,18 @@ STOP_RULE_LEVER = "stop rule"
 STOP_RULE_SUFFIX = " + stop rule"
 
 
-def lever_of(variant: sweep.Variant) -> str:
+def lever_of(variant: sweep.Variant, law_base: sweep.Variant | None = None) -> str:
+    """The lever a variant moves: the first key of LEVER_OF_KEY it sets to another value
+    than its law's base does ("base" for none)."""
+    same = law_base.overrides if law_base is not None else {}
     for key, lever in LEVER_OF_KEY:
-        if key in variant.overrides:
+        if key in variant.overrides and variant.overrides[key] != same.get(key):
             return lever
     return "base"
+
+
+def law_of_variant(variant: sweep.Variant, base_law: str) -> str:
+    return variant.overrides.get(LAWS_KEY, [base_law])[0]
 
 
 def settings_of(variants: list[sweep.Variant]) -> dict[str, list[sweep.Variant]]:
@@ -107,7 +119,7 @@ def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
         atoms = len(compacted) if compacted is not None else None
         shear_steps = WINDOW_MM[1] * 1e-3 / (velocity * dt)
         rows.append({"setting": setting, "specimen": meta["specimen_id"],
-                     "sigma_kpa": float(meta["sigma_pa"]) / 1e3,
+                     "sigma_kpa": float(meta["sigma_pa"]) / 1e3, "law": meta["law"],
                      "velocity_mm_s": velocity * 1e3, "tau_cv_kpa": found.mean,
                      "tau_cv_valid": found.valid, "state": judged.state,
                      "counts": judged.state == strength.CRITICAL_STATE,
@@ -124,7 +136,7 @@ def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=TEST_COLUMNS)
 
 
-TEST_COLUMNS = ["setting", "specimen", "sigma_kpa", "velocity_mm_s", "tau_cv_kpa", "tau_cv_valid", "state",
+TEST_COLUMNS = ["setting", "specimen", "sigma_kpa", "law", "velocity_mm_s", "tau_cv_kpa", "tau_cv_valid", "state",
                 "counts", "stop_mm", "tau_cv_study_kpa", "reason", "core_s", "core_s_to_stop",
                 "atom_steps", "atom_steps_to_stop"]
 
@@ -208,21 +220,32 @@ def paired_figures(phis: pd.Series, base_phis: pd.Series, is_base: bool, suffix:
 
 
 def lever_table(settings: dict[str, tuple[str, pd.DataFrame]], base: str = BASE_SETTING) -> pd.DataFrame:
-    """One row per setting (name -> (lever, test rows)): Delta phi_cv against ``base`` on
-    the specimens both have, with its 95 % paired interval and verdict, under the default
-    rule and (columns ``*_all``) with the flagged tests included; and the cost."""
-    base_tests = settings[base][1]
-    base_counted = specimen_phis(base_tests)
-    base_all = specimen_phis(base_tests, flagged_included=True)
+    """One row per setting (name -> (lever, test rows)): Delta phi_cv against the base of
+    its law (``base`` for the spring law and test rows without a law; BASE_OF_LAW for the
+    others) on the specimens both have, with its 95 % paired interval and verdict, under
+    the default rule and (columns ``*_all``) with the flagged tests included; and the
+    cost. A setting whose law's base has not run gets no difference."""
+    def law(tests: pd.DataFrame) -> str:
+        return str(tests["law"].iloc[0]) if "law" in tests and len(tests) else "spring"
+
+    bases = {}
+    for name, (_, tests) in settings.items():
+        own = base if law(tests) == "spring" else BASE_OF_LAW.get(law(tests), "")
+        if own in settings and own not in bases:
+            bases[own] = (specimen_phis(settings[own][1]),
+                          specimen_phis(settings[own][1], flagged_included=True))
+    empty = pd.Series(dtype=float)
     rows = []
     for name, (lever, tests) in settings.items():
+        own = base if law(tests) == "spring" else BASE_OF_LAW.get(law(tests), "")
+        counted_base, all_base = bases.get(own, (empty, empty))
         counted = (tests["counts"].astype(bool) if "counts" in tests
                    else pd.Series(True, index=tests.index))
         rows.append({
-            "lever": lever, "setting": name,
-            **paired_figures(specimen_phis(tests), base_counted, name == base),
-            **paired_figures(specimen_phis(tests, flagged_included=True), base_all,
-                             name == base, "_all"),
+            "law": law(tests), "lever": lever, "setting": name, "base": own,
+            **paired_figures(specimen_phis(tests), counted_base, name == own),
+            **paired_figures(specimen_phis(tests, flagged_included=True), all_base,
+                             name == own, "_all"),
             "tests": len(tests), "tests_counted": int(counted.sum()),
             "windows_valid": int(tests["tau_cv_valid"].sum()),
             "core_s_per_test": float(tests["core_s"].mean()) if len(tests) else math.nan,
@@ -237,12 +260,15 @@ def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None
     parsed = sweep.load_sweep(sweep_file)
     settings: dict[str, tuple[str, pd.DataFrame]] = {}
     planned = settings_of(parsed.variants)
+    base_law = sweep.variant_case(parsed.base, parsed.variants[0]).model.study.laws[0]
     for name, variants in planned.items():
         found = [test_rows(run_dir / v.name, name) for v in variants
                  if runfolder.tests_dir(run_dir / v.name).is_dir()]
         found = [rows for rows in found if len(rows)]
         if found:
-            settings[name] = (lever_of(variants[0]), pd.concat(found, ignore_index=True))
+            law_base = planned.get(BASE_OF_LAW.get(law_of_variant(variants[0], base_law), ""))
+            settings[name] = (lever_of(variants[0], law_base[0] if law_base else None),
+                              pd.concat(found, ignore_index=True))
     if BASE_SETTING in settings:
         # the stop rule as a lever: the base's own tests, read where the rule stops them
         name = BASE_SETTING + STOP_RULE_SUFFIX
@@ -308,7 +334,7 @@ def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
                                    table[f"ci_high_deg{suffix}"])]
 
     lines += [markdown_table(pd.DataFrame({
-        "lever": table["lever"], "setting": table["setting"],
+        "law": table["law"], "lever": table["lever"], "setting": table["setting"],
         "specimens": table["n_specimens"], "φ_cv (°)": table["phi_cv_deg"].map(f),
         "Δφ_cv (°) [95 %]": interval(""), "verdict (±0.5°)": table["verdict"],
         "tests counted": [f"{c} of {t}" for c, t in zip(table["tests_counted"], table["tests"])],
@@ -325,7 +351,7 @@ def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
     lines += ["", "Sensitivity, flagged tests included (every test that reached 15 mm, "
               "unfinished ones and those without steady strength among them):", ""]
     lines += [markdown_table(pd.DataFrame({
-        "lever": table["lever"], "setting": table["setting"],
+        "law": table["law"], "lever": table["lever"], "setting": table["setting"],
         "specimens": table["n_specimens_all"], "φ_cv (°)": table["phi_cv_deg_all"].map(f),
         "Δφ_cv (°) [95 %], flagged included": interval("_all"),
         "verdict (±0.5°)": table["verdict_all"]}))]
@@ -378,9 +404,9 @@ def rate_law(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
     for label, flagged in (("default rule", False), ("flagged included", True)):
         rows = []
         for name, (lever, tests) in settings.items():
-            # the base is the velocity lever's 15 mm/s
+            # the base is the velocity lever's 15 mm/s; the velocities are the spring law's
             if (lever not in ("shear velocity", "base") or name == PROTOCOL_SETTING
-                    or not len(tests)):
+                    or not len(tests) or ("law" in tests and tests["law"].iloc[0] != "spring")):
                 continue
             velocity = float(tests["velocity_mm_s"].iloc[0])
             for specimen, phi in specimen_phis(tests, flagged_included=flagged).items():
@@ -457,8 +483,8 @@ def pooled_paired_sd(table: pd.DataFrame, suffix: str = "") -> tuple[float, int]
     the flagged tests included. The stop rule's rows are left out: they read the base's
     own runs again, not another realisation of them."""
     n, sd = f"n_specimens{suffix}", f"sd_paired_deg{suffix}"
-    rows = table[(table["setting"] != BASE_SETTING) & (table["lever"] != STOP_RULE_LEVER)
-                 & (table[n] >= 2)]
+    is_base = table["setting"] == (table["base"] if "base" in table else BASE_SETTING)
+    rows = table[~is_base & (table["lever"] != STOP_RULE_LEVER) & (table[n] >= 2)]
     dof = (rows[n] - 1).to_numpy(float)
     if not dof.sum():
         return math.nan, 0
@@ -610,7 +636,13 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
             table.loc[reread, column] = table.at[base_row, column]
     parsed = sweep.load_sweep(sweep_file)
     factor = study_factor(sweep.variant_case(parsed.base, parsed.variants[0]))
-    table["study_core_hours"] = table["core_s_per_test"] * factor / 3600
+    # a setting of another law costs the study what its base does, times its own ratio to
+    # that base (the factor already counts each law's steps)
+    base_core_s = dict(zip(table["setting"], table["core_s_per_test"]))
+    relative = [c / base_core_s.get(b, math.nan) if b != BASE_SETTING else c / base_core_s[BASE_SETTING]
+                for c, b in zip(table["core_s_per_test"], table["base"])]
+    table["study_core_hours"] = (pd.Series(relative, index=table.index)
+                                 * base_core_s[BASE_SETTING] * factor / 3600)
     front = set(pareto_front(table))
     table["pareto"] = table["setting"].isin(front)
     sd, dof = pooled_paired_sd(table)
