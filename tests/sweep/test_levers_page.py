@@ -244,3 +244,50 @@ def test_a_setting_of_another_law_is_paired_against_that_law_s_own_base():
     assert table.loc["hm_v15", "verdict"] == "base"
     # the bases are not differences: the pooled SD has only hm_k0p3's pairs (SD 0)
     assert levers.pooled_paired_sd(table.reset_index()) == (pytest.approx(0.0), 1)
+
+
+def _hm_rows():
+    rows = []
+    for setting, phis, core_s in (("hm_v15", {"s1": 22.0, "s2": 24.0}, 400.0),
+                                  ("hm_k0p3", {"s1": 22.5, "s2": 24.0}, 300.0)):
+        rows.append(_tests(setting, phis).assign(
+            law="hertz_mindlin", velocity_mm_s=15.0, state=strength.CRITICAL_STATE, counts=True,
+            stop_mm=math.nan, tau_cv_study_kpa=lambda t: t["tau_cv_kpa"], reason="",
+            core_s=core_s, core_s_to_stop=core_s, atom_steps_to_stop=1e9))
+    return pd.concat(rows, ignore_index=True)[levers.TEST_COLUMNS]
+
+
+def test_the_page_is_made_again_from_the_tests_table_it_wrote(tmp_path):
+    written = _hm_rows()
+    written.to_csv(tmp_path / levers.TESTS_TABLE, index=False)
+    settings, planned = levers.collect(tmp_path, levers.shipped_sweep(), laws=("hertz_mindlin",))
+    # only the law asked for is planned, and the base's stop rule row is added
+    assert planned == ["hm_v15", "hm_k0p3"]
+    assert set(settings) == {"hm_v15", "hm_k0p3", "hm_v15 + stop rule"}
+    assert settings["hm_k0p3"][0] == "contact stiffness"
+    again = levers.tests_table(settings)
+    pd.testing.assert_frame_equal(again.reset_index(drop=True), written, check_dtype=False)
+    table = levers.lever_table(settings).set_index("setting")
+    # phi through the origin of exact tau = tan(phi) sigma: +0.5 on s1, 0 on s2
+    assert table.loc["hm_k0p3", "delta_phi_cv_deg"] == pytest.approx(0.25)
+    # the whole page stands on that law's own runs, the spring base absent
+    page, _, text, tests = levers.page(tmp_path, levers.shipped_sweep(), None, "cmd",
+                                       laws=("hertz_mindlin",))
+    assert list(page["setting"]) == ["hm_v15", "hm_k0p3", "hm_v15 + stop rule"]
+    assert page.set_index("setting").loc["hm_k0p3", "delta_phi_cv_deg"] == pytest.approx(0.25)
+    assert "rate law" not in text and "Partial" not in text and len(tests) == len(written)
+
+
+def test_a_law_s_table_without_the_spring_base_costs_the_study_in_its_own_unit():
+    table = pd.DataFrame({"setting": ["hm_v15", "hm_k0p3"], "law": ["hertz_mindlin"] * 2,
+                          "base": ["hm_v15"] * 2, "core_s_per_test": [400.0, 300.0]})
+    # the unit, a spring test, is Hertz/Mindlin's base over its twice as many steps: 200 s
+    found = levers.study_core_hours(table, 10.0)
+    assert list(found) == pytest.approx([200.0 * 10 / 3600, 0.75 * 200.0 * 10 / 3600])
+    # with the spring base there, the unit is its measured test, whatever the other law's
+    with_spring = pd.concat([table, pd.DataFrame({"setting": ["v15"], "law": ["spring"],
+                                                  "base": ["v15"], "core_s_per_test": [150.0]})],
+                            ignore_index=True)
+    found = levers.study_core_hours(with_spring, 10.0)
+    assert list(found) == pytest.approx([150.0 * 10 / 3600, 0.75 * 150.0 * 10 / 3600,
+                                         150.0 * 10 / 3600])

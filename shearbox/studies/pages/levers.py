@@ -253,29 +253,63 @@ def lever_table(settings: dict[str, tuple[str, pd.DataFrame]], base: str = BASE_
     return pd.DataFrame(rows)
 
 
-def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None
+#: the per-test table the page writes beside levers.csv, from which it can be made again
+#: without the run folders (collect reads it for every setting whose folders are not there)
+TESTS_TABLE = "tests.csv"
+
+
+def stop_rule_name(base: str) -> str:
+    return base + STOP_RULE_SUFFIX
+
+
+def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None,
+            laws: tuple[str, ...] | None = None
             ) -> tuple[dict[str, tuple[str, pd.DataFrame]], list[str]]:
     """The test rows of every setting of the sweep found under RUN_DIR (its variants'
-    folders pooled by setting), and the protocol's shears; with the settings planned."""
+    folders pooled by setting; where none is there, the setting's rows of RUN_DIR/tests.csv,
+    a table this page wrote), and the protocol's shears; with the settings planned.
+    ``laws``: only the settings of these laws (all where None)."""
     parsed = sweep.load_sweep(sweep_file)
     settings: dict[str, tuple[str, pd.DataFrame]] = {}
     planned = settings_of(parsed.variants)
     base_law = sweep.variant_case(parsed.base, parsed.variants[0]).model.study.laws[0]
+    if laws is not None:
+        planned = {name: variants for name, variants in planned.items()
+                   if law_of_variant(variants[0], base_law) in laws}
+    table_path = Path(run_dir) / TESTS_TABLE
+    saved = pd.DataFrame(columns=TEST_COLUMNS)
+    if table_path.is_file():
+        saved = pd.read_csv(table_path, dtype={"specimen": str})
+        saved["reason"] = saved["reason"].astype(object).fillna("")   # a test that counts has none
     for name, variants in planned.items():
         found = [test_rows(run_dir / v.name, name) for v in variants
                  if runfolder.tests_dir(run_dir / v.name).is_dir()]
         found = [rows for rows in found if len(rows)]
+        if not found and (saved["setting"] == name).any():
+            found = [saved[saved["setting"] == name].reset_index(drop=True)]
         if found:
             law_base = planned.get(BASE_OF_LAW.get(law_of_variant(variants[0], base_law), ""))
             settings[name] = (lever_of(variants[0], law_base[0] if law_base else None),
                               pd.concat(found, ignore_index=True))
-    if BASE_SETTING in settings:
-        # the stop rule as a lever: the base's own tests, read where the rule stops them
-        name = BASE_SETTING + STOP_RULE_SUFFIX
-        settings[name] = (STOP_RULE_LEVER, read_with_stop_rule(settings[BASE_SETTING][1], name))
+    for base in dict.fromkeys(BASE_OF_LAW.values()):
+        if base in settings:
+            # the stop rule as a lever: the base's own tests, read where the rule stops them
+            name = stop_rule_name(base)
+            settings[name] = (STOP_RULE_LEVER, read_with_stop_rule(settings[base][1], name))
     if protocol is not None:
         settings[PROTOCOL_SETTING] = ("shear velocity", test_rows(protocol, PROTOCOL_SETTING))
+    elif (saved["setting"] == PROTOCOL_SETTING).any() and (laws is None or base_law in laws):
+        settings[PROTOCOL_SETTING] = ("shear velocity",
+                                      saved[saved["setting"] == PROTOCOL_SETTING].reset_index(drop=True))
     return settings, list(planned)
+
+
+def tests_table(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
+    """Every setting's test rows in one table (the stop rule's rows, which read the base's
+    tests again, left out): what collect needs to make the page again."""
+    frames = [tests for lever, tests in settings.values() if lever != STOP_RULE_LEVER and len(tests)]
+    return (pd.concat(frames, ignore_index=True)[TEST_COLUMNS] if frames
+            else pd.DataFrame(columns=TEST_COLUMNS))
 
 
 #: the stability figures of the sweep's table (shearbox.reduction.diagnostics, per variant)
@@ -377,7 +411,7 @@ def setting_numbers(sweep_file: Path, names: list[str]) -> pd.DataFrame:
         if name == PROTOCOL_SETTING:
             case = load_case(lever_settings.PROTOCOL)
         else:
-            owner = BASE_SETTING if name.endswith(STOP_RULE_SUFFIX) else name
+            owner = name.removesuffix(STOP_RULE_SUFFIX)
             if owner not in first:
                 continue
             case = sweep.variant_case(parsed.base, first[owner])
@@ -608,13 +642,33 @@ def budget_markdown(budget: pd.DataFrame) -> str:
 COMBINATION_HALF_WIDTH_DEG = 0.25
 
 
+def study_core_hours(table: pd.DataFrame, factor: float) -> pd.Series:
+    """The whole study's core-hours under each setting: its cost of a test over its law's
+    base's, times the unit (a 1500-disc spring test at the spring base, the base v15's
+    measured cost) times the study's factor in that unit. Where the spring base has not
+    run, the unit is another law's base cost over the steps that law needs
+    (PAPER_LAW_STEPS), so that a law's table stands on its own runs."""
+    core_s = dict(zip(table["setting"], table["core_s_per_test"]))
+    if BASE_SETTING in core_s:
+        unit = core_s[BASE_SETTING]
+    else:
+        first = table[table["setting"] == table["base"]].iloc[0]
+        unit = first["core_s_per_test"] / PAPER_LAW_STEPS[first["law"]]
+    relative = [c / core_s.get(b, math.nan) for c, b in zip(table["core_s_per_test"], table["base"])]
+    return pd.Series(relative, index=table.index, dtype=float) * unit * factor / 3600
+
+
 def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
-         variance_budget: Path | None = None) -> tuple[pd.DataFrame, pd.DataFrame, str]:
+         variance_budget: Path | None = None, laws: tuple[str, ...] | None = None
+         ) -> tuple[pd.DataFrame, pd.DataFrame, str]:
     """The levers' table (with the whole study's cost and the Pareto front), the rate law
-    fitted over the velocities, and their Markdown page."""
-    settings, planned = collect(Path(run_dir), Path(sweep_file), protocol)
-    if BASE_SETTING not in settings:
-        raise FileNotFoundError(f"{Path(run_dir) / BASE_SETTING}: the base's tests are not there yet")
+    fitted over the velocities, and their Markdown page, with the per-test table it was
+    made from (``laws``: only the settings of these laws)."""
+    settings, planned = collect(Path(run_dir), Path(sweep_file), protocol, laws)
+    bases = [base for base in dict.fromkeys(BASE_OF_LAW.values()) if base in settings]
+    if not bases:
+        raise FileNotFoundError(f"{Path(run_dir)}: no law's base ({', '.join(BASE_OF_LAW.values())}) "
+                                "has its tests there yet")
     table = lever_table(settings, BASE_SETTING)
     table["stops_before_15_mm"] = [int(np.isfinite(settings[name][1]["stop_mm"].to_numpy(float)).sum())
                                    for name in table["setting"]]
@@ -628,21 +682,16 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
     table = table.merge(stability_of(run_dir, sweep_file), on="setting", how="left")
     table = table.merge(setting_numbers(Path(sweep_file), list(table["setting"])),
                         on="setting", how="left")
-    # the stop rule's rows are the base's own runs: their stability is the base's
-    reread = table["lever"] == STOP_RULE_LEVER
-    base_row = table.index[table["setting"] == BASE_SETTING][0]
-    for column in STABILITY_COLUMNS:
-        if column in table:
-            table.loc[reread, column] = table.at[base_row, column]
+    # the stop rule's rows are their base's own runs: their stability is that base's
+    for base in bases:
+        reread = table["setting"] == stop_rule_name(base)
+        base_row = table.index[table["setting"] == base][0]
+        for column in STABILITY_COLUMNS:
+            if column in table:
+                table.loc[reread, column] = table.at[base_row, column]
     parsed = sweep.load_sweep(sweep_file)
     factor = study_factor(sweep.variant_case(parsed.base, parsed.variants[0]))
-    # a setting of another law costs the study what its base does, times its own ratio to
-    # that base (the factor already counts each law's steps)
-    base_core_s = dict(zip(table["setting"], table["core_s_per_test"]))
-    relative = [c / base_core_s.get(b, math.nan) if b != BASE_SETTING else c / base_core_s[BASE_SETTING]
-                for c, b in zip(table["core_s_per_test"], table["base"])]
-    table["study_core_hours"] = (pd.Series(relative, index=table.index)
-                                 * base_core_s[BASE_SETTING] * factor / 3600)
+    table["study_core_hours"] = study_core_hours(table, factor)
     front = set(pareto_front(table))
     table["pareto"] = table["setting"].isin(front)
     sd, dof = pooled_paired_sd(table)
@@ -654,6 +703,11 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
              "each test in proportion to its atoms and steps (Hertz/Mindlin at half the step), "
              "the pours left out. On the Pareto front (cheaper than every setting closer to "
              f"the base): {', '.join(s for s in table.sort_values('study_core_hours')['setting'] if s in front)}.\n")
+    if BASE_SETTING not in set(table["setting"]):
+        unit_base = table[table["setting"] == table["base"]].iloc[0]
+        text += (f"The spring base {BASE_SETTING} is not among these runs, so the unit of that "
+                 f"cost is {unit_base['setting']}'s test over the "
+                 f"{PAPER_LAW_STEPS[unit_base['law']]:g} times the steps its law needs.\n")
     protocol = table[table["setting"] == PROTOCOL_SETTING]
 
     def protocol_side(specimens: int) -> str:
@@ -679,10 +733,12 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
                  f"({dof_all} degrees of freedom), n = {n_all} specimens."
                  + protocol_side(n_all) + "\n")
     fits = rate_law(settings)
-    text += rate_markdown(fits)
+    if laws is None or "spring" in laws:
+        # the rate law is the spring law's: its velocities are that law's settings
+        text += rate_markdown(fits)
     protocol_row = table[table["setting"] == PROTOCOL_SETTING]
     if variance_budget is not None and Path(variance_budget).is_file() and len(protocol_row):
         case = sweep.variant_case(parsed.base, parsed.variants[0])
         text += budget_markdown(study_budget(float(protocol_row["core_s_per_test"].iloc[0]), case,
                                              pd.read_csv(variance_budget)))
-    return table, fits, text
+    return table, fits, text, tests_table(settings)
