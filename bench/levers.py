@@ -2,7 +2,7 @@
 "The levers"): shearbox.studies.pages.levers does the work.
 
     python bench/levers.py runs/levers_cs [--protocol runs/calibration_long]
-                           [--sweep sweeps/levers_cs.toml] [--law hertz_mindlin]
+                           [--sweep sweeps/levers_cs.toml] [--law LAW] [--only SETTING ...]
                            [-o docs/results/speed_accuracy_cs]
 
 RUN_DIR is the sweep's output folder, or a folder holding a ``tests.csv`` this script
@@ -37,15 +37,19 @@ def main() -> int:
                         help="the variance budget whose specimens the study's cost is for")
     parser.add_argument("--law", action="append", default=None,
                         help="only the settings of this law (repeatable; default every law)")
+    parser.add_argument("--only", nargs="+", default=None, metavar="SETTING",
+                        help="only these settings (each named after its sweep's first variant)")
     parser.add_argument("-o", "--output", type=Path, default=None)
     args = parser.parse_args()
     command = " ".join(["python bench/levers.py", str(args.run_dir)]
                        + ([f"--protocol {args.protocol}"] if args.protocol else [])
                        + [f"--law {law}" for law in args.law or []]
+                       + ([f"--only {' '.join(args.only)}"] if args.only else [])
                        + ([f"-o {args.output}"] if args.output else []))
     laws = tuple(args.law) if args.law else None
     table, fits, text, tests = levers.page(args.run_dir, args.sweep, args.protocol, command,
-                                           args.variance_budget, laws)
+                                           args.variance_budget, laws,
+                                           tuple(args.only) if args.only else None)
     print(text)
     if args.output:
         args.output.mkdir(parents=True, exist_ok=True)

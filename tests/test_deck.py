@@ -285,3 +285,42 @@ def test_a_tangential_ratio_pair_granular_cannot_build_is_refused_when_read():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", TimeStepWarning)
             parse_case(raw, "bad.toml")
+
+
+def test_the_box_start_up_ramp_is_a_velocity_rising_over_the_steps_python_counts():
+    """shear.ramp_m: the lower half's velocity rises linearly to V over R = 2 ramp / (V dt)
+    steps, and the hard limit comes (R - 1) / 2 steps later than without it; unset, the
+    box moves at V from the first step (the paper's)."""
+    raw = {**SMALL, "shear": {**SMALL["shear"], "ramp_m": 0.0002}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimeStepWarning)
+        ramped = parse_case(raw, "ramp.toml")
+        steady = parse_case(SMALL, "steady.toml")
+    step_m = 0.01 * 4e-7
+    ramp_steps = round(2 * 0.0002 / step_m)                     # 100 000 steps
+    # by hand: the box moves step_m k / R in its step k <= R, so after N >= R steps it has
+    # moved step_m (N - (R - 1) / 2); the 1 mm limit is reached at N = 250 000 + 49 999.5
+    assert deck.shear_plan(ramped).ramp_steps == ramp_steps == 100_000
+    assert deck.shear_plan(ramped).max_steps == 250_000 + 50_000
+    assert deck.shear_plan(steady).max_steps == 250_000 and deck.shear_plan(steady).ramp_steps == 0
+    shear = decks_of(ramped, "spring")[1]
+    assert ("variable        shear_vx equal 0.01*((step<100000)*step/100000+(step>=100000))"
+            in shear)
+    assert "move variable NULL v_shear_still NULL v_shear_vx v_shear_still NULL units box" in shear
+    assert "move linear 0.01 0.0 0.0" in decks_of(steady, "spring")[1]
+    # a folder built before the key existed is the same study while the key is unset
+    assert "ramp_m" not in json.dumps(steady.to_dict()) and ramped.digest() != steady.digest()
+
+
+def test_a_ramp_as_long_as_the_shear_before_the_stop_rule_looks_is_refused():
+    raw = {**SMALL, "shear": {**SMALL["shear"], "ramp_m": 0.001}}
+    with pytest.raises(CaseError, match=r"shear.ramp_m = 0.001.*still speeding up"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", TimeStepWarning)
+            parse_case(raw, "ramp.toml")
+    raw = {**SMALL, "engine": {"name": "liggghts"}, "study": {**SMALL["study"], "laws": ["spring"]},
+           "shear": {**SMALL["shear"], "ramp_m": 0.0002}}
+    with pytest.raises(CaseError, match=r"shear.ramp_m.*liggghts"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", TimeStepWarning)
+            parse_case(raw, "ramp.toml")

@@ -290,6 +290,11 @@ class ShearTable(_Table):
     # out, which tells how much of a rate effect it carries (docs/speed_accuracy.md)
     tangential_damping_ratio: Ratio | None = None
     velocity_m_s: Velocity = 1.0e-3   # Table 1: 1 mm/s
+    # the box's start-up: unset, the lower half starts at velocity_m_s at once (the
+    # paper's); set, it starts from rest and its velocity rises linearly to velocity_m_s
+    # over this much of its travel, which tells whether the shock of a sudden start
+    # carries a rate effect (docs/speed_accuracy.md)
+    ramp_m: Length | None = None
     distance_m: Length = 0.015        # the largest shear displacement (hard limit)
     # "critical_state": stop once the peak has been passed and a critical-state window
     # recorded (below); "distance": always shear to distance_m
@@ -490,7 +495,8 @@ class Case:
 #: that time are accepted too, Case.accepted_digests)
 ADDED_LATER: dict[tuple[str, str], object] = {("packing", "stiffness_scale"): 1.0,
                                               ("box", "side_walls"): "rough",
-                                              ("shear", "tangential_damping_ratio"): None}
+                                              ("shear", "tangential_damping_ratio"): None,
+                                              ("shear", "ramp_m"): None}
 
 
 def working_force_n(case: Case) -> float:
@@ -824,6 +830,10 @@ def _check_bounds(case: Case, raw: Any) -> None:
         refuse("compaction.plate_speed_m_s", m.compaction.plate_speed_m_s,
                f"above the shear velocity {st.velocity_m_s:g} m/s: a plate still moving that "
                "fast is not at rest")
+    if st.ramp_m is not None and st.ramp_m >= min(st.min_distance_m, st.distance_m):
+        refuse("shear.ramp_m", st.ramp_m,
+               f"not shorter than shear.min_distance_m = {st.min_distance_m:g} m (or "
+               "shear.distance_m): the stop rule would judge a box still speeding up")
     segment_m = min(st.segment_m, st.distance_m)
     if st.distance_m / segment_m > MAX_SEGMENTS:
         refuse("shear.segment_m", st.segment_m,

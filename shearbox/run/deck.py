@@ -261,6 +261,7 @@ def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
             "series_csv": rawfiles.SERIES_FILES["shear"],
             "print_mode": "file",
             "velocity": s.velocity_m_s, "shear_distance": s.distance_m,
+            "ramp_steps": plan.ramp_steps, "ramp_distance": s.ramp_m,
             "segment_steps": plan.segment_steps, "max_steps": plan.max_steps,
             "thermo_every": _thermo_every(plan.max_steps),
             # stability diagnostics windows (templates/diagnostics.lmp.j2)
@@ -326,6 +327,7 @@ class ShearPlan:
 
     segment_steps: int     # steps of every segment but perhaps the last
     max_steps: int         # steps to the hard limit shear.distance_m
+    ramp_steps: int = 0    # steps over which the box speeds up from rest (0: none)
 
     def segment_ends(self, after: int = 0) -> list[int]:
         """The steps at which the segments end, beyond step ``after`` (the last one at
@@ -337,11 +339,15 @@ class ShearPlan:
 def shear_plan(case: Case) -> ShearPlan:
     m = case.model
     step_m = m.shear.velocity_m_s * m.time.dt_s
-    max_steps = math.ceil(m.shear.distance_m / step_m - 1e-9)
+    # a ramp over R steps moves the box V dt k / R in its step k: (R + 1) / 2 steps' travel
+    # where the steady box would move R, so the hard limit is (R - 1) / 2 steps later
+    ramp = round(2.0 * m.shear.ramp_m / step_m) if m.shear.ramp_m else 0
+    late = (ramp - 1) / 2 if ramp else 0.0
+    max_steps = math.ceil(m.shear.distance_m / step_m + late - 1e-9)
     # a whole number of records a segment, so that no segment starts between two records
     every = m.output.record_every_steps
     segment = max(every, round(m.shear.segment_m / step_m / every) * every)
-    return ShearPlan(segment_steps=min(segment, max_steps), max_steps=max_steps)
+    return ShearPlan(segment_steps=min(segment, max_steps), max_steps=max_steps, ramp_steps=ramp)
 
 
 def stage_steps(case: Case, stage: str) -> int:

@@ -262,7 +262,11 @@ def test_the_page_is_made_again_from_the_tests_table_it_wrote(tmp_path):
     written.to_csv(tmp_path / levers.TESTS_TABLE, index=False)
     settings, planned = levers.collect(tmp_path, levers.shipped_sweep(), laws=("hertz_mindlin",))
     # only the law asked for is planned, and the base's stop rule row is added
+    assert planned == ["hm_v15", "hm_k0p3", "hm_dt0p3", "hm_k0p1"]
+    _, planned = levers.collect(tmp_path, levers.shipped_sweep(), only=("hm_v15", "hm_k0p3"))
     assert planned == ["hm_v15", "hm_k0p3"]
+    with pytest.raises(ValueError, match="no setting named hm_v16"):
+        levers.collect(tmp_path, levers.shipped_sweep(), only=("hm_v16",))
     assert set(settings) == {"hm_v15", "hm_k0p3", "hm_v15 + stop rule"}
     assert settings["hm_k0p3"][0] == "contact stiffness"
     again = levers.tests_table(settings)
@@ -272,7 +276,7 @@ def test_the_page_is_made_again_from_the_tests_table_it_wrote(tmp_path):
     assert table.loc["hm_k0p3", "delta_phi_cv_deg"] == pytest.approx(0.25)
     # the whole page stands on that law's own runs, the spring base absent
     page, _, text, tests = levers.page(tmp_path, levers.shipped_sweep(), None, "cmd",
-                                       laws=("hertz_mindlin",))
+                                       only=("hm_v15", "hm_k0p3"))
     assert list(page["setting"]) == ["hm_v15", "hm_k0p3", "hm_v15 + stop rule"]
     assert page.set_index("setting").loc["hm_k0p3", "delta_phi_cv_deg"] == pytest.approx(0.25)
     assert "rate law" not in text and "Partial" not in text and len(tests) == len(written)

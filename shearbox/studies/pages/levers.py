@@ -50,7 +50,8 @@ LEVER_OF_KEY = (("contact.kn_n_per_m", "contact stiffness"),
                 ("time.dt_s", "time-step ratio"),
                 ("shear.damping_ratio", "damping ratio"),
                 ("shear.tangential_damping_ratio", "tangential dashpot"),
-                ("box.plate_mass_kg", "plate mass"))
+                ("box.plate_mass_kg", "plate mass"),
+                ("shear.ramp_m", "start-up ramp"))
 #: the override that adds specimens without changing the setting
 SPECIMENS_KEY = "study.seeds"
 #: the stop rule is replayed after every segment of the shipped length, as a run checks
@@ -263,12 +264,13 @@ def stop_rule_name(base: str) -> str:
 
 
 def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None,
-            laws: tuple[str, ...] | None = None
+            laws: tuple[str, ...] | None = None, only: tuple[str, ...] | None = None
             ) -> tuple[dict[str, tuple[str, pd.DataFrame]], list[str]]:
     """The test rows of every setting of the sweep found under RUN_DIR (its variants'
     folders pooled by setting; where none is there, the setting's rows of RUN_DIR/tests.csv,
     a table this page wrote), and the protocol's shears; with the settings planned.
-    ``laws``: only the settings of these laws (all where None)."""
+    ``laws``, ``only``: only the settings of these laws, or of these names (all where
+    None)."""
     parsed = sweep.load_sweep(sweep_file)
     settings: dict[str, tuple[str, pd.DataFrame]] = {}
     planned = settings_of(parsed.variants)
@@ -276,6 +278,11 @@ def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None,
     if laws is not None:
         planned = {name: variants for name, variants in planned.items()
                    if law_of_variant(variants[0], base_law) in laws}
+    if only is not None:
+        unknown = sorted(set(only) - set(settings_of(parsed.variants)))
+        if unknown:
+            raise ValueError(f"{sweep_file}: no setting named {', '.join(unknown)}")
+        planned = {name: variants for name, variants in planned.items() if name in only}
     table_path = Path(run_dir) / TESTS_TABLE
     saved = pd.DataFrame(columns=TEST_COLUMNS)
     if table_path.is_file():
@@ -659,12 +666,13 @@ def study_core_hours(table: pd.DataFrame, factor: float) -> pd.Series:
 
 
 def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
-         variance_budget: Path | None = None, laws: tuple[str, ...] | None = None
-         ) -> tuple[pd.DataFrame, pd.DataFrame, str]:
+         variance_budget: Path | None = None, laws: tuple[str, ...] | None = None,
+         only: tuple[str, ...] | None = None) -> tuple[pd.DataFrame, pd.DataFrame, str, pd.DataFrame]:
     """The levers' table (with the whole study's cost and the Pareto front), the rate law
     fitted over the velocities, and their Markdown page, with the per-test table it was
-    made from (``laws``: only the settings of these laws)."""
-    settings, planned = collect(Path(run_dir), Path(sweep_file), protocol, laws)
+    made from (``laws``, ``only``: only the settings of these laws, or of these names).
+    The rate law is written where the spring law's velocity settings are among them."""
+    settings, planned = collect(Path(run_dir), Path(sweep_file), protocol, laws, only)
     bases = [base for base in dict.fromkeys(BASE_OF_LAW.values()) if base in settings]
     if not bases:
         raise FileNotFoundError(f"{Path(run_dir)}: no law's base ({', '.join(BASE_OF_LAW.values())}) "
@@ -733,8 +741,9 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
                  f"({dof_all} degrees of freedom), n = {n_all} specimens."
                  + protocol_side(n_all) + "\n")
     fits = rate_law(settings)
-    if laws is None or "spring" in laws:
-        # the rate law is the spring law's: its velocities are that law's settings
+    if any(lever == "shear velocity" and name != PROTOCOL_SETTING
+           for name, (lever, _) in settings.items()):
+        # the rate law is fitted over the velocity settings (the spring law's)
         text += rate_markdown(fits)
     protocol_row = table[table["setting"] == PROTOCOL_SETTING]
     if variance_budget is not None and Path(variance_budget).is_file() and len(protocol_row):
