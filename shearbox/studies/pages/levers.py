@@ -353,7 +353,8 @@ def flagged_markdown(settings: dict[str, tuple[str, pd.DataFrame]]) -> str:
                        dtype=object).value_counts()
     per_load = "; ".join(f"{sigma:g} kPa {int(g['counts'].sum())} of {len(g)}"
                          for sigma, g in tests.groupby("sigma_kpa"))
-    return ("\nTests in the critical state, the protocol's included: "
+    among = ", the protocol's included" if PROTOCOL_SETTING in settings else ""
+    return (f"\nTests in the critical state{among}: "
             f"{int(tests['counts'].sum())} of {len(tests)} ({per_load}). The flagged ones: "
             + ", ".join(f"{n} {state}" for state, n in states.items())
             + "; the criteria they missed (a test may miss several): "
@@ -713,7 +714,7 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
              f"the base): {', '.join(s for s in table.sort_values('study_core_hours')['setting'] if s in front)}.\n")
     if BASE_SETTING not in set(table["setting"]):
         unit_base = table[table["setting"] == table["base"]].iloc[0]
-        text += (f"The spring base {BASE_SETTING} is not among these runs, so the unit of that "
+        text += (f"\nThe spring base {BASE_SETTING} is not among these runs, so the unit of that "
                  f"cost is {unit_base['setting']}'s test over the "
                  f"{PAPER_LAW_STEPS[unit_base['law']]:g} times the steps its law needs.\n")
     protocol = table[table["setting"] == PROTOCOL_SETTING]
