@@ -452,17 +452,24 @@ def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.Da
     return rows
 
 
-def collect(base_path: Path, variants: Iterable[Variant], out_dir: Path) -> pd.DataFrame:
-    """The sweep table from the run folders as they are (no running)."""
+def collect(base_path: Path, variants: Iterable[Variant], out_dir: Path,
+            log=print) -> pd.DataFrame:
+    """The sweep table from the run folders as they are (no running). A variant whose
+    folder holds no test that can be read (its build cut short) is named and left out,
+    so that it costs the other variants' table nothing."""
     rows = []
     for variant in variants:
         folder = Path(out_dir) / variant.name
         if not runfolder.tests_dir(folder).is_dir():
             continue
         case = variant_case(base_path, variant)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            result = analysis.analyze_run(folder)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                result = analysis.analyze_run(folder)
+        except runfolder.RunFolderError as error:
+            log(f"variant {variant.name}: left out of the table: {error}")
+            continue
         rows += variant_rows(variant.name, settings_of(case), result.results, result.phi,
                              test_costs(folder))
     return pd.DataFrame(rows)

@@ -182,3 +182,17 @@ def test_a_variant_with_seeds_of_its_own_takes_them_from_the_specimens_folder(tm
     (spec,) = sweep.variant_case(QUICK, second).specimens()
     packed = tmp_path / "second" / "specimens" / spec.specimen_id / "packed.data"
     assert packed.read_text() == f"the donor's {spec.specimen_id}"
+
+
+def test_a_variant_whose_build_was_cut_short_is_named_and_left_out_of_the_table(tmp_path):
+    """A variant folder with a test folder but no test.json (its build stopped at the
+    first deck) costs the other variants' table nothing: the table leaves it out and says
+    why."""
+    cut = sweep.Variant("cut", {"study.seeds": [1]})
+    (tmp_path / "cut" / "tests" / "n150-s1-spring-100kpa").mkdir(parents=True)
+    (tmp_path / "cut" / "tests" / "n150-s1-spring-100kpa" / "in.compact").write_text("# deck\n")
+    lines = []
+    table = sweep.collect(QUICK, [cut], tmp_path, log=lines.append)
+    assert table.empty
+    assert len(lines) == 1 and lines[0].startswith("variant cut: left out of the table:")
+    assert "test.json not found" in lines[0]
