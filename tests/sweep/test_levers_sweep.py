@@ -20,7 +20,8 @@ PROTOCOL_RATIO = 4.0e-7 / math.sqrt(2650.0 * math.pi * 0.002 ** 2 / 4 * 0.01 / 1
 INTENDED_RATIO = {"dt0p2": 0.2, "dt0p65": 0.65, "dt0p65_s34": 0.65,
                   # Hertz/Mindlin at half the protocol's step, where it is stable
                   "hm_v15": PROTOCOL_RATIO / 2, "hm_k0p3": PROTOCOL_RATIO / 2,
-                  "hm_k0p1": PROTOCOL_RATIO / 2, "hm_dt0p3": 0.3, "hm_v15_s34": PROTOCOL_RATIO / 2}
+                  "hm_k0p1": PROTOCOL_RATIO / 2, "hm_dt0p3": 0.3, "hm_v15_s34": PROTOCOL_RATIO / 2,
+                  "hm_k0p3_s34": PROTOCOL_RATIO / 2}
 
 
 def step_ratio(case) -> float:
