@@ -75,6 +75,11 @@ def test_the_pareto_front_keeps_only_settings_no_cheaper_one_beats():
                           "study_core_hours": [1.0, 2.0, 3.0, 4.0, 5.0],
                           "delta_phi_cv_deg": [1.5, -2.0, 0.4, -0.6, 0.0]})
     assert levers.pareto_front(table) == ["a", "c", "e"]
+    # each law's settings against its own base: another law's cheaper setting beats none
+    other = pd.DataFrame({"setting": ["hm_a", "hm_b"], "study_core_hours": [0.5, 6.0],
+                          "delta_phi_cv_deg": [0.1, 0.05], "law": ["hertz_mindlin"] * 2})
+    both = pd.concat([table.assign(law="spring"), other], ignore_index=True)
+    assert levers.pareto_front(both) == ["a", "c", "e", "hm_a", "hm_b"]
 
 
 def test_the_whole_study_counts_two_sizes_three_laws_four_loads():
@@ -295,3 +300,17 @@ def test_a_law_s_table_without_the_spring_base_costs_the_study_in_its_own_unit()
     found = levers.study_core_hours(with_spring, 10.0)
     assert list(found) == pytest.approx([150.0 * 10 / 3600, 0.75 * 150.0 * 10 / 3600,
                                          150.0 * 10 / 3600])
+
+
+def test_the_page_weighs_hertz_mindlin_at_its_measured_cost_beside_the_spring_base(tmp_path):
+    spring = _hm_rows().assign(law="spring", setting=lambda t: t["setting"].map(
+        {"hm_v15": "v15", "hm_k0p3": "k0p3"}), core_s=100.0, core_s_to_stop=100.0)
+    rows = pd.concat([_hm_rows().assign(core_s=440.0, core_s_to_stop=440.0), spring],
+                     ignore_index=True)
+    rows.to_csv(tmp_path / levers.TESTS_TABLE, index=False)
+    _, _, text, _ = levers.page(tmp_path, levers.shipped_sweep(), None, "cmd",
+                                only=("v15", "k0p3", "hm_v15", "hm_k0p3"))
+    # by hand: 440 / 100 = 4.4 times, 2.2 a step; the study's 1 + 1 + 2 units become
+    # 1 + 1 + 4.4, 1.60 times as much
+    assert "costs 4.4 times the spring base's (440 against 100 core s)" in text
+    assert "2.2 times the cost of a step" in text and "costs 1.60 times the figures" in text

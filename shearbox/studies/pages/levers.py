@@ -508,14 +508,18 @@ def study_factor(case) -> float:
 
 
 def pareto_front(table: pd.DataFrame) -> list[str]:
-    """The settings no other setting beats on both cost and |Delta phi_cv|: from the
-    cheapest up, each that is closer to the base than every cheaper one."""
-    front, best = [], math.inf
-    for _, row in table.sort_values("study_core_hours").iterrows():
-        distance = abs(row["delta_phi_cv_deg"])
-        if distance < best:
-            front.append(row["setting"])
-            best = distance
+    """The settings no other setting of their law beats on both cost and |Delta phi_cv|:
+    per law (each is read against its own base), from the cheapest up, each that is closer
+    to the base than every cheaper one."""
+    front = []
+    laws = table["law"] if "law" in table else pd.Series("spring", index=table.index)
+    for _, rows in table.groupby(laws, sort=False):
+        best = math.inf
+        for _, row in rows.sort_values("study_core_hours").iterrows():
+            distance = abs(row["delta_phi_cv_deg"])
+            if distance < best:
+                front.append(row["setting"])
+                best = distance
     return front
 
 
@@ -574,9 +578,12 @@ def chart(table: pd.DataFrame, path: Path) -> Path:
             ax.annotate(f"{row['setting']} (n={row['n_specimens']}/{row['n_specimens_all']})",
                         shown[0], textcoords="offset points", xytext=offsets[place % len(offsets)],
                         fontsize=7, arrowprops={"arrowstyle": "-", "lw": 0.5, "color": "0.4"})
-    front = table.set_index("setting").loc[pareto_front(table)].sort_values("study_core_hours")
-    ax.plot(front["study_core_hours"], front["delta_phi_cv_deg"], "--", color="C3", lw=1,
-            label="Pareto front of the headline")
+    front = table.set_index("setting").loc[pareto_front(table)]
+    laws = front["law"] if "law" in front else pd.Series("spring", index=front.index)
+    for place, (_, line) in enumerate(front.groupby(laws, sort=False)):
+        line = line.sort_values("study_core_hours")
+        ax.plot(line["study_core_hours"], line["delta_phi_cv_deg"], "--", color="C3", lw=1,
+                label="Pareto front of the headline (per law)" if place == 0 else None)
     ax.set_xscale("log")
     ax.set_ylim(-4, 4)
     ax.set_xlabel("shears of the paper's whole study (core-hours, log)")
@@ -712,6 +719,19 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
              "each test in proportion to its atoms and steps (Hertz/Mindlin at half the step), "
              "the pours left out. On the Pareto front (cheaper than every setting closer to "
              f"the base): {', '.join(s for s in table.sort_values('study_core_hours')['setting'] if s in front)}.\n")
+    core_s = dict(zip(table["setting"], table["core_s_per_test"]))
+    hm_base = BASE_OF_LAW["hertz_mindlin"]
+    if BASE_SETTING in core_s and hm_base in core_s:
+        ratio = core_s[hm_base] / core_s[BASE_SETTING]
+        counted = sum(PAPER_LAW_STEPS.values())
+        measured = counted - PAPER_LAW_STEPS["hertz_mindlin"] + ratio
+        text += (f"\nMeasured in these runs, Hertz/Mindlin's base test costs {ratio:.1f} times "
+                 f"the spring base's ({core_s[hm_base]:.0f} against {core_s[BASE_SETTING]:.0f} "
+                 f"core s): {PAPER_LAW_STEPS['hertz_mindlin']:g} times the steps, and "
+                 f"{ratio / PAPER_LAW_STEPS['hertz_mindlin']:.1f} times the cost of a step. The "
+                 f"factor counts it at {PAPER_LAW_STEPS['hertz_mindlin']:g}, so with it at its "
+                 f"measured cost (the distance law still at the spring law's) the whole study "
+                 f"costs {measured / counted:.2f} times the figures here.\n")
     if BASE_SETTING not in set(table["setting"]):
         unit_base = table[table["setting"] == table["base"]].iloc[0]
         text += (f"\nThe spring base {BASE_SETTING} is not among these runs, so the unit of that "
