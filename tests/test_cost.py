@@ -73,3 +73,24 @@ def test_atom_steps_of_a_protocol():
     one = cost.test_cost(atoms, m.time.dt_s, m.shear.velocity_m_s, m.shear.distance_m,
                          m.compaction.max_time_s)
     assert cost.study_atom_steps(case) == pytest.approx(tests * one.atom_steps)
+
+
+def test_a_ramped_start_up_costs_the_steps_of_its_length_at_v():
+    """A ramp over R steps reaches the hard limit (R - 1) / 2 steps later (deck.shear_plan),
+    the steps the box would need at V for ramp_m: the estimate shears that much further."""
+    import tomllib
+    from shearbox.model.case import parse_case
+    from shearbox.paths import REPO_DIR
+    from shearbox.run import deck
+
+    raw = tomllib.loads((REPO_DIR / "cases" / "quick.toml").read_text())
+    steady = parse_case(raw, "quick.toml")
+    raw.setdefault("shear", {})["ramp_m"] = 0.001
+    ramped = parse_case(raw, "quick.toml")
+    m = steady.model
+    tests = len(m.study.laws) * len(m.study.seeds) * len(m.study.normal_stresses_pa)
+    atoms = cost.box_atoms(steady, m.study.sizes[0])
+    extra_steps = deck.shear_plan(ramped).max_steps - deck.shear_plan(steady).max_steps
+    assert extra_steps == pytest.approx(0.001 / (m.shear.velocity_m_s * m.time.dt_s), abs=1)
+    assert cost.study_atom_steps(ramped) - cost.study_atom_steps(steady) == pytest.approx(
+        tests * atoms * extra_steps, rel=1e-5)

@@ -116,13 +116,14 @@ def study_atom_steps(case: Case, dt_s: float | None = None,
                      velocity_m_s: float | None = None, shear_m: float | None = None,
                      compaction_s: float | None = None) -> float:
     """Atom-steps of every test of a case (every law, size, seed and load) under its own
-    protocol or the one given; the shear to the hard limit unless ``shear_m`` is given
-    (the stop rule usually ends it earlier), the compaction to its time limit unless
+    protocol or the one given; the shear to the hard limit (its start-up ramp included)
+    unless ``shear_m`` is given (the stop rule usually ends it earlier), the compaction to its time limit unless
     ``compaction_s`` is given."""
     m = case.model
     dt = dt_s if dt_s is not None else m.time.dt_s
     velocity = velocity_m_s if velocity_m_s is not None else m.shear.velocity_m_s
-    shear = shear_m if shear_m is not None else m.shear.distance_m
+    # a ramped start-up runs (R - 1) / 2 steps longer, the steps of ramp_m at V
+    shear = shear_m if shear_m is not None else m.shear.distance_m + (m.shear.ramp_m or 0.0)
     compact = compaction_s if compaction_s is not None else m.compaction.max_time_s
     per_size = {n: box_atoms(case, n) for n in m.study.sizes}
     repeats = len(m.study.laws) * len(m.study.seeds) * len(m.study.normal_stresses_pa)
