@@ -563,7 +563,12 @@ def chart(table: pd.DataFrame, path: Path) -> Path:
     # labels of settings that cost about the same would overlap: stagger them
     offsets = ((12, 30), (12, -34), (12, 52), (12, -56), (12, 74), (12, -78))
     labelled = {True: "default rule (headline)", False: "flagged included (sensitivity)"}
-    for place, (_, row) in enumerate(table.sort_values("study_core_hours").iterrows()):
+    # a stop rule that stops no test is its base's point again: left off, not drawn twice
+    shown_rows = table
+    if {"lever", "stops_before_15_mm"} <= set(table):
+        shown_rows = table[~((table["lever"] == STOP_RULE_LEVER)
+                             & (table["stops_before_15_mm"] == 0))]
+    for place, (_, row) in enumerate(shown_rows.sort_values("study_core_hours").iterrows()):
         x = row["study_core_hours"]
         if not math.isfinite(x):
             continue
@@ -673,6 +678,10 @@ def study_core_hours(table: pd.DataFrame, factor: float) -> pd.Series:
     return pd.Series(relative, index=table.index, dtype=float) * unit * factor / 3600
 
 
+def freedom(dof: int) -> str:
+    return f"{dof} degree{'' if dof == 1 else 's'} of freedom"
+
+
 def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
          variance_budget: Path | None = None, laws: tuple[str, ...] | None = None,
          only: tuple[str, ...] | None = None) -> tuple[pd.DataFrame, pd.DataFrame, str, pd.DataFrame]:
@@ -749,7 +758,7 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
 
     if n is not None:
         text += (f"\nThe SD of the paired differences, pooled over every setting against the "
-                 f"base (the stop rule's rows aside): {sd:.2f}° ({dof} degrees of freedom). A "
+                 f"base (the stop rule's rows aside): {sd:.2f}° ({freedom(dof)}). A "
                  f"combination measured against the protocol to ±{COMBINATION_HALF_WIDTH_DEG:g}° "
                  f"(95 %) needs n = {n} specimens at that SD." + protocol_side(n) + "\n")
     else:
@@ -759,7 +768,7 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
     if math.isfinite(sd_all):
         n_all = statistics.specimens_for(sd_all, COMBINATION_HALF_WIDTH_DEG)
         text += (f"\nSensitivity, flagged tests included: pooled paired SD {sd_all:.2f}° "
-                 f"({dof_all} degrees of freedom), n = {n_all} specimens."
+                 f"({freedom(dof_all)}), n = {n_all} specimens."
                  + protocol_side(n_all) + "\n")
     fits = rate_law(settings)
     if any(lever == "shear velocity" and name != PROTOCOL_SETTING
