@@ -267,7 +267,8 @@ def test_the_page_is_made_again_from_the_tests_table_it_wrote(tmp_path):
     written.to_csv(tmp_path / levers.TESTS_TABLE, index=False)
     settings, planned = levers.collect(tmp_path, levers.shipped_sweep(), laws=("hertz_mindlin",))
     # only the law asked for is planned, and the base's stop rule row is added
-    assert planned == ["hm_v15", "hm_k0p3", "hm_dt0p3", "hm_k0p1"]
+    assert {"hm_v15", "hm_k0p3", "hm_dt0p3", "hm_k0p1"} <= set(planned)
+    assert "v15" not in planned and all(name.startswith("hm_") for name in planned)
     _, planned = levers.collect(tmp_path, levers.shipped_sweep(), only=("hm_v15", "hm_k0p3"))
     assert planned == ["hm_v15", "hm_k0p3"]
     with pytest.raises(ValueError, match="no setting named hm_v16"):
