@@ -199,8 +199,7 @@ class Liggghts(Engine):
             ("output.visual_tests", model.output.visual_tests, bool(model.output.visual_tests),
              "the visual frames need LAMMPS's compute pair/local; not available on engine "
              "'liggghts'"),
-            ("shear.ramp_m", getattr(model.shear, "ramp_m", None),
-             getattr(model.shear, "ramp_m", None) is not None,
+            ("shear.ramp_m", model.shear.ramp_m, model.shear.ramp_m is not None,
              "the box's start-up ramp is built only in the LAMMPS shear deck, not on engine "
              "'liggghts'"),
             ("shear.tangential_damping_ratio", getattr(model.shear, "tangential_damping_ratio", None),

@@ -273,27 +273,29 @@ def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None,
     None)."""
     parsed = sweep.load_sweep(sweep_file)
     settings: dict[str, tuple[str, pd.DataFrame]] = {}
-    planned = settings_of(parsed.variants)
+    every = settings_of(parsed.variants)
+    planned = every
     base_law = sweep.variant_case(parsed.base, parsed.variants[0]).model.study.laws[0]
     if laws is not None:
         planned = {name: variants for name, variants in planned.items()
                    if law_of_variant(variants[0], base_law) in laws}
     if only is not None:
-        unknown = sorted(set(only) - set(settings_of(parsed.variants)))
+        unknown = sorted(set(only) - set(every))
         if unknown:
             raise ValueError(f"{sweep_file}: no setting named {', '.join(unknown)}")
         planned = {name: variants for name, variants in planned.items() if name in only}
+    saved: dict[str, pd.DataFrame] = {}
     table_path = Path(run_dir) / TESTS_TABLE
-    saved = pd.DataFrame(columns=TEST_COLUMNS)
     if table_path.is_file():
-        saved = pd.read_csv(table_path, dtype={"specimen": str})
-        saved["reason"] = saved["reason"].astype(object).fillna("")   # a test that counts has none
+        table = pd.read_csv(table_path, dtype={"specimen": str})
+        table["reason"] = table["reason"].astype(object).fillna("")   # a test that counts has none
+        saved = {name: rows.reset_index(drop=True) for name, rows in table.groupby("setting", sort=False)}
     for name, variants in planned.items():
         found = [test_rows(run_dir / v.name, name) for v in variants
                  if runfolder.tests_dir(run_dir / v.name).is_dir()]
         found = [rows for rows in found if len(rows)]
-        if not found and (saved["setting"] == name).any():
-            found = [saved[saved["setting"] == name].reset_index(drop=True)]
+        if not found and name in saved:
+            found = [saved[name]]
         if found:
             law_base = planned.get(BASE_OF_LAW.get(law_of_variant(variants[0], base_law), ""))
             settings[name] = (lever_of(variants[0], law_base[0] if law_base else None),
@@ -305,9 +307,8 @@ def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None,
             settings[name] = (STOP_RULE_LEVER, read_with_stop_rule(settings[base][1], name))
     if protocol is not None:
         settings[PROTOCOL_SETTING] = ("shear velocity", test_rows(protocol, PROTOCOL_SETTING))
-    elif (saved["setting"] == PROTOCOL_SETTING).any() and (laws is None or base_law in laws):
-        settings[PROTOCOL_SETTING] = ("shear velocity",
-                                      saved[saved["setting"] == PROTOCOL_SETTING].reset_index(drop=True))
+    elif PROTOCOL_SETTING in saved and (laws is None or base_law in laws):
+        settings[PROTOCOL_SETTING] = ("shear velocity", saved[PROTOCOL_SETTING])
     return settings, list(planned)
 
 
