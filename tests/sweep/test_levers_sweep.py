@@ -21,7 +21,8 @@ INTENDED_RATIO = {"dt0p2": 0.2, "dt0p65": 0.65, "dt0p65_s34": 0.65,
                   # Hertz/Mindlin at half the protocol's step, where it is stable
                   "hm_v15": PROTOCOL_RATIO / 2, "hm_k0p3": PROTOCOL_RATIO / 2,
                   "hm_k0p1": PROTOCOL_RATIO / 2, "hm_dt0p3": 0.3, "hm_v15_s34": PROTOCOL_RATIO / 2,
-                  "hm_k0p3_s34": PROTOCOL_RATIO / 2, "hm_h0p5": PROTOCOL_RATIO / 2}
+                  "hm_k0p3_s34": PROTOCOL_RATIO / 2, "hm_h0p5": PROTOCOL_RATIO / 2,
+                  "hm_v5": PROTOCOL_RATIO / 2}
 
 
 def step_ratio(case) -> float:
