@@ -315,3 +315,18 @@ def test_the_page_weighs_hertz_mindlin_at_its_measured_cost_beside_the_spring_ba
     # 1 + 1 + 4.4, 1.60 times as much
     assert "costs 4.4 times the spring base's (440 against 100 core s)" in text
     assert "2.2 times the cost of a step" in text and "costs 1.60 times the figures" in text
+
+
+def test_a_ramped_test_is_charged_the_steps_its_box_needs_to_reach_15_mm():
+    velocity, dt = 0.015, 4e-7
+    step_m = velocity * dt
+    ramp = round(2 * 0.001 / step_m)       # 1 mm of ramp: R steps
+    # by hand: the box moves V dt k / R in its step k <= R, then V dt; count the steps to 15 mm
+    travel, k = 0.0, 0
+    while travel < 0.015 - 1e-12:
+        k += 1
+        travel += step_m * min(1.0, k / ramp)
+    assert levers.steps_to_window_end(velocity, dt, ramp) == pytest.approx(k, abs=1.0)
+    assert levers.steps_to_window_end(velocity, dt) == pytest.approx(0.015 / step_m)
+    # the ramp is the steps of 1 mm at V longer: 1/15 of the steady shear
+    assert k / (0.015 / step_m) == pytest.approx(16 / 15, rel=1e-4)

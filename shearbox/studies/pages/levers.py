@@ -26,10 +26,11 @@ import pandas as pd
 from shearbox import paths
 from shearbox.io import rawfiles
 from shearbox.model import cost
-from shearbox.model.case import ShearTable, load_case
+from shearbox.model.case import ShearTable, case_from_dict, load_case
 from shearbox.storage import readers, runfolder
 from shearbox.reduction import analysis, statistics, strength, window
 from shearbox.output.report import markdown_table
+from shearbox.run import deck
 from shearbox.studies import sweep
 from shearbox.studies.pages import lever_settings
 
@@ -90,10 +91,19 @@ def settings_of(variants: list[sweep.Variant]) -> dict[str, list[sweep.Variant]]
     return settings
 
 
+def steps_to_window_end(velocity_m_s: float, dt_s: float, ramp_steps: int = 0) -> float:
+    """The shear steps that carry the box to the window's end: a steady box's, and for a
+    box ramped up from rest over R steps (R + 1) / 2 steps' travel in its first R, so
+    (R - 1) / 2 steps more (deck.shear_plan)."""
+    late = (ramp_steps - 1) / 2 if ramp_steps else 0.0
+    return WINDOW_MM[1] * 1e-3 / (velocity_m_s * dt_s) + late
+
+
 def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
     """One row per test of RUN_DIR that reached the window's end: tau_cv over the window,
     and its cost to 15 mm."""
     outputs, _ = readers.read_run_folder(run_dir)
+    ramp_steps = deck.shear_plan(case_from_dict(runfolder.read_case_data(run_dir))).ramp_steps
     rows = []
     for o in outputs:
         if o.shear is None or len(o.shear.frame) < 10:
@@ -111,14 +121,14 @@ def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
         dt, velocity = float(meta["dt_s"]), float(meta["velocity_m_s"])
         steps = o.status.steps if o.status else {}
         wall = o.status.wall_s if o.status else {}
-        reached_m = steps.get("shear", 0) * dt * velocity
+        shear_steps = steps_to_window_end(velocity, dt, ramp_steps)
         # a protocol shear longer than 15 mm is charged for its first 15 mm only
-        shear_share = min(1.0, WINDOW_MM[1] * 1e-3 / reached_m) if reached_m else math.nan
+        done = steps.get("shear", 0)
+        shear_share = min(1.0, shear_steps / done) if done else math.nan
         core_s = wall.get("compact", 0.0) + wall.get("shear", 0.0) * shear_share
         stop_mm = judged.stop_mm if math.isfinite(judged.stop_mm) else WINDOW_MM[1]
         compacted = o.atoms(rawfiles.COMPACTED_DATA)
         atoms = len(compacted) if compacted is not None else None
-        shear_steps = WINDOW_MM[1] * 1e-3 / (velocity * dt)
         rows.append({"setting": setting, "specimen": meta["specimen_id"],
                      "sigma_kpa": float(meta["sigma_pa"]) / 1e3, "law": meta["law"],
                      "velocity_mm_s": velocity * 1e3, "tau_cv_kpa": found.mean,
