@@ -330,3 +330,30 @@ def test_a_ramped_test_is_charged_the_steps_its_box_needs_to_reach_15_mm():
     assert levers.steps_to_window_end(velocity, dt) == pytest.approx(0.015 / step_m)
     # the ramp is the steps of 1 mm at V longer: 1/15 of the steady shear
     assert k / (0.015 / step_m) == pytest.approx(16 / 15, rel=1e-4)
+
+
+def test_a_combination_is_paired_against_the_protocol_and_costed_against_the_base():
+    base = {"s1": 20.0, "s2": 21.0, "s3": 19.0, "s4": 20.5}
+    protocol = {s: phi + 1.0 for s, phi in base.items()}
+    shift = {"s1": 0.2, "s2": -0.4, "s3": 0.1, "s4": 0.5}
+    combination = {s: protocol[s] + shift[s] for s in base}
+    settings = {"v15": ("base", _tests("v15", base).assign(core_s=100.0)),
+                "v5": ("shear velocity", _tests("v5", protocol).assign(core_s=300.0)),
+                "v5_k0p3": ("combination", _tests("v5_k0p3", combination).assign(core_s=150.0))}
+    table = levers.lever_table(settings)
+    table["study_core_hours"] = levers.study_core_hours(table, factor=36.0)
+    rows = table.set_index("setting")
+    d = np.array(list(shift.values()))
+    assert rows.loc["v5_k0p3", "base"] == "v5"
+    assert rows.loc["v5_k0p3", "delta_phi_cv_deg"] == pytest.approx(d.mean(), abs=1e-9)
+    assert rows.loc["v5", "delta_phi_cv_deg"] == pytest.approx(1.0, abs=1e-9)
+    # cost in units of the base's test: 1.5 x 100 core s x 36 tests, not 0.5 x the protocol's
+    assert rows.loc["v5_k0p3", "study_core_hours"] == pytest.approx(1.5 * 100 * 36 / 3600)
+    # read against another reference, the combination is not a point of the levers' front
+    assert "v5_k0p3" not in levers.pareto_front(table)
+    # the equivalence test's 90 % interval, by hand
+    half = stats.t.ppf(0.95, 3) * d.std(ddof=1) / 2
+    text = levers.combination_markdown(settings, table)
+    assert f"[{d.mean() - half:+.2f}, {d.mean() + half:+.2f}]" in text
+    verdict = "the same" if abs(d.mean()) + half < 0.5 else "not resolved"
+    assert verdict in text

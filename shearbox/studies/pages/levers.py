@@ -53,6 +53,13 @@ LEVER_OF_KEY = (("contact.kn_n_per_m", "contact stiffness"),
                 ("shear.tangential_damping_ratio", "tangential dashpot"),
                 ("box.plate_mass_kg", "plate mass"),
                 ("shear.ramp_m", "start-up ramp"))
+#: the combination of the express protocol's candidates, measured as a combination at the
+#: protocol's velocity: each is paired against the protocol's own shears on the same
+#: specimens (its reference), not against the screening base
+REFERENCE_OF_COMBINATION = {"v5_k0p3": "v5"}
+COMBINATION_LEVER = "combination"
+#: the equivalence test of a combination: its 90 % paired interval inside the margin
+EQUIVALENCE_LEVEL = 0.90
 #: the override that adds specimens without changing the setting
 SPECIMENS_KEY = "study.seeds"
 #: the stop rule is replayed after every segment of the shipped length, as a run checks
@@ -239,16 +246,21 @@ def lever_table(settings: dict[str, tuple[str, pd.DataFrame]], base: str = BASE_
     def law(tests: pd.DataFrame) -> str:
         return str(tests["law"].iloc[0]) if "law" in tests and len(tests) else "spring"
 
+    def reference(name: str, tests: pd.DataFrame) -> str:
+        if name in REFERENCE_OF_COMBINATION:
+            return REFERENCE_OF_COMBINATION[name]
+        return base if law(tests) == "spring" else BASE_OF_LAW.get(law(tests), "")
+
     bases = {}
     for name, (_, tests) in settings.items():
-        own = base if law(tests) == "spring" else BASE_OF_LAW.get(law(tests), "")
+        own = reference(name, tests)
         if own in settings and own not in bases:
             bases[own] = (specimen_phis(settings[own][1]),
                           specimen_phis(settings[own][1], flagged_included=True))
     empty = pd.Series(dtype=float)
     rows = []
     for name, (lever, tests) in settings.items():
-        own = base if law(tests) == "spring" else BASE_OF_LAW.get(law(tests), "")
+        own = reference(name, tests)
         counted_base, all_base = bases.get(own, (empty, empty))
         counted = (tests["counts"].astype(bool) if "counts" in tests
                    else pd.Series(True, index=tests.index))
@@ -308,8 +320,9 @@ def collect(run_dir: Path, sweep_file: Path, protocol: Path | None = None,
             found = [saved[name]]
         if found:
             law_base = planned.get(BASE_OF_LAW.get(law_of_variant(variants[0], base_law), ""))
-            settings[name] = (lever_of(variants[0], law_base[0] if law_base else None),
-                              pd.concat(found, ignore_index=True))
+            lever = (COMBINATION_LEVER if name in REFERENCE_OF_COMBINATION
+                     else lever_of(variants[0], law_base[0] if law_base else None))
+            settings[name] = (lever, pd.concat(found, ignore_index=True))
     for base in dict.fromkeys(BASE_OF_LAW.values()):
         if base in settings:
             # the stop rule as a lever: the base's own tests, read where the rule stops them
@@ -523,6 +536,9 @@ def pareto_front(table: pd.DataFrame) -> list[str]:
     per law (each is read against its own base), from the cheapest up, each that is closer
     to the base than every cheaper one."""
     front = []
+    if "lever" in table:
+        # a combination is read against the protocol, not the base: no point of this front
+        table = table[table["lever"] != COMBINATION_LEVER]
     laws = table["law"] if "law" in table else pd.Series("spring", index=table.index)
     for _, rows in table.groupby(laws, sort=False):
         best = math.inf
@@ -685,8 +701,65 @@ def study_core_hours(table: pd.DataFrame, factor: float) -> pd.Series:
     else:
         first = table[table["setting"] == table["base"]].iloc[0]
         unit = first["core_s_per_test"] / PAPER_LAW_STEPS[first["law"]]
-    relative = [c / core_s.get(b, math.nan) for c, b in zip(table["core_s_per_test"], table["base"])]
+    # a test's cost is read against its law's base, also where its difference is read
+    # against another reference (a combination's, against the protocol)
+    laws = table["law"] if "law" in table else pd.Series("spring", index=table.index)
+    cost_bases = [BASE_SETTING if law == "spring" else BASE_OF_LAW.get(law, b)
+                  for law, b in zip(laws, table["base"])]
+    relative = [c / core_s.get(b, math.nan) for c, b in zip(table["core_s_per_test"], cost_bases)]
     return pd.Series(relative, index=table.index, dtype=float) * unit * factor / 3600
+
+
+def combination_markdown(settings: dict[str, tuple[str, pd.DataFrame]],
+                         table: pd.DataFrame) -> str:
+    """Each combination against its reference: Delta phi_cv with the 90 % paired interval
+    of the equivalence test and its verdict, under the default rule and flagged included;
+    its own paired SD and the n of a check to +-COMBINATION_HALF_WIDTH_DEG at that SD; and
+    its cost against the reference's, and the whole study's under it."""
+    text = ""
+    rows = table.set_index("setting")
+    for name, reference in REFERENCE_OF_COMBINATION.items():
+        if name not in settings or reference not in settings:
+            continue
+        parts = []
+        for label, flagged in (("under the default rule", False), ("flagged included", True)):
+            phis, ref = (specimen_phis(settings[name][1], flagged),
+                         specimen_phis(settings[reference][1], flagged))
+            both = sorted(set(phis.index) & set(ref.index))
+            diff = statistics.paired_difference(phis[both].to_numpy(), ref[both].to_numpy(),
+                                                level=EQUIVALENCE_LEVEL)
+            # the wording's own levels: resolved at 95 %, the same by TOST at 5 %
+            worded = statistics.verdict(statistics.paired_difference(
+                phis[both].to_numpy(), ref[both].to_numpy()), statistics.MARGIN_PROTOCOL_DEG)
+            if diff.n < 2:
+                parts.append(f"{label}, {diff.n} paired specimen{'' if diff.n == 1 else 's'}: "
+                             "no interval")
+                continue
+            n_check = statistics.specimens_for(diff.sd, COMBINATION_HALF_WIDTH_DEG)
+            parts.append(
+                f"{label}, {diff.n} specimens: {diff.mean:+.2f}°, 90 % interval "
+                f"[{diff.low:+.2f}, {diff.high:+.2f}]°, "
+                f"{worded}; its paired SD "
+                f"{diff.sd:.2f}° puts the check at n = {n_check}")
+        own, ref_row = rows.loc[name], rows.loc[reference]
+        text += (f"\nThe combination {name} against the protocol's own shears {reference} "
+                 f"(equivalent when its 90 % interval lies inside "
+                 f"±{statistics.MARGIN_PROTOCOL_DEG:g}°): " + "; ".join(parts) + ". "
+                 f"A test costs {own['core_s_per_test']:.0f} core s against "
+                 f"{ref_row['core_s_per_test']:.0f} ({own['core_s_per_test'] / ref_row['core_s_per_test']:.2f} "
+                 f"of the protocol's), and the paper's whole study under it "
+                 f"{own['study_core_hours']:.1f} core-hours against {ref_row['study_core_hours']:.1f} "
+                 f"(the pours left out).\n")
+    return text
+
+
+def protocol_rows(table: pd.DataFrame) -> pd.DataFrame:
+    """The protocol's row: its calibration shears cut at 15 mm where they were read, else
+    its own shears among the levers (a combination's reference)."""
+    rows = table[table["setting"] == PROTOCOL_SETTING]
+    if not len(rows):
+        rows = table[table["setting"].isin(list(REFERENCE_OF_COMBINATION.values()))].head(1)
+    return rows
 
 
 def freedom(dof: int) -> str:
@@ -757,7 +830,7 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
         text += (f"\nThe spring base {BASE_SETTING} is not among these runs, so the unit of that "
                  f"cost is {unit_base['setting']}'s test over the "
                  f"{PAPER_LAW_STEPS[unit_base['law']]:g} times the steps its law needs.\n")
-    protocol = table[table["setting"] == PROTOCOL_SETTING]
+    protocol = protocol_rows(table)
 
     def protocol_side(specimens: int) -> str:
         if not len(protocol):
@@ -781,12 +854,13 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
         text += (f"\nSensitivity, flagged tests included: pooled paired SD {sd_all:.2f}° "
                  f"({freedom(dof_all)}), n = {n_all} specimens."
                  + protocol_side(n_all) + "\n")
+    text += combination_markdown(settings, table)
     fits = rate_law(settings)
     if any(lever == "shear velocity" and name != PROTOCOL_SETTING
            for name, (lever, _) in settings.items()):
         # the rate law is fitted over the velocity settings (the spring law's)
         text += rate_markdown(fits)
-    protocol_row = table[table["setting"] == PROTOCOL_SETTING]
+    protocol_row = protocol_rows(table)
     if variance_budget is not None and Path(variance_budget).is_file() and len(protocol_row):
         case = sweep.variant_case(parsed.base, parsed.variants[0])
         text += budget_markdown(study_budget(float(protocol_row["core_s_per_test"].iloc[0]), case,
