@@ -251,6 +251,13 @@ class PackingTable(_Table):
     # ~2e-7 d (1/16: ~3e-6 d), so the pour is in the rigid-grain limit at either stiffness,
     # and a softer contact takes a longer step (1/16: 4x; docs/method.md, bench/packing_speed.py)
     stiffness_scale: PositiveRatio = 1.0
+    # the pour's own normal reading and stiffnesses (None: [contact]'s), so that a study
+    # under another reading can shear the very specimens a linear study pours: the normal
+    # reading as a lever. stiffness_scale multiplies these too. Under power15 they are
+    # read in N/m^1.5, as plain numbers
+    normal_reading: Literal["linear", "power15"] | None = None
+    kn_n_per_m: Stiffness | None = None
+    ks_n_per_m: Stiffness | None = None
     fill_fraction: Fraction = 0.40    # area fraction of the random initial cloud
     ke_ratio: PositiveRatio = 1e-4    # settled: KE per grain / (m50 g d50) below this ...
     min_time_s: Time = 0.05           # ... after at least this long ...
@@ -260,6 +267,18 @@ class PackingTable(_Table):
     # sums the forces in another order and so pours another (equally valid) packing; one
     # rank by default, the pour being cheap (docs/performance.md)
     np_ranks: Annotated[int, Field(ge=1, le=64)] = 1
+
+    @model_validator(mode="before")
+    @classmethod
+    def _power15_numbers(cls, data: Any) -> Any:
+        """A pour under power15 takes its stiffnesses as plain numbers in N/m^1.5 (the unit
+        table converts N/cm, not N/cm^1.5)."""
+        if isinstance(data, dict) and data.get("normal_reading") == "power15":
+            for key in ("kn_n_per_m", "ks_n_per_m"):
+                if isinstance(data.get(key), str):
+                    raise ValueError(f"{key} = {data[key]!r}: under normal_reading 'power15' "
+                                     "it is read in N/m^1.5 and must be a plain number")
+        return data
 
 
 class CompactionTable(_Table):
@@ -496,7 +515,10 @@ class Case:
 ADDED_LATER: dict[tuple[str, str], object] = {("packing", "stiffness_scale"): 1.0,
                                               ("box", "side_walls"): "rough",
                                               ("shear", "tangential_damping_ratio"): None,
-                                              ("shear", "ramp_m"): None}
+                                              ("shear", "ramp_m"): None,
+                                              ("packing", "normal_reading"): None,
+                                              ("packing", "kn_n_per_m"): None,
+                                              ("packing", "ks_n_per_m"): None}
 
 
 def working_force_n(case: Case) -> float:
@@ -506,13 +528,24 @@ def working_force_n(case: Case) -> float:
     return max(m.study.normal_stresses_pa) * case.d50_m * m.particles.thickness_m
 
 
-def dt_stiffness(case: Case, scale: float = 1.0) -> float:
+def pour_contact(case: Case) -> tuple[float, float, str]:
+    """The pour's k_n, k_s and normal reading: the packing table's own where it sets them,
+    else [contact]'s, times packing.stiffness_scale."""
+    c, p = case.model.contact, case.model.packing
+    kn = p.kn_n_per_m if p.kn_n_per_m is not None else c.kn_n_per_m
+    ks = p.ks_n_per_m if p.ks_n_per_m is not None else c.ks_n_per_m
+    return (p.stiffness_scale * kn, p.stiffness_scale * ks,
+            p.normal_reading or c.normal_reading)
+
+
+def dt_stiffness(case: Case, pour: bool = False) -> float:
     """The normal stiffness the time-step checks use [N/m]: k_n (linear), or under
     power15 the tangent stiffness 1.5 k_n^(2/3) F^(1/3) at :func:`working_force_n`;
-    ``scale`` multiplies k_n first (the pour's packing.stiffness_scale)."""
-    c = case.model.contact
-    force = working_force_n(case) if c.normal_reading == "power15" else None
-    return tangent_stiffness(scale * c.kn_n_per_m, c.normal_reading, force)
+    ``pour``: the pour's (:func:`pour_contact`)."""
+    kn, _, reading = pour_contact(case) if pour else (case.model.contact.kn_n_per_m, None,
+                                                      case.model.contact.normal_reading)
+    force = working_force_n(case) if reading == "power15" else None
+    return tangent_stiffness(kn, reading, force)
 
 
 def dt_figures(dt_s: float, m_min_kg: float, kn: float) -> dict[str, float]:
@@ -572,13 +605,14 @@ def flatten(table: dict, prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def contact_overlap_m(case: Case, force_n: float, scale: float = 1.0) -> float:
+def contact_overlap_m(case: Case, force_n: float, pour: bool = False) -> float:
     """The overlap of one contact carrying ``force_n`` [m] under the case's normal law:
     f / k_n (linear; also hertz_mindlin, whose stiffness is matched to k_n at the working
-    force), (f / k_n)^(2/3) under power15; ``scale`` multiplies k_n (the pour's)."""
-    c = case.model.contact
-    ratio = force_n / (scale * c.kn_n_per_m)
-    return ratio ** (2.0 / 3.0) if c.normal_reading == "power15" else ratio
+    force), (f / k_n)^(2/3) under power15; ``pour``: under the pour's (:func:`pour_contact`)."""
+    kn, _, reading = pour_contact(case) if pour else (case.model.contact.kn_n_per_m, None,
+                                                      case.model.contact.normal_reading)
+    ratio = force_n / kn
+    return ratio ** (2.0 / 3.0) if reading == "power15" else ratio
 
 
 def self_weight_stress_pa(case: Case, n_grains: int) -> float:
@@ -771,15 +805,17 @@ def _check_bounds(case: Case, raw: Any) -> None:
                f"outside the grains' radii {0.5 * d_min:g}-{0.5 * d_max:g} m")
     gravity_force = weight * d50 * p.thickness_m
     scale = m.packing.stiffness_scale
-    if contact_overlap_m(case, gravity_force, scale) > overlap_limit:
-        refuse("packing.stiffness_scale", scale,
+    if contact_overlap_m(case, gravity_force, pour=True) > overlap_limit:
+        field, value = (("packing.kn_n_per_m", m.packing.kn_n_per_m)
+                        if m.packing.kn_n_per_m is not None else ("packing.stiffness_scale", scale))
+        refuse(field, value,
                f"the specimen's weight on its bottom contacts ({gravity_force:.3g} N) would "
-               f"overlap them {contact_overlap_m(case, gravity_force, scale) / d_min:.3g} "
-               f"d_min under the scaled stiffness, above {MAX_OVERLAP_D_MIN:g} d_min")
+               f"overlap them {contact_overlap_m(case, gravity_force, pour=True) / d_min:.3g} "
+               f"d_min under the pour's stiffness, above {MAX_OVERLAP_D_MIN:g} d_min")
     m_min = case.grain_mass(d_min)
     stiffness = dt_stiffness(case)
     for field, dt, k in (("time.dt_s", m.time.dt_s, stiffness),
-                         ("packing.dt_s", case.packing_dt_s, dt_stiffness(case, scale))):
+                         ("packing.dt_s", case.packing_dt_s, dt_stiffness(case, pour=True))):
         ratio = particles.dt_ratio(dt, m_min, k)
         if ratio < MIN_DT_RATIO:
             refuse(field, dt, f"dt / sqrt(m_min / kn) = {ratio:.3g}, below {MIN_DT_RATIO:g}: "
@@ -940,12 +976,23 @@ def _beyond_the_map(ratio: float, names: list[str], reading: str, engine: str) -
 def _check_normal_reading(case: Case) -> None:
     """A normal reading is taken only by the laws whose record lists it (ContactTable)."""
     m, src = case.model, case.source
-    reading = m.contact.normal_reading
-    for field, names in (("study.laws", m.study.laws), ("packing.law", [m.packing.law])):
+    p = m.packing
+    if p.normal_reading not in (None, m.contact.normal_reading):
+        # the contact's stiffnesses are in another unit under another reading
+        for key in ("kn_n_per_m", "ks_n_per_m"):
+            if getattr(p, key) is None:
+                raise CaseError(src, f"packing.{key}", None,
+                                f"packing.normal_reading = {p.normal_reading!r} differs from "
+                                f"contact.normal_reading = {m.contact.normal_reading!r}: the "
+                                "pour needs its own stiffness in that reading's unit")
+    for field, names, reading_field, reading in (
+            ("study.laws", m.study.laws, "contact.normal_reading", m.contact.normal_reading),
+            ("packing.law", [p.law], "packing.normal_reading" if p.normal_reading
+             else "contact.normal_reading", pour_contact(case)[2])):
         refused = [name for name in names if reading not in laws.law(name).normal_readings]
         if refused:
             why = "; ".join(laws.law(name).linear_only_because or name for name in refused)
-            raise CaseError(src, "contact.normal_reading", reading,
+            raise CaseError(src, reading_field, reading,
                             f"{field} has {', '.join(refused)}, which refuse it ({why}); "
                             f"only {', '.join(laws.laws_reading(reading))} take it")
 
@@ -1007,12 +1054,14 @@ def _check_time_step(case: Case) -> list[str]:
     found = []
     h_test = max(m.compaction.damping_ratio, m.shear.damping_ratio)
     # each step against the stability map of the laws it runs with
-    checks = [("time.dt_s", m.time.dt_s, h_test, "compaction and shear", m.study.laws, 1.0),
+    checks = [("time.dt_s", m.time.dt_s, h_test, "compaction and shear", m.study.laws, False),
               ("packing.dt_s", case.packing_dt_s, m.packing.damping_ratio, "packing",
-               [m.packing.law], m.packing.stiffness_scale)]
-    for field, dt, h, stages, names, scale in checks:
-        stiffness = dt_stiffness(case, scale)
-        if m.contact.normal_reading == "power15":
+               [m.packing.law], True)]
+    for field, dt, h, stages, names, pour in checks:
+        stiffness = dt_stiffness(case, pour)
+        scale = m.packing.stiffness_scale if pour else 1.0
+        reading = pour_contact(case)[2] if pour else m.contact.normal_reading
+        if reading == "power15":
             # the packing check uses the same (largest) working force: stiffer than its own
             kn_text = (f"kn = tangent stiffness {stiffness:.3g} N/m of the power15 law at the "
                        f"working force {working_force_n(case):.3g} N")
@@ -1032,7 +1081,7 @@ def _check_time_step(case: Case) -> list[str]:
             found.append(f"{src}: {field} = {dt!r}: {text}; with damping ratio {h} ({stages}) "
                          f"omega dt = {omega_dt:.3g} exceeds the damped stability limit "
                          f"{damped_limit(h):.3g}: expect a blow-up")
-        elif beyond := _beyond_the_map(fig["dt_ratio"], names, m.contact.normal_reading,
+        elif beyond := _beyond_the_map(fig["dt_ratio"], names, reading,
                                        m.engine.name):
             found.append(f"{src}: {field} = {dt!r}: {text}: beyond the largest stable ratio "
                          f"of the stability map for {beyond} (docs/stability.md): expect "
@@ -1066,11 +1115,12 @@ def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Cas
         raise _PydanticCaseError(_format_pydantic(error, source, raw)) from None
     case = Case(model=model, source=source)
     _check_ranges(case, raw)
+    # first: the stiffnesses the time-step checks read are in this reading's unit
+    _check_normal_reading(case)
     found = _check_time_step(case)      # beyond the hard limit: refused here
     _check_geometry(case)
     _check_bounds(case, raw)
     _check_visual(case)
-    _check_normal_reading(case)
     _check_engine(case)
     _check_side_walls(case)
     _check_contact_keys(case, resolved)
@@ -1112,5 +1162,5 @@ def case_from_dict(data: dict, source: str = "<case.json>") -> Case:
 
 
 __all__ = ["Case", "CaseError", "CaseModel", "SpecimenSpec", "TestSpec", "TimeStepWarning",
-           "load_case", "parse_case", "case_from_dict", "dt_figures", "dt_stiffness",
+           "load_case", "parse_case", "case_from_dict", "dt_figures", "dt_stiffness", "pour_contact",
            "working_force_n", "MASS_OPTIONS"]

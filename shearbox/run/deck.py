@@ -24,7 +24,7 @@ from shearbox import units
 from shearbox.io import rawfiles
 from shearbox.physics import geometry, laws, particles
 from shearbox.provenance import version
-from shearbox.model.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec
+from shearbox.model.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec, pour_contact
 from shearbox.physics.laws import ContactSpec, pair_commands
 from shearbox.io.templating import environment
 from shearbox.untrusted import control_characters, shown
@@ -158,11 +158,8 @@ def packing_contact_spec(case: Case, n: int) -> ContactSpec:
     stress = m.particles.density_kg_m3 * phi * m.packing.gravity_m_s2 * height / 2
     force = stress * case.d50_m * m.particles.thickness_m
     spec = contact_spec(case, m.packing.law, m.packing.damping_ratio, force)
-    scale = m.packing.stiffness_scale
-    if scale == 1.0:
-        return spec
-    return dataclasses.replace(spec, kn_n_per_m=scale * spec.kn_n_per_m,
-                               ks_n_per_m=scale * spec.ks_n_per_m)
+    kn, ks, reading = pour_contact(case)
+    return dataclasses.replace(spec, kn_n_per_m=kn, ks_n_per_m=ks, normal_reading=reading)
 
 
 def _common(case: Case, spec: ContactSpec, dt: float, n: int, gravity: float) -> dict:

@@ -93,3 +93,37 @@ def test_power15_reaches_the_decks_and_the_run_checks():
     assert diagnostics.dt_ratio(meta) == pytest.approx(4e-7 / math.sqrt(M_MIN / k_tan), rel=1e-12)
     meta["contact"] = {"normal_reading": "linear"}
     assert diagnostics.dt_ratio(meta) == pytest.approx(4e-7 / math.sqrt(M_MIN / 1e9), rel=1e-12)
+
+
+POUR_LINEAR = {"normal_reading": "linear", "kn_n_per_m": 1e8, "ks_n_per_m": 2.5e7}
+
+
+def test_a_power15_study_may_pour_with_the_linear_reading_of_another_study():
+    power15, _ = parse({"contact": {"normal_reading": "power15"}, "packing": POUR_LINEAR})
+    linear, _ = parse({})
+    poured = deck.packing_contact_spec(power15, 1500)
+    assert (poured.normal_reading, poured.kn_n_per_m, poured.ks_n_per_m) == ("linear", 1e8, 2.5e7)
+    assert pair_commands(poured) == pair_commands(deck.packing_contact_spec(linear, 1500))
+    # the pour's step is checked against its own (linear) stiffness, the test's against
+    # the tangent stiffness of power15
+    assert dt_stiffness(power15, pour=True) == pytest.approx(1e8)
+    assert dt_stiffness(power15) == pytest.approx(k_tan_paper(), rel=1e-12)
+    # the test itself keeps power15
+    test = power15.tests()[0]
+    assert deck.test_contact_spec(power15, test).normal_reading == "power15"
+
+
+def test_a_pour_under_another_reading_needs_its_own_stiffness():
+    with pytest.raises(CaseError, match=r"packing\.kn_n_per_m.*own stiffness"):
+        parse({"contact": {"normal_reading": "power15"},
+               "packing": {"normal_reading": "linear"}})
+    with pytest.raises(CaseError, match=r"ks_n_per_m.*plain number"):
+        parse({"packing": {"normal_reading": "power15", "kn_n_per_m": 1e9,
+                           "ks_n_per_m": "2.5e5 N/cm"}})
+
+
+def test_the_pour_s_own_reading_stays_out_of_case_json_while_unset():
+    case, _ = parse({})
+    assert not {"normal_reading", "kn_n_per_m", "ks_n_per_m"} & set(case.to_dict()["packing"])
+    set_, _ = parse({"contact": {"normal_reading": "power15"}, "packing": POUR_LINEAR})
+    assert set_.to_dict()["packing"]["normal_reading"] == "linear"

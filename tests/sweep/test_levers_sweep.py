@@ -22,14 +22,21 @@ INTENDED_RATIO = {"dt0p2": 0.2, "dt0p65": 0.65, "dt0p65_s34": 0.65,
                   "hm_v15": PROTOCOL_RATIO / 2, "hm_k0p3": PROTOCOL_RATIO / 2,
                   "hm_k0p1": PROTOCOL_RATIO / 2, "hm_dt0p3": 0.3, "hm_v15_s34": PROTOCOL_RATIO / 2,
                   "hm_k0p3_s34": PROTOCOL_RATIO / 2, "hm_h0p5": PROTOCOL_RATIO / 2,
-                  "hm_v5": PROTOCOL_RATIO / 2}
+                  "hm_v5": PROTOCOL_RATIO / 2,
+                  # 4e-7 s against the tangent stiffness 3.43e6 N/m: 4e-7 / sqrt(8.33e-5 / 3.43e6)
+                  "p15": 0.08124}
 
 
 def step_ratio(case) -> float:
-    """By hand: the smallest disc (2 mm, 1 cm thick, 2650 kg/m^3) against the linear k_n."""
-    p = case.model.particles
+    """By hand: the smallest disc (2 mm, 1 cm thick, 2650 kg/m^3) against the linear k_n,
+    or under power15 against its tangent stiffness 1.5 k_n^(2/3) F^(1/3) at the largest
+    working force F = 400 kPa x d50 (3 mm) x 1 cm."""
+    p, c = case.model.particles, case.model.contact
     m_min = p.density_kg_m3 * math.pi * p.d_min_m ** 2 / 4 * p.thickness_m
-    return case.model.time.dt_s / math.sqrt(m_min / case.model.contact.kn_n_per_m)
+    k = c.kn_n_per_m
+    if c.normal_reading == "power15":
+        k = 1.5 * c.kn_n_per_m ** (2 / 3) * (400e3 * 0.003 * 0.01) ** (1 / 3)
+    return case.model.time.dt_s / math.sqrt(m_min / k)
 
 
 def pour_lines(folder: Path, specimen: str) -> list[str]:

@@ -19,7 +19,7 @@ from pathlib import Path
 import pandas as pd
 
 from shearbox import paths
-from shearbox.physics import regimes
+from shearbox.physics import laws, regimes
 from shearbox.model import cost
 from shearbox.studies import sweep
 from shearbox.model.case import load_case
@@ -40,7 +40,11 @@ def figures(name: str, note: str, case, shear_m: float) -> dict:
         kpa = f"{sigma / 1e3:g}kpa"
         inertial = regimes.inertial_number(m.shear.velocity_m_s, case.d50_m,
                                            m.particles.density_kg_m3, sigma)
-        kappa = regimes.stiffness_number(m.contact.kn_n_per_m, sigma, m.particles.thickness_m)
+        # under power15 the stiffness a contact has at this load: its tangent stiffness at
+        # the working force sigma d50 t
+        force = sigma * case.d50_m * m.particles.thickness_m
+        kn = laws.tangent_stiffness(m.contact.kn_n_per_m, m.contact.normal_reading, force)
+        kappa = regimes.stiffness_number(kn, sigma, m.particles.thickness_m)
         row[f"inertial_{kpa}"] = inertial
         row[f"kappa_{kpa}"] = kappa
         row[f"damping_number_{kpa}"] = regimes.damping_number(m.shear.damping_ratio,

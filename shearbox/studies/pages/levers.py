@@ -46,7 +46,8 @@ LAWS_KEY = "study.laws"
 #: the protocol's own shears (the calibration's, cut at 15 mm) enter under this name
 PROTOCOL_SETTING = "protocol"
 #: the lever a variant belongs to, from the first key it overrides in this order
-LEVER_OF_KEY = (("contact.kn_n_per_m", "contact stiffness"),
+LEVER_OF_KEY = (("contact.normal_reading", "normal reading"),
+                ("contact.kn_n_per_m", "contact stiffness"),
                 ("shear.velocity_m_s", "shear velocity"),
                 ("time.dt_s", "time-step ratio"),
                 ("shear.damping_ratio", "damping ratio"),
