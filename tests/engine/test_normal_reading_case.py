@@ -127,3 +127,9 @@ def test_the_pour_s_own_reading_stays_out_of_case_json_while_unset():
     assert not {"normal_reading", "kn_n_per_m", "ks_n_per_m"} & set(case.to_dict()["packing"])
     set_, _ = parse({"contact": {"normal_reading": "power15"}, "packing": POUR_LINEAR})
     assert set_.to_dict()["packing"]["normal_reading"] == "linear"
+
+
+def test_liggghts_refuses_a_pour_under_power15():
+    with pytest.raises(CaseError, match=r"packing\.normal_reading.*liggghts"):
+        parse({"engine": {"name": "liggghts"}, "study": {"laws": ["spring"]},
+               "packing": {"normal_reading": "power15", "kn_n_per_m": 1e9, "ks_n_per_m": 2.5e8}})
