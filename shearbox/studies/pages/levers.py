@@ -608,7 +608,9 @@ def chart(table: pd.DataFrame, path: Path) -> Path:
                       labelled.pop(filled, None))
                 shown.append((at, y))
         if shown:
-            ax.annotate(f"{row['setting']} (n={row['n_specimens']}/{row['n_specimens_all']})",
+            against = (f" against {row['base']}" if row.get("lever") == COMBINATION_LEVER
+                       else "")
+            ax.annotate(f"{row['setting']}{against} (n={row['n_specimens']}/{row['n_specimens_all']})",
                         shown[0], textcoords="offset points", xytext=offsets[place % len(offsets)],
                         fontsize=7, arrowprops={"arrowstyle": "-", "lw": 0.5, "color": "0.4"})
     front = table.set_index("setting").loc[pareto_front(table)]
@@ -620,7 +622,9 @@ def chart(table: pd.DataFrame, path: Path) -> Path:
     ax.set_xscale("log")
     ax.set_ylim(-4, 4)
     ax.set_xlabel("shears of the paper's whole study (core-hours, log)")
-    ax.set_ylabel("Δφ_cv against the base (°), 95 % interval")
+    ax.set_ylabel("Δφ_cv against the base (°), 95 % interval" if not
+                  ("lever" in table and (table["lever"] == COMBINATION_LEVER).any()) else
+                  "Δφ_cv against the base or, for a combination,\nthe protocol (°), 95 % interval")
     ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
