@@ -285,7 +285,9 @@ def test_the_page_is_made_again_from_the_tests_table_it_wrote(tmp_path):
                                        only=("hm_v15", "hm_k0p3"))
     assert list(page["setting"]) == ["hm_v15", "hm_k0p3", "hm_v15 + stop rule"]
     assert page.set_index("setting").loc["hm_k0p3", "delta_phi_cv_deg"] == pytest.approx(0.25)
-    assert "rate law" not in text and "Partial" not in text and len(tests) == len(written)
+    assert "rate law" not in text and "not run yet" not in text and len(tests) == len(written)
+    # the shipped sweep plans specimens 1-4 for both; these rows have two
+    assert "**Partial**: hm_v15 has 2 of its 4 specimens; hm_k0p3 has 2 of its 4" in text
 
 
 def test_a_law_s_table_without_the_spring_base_costs_the_study_in_its_own_unit():
@@ -357,3 +359,16 @@ def test_a_combination_is_paired_against_the_protocol_and_costed_against_the_bas
     assert f"[{d.mean() - half:+.2f}, {d.mean() + half:+.2f}]" in text
     verdict = "the same" if abs(d.mean()) + half < 0.5 else "not resolved"
     assert verdict in text
+
+
+def test_a_setting_short_of_its_planned_specimens_is_labelled_partial():
+    settings = {"v15": ("base", _tests("v15", {"s1": 20.0, "s2": 21.0})),
+                "x": ("damping ratio", _tests("x", {"s1": 20.5}))}
+    table = levers.lever_table(settings)
+    for column in ("stops_before_15_mm", "max_overlap_share", "stable", "inertial_100kpa",
+                   "kappa_100kpa", "damping_number_100kpa", "dt_ratio"):
+        table[column] = 0
+    text = levers.markdown(table, "cmd", ["v15", "x"], {"v15": 2, "x": 2})
+    assert "**Partial**: x has 1 of its 2 specimens" in text
+    assert "v15 has" not in text
+    assert "Partial" not in levers.markdown(table, "cmd", ["v15", "x"], {"v15": 2, "x": 1})

@@ -386,7 +386,20 @@ def flagged_markdown(settings: dict[str, tuple[str, pd.DataFrame]]) -> str:
             + "; ".join(f"{name} {n}" for name, n in missed.items()) + ".\n")
 
 
-def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
+def planned_specimens(sweep_file: Path, names: list[str]) -> dict[str, int]:
+    """Per setting, the specimens its variants plan to shear (their study.seeds pooled)."""
+    parsed = sweep.load_sweep(sweep_file)
+    counts = {}
+    for name, variants in settings_of(parsed.variants).items():
+        if name in names:
+            seeds = {seed for v in variants
+                     for seed in sweep.variant_case(parsed.base, v).model.study.seeds}
+            counts[name] = len(seeds)
+    return counts
+
+
+def markdown(table: pd.DataFrame, command: str, planned: list[str],
+             specimens: dict[str, int] | None = None) -> str:
     def f(x, spec=".2f"):
         return "–" if not (isinstance(x, (int, float)) and math.isfinite(x)) else format(x, spec)
 
@@ -394,6 +407,12 @@ def markdown(table: pd.DataFrame, command: str, planned: list[str]) -> str:
     lines = [f"`{command}`", ""]
     if missing:
         lines += [f"**Partial**: not run yet: {', '.join(missing)}.", ""]
+    # a setting with fewer specimens sheared to 15 mm than its variants plan
+    short = [f"{name} has {int(n)} of its {specimens[name]} specimens"
+             for name, n in zip(table["setting"], table["n_specimens_all"])
+             if specimens and name in specimens and n < specimens[name]]
+    if short:
+        lines += [f"**Partial**: {'; '.join(short)} sheared to 15 mm at both loads.", ""]
     def interval(suffix: str) -> list[str]:
         return [f"{f(m, '+.2f')} [{f(a, '+.2f')}, {f(b, '+.2f')}]" if math.isfinite(a)
                 else f(m, "+.2f")
@@ -809,7 +828,7 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
     front = set(pareto_front(table))
     table["pareto"] = table["setting"].isin(front)
     sd, dof = pooled_paired_sd(table)
-    text = markdown(table, command, planned)
+    text = markdown(table, command, planned, planned_specimens(Path(sweep_file), planned))
     text += flagged_markdown(settings)
     n = statistics.specimens_for(sd, COMBINATION_HALF_WIDTH_DEG) if math.isfinite(sd) else None
     text += (f"\nThe whole study's cost is the cost of a test times {factor:.1f}: the paper's "
