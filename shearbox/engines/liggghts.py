@@ -191,8 +191,8 @@ class Liggghts(Engine):
              model.contact.normal_reading != "linear",
              "the power15 reading exists only in the custom style gran/distance, not on "
              "engine 'liggghts'"),
-            ("packing.normal_reading", getattr(model.packing, "normal_reading", None),
-             getattr(model.packing, "normal_reading", None) not in (None, "linear"),
+            ("packing.normal_reading", model.packing.normal_reading,
+             model.packing.normal_reading not in (None, "linear"),
              "the power15 reading exists only in the custom style gran/distance, not on "
              "engine 'liggghts'"),
             ("contact.cohesion_n", model.contact.cohesion_n, model.contact.cohesion_n != 0.0,

@@ -538,12 +538,20 @@ def pour_contact(case: Case) -> tuple[float, float, str]:
             p.normal_reading or c.normal_reading)
 
 
+def normal_contact(case: Case, pour: bool = False) -> tuple[float, str]:
+    """k_n and the normal reading of the tests' contact, or with ``pour`` of the pour's
+    (:func:`pour_contact`)."""
+    if pour:
+        kn, _, reading = pour_contact(case)
+        return kn, reading
+    return case.model.contact.kn_n_per_m, case.model.contact.normal_reading
+
+
 def dt_stiffness(case: Case, pour: bool = False) -> float:
     """The normal stiffness the time-step checks use [N/m]: k_n (linear), or under
     power15 the tangent stiffness 1.5 k_n^(2/3) F^(1/3) at :func:`working_force_n`;
     ``pour``: the pour's (:func:`pour_contact`)."""
-    kn, _, reading = pour_contact(case) if pour else (case.model.contact.kn_n_per_m, None,
-                                                      case.model.contact.normal_reading)
+    kn, reading = normal_contact(case, pour)
     force = working_force_n(case) if reading == "power15" else None
     return tangent_stiffness(kn, reading, force)
 
@@ -609,8 +617,7 @@ def contact_overlap_m(case: Case, force_n: float, pour: bool = False) -> float:
     """The overlap of one contact carrying ``force_n`` [m] under the case's normal law:
     f / k_n (linear; also hertz_mindlin, whose stiffness is matched to k_n at the working
     force), (f / k_n)^(2/3) under power15; ``pour``: under the pour's (:func:`pour_contact`)."""
-    kn, _, reading = pour_contact(case) if pour else (case.model.contact.kn_n_per_m, None,
-                                                      case.model.contact.normal_reading)
+    kn, reading = normal_contact(case, pour)
     ratio = force_n / kn
     return ratio ** (2.0 / 3.0) if reading == "power15" else ratio
 
@@ -1060,7 +1067,7 @@ def _check_time_step(case: Case) -> list[str]:
     for field, dt, h, stages, names, pour in checks:
         stiffness = dt_stiffness(case, pour)
         scale = m.packing.stiffness_scale if pour else 1.0
-        reading = pour_contact(case)[2] if pour else m.contact.normal_reading
+        reading = normal_contact(case, pour)[1]
         if reading == "power15":
             # the packing check uses the same (largest) working force: stiffer than its own
             kn_text = (f"kn = tangent stiffness {stiffness:.3g} N/m of the power15 law at the "

@@ -333,14 +333,19 @@ class ShearPlan:
         return [e for e in ends + [self.max_steps] if e > after]
 
 
+def steps_to_travel(distance_m: float, step_m: float, ramp_steps: int = 0) -> float:
+    """The steps that carry the box ``distance_m`` at ``step_m`` a step (V dt). A ramp over
+    R steps moves it V dt k / R in its step k: (R + 1) / 2 steps' travel where the steady
+    box would move R, so the box gets there (R - 1) / 2 steps later."""
+    late = (ramp_steps - 1) / 2 if ramp_steps else 0.0
+    return distance_m / step_m + late
+
+
 def shear_plan(case: Case) -> ShearPlan:
     m = case.model
     step_m = m.shear.velocity_m_s * m.time.dt_s
-    # a ramp over R steps moves the box V dt k / R in its step k: (R + 1) / 2 steps' travel
-    # where the steady box would move R, so the hard limit is (R - 1) / 2 steps later
     ramp = round(2.0 * m.shear.ramp_m / step_m) if m.shear.ramp_m else 0
-    late = (ramp - 1) / 2 if ramp else 0.0
-    max_steps = math.ceil(m.shear.distance_m / step_m + late - 1e-9)
+    max_steps = math.ceil(steps_to_travel(m.shear.distance_m, step_m, ramp) - 1e-9)
     # a whole number of records a segment, so that no segment starts between two records
     every = m.output.record_every_steps
     segment = max(every, round(m.shear.segment_m / step_m / every) * every)

@@ -100,11 +100,9 @@ def settings_of(variants: list[sweep.Variant]) -> dict[str, list[sweep.Variant]]
 
 
 def steps_to_window_end(velocity_m_s: float, dt_s: float, ramp_steps: int = 0) -> float:
-    """The shear steps that carry the box to the window's end: a steady box's, and for a
-    box ramped up from rest over R steps (R + 1) / 2 steps' travel in its first R, so
-    (R - 1) / 2 steps more (deck.shear_plan)."""
-    late = (ramp_steps - 1) / 2 if ramp_steps else 0.0
-    return WINDOW_MM[1] * 1e-3 / (velocity_m_s * dt_s) + late
+    """The shear steps that carry the box to the window's end, a ramped start-up's
+    (R - 1) / 2 later steps included (deck.steps_to_travel)."""
+    return deck.steps_to_travel(WINDOW_MM[1] * 1e-3, velocity_m_s * dt_s, ramp_steps)
 
 
 def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
@@ -728,8 +726,7 @@ def study_core_hours(table: pd.DataFrame, factor: float) -> pd.Series:
     # a test's cost is read against its law's base, also where its difference is read
     # against another reference (a combination's, against the protocol)
     laws = table["law"] if "law" in table else pd.Series("spring", index=table.index)
-    cost_bases = [BASE_SETTING if law == "spring" else BASE_OF_LAW.get(law, b)
-                  for law, b in zip(laws, table["base"])]
+    cost_bases = [BASE_OF_LAW.get(law, b) for law, b in zip(laws, table["base"])]
     relative = [c / core_s.get(b, math.nan) for c, b in zip(table["core_s_per_test"], cost_bases)]
     return pd.Series(relative, index=table.index, dtype=float) * unit * factor / 3600
 
@@ -746,15 +743,14 @@ def combination_markdown(settings: dict[str, tuple[str, pd.DataFrame]],
         if name not in settings or reference not in settings:
             continue
         parts = []
-        for label, flagged in (("under the default rule", False), ("flagged included", True)):
+        own, ref_row = rows.loc[name], rows.loc[reference]
+        for label, flagged, suffix in (("under the default rule", False, ""),
+                                       ("flagged included", True, "_all")):
             phis, ref = (specimen_phis(settings[name][1], flagged),
                          specimen_phis(settings[reference][1], flagged))
             both = sorted(set(phis.index) & set(ref.index))
             diff = statistics.paired_difference(phis[both].to_numpy(), ref[both].to_numpy(),
                                                 level=EQUIVALENCE_LEVEL)
-            # the wording's own levels: resolved at 95 %, the same by TOST at 5 %
-            worded = statistics.verdict(statistics.paired_difference(
-                phis[both].to_numpy(), ref[both].to_numpy()), statistics.MARGIN_PROTOCOL_DEG)
             if diff.n < 2:
                 parts.append(f"{label}, {diff.n} paired specimen{'' if diff.n == 1 else 's'}: "
                              "no interval")
@@ -763,9 +759,8 @@ def combination_markdown(settings: dict[str, tuple[str, pd.DataFrame]],
             parts.append(
                 f"{label}, {diff.n} specimens: {diff.mean:+.2f}°, 90 % interval "
                 f"[{diff.low:+.2f}, {diff.high:+.2f}]°, "
-                f"{worded}; its paired SD "
+                f"{own['verdict' + suffix]}; its paired SD "
                 f"{diff.sd:.2f}° puts the check at n = {n_check}")
-        own, ref_row = rows.loc[name], rows.loc[reference]
         text += (f"\nThe combination {name} against the protocol's own shears {reference} "
                  f"(equivalent when its 90 % interval lies inside "
                  f"±{statistics.MARGIN_PROTOCOL_DEG:g}°): " + "; ".join(parts) + ". "
@@ -884,9 +879,8 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
            for name, (lever, _) in settings.items()):
         # the rate law is fitted over the velocity settings (the spring law's)
         text += rate_markdown(fits)
-    protocol_row = protocol_rows(table)
-    if variance_budget is not None and Path(variance_budget).is_file() and len(protocol_row):
+    if variance_budget is not None and Path(variance_budget).is_file() and len(protocol):
         case = sweep.variant_case(parsed.base, parsed.variants[0])
-        text += budget_markdown(study_budget(float(protocol_row["core_s_per_test"].iloc[0]), case,
+        text += budget_markdown(study_budget(float(protocol["core_s_per_test"].iloc[0]), case,
                                              pd.read_csv(variance_budget)))
     return table, fits, text, tests_table(settings)
