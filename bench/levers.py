@@ -43,6 +43,8 @@ def main() -> int:
     args = parser.parse_args()
     command = " ".join(["python bench/levers.py", str(args.run_dir)]
                        + ([f"--protocol {args.protocol}"] if args.protocol else [])
+                       + ([f"--sweep {args.sweep}"]
+                          if args.sweep.resolve() != levers.shipped_sweep().resolve() else [])
                        + [f"--law {law}" for law in args.law or []]
                        + ([f"--only {' '.join(args.only)}"] if args.only else [])
                        + ([f"-o {args.output}"] if args.output else []))

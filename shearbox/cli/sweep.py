@@ -32,6 +32,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--specimens-from", type=Path, default=None,
                         help="a run folder whose packed specimens the shared packing takes "
                              "over where they are the base case's")
+    parser.add_argument("--tests", nargs="+", metavar="GLOB", default=None,
+                        help="run only the tests whose id matches (e.g. 'n1500-s5-*'), in "
+                             "every variant that has them, and the specimens they need")
     add_accept_cost(parser)
 
 
@@ -67,6 +70,8 @@ def main(args: argparse.Namespace) -> int:
         raise UserError(f"-o {shlex.quote(str(out))} is a file, not a folder: give the sweep "
                         "a folder (new, or one it wrote before)")
     chosen = [v for v in found.variants if not args.only or v.name in args.only]
+    if args.tests:
+        sweep.check_patterns(found.base, chosen, args.tests, source=args.sweep_file)
     if not args.report:
         # the cost of every variant to be run, before anything is written (a finished
         # variant costs nothing when run again, but its estimate cannot know that)
@@ -91,7 +96,8 @@ def main(args: argparse.Namespace) -> int:
                 "or run fewer variants (--only)")
         sweep.run_sweep(found.base, chosen, out, jobs=args.jobs,
                         share_packing=found.share_packing, write_table=False,
-                        specimens_from=args.specimens_from, common=found.common)
+                        specimens_from=args.specimens_from, common=found.common,
+                        patterns=args.tests)
     table = sweep.collect(found.base, found.variants, out)
     out.mkdir(parents=True, exist_ok=True)
     table.to_csv(out / "sweep.csv", index=False)

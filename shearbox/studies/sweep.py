@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import fnmatch
 import json
 import math
 import re
@@ -342,11 +343,35 @@ def test_costs(run_dir: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def matching(case: Case, patterns: list[str] | None) -> list[str] | None:
+    """The glob patterns of ``patterns`` that match one of the case's test ids (every test
+    where None): a sweep's --tests may name specimens that only some variants shear."""
+    if patterns is None:
+        return None
+    ids = [t.test_id for t in case.tests()]
+    return [p for p in patterns if any(fnmatch.fnmatchcase(i, p) for i in ids)]
+
+
+def check_patterns(base_path: Path, variants: list[Variant], patterns: list[str],
+                   source: str | Path | None = None) -> None:
+    """Refuse a --tests pattern that matches no test of any variant to be run (the error
+    names ``source``, the sweep file, or else the base case)."""
+    cases = [variant_case(base_path, v) for v in variants]
+    for pattern in patterns:
+        if not any(pattern in matching(case, [pattern]) for case in cases):
+            example = cases[0].tests()[0].test_id if cases and cases[0].tests() else "none"
+            raise SweepError(source or base_path, "--tests", pattern,
+                             f"matches no test of the variants to be run (e.g. {example})")
+
+
 def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path | None,
-                jobs: int = 1, log=print, specimens_from: Path | None = None) -> dict:
+                jobs: int = 1, log=print, specimens_from: Path | None = None,
+                patterns: list[str] | None = None) -> dict:
     """Write, build and run one variant; returns its record (also variant.json).
     ``specimens_from``: a run folder offered after the shared packing, for the specimens
-    the shared packing does not hold (a variant with seeds of its own)."""
+    the shared packing does not hold (a variant with seeds of its own). ``patterns``:
+    run only the tests whose id matches one of these globs (all where None), and the
+    specimens they need."""
     folder = Path(out_dir) / variant.name
     folder.mkdir(parents=True, exist_ok=True)
     raw = variant_raw(base_path, variant.overrides)
@@ -367,8 +392,10 @@ def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path |
         # specimens already taken from the shared packing are passed over in silence
         for line in study.adopt_specimens(case, folder, Path(specimens_from)):
             log(f"{variant.name}: {line}")
+    chosen = matching(case, patterns)
     start = time.monotonic()
-    outcomes = local.run_study(case, folder, jobs=jobs, progress=False, log=lambda *_: None)
+    outcomes = [] if chosen == [] else local.run_study(
+        case, folder, jobs=jobs, progress=False, log=lambda *_: None, patterns=chosen)
     elapsed = time.monotonic() - start
     failed = [o.name for o in outcomes if not o.ok]
     record = {
@@ -479,17 +506,23 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
               jobs: int = 1, share_packing: bool = True, log=print,
               write_table: bool = True,
               specimens_from: str | Path | None = None,
-              common: dict[str, Any] | None = None) -> pd.DataFrame | None:
+              common: dict[str, Any] | None = None,
+              patterns: list[str] | None = None) -> pd.DataFrame | None:
     """Run every variant (resumable) and write OUT/sweep.csv; returns the table
     (None with write_table=False, for a caller that tabulates a larger set itself).
     ``specimens_from``: a run folder whose packed specimens the shared packing takes over
     where they are the base case's (shearbox.run.study.adopt_specimens). ``common``: the
     overrides every variant shares (a sweep file's [common]): the shared packing is that
-    of the base case with them, so that a common change of the packing is shared too."""
+    of the base case with them, so that a common change of the packing is shared too.
+    ``patterns``: only the tests whose id matches one of these globs, in every variant
+    that has such tests, and only the specimens they need (so that a long sweep can run
+    specimen by specimen, its variants side by side, and be cut off with pairs complete)."""
     base_path, out_dir = Path(base_path), Path(out_dir)
     names = [v.name for v in variants]
     if len(set(names)) != len(names):
         raise ValueError(f"repeated variant names: {names}")
+    if patterns is not None:
+        check_patterns(base_path, variants, patterns)
     out_dir.mkdir(parents=True, exist_ok=True)
     shared = None
     if share_packing:
@@ -500,8 +533,14 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
         if specimens_from is not None:
             for line in study.adopt_specimens(pack_case, shared, Path(specimens_from)):
                 log(line)
+        needed = None
+        if patterns is not None:
+            needed = {t.specimen.specimen_id for v in variants
+                      for t in variant_case(base_path, v).tests()
+                      if any(fnmatch.fnmatchcase(t.test_id, p) for p in patterns)}
         for spec in pack_case.specimens():   # under its lock: sweeps may share the folder
-            stages.pack(pack_case, spec, shared, progress=False)
+            if needed is None or spec.specimen_id in needed:
+                stages.pack(pack_case, spec, shared, progress=False)
     for variant in variants:
         case = variant_case(base_path, variant)
         # every variant is offered the shared specimens: it takes those whose packing deck
@@ -509,7 +548,7 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
         # the contact stiffness and scales the pour's back (packing.stiffness_scale) is
         # sheared on the same packed specimens
         run_variant(base_path, variant, out_dir, shared, jobs=jobs, log=log,
-                    specimens_from=specimens_from)
+                    specimens_from=specimens_from, patterns=patterns)
     if not write_table:
         return None
     table = collect(base_path, variants, out_dir)

@@ -59,3 +59,37 @@ def test_each_variant_has_its_step_ratio_and_the_calibration_pour(variant, tmp_p
     for spec in case.specimens():
         assert pour_lines(tmp_path / variant.name, spec.specimen_id) == pour_lines(
             tmp_path / "calibration", spec.specimen_id), variant.name
+
+
+CHECK = REPO / "sweeps" / "express_check.toml"
+
+
+def test_the_check_shears_the_pilots_two_settings_on_fresh_specimens_of_the_calibration_pour(tmp_path):
+    """The check's variants are the pilot's v5 and v5_k0p3 (the same overrides, the seeds
+    aside), on specimens the pilot never saw, as many as the pilot's paired SD of 0.59
+    degree asks for a half-width of 0.25 degree (by hand: t(0.975, 23) = 2.0687, and
+    2.0687 x 0.59 / sqrt(24) = 0.249, while 23 gives 2.0739 x 0.59 / sqrt(23) = 0.255);
+    and each pours what calibration_long would pour for the same seed."""
+    pilot = {v.name: v for v in sweep.load_sweep(SWEEP).variants}
+    check = sweep.load_sweep(CHECK).variants
+    assert [v.name for v in check] == ["v5", "v5_k0p3"]
+    seeds = set()
+    for variant in check:
+        own = {k: v for k, v in variant.overrides.items() if k != "study.seeds"}
+        theirs = {k: v for k, v in pilot[variant.name].overrides.items() if k != "study.seeds"}
+        assert own == theirs, variant.name
+        seeds |= set(variant.overrides["study.seeds"])
+    assert len(seeds) == 24 and min(seeds) == 5     # the pilot's are 1-4
+    assert 2.0687 * 0.59 / math.sqrt(24) <= 0.25 < 2.0739 * 0.59 / math.sqrt(23)
+    first, last = 5, 28
+    for variant in check:
+        case = sweep.variant_case(CHECK.parent / "../cases/levers_cs.toml",
+                                  sweep.Variant(variant.name, {**variant.overrides,
+                                                               "study.seeds": [first, last]}))
+        study.build(case, tmp_path / variant.name)
+    reference = sweep.variant_case(CALIBRATION, sweep.Variant("ref", {"study.seeds": [first, last]}))
+    study.build(reference, tmp_path / "calibration")
+    for spec in reference.specimens():
+        for variant in check:
+            assert pour_lines(tmp_path / variant.name, spec.specimen_id) == pour_lines(
+                tmp_path / "calibration", spec.specimen_id), (variant.name, spec.specimen_id)

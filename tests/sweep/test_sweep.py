@@ -196,3 +196,28 @@ def test_a_variant_whose_build_was_cut_short_is_named_and_left_out_of_the_table(
     assert table.empty
     assert len(lines) == 1 and lines[0].startswith("variant cut: left out of the table:")
     assert "test.json not found" in lines[0]
+
+
+def test_tests_patterns_run_only_the_named_specimens_in_every_variant_that_has_them(
+        tmp_path, monkeypatch):
+    """run_sweep(patterns=...): the shared packing pours only the specimens the matched
+    tests need, and each variant runs only its matching tests (a variant without one runs
+    nothing), so that a long paired sweep can go specimen by specimen. The engine is
+    replaced by recorders: only what would be run is checked."""
+    packed, ran = [], {}
+    monkeypatch.setattr(sweep.stages, "pack",
+                        lambda case, spec, out, progress=False: packed.append(spec.specimen_id))
+    monkeypatch.setattr(sweep.local, "run_study",
+                        lambda case, folder, patterns=None, **kw: ran.setdefault(
+                            Path(folder).name, patterns) and [])
+    common = {"study.seeds": [1, 2, 3]}
+    wide = sweep.Variant("wide", dict(common))
+    narrow = sweep.Variant("narrow", {"study.seeds": [1], "shear.velocity_m_s": 0.02})
+    specimen = sweep.variant_case(QUICK, wide).specimens()[2].specimen_id   # seed 3
+    sweep.run_sweep(QUICK, [wide, narrow], tmp_path, write_table=False, common=common,
+                    patterns=[f"{specimen}-*"], log=lambda *_: None)
+    assert packed == [specimen]
+    assert ran == {"wide": [f"{specimen}-*"]}
+    with pytest.raises(sweep.SweepError, match=r"--tests = 'n9-\*'.*matches no test"):
+        sweep.run_sweep(QUICK, [wide], tmp_path, write_table=False, patterns=["n9-*"],
+                        log=lambda *_: None)
