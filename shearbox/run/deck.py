@@ -22,7 +22,7 @@ from pathlib import Path
 
 from shearbox import units
 from shearbox.io import rawfiles
-from shearbox.physics import geometry, laws, particles
+from shearbox.physics import geometry, laws, particles, travel
 from shearbox.provenance import version
 from shearbox.model.case import VISUAL_FRAMES, Case, CaseError, SpecimenSpec, TestSpec, pour_contact
 from shearbox.physics.laws import ContactSpec, pair_commands
@@ -333,19 +333,11 @@ class ShearPlan:
         return [e for e in ends + [self.max_steps] if e > after]
 
 
-def steps_to_travel(distance_m: float, step_m: float, ramp_steps: int = 0) -> float:
-    """The steps that carry the box ``distance_m`` at ``step_m`` a step (V dt). A ramp over
-    R steps moves it V dt k / R in its step k: (R + 1) / 2 steps' travel where the steady
-    box would move R, so the box gets there (R - 1) / 2 steps later."""
-    late = (ramp_steps - 1) / 2 if ramp_steps else 0.0
-    return distance_m / step_m + late
-
-
 def shear_plan(case: Case) -> ShearPlan:
     m = case.model
     step_m = m.shear.velocity_m_s * m.time.dt_s
-    ramp = round(2.0 * m.shear.ramp_m / step_m) if m.shear.ramp_m else 0
-    max_steps = math.ceil(steps_to_travel(m.shear.distance_m, step_m, ramp) - 1e-9)
+    ramp = travel.ramp_steps(m.shear.ramp_m, step_m)
+    max_steps = math.ceil(travel.steps_to_travel(m.shear.distance_m, step_m, ramp) - 1e-9)
     # a whole number of records a segment, so that no segment starts between two records
     every = m.output.record_every_steps
     segment = max(every, round(m.shear.segment_m / step_m / every) * every)

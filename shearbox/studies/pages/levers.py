@@ -30,6 +30,7 @@ from shearbox.model.case import ShearTable, case_from_dict, load_case
 from shearbox.storage import readers, runfolder
 from shearbox.reduction import analysis, statistics, strength, window
 from shearbox.output.report import markdown_table
+from shearbox.physics import travel
 from shearbox.run import deck
 from shearbox.studies import sweep
 from shearbox.studies.pages import lever_settings
@@ -101,8 +102,8 @@ def settings_of(variants: list[sweep.Variant]) -> dict[str, list[sweep.Variant]]
 
 def steps_to_window_end(velocity_m_s: float, dt_s: float, ramp_steps: int = 0) -> float:
     """The shear steps that carry the box to the window's end, a ramped start-up's
-    (R - 1) / 2 later steps included (deck.steps_to_travel)."""
-    return deck.steps_to_travel(WINDOW_MM[1] * 1e-3, velocity_m_s * dt_s, ramp_steps)
+    (R - 1) / 2 later steps included (travel.steps_to_travel)."""
+    return travel.steps_to_travel(WINDOW_MM[1] * 1e-3, velocity_m_s * dt_s, ramp_steps)
 
 
 def test_rows(run_dir: Path, setting: str) -> pd.DataFrame:
