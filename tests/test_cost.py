@@ -77,7 +77,8 @@ def test_atom_steps_of_a_protocol():
 
 def test_a_ramped_start_up_costs_the_steps_of_its_length_at_v():
     """A ramp over R steps reaches the hard limit (R - 1) / 2 steps later (deck.shear_plan),
-    the steps the box would need at V for ramp_m: the estimate shears that much further."""
+    about the steps the box would need at V for ramp_m: the estimate counts the same steps
+    as the decks (to their rounding up to a whole step)."""
     import tomllib
     from shearbox.model.case import parse_case
     from shearbox.paths import REPO_DIR
@@ -93,4 +94,8 @@ def test_a_ramped_start_up_costs_the_steps_of_its_length_at_v():
     extra_steps = deck.shear_plan(ramped).max_steps - deck.shear_plan(steady).max_steps
     assert extra_steps == pytest.approx(0.001 / (m.shear.velocity_m_s * m.time.dt_s), abs=1)
     assert cost.study_atom_steps(ramped) - cost.study_atom_steps(steady) == pytest.approx(
-        tests * atoms * extra_steps, rel=1e-5)
+        tests * atoms * extra_steps, abs=tests * atoms * 1.0)
+    # by hand: R = 2 ramp_m / (V dt) steps of ramp, (R - 1) / 2 of them late
+    ramp = round(2 * 0.001 / (m.shear.velocity_m_s * m.time.dt_s))
+    assert cost.study_atom_steps(ramped) - cost.study_atom_steps(steady) == pytest.approx(
+        tests * atoms * (ramp - 1) / 2, rel=1e-9)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shearbox import units
-from shearbox.physics import geometry, laws, particles
+from shearbox.physics import geometry, laws, particles, travel
 from shearbox.model.case import Case, dt_stiffness
 from shearbox.errors import ShearboxError
 from shearbox.untrusted import shown
@@ -122,8 +122,10 @@ def study_atom_steps(case: Case, dt_s: float | None = None,
     m = case.model
     dt = dt_s if dt_s is not None else m.time.dt_s
     velocity = velocity_m_s if velocity_m_s is not None else m.shear.velocity_m_s
-    # a ramped start-up runs (R - 1) / 2 steps longer, the steps of ramp_m at V
-    shear = shear_m if shear_m is not None else m.shear.distance_m + (m.shear.ramp_m or 0.0)
+    step_m = velocity * dt
+    # a ramped start-up runs (R - 1) / 2 steps longer, counted as the decks count them
+    shear = shear_m if shear_m is not None else step_m * travel.steps_to_travel(
+        m.shear.distance_m, step_m, travel.ramp_steps(m.shear.ramp_m, step_m))
     compact = compaction_s if compaction_s is not None else m.compaction.max_time_s
     per_size = {n: box_atoms(case, n) for n in m.study.sizes}
     repeats = len(m.study.laws) * len(m.study.seeds) * len(m.study.normal_stresses_pa)
