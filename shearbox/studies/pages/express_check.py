@@ -1,0 +1,137 @@
+"""The check of the express protocol's combination (docs/speed_accuracy.md, "The check of
+the combination"): the combination and the protocol, sheared on the same fresh specimens,
+read as the levers are read (shearbox.studies.pages.levers: the same window, stop rule,
+counting and verdict), with the one difference that the number of specimens was fixed
+before the runs. The verdict is read only when every planned specimen is in; before that
+the page is labelled partial and gives the running figures without a verdict.
+
+Writes per specimen φ_cv under both settings (default rule and flagged included), the
+paired Δφ_cv with its 90 % interval (the equivalence test's) and 95 % interval, and each
+setting's cost a test.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from shearbox.output.report import markdown_table
+from shearbox.reduction import statistics
+from shearbox.studies.pages import levers
+
+#: the two readings of every figure: the default rule's counted tests, and every test
+READINGS = (("default rule", False, ""), ("flagged included", True, "_all"))
+
+
+def the_pair(sweep_file: Path, planned: list[str]) -> tuple[str, str]:
+    """The combination and its reference among the sweep's settings (exactly one pair)."""
+    pairs = [(name, ref) for name, ref in levers.REFERENCE_OF_COMBINATION.items()
+             if name in planned and ref in planned]
+    if len(pairs) != 1:
+        raise ValueError(f"{sweep_file}: a check needs one combination and its reference "
+                         f"({', '.join(f'{n} against {r}' for n, r in levers.REFERENCE_OF_COMBINATION.items())}); "
+                         f"its settings are {', '.join(planned)}")
+    return pairs[0]
+
+
+def specimen_table(combination: pd.DataFrame, reference: pd.DataFrame) -> pd.DataFrame:
+    """One row per specimen sheared at both loads under both settings: φ_cv of each (the
+    counted tests' and every test's) and their difference."""
+    rows = []
+    for label, flagged, suffix in READINGS:
+        own, ref = (levers.specimen_phis(combination, flagged),
+                    levers.specimen_phis(reference, flagged))
+        rows.append(pd.DataFrame({f"phi_cv_combination_deg{suffix}": own,
+                                  f"phi_cv_protocol_deg{suffix}": ref}))
+    table = pd.concat(rows, axis=1)
+    table = table[table["phi_cv_combination_deg_all"].notna()
+                  & table["phi_cv_protocol_deg_all"].notna()]
+    for _, _, suffix in READINGS:
+        table[f"delta_phi_cv_deg{suffix}"] = (table[f"phi_cv_combination_deg{suffix}"]
+                                              - table[f"phi_cv_protocol_deg{suffix}"])
+    table.index.name = "specimen"
+    return table.reset_index().sort_values("specimen", key=lambda s: s.map(_seed))
+
+
+def _seed(specimen: str) -> int:
+    """n1500-s12 -> 12, so that specimens sort by seed."""
+    return int(specimen.rsplit("-s", 1)[-1]) if "-s" in specimen else 0
+
+
+def figures(table: pd.DataFrame, planned: int) -> pd.DataFrame:
+    """Per reading: the paired specimens, mean Δφ_cv, its 90 % and 95 % intervals, the
+    paired SD and the verdict, the last only when all ``planned`` specimens are in."""
+    complete = len(table) >= planned
+    rows = []
+    for label, _, suffix in READINGS:
+        d = table[f"delta_phi_cv_deg{suffix}"].to_numpy(float)
+        d = d[[math.isfinite(x) for x in d]]
+        zeros = [0.0] * len(d)
+        wide = statistics.paired_difference(d, zeros)
+        narrow = statistics.paired_difference(d, zeros, level=levers.EQUIVALENCE_LEVEL)
+        verdict = (statistics.verdict(wide, statistics.MARGIN_PROTOCOL_DEG)
+                   if complete and wide.n >= 2 else
+                   "no verdict: fewer than two pairs" if complete else
+                   f"partial: no verdict before {planned} specimens")
+        rows.append({"reading": label, "n_specimens": wide.n,
+                     "delta_phi_cv_deg": wide.mean,
+                     "ci90_low_deg": narrow.low, "ci90_high_deg": narrow.high,
+                     "ci_low_deg": wide.low, "ci_high_deg": wide.high,
+                     "sd_paired_deg": wide.sd, "verdict": verdict})
+    return pd.DataFrame(rows)
+
+
+def page(run_dir: Path, sweep_file: Path, command: str
+         ) -> tuple[pd.DataFrame, pd.DataFrame, str, pd.DataFrame]:
+    """The per-specimen table, the figures, the Markdown page and the per-test table
+    (``tests.csv``, from which the page is made again without the run folders)."""
+    settings, planned = levers.collect(Path(run_dir), Path(sweep_file))
+    combination, reference = the_pair(sweep_file, planned)
+    n_planned = levers.planned_specimens(Path(sweep_file), [combination])[combination]
+    empty = pd.DataFrame(columns=levers.TEST_COLUMNS)
+    own = settings.get(combination, ("", empty))[1]
+    ref = settings.get(reference, ("", empty))[1]
+    table = specimen_table(own, ref)
+    found = figures(table, n_planned)
+    text = f"`{command}`\n\n"
+    if len(table) < n_planned:
+        text += (f"**Partial**: {len(table)} of the {n_planned} planned specimens are sheared "
+                 "at both loads under both settings. The verdict is read once, when all are "
+                 "in; the figures below are running figures, not the check's result.\n\n")
+    text += (f"The combination `{combination}` against the protocol's own shears "
+             f"`{reference}`, paired on each specimen: φ_cv through the origin of the 100 and "
+             f"400 kPa τ_cv over {levers.WINDOW_MM[0]:g}–{levers.WINDOW_MM[1]:g} mm; a "
+             "specimen counts under the default rule when both loads count under both "
+             "settings; *the same* when the 90 % paired interval lies inside "
+             f"±{statistics.MARGIN_PROTOCOL_DEG:g}°.\n\n")
+    shown = found.assign(**{
+        "Δφ_cv (°)": [f"{x:+.2f}" if math.isfinite(x) else "–" for x in found["delta_phi_cv_deg"]],
+        "90 % interval (°)": [_interval(a, b) for a, b in zip(found["ci90_low_deg"], found["ci90_high_deg"])],
+        "95 % interval (°)": [_interval(a, b) for a, b in zip(found["ci_low_deg"], found["ci_high_deg"])],
+        "paired SD (°)": [f"{x:.2f}" if math.isfinite(x) else "–" for x in found["sd_paired_deg"]]})
+    text += markdown_table(shown[["reading", "n_specimens", "Δφ_cv (°)", "90 % interval (°)",
+                                  "95 % interval (°)", "paired SD (°)", "verdict"]]
+                           .rename(columns={"n_specimens": "specimens"})) + "\n"
+    cost_rows = []
+    for name, tests in ((combination, own), (reference, ref)):
+        counted = int(tests["counts"].astype(bool).sum()) if len(tests) else 0
+        cost_rows.append({"setting": name, "tests": len(tests), "tests counted": counted,
+                          "core s a test": f"{tests['core_s'].mean():.0f}" if len(tests) else "–",
+                          "atom-steps a test": (f"{tests['atom_steps'].mean():.3g}"
+                                                if len(tests) else "–")})
+    text += "\n" + markdown_table(pd.DataFrame(cost_rows)) + "\n"
+    if len(table):
+        per = table.assign(**{
+            c: [f"{x:.2f}" if math.isfinite(x) else "–" for x in table[c]]
+            for c in table.columns if c != "specimen"})
+        text += "\nPer specimen (φ_cv in degrees; – where a test of the pair is flagged):\n\n"
+        text += markdown_table(per) + "\n"
+    tests = levers.tests_table({combination: ("combination", own),
+                                reference: ("shear velocity", ref)})
+    return table, found, text, tests
+
+
+def _interval(low: float, high: float) -> str:
+    return f"[{low:+.2f}, {high:+.2f}]" if math.isfinite(low) and math.isfinite(high) else "–"

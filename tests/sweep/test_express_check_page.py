@@ -1,0 +1,73 @@
+"""The check's page (shearbox.studies.pages.express_check) against calculations by hand:
+the pairing per specimen, the default rule's counting, the 90 % and 95 % intervals, and
+that no verdict is read before every planned specimen is in."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from shearbox.studies.pages import express_check, levers
+
+
+def _tests(setting: str, phis_deg: dict[str, float], flagged: set[str] = frozenset()):
+    """Test rows on tau = tan(phi) sigma; the 400 kPa test of a specimen in ``flagged``
+    does not count under the default rule."""
+    rows = []
+    for specimen, phi in phis_deg.items():
+        for sigma in levers.LOADS_KPA:
+            rows.append({"setting": setting, "specimen": specimen, "sigma_kpa": sigma,
+                         "tau_cv_kpa": math.tan(math.radians(phi)) * sigma,
+                         "tau_cv_valid": True, "core_s": 100.0, "atom_steps": 1e9,
+                         "counts": not (specimen in flagged and sigma == 400.0)})
+    return pd.DataFrame(rows)
+
+
+PROTOCOL = {"n1500-s5": 20.0, "n1500-s6": 21.0, "n1500-s7": 19.5, "n1500-s10": 20.2}
+SHIFT = {"n1500-s5": -0.2, "n1500-s6": 0.1, "n1500-s7": -0.4, "n1500-s10": 0.05}
+
+
+def _table(flagged=frozenset()):
+    combination = {s: PROTOCOL[s] + SHIFT[s] for s in PROTOCOL}
+    return express_check.specimen_table(_tests("v5_k0p3", combination, flagged),
+                                        _tests("v5", PROTOCOL))
+
+
+def test_the_pairs_and_both_intervals_by_hand():
+    table = _table()
+    assert list(table["specimen"]) == ["n1500-s5", "n1500-s6", "n1500-s7", "n1500-s10"]
+    found = express_check.figures(table, planned=4).set_index("reading")
+    d = np.array([SHIFT[s] for s in table["specimen"]])
+    sd = d.std(ddof=1)
+    for level, low, high in ((0.90, "ci90_low_deg", "ci90_high_deg"),
+                             (0.95, "ci_low_deg", "ci_high_deg")):
+        half = stats.t.ppf(0.5 + level / 2, len(d) - 1) * sd / math.sqrt(len(d))
+        assert found.at["default rule", low] == pytest.approx(d.mean() - half, abs=1e-9)
+        assert found.at["default rule", high] == pytest.approx(d.mean() + half, abs=1e-9)
+    # all four in: a verdict, read as every protocol difference is (by hand the 90 %
+    # interval is -0.386 to +0.161, inside +-0.5, and the 95 % one, -0.482 to +0.257,
+    # spans zero)
+    assert found.at["default rule", "ci90_low_deg"] == pytest.approx(-0.3858, abs=1e-4)
+    assert found.at["default rule", "verdict"] == "the same"
+
+
+def test_a_flagged_test_drops_its_specimen_from_the_default_rule_only():
+    found = express_check.figures(_table(flagged={"n1500-s6"}), planned=4).set_index("reading")
+    assert found.at["default rule", "n_specimens"] == 3
+    assert found.at["flagged included", "n_specimens"] == 4
+    d = np.array([SHIFT[s] for s in ("n1500-s5", "n1500-s7", "n1500-s10")])
+    assert found.at["default rule", "delta_phi_cv_deg"] == pytest.approx(d.mean(), abs=1e-9)
+
+
+def test_no_verdict_before_every_planned_specimen_is_in():
+    found = express_check.figures(_table(), planned=24).set_index("reading")
+    assert found.at["default rule", "verdict"].startswith("partial: no verdict before 24")
+    assert math.isfinite(found.at["default rule", "ci90_low_deg"])   # the running figures stay
+
+
+def test_the_pair_must_be_one_combination_and_its_reference(tmp_path):
+    assert express_check.the_pair(tmp_path / "x.toml", ["v5", "v5_k0p3"]) == ("v5_k0p3", "v5")
+    with pytest.raises(ValueError, match="x.toml: a check needs one combination"):
+        express_check.the_pair(tmp_path / "x.toml", ["v5"])
