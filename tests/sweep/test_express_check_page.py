@@ -71,3 +71,21 @@ def test_the_pair_must_be_one_combination_and_its_reference(tmp_path):
     assert express_check.the_pair(tmp_path / "x.toml", ["v5", "v5_k0p3"]) == ("v5_k0p3", "v5")
     with pytest.raises(ValueError, match="x.toml: a check needs one combination"):
         express_check.the_pair(tmp_path / "x.toml", ["v5"])
+
+
+def test_each_tests_stability_is_read_from_its_variants_diagnostics(tmp_path):
+    """with_stability finds a test's diagnostics.json in its setting's variant folder; a
+    test without one reads as not stable, and saved rows keep what they had."""
+    from shearbox.storage import runfolder
+    from shearbox.paths import REPO_DIR
+    sweep_file = REPO_DIR / "sweeps" / "express_check.toml"
+    folder = runfolder.test_folder(tmp_path / "v5", "n1500-s5-spring-100kpa")
+    folder.mkdir(parents=True)
+    runfolder.write_diagnostics(folder, runfolder.Diagnostics(stable=True, max_overlap_share=0.0012))
+    tests = _tests("v5", {"n1500-s5": 20.0})
+    tests["law"] = "spring"
+    found = express_check.with_stability(tmp_path, sweep_file, "v5", tests)
+    by_load = found.set_index("sigma_kpa")
+    assert by_load.at[100.0, "stable"] and by_load.at[100.0, "max_overlap_share"] == 0.0012
+    assert not by_load.at[400.0, "stable"] and math.isnan(by_load.at[400.0, "max_overlap_share"])
+    assert express_check.with_stability(tmp_path / "elsewhere", sweep_file, "v5", found) is found

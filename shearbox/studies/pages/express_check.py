@@ -19,6 +19,8 @@ import pandas as pd
 
 from shearbox.output.report import markdown_table
 from shearbox.reduction import statistics
+from shearbox.storage import runfolder
+from shearbox.studies import sweep
 from shearbox.studies.pages import levers
 
 #: the two readings of every figure: the default rule's counted tests, and every test
@@ -34,6 +36,29 @@ def the_pair(sweep_file: Path, planned: list[str]) -> tuple[str, str]:
                          f"({', '.join(f'{n} against {r}' for n, r in levers.REFERENCE_OF_COMBINATION.items())}); "
                          f"its settings are {', '.join(planned)}")
     return pairs[0]
+
+
+#: per test, the stability diagnostics the page keeps beside the levers' columns
+STABILITY_COLUMNS = ["stable", "max_overlap_share"]
+
+
+def with_stability(run_dir: Path, sweep_file: Path, setting: str,
+                   tests: pd.DataFrame) -> pd.DataFrame:
+    """The test rows with each test's stability (its diagnostics.json: stable, the largest
+    overlap as a share of the smaller diameter), found in the setting's variant folders;
+    rows read back from a saved table keep theirs."""
+    if all(c in tests for c in STABILITY_COLUMNS) or not len(tests):
+        return tests
+    variants = levers.settings_of(sweep.load_sweep(sweep_file).variants).get(setting, [])
+    found = []
+    for _, row in tests.iterrows():
+        test = f"{row['specimen']}-{row['law']}-{row['sigma_kpa']:g}kpa"
+        diagnosis = next((d for d in (runfolder.read_diagnostics(
+            runfolder.test_folder(Path(run_dir) / v.name, test)) for v in variants)
+            if d is not None), None)
+        found.append({"stable": bool(diagnosis.stable) if diagnosis else False,
+                      "max_overlap_share": diagnosis.max_overlap_share if diagnosis else math.nan})
+    return pd.concat([tests.reset_index(drop=True), pd.DataFrame(found)], axis=1)
 
 
 def specimen_table(combination: pd.DataFrame, reference: pd.DataFrame) -> pd.DataFrame:
@@ -91,8 +116,9 @@ def page(run_dir: Path, sweep_file: Path, command: str
     combination, reference = the_pair(sweep_file, planned)
     n_planned = levers.planned_specimens(Path(sweep_file), [combination])[combination]
     empty = pd.DataFrame(columns=levers.TEST_COLUMNS)
-    own = settings.get(combination, ("", empty))[1]
-    ref = settings.get(reference, ("", empty))[1]
+    own = with_stability(run_dir, sweep_file, combination,
+                         settings.get(combination, ("", empty))[1])
+    ref = with_stability(run_dir, sweep_file, reference, settings.get(reference, ("", empty))[1])
     table = specimen_table(own, ref)
     found = figures(table, n_planned)
     text = f"`{command}`\n\n"
@@ -118,18 +144,29 @@ def page(run_dir: Path, sweep_file: Path, command: str
     for name, tests in ((combination, own), (reference, ref)):
         counted = int(tests["counts"].astype(bool).sum()) if len(tests) else 0
         cost_rows.append({"setting": name, "tests": len(tests), "tests counted": counted,
+                          "stable": (f"{int(tests['stable'].astype(bool).sum())} of {len(tests)}"
+                                     if len(tests) else "–"),
+                          "largest overlap (% of d)": (f"{100 * tests['max_overlap_share'].max():.2f}"
+                                                       if len(tests) else "–"),
                           "core s a test": f"{tests['core_s'].mean():.0f}" if len(tests) else "–",
                           "atom-steps a test": (f"{tests['atom_steps'].mean():.3g}"
                                                 if len(tests) else "–")})
     text += "\n" + markdown_table(pd.DataFrame(cost_rows)) + "\n"
     if len(table):
-        per = table.assign(**{
-            c: [f"{x:.2f}" if math.isfinite(x) else "–" for x in table[c]]
-            for c in table.columns if c != "specimen"})
-        text += "\nPer specimen (φ_cv in degrees; – where a test of the pair is flagged):\n\n"
-        text += markdown_table(per) + "\n"
-    tests = levers.tests_table({combination: ("combination", own),
-                                reference: ("shear velocity", ref)})
+        per = pd.DataFrame({"specimen": table["specimen"]})
+        for label, _, suffix in READINGS:
+            for column, name in ((f"phi_cv_combination_deg{suffix}", "combination"),
+                                 (f"phi_cv_protocol_deg{suffix}", "protocol"),
+                                 (f"delta_phi_cv_deg{suffix}", "Δ")):
+                per[f"{name}, {label}"] = [f"{x:+.2f}" if name == "Δ" and math.isfinite(x)
+                                           else f"{x:.2f}" if math.isfinite(x) else "–"
+                                           for x in table[column]]
+        text += ("\nPer specimen (φ_cv in degrees; – under the default rule where a test of "
+                 "the pair is flagged):\n\n" + markdown_table(per) + "\n")
+    frames = [t for t in (own, ref) if len(t)]
+    columns = levers.TEST_COLUMNS + STABILITY_COLUMNS
+    tests = (pd.concat(frames, ignore_index=True)[columns] if frames
+             else pd.DataFrame(columns=columns))
     return table, found, text, tests
 
 
