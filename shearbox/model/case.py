@@ -397,7 +397,12 @@ def specimen_id(n: int, seed: int) -> str:
 
 
 def test_id(n: int, seed: int, law: str, sigma_pa: float) -> str:
-    return f"{specimen_id(n, seed)}-{law}-{sigma_pa / 1e3:g}kpa"
+    return specimen_test_id(specimen_id(n, seed), law, sigma_pa)
+
+
+def specimen_test_id(specimen: str, law: str, sigma_pa: float) -> str:
+    """The id of the test of specimen ``specimen`` under ``law`` at ``sigma_pa``."""
+    return f"{specimen}-{law}-{sigma_pa / 1e3:g}kpa"
 
 
 @dataclass(frozen=True)

@@ -343,13 +343,18 @@ def test_costs(run_dir: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def matching_tests(case: Case, patterns: list[str]) -> list:
+    """The case's tests whose id matches one of the glob patterns (none is an error here:
+    a sweep's --tests may name specimens that only some variants shear)."""
+    return [t for t in case.tests() if any(fnmatch.fnmatchcase(t.test_id, p) for p in patterns)]
+
+
 def matching(case: Case, patterns: list[str] | None) -> list[str] | None:
-    """The glob patterns of ``patterns`` that match one of the case's test ids (every test
-    where None): a sweep's --tests may name specimens that only some variants shear."""
+    """The glob patterns of ``patterns`` that match one of the case's tests (None: every
+    test)."""
     if patterns is None:
         return None
-    ids = [t.test_id for t in case.tests()]
-    return [p for p in patterns if any(fnmatch.fnmatchcase(i, p) for i in ids)]
+    return [p for p in patterns if matching_tests(case, [p])]
 
 
 def check_patterns(base_path: Path, variants: list[Variant], patterns: list[str],
@@ -536,8 +541,7 @@ def run_sweep(base_path: str | Path, variants: list[Variant], out_dir: str | Pat
         needed = None
         if patterns is not None:
             needed = {t.specimen.specimen_id for v in variants
-                      for t in variant_case(base_path, v).tests()
-                      if any(fnmatch.fnmatchcase(t.test_id, p) for p in patterns)}
+                      for t in matching_tests(variant_case(base_path, v), patterns)}
         for spec in pack_case.specimens():   # under its lock: sweeps may share the folder
             if needed is None or spec.specimen_id in needed:
                 stages.pack(pack_case, spec, shared, progress=False)

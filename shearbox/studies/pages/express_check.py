@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from shearbox.model.case import specimen_test_id
 from shearbox.output.report import markdown_table
 from shearbox.reduction import statistics
 from shearbox.storage import runfolder
@@ -52,7 +53,7 @@ def with_stability(run_dir: Path, sweep_file: Path, setting: str,
     variants = levers.settings_of(sweep.load_sweep(sweep_file).variants).get(setting, [])
     found = []
     for _, row in tests.iterrows():
-        test = f"{row['specimen']}-{row['law']}-{row['sigma_kpa']:g}kpa"
+        test = specimen_test_id(row["specimen"], row["law"], row["sigma_kpa"] * 1e3)
         diagnosis = next((d for d in (runfolder.read_diagnostics(
             runfolder.test_folder(Path(run_dir) / v.name, test)) for v in variants)
             if d is not None), None)
@@ -91,8 +92,8 @@ def figures(table: pd.DataFrame, planned: int) -> pd.DataFrame:
     complete = len(table) >= planned
     rows = []
     for label, _, suffix in READINGS:
+        # paired_difference drops the specimens a reading has no difference for (NaN)
         d = table[f"delta_phi_cv_deg{suffix}"].to_numpy(float)
-        d = d[[math.isfinite(x) for x in d]]
         zeros = [0.0] * len(d)
         wide = statistics.paired_difference(d, zeros)
         narrow = statistics.paired_difference(d, zeros, level=levers.EQUIVALENCE_LEVEL)
