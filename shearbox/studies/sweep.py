@@ -369,6 +369,14 @@ def check_patterns(base_path: Path, variants: list[Variant], patterns: list[str]
                              f"matches no test of the variants to be run (e.g. {example})")
 
 
+def spent_wall_s(before: float | None, elapsed: float) -> float:
+    """The wall time a variant's tests have taken, summed over the calls that did work: a
+    sweep run specimen by specimen (--tests) calls once a specimen, and a call that finds
+    its tests finished (under a second) adds nothing."""
+    before = before or 0.0
+    return round(before + elapsed, 2) if elapsed >= 1.0 or not before else before
+
+
 def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path | None,
                 jobs: int = 1, log=print, specimens_from: Path | None = None,
                 patterns: list[str] | None = None) -> dict:
@@ -406,9 +414,7 @@ def run_variant(base_path: Path, variant: Variant, out_dir: Path, shared: Path |
     record = {
         "name": variant.name, "overrides": variant.overrides, "note": variant.note,
         "base": str(base_path), "case_warnings": list(case.warnings), "failed": failed,
-        # wall time of the call that did the work (a resumed, finished variant keeps the
-        # figure of the run that computed it)
-        "run_wall_s": old.get("run_wall_s") if elapsed < 1.0 and old else round(elapsed, 2),
+        "run_wall_s": spent_wall_s(old.get("run_wall_s"), elapsed),
     }
     record_path.write_text(json.dumps(record, indent=2) + "\n")
     log(f"variant {variant.name}: {len(outcomes) - len(failed)}/{len(outcomes)} ok "

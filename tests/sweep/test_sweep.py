@@ -221,3 +221,13 @@ def test_tests_patterns_run_only_the_named_specimens_in_every_variant_that_has_t
     with pytest.raises(sweep.SweepError, match=r"--tests = 'n9-\*'.*matches no test"):
         sweep.run_sweep(QUICK, [wide], tmp_path, write_table=False, patterns=["n9-*"],
                         log=lambda *_: None)
+
+
+def test_a_variant_run_in_parts_records_the_wall_time_of_every_part():
+    """variant.json's run_wall_s sums the calls that ran tests (a sweep run specimen by
+    specimen calls once a specimen); a call that finds everything finished adds nothing."""
+    first = sweep.spent_wall_s(None, 400.0)
+    assert first == 400.0
+    assert sweep.spent_wall_s(first, 230.5) == 630.5
+    assert sweep.spent_wall_s(630.5, 0.2) == 630.5
+    assert sweep.spent_wall_s(None, 0.2) == 0.2     # a first call, however short, counts
