@@ -8,7 +8,8 @@ RUN_DIR is the check's sweep folder, or a folder holding the ``tests.csv`` this 
 wrote, so that ``python bench/express_check.py docs/results/express_check -o
 docs/results/express_check`` makes the page again without the runs. Writes
 ``check.md``, ``check.csv`` (the figures per reading), ``specimens.csv`` (φ_cv per
-specimen under both settings) and ``tests.csv``.
+specimen under both settings), ``spread.csv`` (each setting's SD across specimens and the
+two settings' correlation: what the pairing buys) and ``tests.csv``.
 """
 
 from __future__ import annotations
@@ -32,12 +33,13 @@ def main() -> int:
                        + ([f"--sweep {args.sweep}"]
                           if args.sweep.resolve() != SHIPPED.resolve() else [])
                        + ([f"-o {args.output}"] if args.output else []))
-    table, found, text, tests = express_check.page(args.run_dir, args.sweep, command)
+    table, found, spreads, text, tests = express_check.page(args.run_dir, args.sweep, command)
     print(text)
     if args.output:
         args.output.mkdir(parents=True, exist_ok=True)
         found.to_csv(args.output / "check.csv", index=False, float_format="%.6g")
         table.to_csv(args.output / "specimens.csv", index=False, float_format="%.6g")
+        spreads.to_csv(args.output / "spread.csv", index=False, float_format="%.6g")
         # every digit kept: the page is made again from this table
         tests.to_csv(args.output / levers.TESTS_TABLE, index=False)
         (args.output / "check.md").write_text(text)

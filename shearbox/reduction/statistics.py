@@ -64,6 +64,15 @@ def fit_through_origin(sigma, tau) -> Fit:
     return Fit(slope, se, 0.0, 0.0, n)
 
 
+def proportional_noise_factor(sigma) -> float:
+    """How far a through-origin slope wanders when every tau wanders independently by the
+    same share of itself: with tau_i = slope sigma_i (1 + e_i), var(e_i) = c², the slope's
+    SD is slope c √(Σσ⁴) / Σσ², so this factor (free of σ's unit) compares two sets of
+    loads: the ratio of two sets' factors is the ratio of their φ's SDs."""
+    sigma = np.asarray(sigma, float)
+    return math.sqrt(float(np.sum(sigma ** 4))) / float(np.sum(sigma ** 2))
+
+
 def fit_free_intercept(sigma, tau) -> Fit:
     """Ordinary least squares tau = c + slope sigma, SEs with s² = Σ residual² / (n - 2)."""
     sigma, tau = np.asarray(sigma, float), np.asarray(tau, float)

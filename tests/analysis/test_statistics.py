@@ -247,3 +247,20 @@ def test_specimens_for_a_half_width_against_t_tables():
     # an SD as large as the half-width over sqrt(2) needs fewer; a zero SD the least, 2
     assert statistics.specimens_for(0.5 / 2 ** 0.5, 0.5) < 7
     assert statistics.specimens_for(0.0, 0.5) == 2
+
+
+def test_the_proportional_noise_factor_by_hand_and_by_simulation():
+    # by hand: sqrt(1 + 256) / 17 for 100 and 400 kPa, sqrt(1 + 16 + 81 + 256) / 30 for four
+    assert statistics.proportional_noise_factor([100, 400]) == pytest.approx(0.94301, abs=1e-5)
+    assert statistics.proportional_noise_factor([1e5, 2e5, 3e5, 4e5]) == pytest.approx(
+        0.62716, abs=1e-5)
+    # independently: tau wandering by 3 % of itself at each load, fitted by lstsq
+    rng = np.random.default_rng(7)
+    ratios = []
+    for loads in ([100.0, 400.0], [100.0, 200.0, 300.0, 400.0]):
+        sigma = np.array(loads)
+        tau = 0.36 * sigma * (1 + 0.03 * rng.standard_normal((20000, len(sigma))))
+        slopes = np.linalg.lstsq(sigma[:, None], tau.T, rcond=None)[0][0]
+        ratios.append(slopes.std() / (0.36 * 0.03))
+    assert ratios[0] == pytest.approx(0.94301, rel=0.02)
+    assert ratios[1] == pytest.approx(0.62716, rel=0.02)

@@ -89,3 +89,27 @@ def test_each_tests_stability_is_read_from_its_variants_diagnostics(tmp_path):
     assert by_load.at[100.0, "stable"] and by_load.at[100.0, "max_overlap_share"] == 0.0012
     assert not by_load.at[400.0, "stable"] and math.isnan(by_load.at[400.0, "max_overlap_share"])
     assert express_check.with_stability(tmp_path / "elsewhere", sweep_file, "v5", found) is found
+
+
+def test_the_spread_across_specimens_and_the_correlation_by_hand():
+    table = _table()
+    row = express_check.spread(table).set_index("reading").loc["flagged included"]
+    protocol = np.array([PROTOCOL[s] for s in table["specimen"]])
+    combination = protocol + np.array([SHIFT[s] for s in table["specimen"]])
+    # phi_cv comes back from tan(phi) sigma through the origin, so to rounding
+    for side, x in (("protocol", protocol), ("combination", combination)):
+        sd = x.std(ddof=1)
+        assert row[f"sd_{side}_deg"] == pytest.approx(sd, abs=1e-9)
+        # chi-squared with 3 degrees of freedom: 0.2158 and 9.3484 at 2.5 and 97.5 %
+        assert row[f"sd_{side}_low_deg"] == pytest.approx(sd * math.sqrt(3 / 9.3484), rel=1e-4)
+        assert row[f"sd_{side}_high_deg"] == pytest.approx(sd * math.sqrt(3 / 0.2158), rel=1e-3)
+    r = stats.pearsonr(protocol, combination)[0]
+    assert row["correlation"] == pytest.approx(r, abs=1e-9)
+    half = 1.959964 / math.sqrt(4 - 3)
+    assert row["correlation_low"] == pytest.approx(math.tanh(math.atanh(r) - half), abs=1e-6)
+    assert row["sd_unpaired_deg"] == pytest.approx(
+        math.hypot(protocol.std(ddof=1), combination.std(ddof=1)), abs=1e-9)
+    # the protocol's SD, 0.6238 degree: t(0.975, n - 1) 0.6238 / sqrt(n) <= 0.5 first at
+    # n = 9 (2.306 x 0.6238 / 3 = 0.480; at 8, 2.365 x 0.6238 / 2.828 = 0.522)
+    assert protocol.std(ddof=1) == pytest.approx(0.6238, abs=1e-4)
+    assert row["specimens_for_margin_protocol"] == 9

@@ -15,9 +15,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+from scipy import stats
 
-from shearbox.model.case import specimen_test_id
+from shearbox import paths
+from shearbox.model.case import load_case, specimen_test_id
 from shearbox.output.report import markdown_table
 from shearbox.reduction import statistics
 from shearbox.storage import runfolder
@@ -109,10 +112,62 @@ def figures(table: pd.DataFrame, planned: int) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+#: the study whose loads the check's two-load φ_cv is set against
+STUDY_CASE = paths.REPO_DIR / "cases" / "maru2019_cs.toml"
+
+
+def study_loads_kpa(case_file: Path = STUDY_CASE) -> list[float]:
+    return [sigma / 1e3 for sigma in load_case(case_file).model.study.normal_stresses_pa]
+
+
+#: the settings of the per-specimen table, by the name its columns carry
+SIDES = ("combination", "protocol")
+
+
+def spread(table: pd.DataFrame) -> pd.DataFrame:
+    """Per reading: each setting's SD of φ_cv across specimens (its 95 % interval from the
+    chi-squared law of a normal sample's variance) and the specimens a mean to
+    ±MARGIN_PROTOCOL_DEG (95 %) needs at that SD; then the two settings' correlation across
+    specimens (Pearson, 95 % interval by Fisher's z) with the paired SD it implies against
+    the SD of the difference of two unpaired specimens. This says what pairing on one
+    packed specimen buys: with r near zero, a paired check needs as many specimens as an
+    unpaired one, and the wandering is the shear's own, not the pour's."""
+    rows = []
+    for label, _, suffix in READINGS:
+        both = table[[f"phi_cv_{side}_deg{suffix}" for side in SIDES]].dropna()
+        row = {"reading": label, "n_paired": len(both)}
+        for side in SIDES:
+            x = table[f"phi_cv_{side}_deg{suffix}"].dropna().to_numpy(float)
+            n = len(x)
+            sd = float(x.std(ddof=1)) if n >= 2 else math.nan
+            ss = sd ** 2 * (n - 1) if n >= 2 else math.nan
+            row.update({f"n_{side}": n, f"sd_{side}_deg": sd,
+                        f"sd_{side}_low_deg": (math.sqrt(ss / stats.chi2.ppf(0.975, n - 1))
+                                               if n >= 2 else math.nan),
+                        f"sd_{side}_high_deg": (math.sqrt(ss / stats.chi2.ppf(0.025, n - 1))
+                                                if n >= 2 else math.nan),
+                        f"specimens_for_margin_{side}": (
+                            statistics.specimens_for(sd, statistics.MARGIN_PROTOCOL_DEG)
+                            if n >= 2 else math.nan)})
+        r = low = high = math.nan
+        if len(both) >= 3:
+            a, b = (both[f"phi_cv_{side}_deg{suffix}"].to_numpy(float) for side in SIDES)
+            r = float(np.corrcoef(a, b)[0, 1])
+        if len(both) >= 4 and abs(r) < 1:
+            half = stats.norm.ppf(0.975) / math.sqrt(len(both) - 3)
+            low, high = math.tanh(math.atanh(r) - half), math.tanh(math.atanh(r) + half)
+        row.update({"correlation": r, "correlation_low": low, "correlation_high": high,
+                    "sd_unpaired_deg": math.hypot(row["sd_combination_deg"],
+                                                  row["sd_protocol_deg"])})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def page(run_dir: Path, sweep_file: Path, command: str
-         ) -> tuple[pd.DataFrame, pd.DataFrame, str, pd.DataFrame]:
-    """The per-specimen table, the figures, the Markdown page and the per-test table
-    (``tests.csv``, from which the page is made again without the run folders)."""
+         ) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame, str, pd.DataFrame]:
+    """The per-specimen table, the figures, the spread across specimens, the Markdown page
+    and the per-test table (``tests.csv``, from which the page is made again without the
+    run folders)."""
     settings, planned = levers.collect(Path(run_dir), Path(sweep_file))
     combination, reference = the_pair(sweep_file, planned)
     n_planned = levers.planned_specimens(Path(sweep_file), [combination])[combination]
@@ -153,6 +208,47 @@ def page(run_dir: Path, sweep_file: Path, command: str
                           "atom-steps a test": (f"{tests['atom_steps'].mean():.3g}"
                                                 if len(tests) else "–")})
     text += "\n" + markdown_table(pd.DataFrame(cost_rows)) + "\n"
+    spreads = spread(table)
+    if len(table):
+        text += ("\nWhat pairing buys: each setting's SD of φ_cv across its own specimens "
+                 "(95 % interval), the specimens a mean to "
+                 f"±{statistics.MARGIN_PROTOCOL_DEG:g}° (95 %) needs at that SD, and the two "
+                 "settings' correlation across the paired specimens (95 % interval, "
+                 "Fisher's z). Near zero, pairing does not narrow the difference: the paired "
+                 "SD is then that of two unpaired specimens, √(SD₁² + SD₂²).\n\n")
+        text += markdown_table(pd.DataFrame({
+            "reading": spreads["reading"],
+            **{f"SD, {side} (°)": [_sd(n, sd, a, b) for n, sd, a, b in zip(
+                spreads[f"n_{side}"], spreads[f"sd_{side}_deg"],
+                spreads[f"sd_{side}_low_deg"], spreads[f"sd_{side}_high_deg"])]
+               for side in SIDES},
+            **{f"specimens for ±{statistics.MARGIN_PROTOCOL_DEG:g}°, {side}":
+               [f"{x:.0f}" if math.isfinite(x) else "–"
+                for x in spreads[f"specimens_for_margin_{side}"]] for side in SIDES},
+            "correlation": [f"{r:+.2f} [{a:+.2f}, {b:+.2f}]" if math.isfinite(a)
+                            else f"{r:+.2f}" if math.isfinite(r) else "–"
+                            for r, a, b in zip(spreads["correlation"],
+                                               spreads["correlation_low"],
+                                               spreads["correlation_high"])],
+            "unpaired SD (°)": [f"{x:.2f}" if math.isfinite(x) else "–"
+                                for x in spreads["sd_unpaired_deg"]],
+            "paired SD (°)": [f"{x:.2f}" if math.isfinite(x) else "–"
+                              for x in found["sd_paired_deg"]]})) + "\n"
+        loads = study_loads_kpa()
+        two, study = (statistics.proportional_noise_factor(levers.LOADS_KPA),
+                      statistics.proportional_noise_factor(loads))
+        by = spreads.set_index("reading")
+        readings = "; ".join(
+            f"{by.at[label, 'sd_protocol_deg']:.2f}° {label} "
+            f"({by.at[label, 'n_protocol']} specimens) stands for "
+            f"{by.at[label, 'sd_protocol_deg'] / (two / study):.2f}°"
+            for label, _, _ in READINGS if math.isfinite(by.at[label, "sd_protocol_deg"]))
+        text += ("\nIf every τ_cv wanders independently by the same share of itself, a φ "
+                 f"through the origin of {' and '.join(f'{x:g}' for x in levers.LOADS_KPA)} kPa "
+                 f"wanders {two / study:.2f} times as far as one through the study's "
+                 f"{', '.join(f'{x:g}' for x in loads)} kPa (√(Σσ⁴)/Σσ²: {two:.3f} against "
+                 f"{study:.3f}). The protocol's SD across specimens here then stands for a "
+                 f"smaller one over the study's loads: {readings}.\n")
     if len(table):
         per = pd.DataFrame({"specimen": table["specimen"]})
         for label, _, suffix in READINGS:
@@ -168,7 +264,11 @@ def page(run_dir: Path, sweep_file: Path, command: str
     columns = levers.TEST_COLUMNS + STABILITY_COLUMNS
     tests = (pd.concat(frames, ignore_index=True)[columns] if frames
              else pd.DataFrame(columns=columns))
-    return table, found, text, tests
+    return table, found, spreads, text, tests
+
+
+def _sd(n: int, sd: float, low: float, high: float) -> str:
+    return f"{sd:.2f} [{low:.2f}, {high:.2f}] ({n})" if math.isfinite(sd) else "–"
 
 
 def _interval(low: float, high: float) -> str:
