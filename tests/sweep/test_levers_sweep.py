@@ -9,7 +9,6 @@ import pytest
 
 from shearbox.run import study
 from shearbox.studies import sweep
-from shearbox.model.case import load_case
 
 REPO = Path(__file__).resolve().parents[2]
 SWEEP = REPO / "sweeps" / "levers_cs.toml"
@@ -54,7 +53,10 @@ def test_each_variant_has_its_step_ratio_and_the_calibration_pour(variant, tmp_p
     case = sweep.variant_case(SWEEP.parent / "../cases/levers_cs.toml", variant)
     intended = INTENDED_RATIO.get(variant.name, PROTOCOL_RATIO)
     assert step_ratio(case) == pytest.approx(intended, rel=2e-4)
-    reference = load_case(CALIBRATION)
+    # the calibration's pour for the variant's own seeds (its specimens 1-4, or the
+    # check's fresh ones that the later variants take over)
+    reference = sweep.variant_case(CALIBRATION, sweep.Variant(
+        "ref", {"study.seeds": list(case.model.study.seeds)}))
     study.build(reference, tmp_path / "calibration")
     study.build(case, tmp_path / variant.name)
     for spec in case.specimens():
