@@ -130,6 +130,16 @@ def mean_interval(values: Iterable[float], level: float = 0.95) -> Interval:
     return Interval(len(x), mean, sd, mean - half, mean + half, level)
 
 
+def sd_interval(sum_of_squares: float, df: int, level: float = 0.95) -> tuple[float, float]:
+    """The interval of an SD from its sum of squared deviations on ``df`` degrees of
+    freedom, by the chi-squared law of a normal sample's variance (NaNs without df)."""
+    if df < 1:
+        return math.nan, math.nan
+    tail = (1 - level) / 2
+    return (math.sqrt(sum_of_squares / stats.chi2.ppf(1 - tail, df)),
+            math.sqrt(sum_of_squares / stats.chi2.ppf(tail, df)))
+
+
 @dataclass(frozen=True)
 class PairedDifference:
     """a − b over pairs (one specimen under two settings): mean, sd, t-interval and the

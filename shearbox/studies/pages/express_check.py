@@ -140,12 +140,9 @@ def spread(table: pd.DataFrame) -> pd.DataFrame:
             x = table[f"phi_cv_{side}_deg{suffix}"].dropna().to_numpy(float)
             n = len(x)
             sd = float(x.std(ddof=1)) if n >= 2 else math.nan
-            ss = sd ** 2 * (n - 1) if n >= 2 else math.nan
+            low, high = statistics.sd_interval(sd ** 2 * (n - 1), n - 1)
             row.update({f"n_{side}": n, f"sd_{side}_deg": sd,
-                        f"sd_{side}_low_deg": (math.sqrt(ss / stats.chi2.ppf(0.975, n - 1))
-                                               if n >= 2 else math.nan),
-                        f"sd_{side}_high_deg": (math.sqrt(ss / stats.chi2.ppf(0.025, n - 1))
-                                                if n >= 2 else math.nan),
+                        f"sd_{side}_low_deg": low, f"sd_{side}_high_deg": high,
                         f"specimens_for_margin_{side}": (
                             statistics.specimens_for(sd, statistics.MARGIN_PROTOCOL_DEG)
                             if n >= 2 else math.nan)})

@@ -26,7 +26,6 @@ import math
 from pathlib import Path
 
 import pandas as pd
-from scipy import stats
 
 from shearbox import paths
 from shearbox.storage import readers
@@ -68,11 +67,10 @@ def pooled(table: pd.DataFrame) -> dict:
     df = sum(len(g) - 1 for g in groups)
     ss = sum(((g["phi_cv_deg"] - g["phi_cv_deg"].mean()) ** 2).sum() for g in groups)
     var = ss / df
-    low = ss / stats.chi2.ppf(0.975, df)
-    high = ss / stats.chi2.ppf(0.025, df)
+    sd_low, sd_high = statistics.sd_interval(ss, df)
     within = float((pd.concat(groups)["se"] ** 2).mean())
-    return {"series": len(groups), "df": df, "sd": math.sqrt(var), "sd_low": math.sqrt(low),
-            "sd_high": math.sqrt(high), "within_sd": math.sqrt(within),
+    return {"series": len(groups), "df": df, "sd": math.sqrt(var), "sd_low": sd_low,
+            "sd_high": sd_high, "within_sd": math.sqrt(within),
             "between_sd": math.sqrt(max(var - within, 0.0))}
 
 
