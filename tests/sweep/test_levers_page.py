@@ -372,3 +372,32 @@ def test_a_setting_short_of_its_planned_specimens_is_labelled_partial():
     assert "**Partial**: x has 1 of its 2 specimens" in text
     assert "v15 has" not in text
     assert "Partial" not in levers.markdown(table, "cmd", ["v15", "x"], {"v15": 2, "x": 1})
+
+
+def test_a_stop_rule_that_stops_only_flagged_tests_reads_no_headline_difference(tmp_path):
+    # three specimens of one base; the rule stops s3's 400 kPa test at 10 mm, where its
+    # tau_cv is 5 kPa lower, and that test is flagged (the default rule does not count it)
+    rows = _tests("hm_v15", {"s1": 22.0, "s2": 24.0, "s3": 23.0}).assign(
+        law="hertz_mindlin", velocity_mm_s=15.0, state=strength.CRITICAL_STATE, counts=True,
+        stop_mm=math.nan, tau_cv_study_kpa=lambda t: t["tau_cv_kpa"], reason="",
+        core_s_to_stop=100.0, atom_steps_to_stop=1e9)
+    stopped = (rows["specimen"] == "s3") & (rows["sigma_kpa"] == 400.0)
+    rows.loc[stopped, ["stop_mm", "counts"]] = [10.0, False]
+    rows.loc[stopped, "tau_cv_study_kpa"] -= 5.0
+    rows[levers.TEST_COLUMNS].to_csv(tmp_path / levers.TESTS_TABLE, index=False)
+    page, _, text, _ = levers.page(tmp_path, levers.shipped_sweep(), None, "cmd",
+                                   only=("hm_v15",))
+    rule = page.set_index("setting").loc["hm_v15 + stop rule"]
+    # the headline pairs s1 and s2 only, whose tests ran to 15 mm: zero by construction
+    assert rule["stops_before_15_mm"] == 1 and rule["n_specimens"] == 2
+    assert rule["delta_phi_cv_deg"] == 0.0 and math.isnan(rule["ci_low_deg"])
+    assert rule["verdict"] == "stops no counted test before 15 mm"
+    # flagged included, s3 enters: its phi through the origin of (100, 400 kPa) moves
+    t = math.tan(math.radians(23.0))
+    phi_s3 = math.degrees(math.atan((100 * 100 * t + 400 * (400 * t - 5.0)) / (100**2 + 400**2)))
+    d = np.array([0.0, 0.0, phi_s3 - 23.0])
+    half = stats.t.ppf(0.975, 2) * d.std(ddof=1) / math.sqrt(3)
+    assert rule["delta_phi_cv_deg_all"] == pytest.approx(d.mean())
+    assert rule["ci_low_deg_all"] == pytest.approx(d.mean() - half)
+    assert rule["verdict_all"] == "not resolved"
+    assert "stops no counted test before 15 mm" in text
