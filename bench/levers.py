@@ -2,6 +2,7 @@
 "The levers"): shearbox.studies.pages.levers does the work.
 
     python bench/levers.py runs/levers_cs [--protocol runs/calibration_long]
+                           [--calibration-windows docs/results/calibration/long_shears.csv]
                            [--sweep sweeps/levers_cs.toml] [--law LAW] [--only SETTING ...]
                            [-o docs/results/speed_accuracy_cs]
 
@@ -32,6 +33,10 @@ def main() -> int:
     parser.add_argument("run_dir", type=Path, help="the sweep's output folder")
     parser.add_argument("--protocol", type=Path, default=None,
                         help="the protocol's run folder (its shears are cut at 15 mm)")
+    parser.add_argument("--calibration-windows", type=Path, default=None,
+                        help="the calibration's table of long shears (e.g. "
+                             "docs/results/calibration/long_shears.csv): the protocol read in "
+                             "its own box, flagged included, where its run folder is not there")
     parser.add_argument("--sweep", type=Path, default=levers.shipped_sweep())
     parser.add_argument("--variance-budget", type=Path, default=levers.shipped_variance_budget(),
                         help="the variance budget whose specimens the study's cost is for")
@@ -43,6 +48,8 @@ def main() -> int:
     args = parser.parse_args()
     command = " ".join(["python bench/levers.py", str(args.run_dir)]
                        + ([f"--protocol {args.protocol}"] if args.protocol else [])
+                       + ([f"--calibration-windows {args.calibration_windows}"]
+                          if args.calibration_windows else [])
                        + ([f"--sweep {args.sweep}"]
                           if args.sweep.resolve() != levers.shipped_sweep().resolve() else [])
                        + [f"--law {law}" for law in args.law or []]
@@ -51,7 +58,8 @@ def main() -> int:
     laws = tuple(args.law) if args.law else None
     table, fits, text, tests = levers.page(args.run_dir, args.sweep, args.protocol, command,
                                            args.variance_budget, laws,
-                                           tuple(args.only) if args.only else None)
+                                           tuple(args.only) if args.only else None,
+                                           args.calibration_windows)
     print(text)
     if args.output:
         args.output.mkdir(parents=True, exist_ok=True)

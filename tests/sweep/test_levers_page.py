@@ -401,3 +401,23 @@ def test_a_stop_rule_that_stops_only_flagged_tests_reads_no_headline_difference(
     assert rule["ci_low_deg_all"] == pytest.approx(d.mean() - half)
     assert rule["verdict_all"] == "not resolved"
     assert "stops no counted test before 15 mm" in text
+
+
+def test_the_protocol_in_the_calibration_box_is_read_from_its_window_table(tmp_path):
+    # the calibration's table: s1, s2, s3 at three loads (the 200 kPa one is not used)
+    windows = pd.DataFrame([
+        {"specimen": s, "sigma_kpa": sigma, "tau_7.5_15_kpa": math.tan(math.radians(phi)) * sigma}
+        for s, phi in (("s1", 21.0), ("s2", 22.5), ("s3", 30.0)) for sigma in (100.0, 200.0, 400.0)])
+    windows.loc[windows["sigma_kpa"] == 200.0, "tau_7.5_15_kpa"] = 1e3
+    path = tmp_path / "long_shears.csv"
+    windows.to_csv(path, index=False)
+    # the base: s1 and s2 only, one of its tests flagged (it still enters: flagged included)
+    base = _tests("v15", {"s1": 20.0, "s2": 20.5}).assign(counts=True)
+    base.loc[0, "counts"] = False
+    diff = levers.calibration_box_difference(pd.read_csv(path), base)
+    d = np.array([1.0, 2.0])
+    assert diff.n == 2 and diff.mean == pytest.approx(1.5)
+    assert diff.high - diff.mean == pytest.approx(stats.t.ppf(0.975, 1) * d.std(ddof=1) / math.sqrt(2))
+    text = levers.calibration_box_markdown(path, {"v15": ("base", base)})
+    assert "+1.50°" in text and "not resolved" in text and "flagged included" in text
+    assert levers.calibration_box_markdown(tmp_path / "none.csv", {"v15": ("base", base)}) == ""

@@ -732,6 +732,41 @@ def study_core_hours(table: pd.DataFrame, factor: float) -> pd.Series:
     return pd.Series(relative, index=table.index, dtype=float) * unit * factor / 3600
 
 
+#: the calibration table's column that is the levers' fixed window
+CALIBRATION_WINDOW_COLUMN = "tau_7.5_15_kpa"
+
+
+def calibration_box_difference(windows: pd.DataFrame, base_tests: pd.DataFrame
+                               ) -> statistics.PairedDifference:
+    """The protocol in the calibration's own box, read from that study's table of long
+    shears (its tau over the levers' 7.5-15 mm window), against the base on the same
+    specimens, flagged included: the table keeps each test's window and not its series,
+    so the study's stop rule cannot be replayed on it and there is no headline figure."""
+    protocol = pd.DataFrame({"specimen": windows["specimen"].astype(str),
+                             "sigma_kpa": windows["sigma_kpa"].astype(float),
+                             "tau_cv_kpa": windows[CALIBRATION_WINDOW_COLUMN].astype(float)})
+    phis = specimen_phis(protocol, flagged_included=True)
+    base_phis = specimen_phis(base_tests, flagged_included=True)
+    both = sorted(set(phis.index) & set(base_phis.index))
+    return statistics.paired_difference(phis[both].to_numpy(), base_phis[both].to_numpy())
+
+
+def calibration_box_markdown(windows_path: Path, settings: dict[str, tuple[str, pd.DataFrame]]) -> str:
+    """The line of the protocol in the calibration's box, where its table and the spring
+    base are there."""
+    if BASE_SETTING not in settings or not Path(windows_path).is_file():
+        return ""
+    diff = calibration_box_difference(pd.read_csv(windows_path), settings[BASE_SETTING][1])
+    if diff.n < 2:
+        return ""
+    return (f"\nThe protocol in the calibration's own box (its long shears' {CALIBRATION_WINDOW_COLUMN} "
+            f"at {' and '.join(f'{s:g}' for s in LOADS_KPA)} kPa, from {windows_path}; that table "
+            "keeps no series, so only the sensitivity line, flagged included): against "
+            f"{BASE_SETTING} on the same {diff.n} specimens {diff.mean:+.2f}° [95 %: "
+            f"{diff.low:+.2f}, {diff.high:+.2f}], "
+            f"{statistics.verdict(diff, statistics.MARGIN_PROTOCOL_DEG)}.\n")
+
+
 def combination_markdown(settings: dict[str, tuple[str, pd.DataFrame]],
                          table: pd.DataFrame) -> str:
     """Each combination against its reference: Delta phi_cv with the 90 % paired interval
@@ -788,10 +823,13 @@ def freedom(dof: int) -> str:
 
 def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
          variance_budget: Path | None = None, laws: tuple[str, ...] | None = None,
-         only: tuple[str, ...] | None = None) -> tuple[pd.DataFrame, pd.DataFrame, str, pd.DataFrame]:
+         only: tuple[str, ...] | None = None, calibration_windows: Path | None = None
+         ) -> tuple[pd.DataFrame, pd.DataFrame, str, pd.DataFrame]:
     """The levers' table (with the whole study's cost and the Pareto front), the rate law
     fitted over the velocities, and their Markdown page, with the per-test table it was
-    made from (``laws``, ``only``: only the settings of these laws, or of these names).
+    made from (``laws``, ``only``: only the settings of these laws, or of these names;
+    ``calibration_windows``: the calibration's table of long shears, for the protocol read
+    in its own box).
     The rate law is written where the spring law's velocity settings are among them."""
     settings, planned = collect(Path(run_dir), Path(sweep_file), protocol, laws, only)
     bases = [base for base in dict.fromkeys(BASE_OF_LAW.values()) if base in settings]
@@ -881,6 +919,8 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
         text += (f"\nSensitivity, flagged tests included: pooled paired SD {sd_all:.2f}° "
                  f"({freedom(dof_all)}), n = {n_all} specimens."
                  + protocol_side(n_all) + "\n")
+    if calibration_windows is not None:
+        text += calibration_box_markdown(calibration_windows, settings)
     text += combination_markdown(settings, table)
     fits = rate_law(settings)
     if any(lever == "shear velocity" and name != PROTOCOL_SETTING
