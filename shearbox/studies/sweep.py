@@ -436,6 +436,25 @@ def settings_of(case: Case) -> dict:
     }
 
 
+#: the sweep table's columns that time a run: they differ between two runs of the same decks
+TIMING_COLUMNS = ("wall_s", "shear_wall_s")
+
+
+def changed_columns(old: pd.DataFrame, new: pd.DataFrame,
+                    ignore: Iterable[str] = TIMING_COLUMNS) -> dict[str, list[str]]:
+    """For each variant in both sweep tables (as read from their CSV files), the columns of
+    both whose values are not the same, ``ignore`` aside: empty for a variant whose runs
+    came out to every digit as before (two empty cells are the same)."""
+    old, new = old.set_index("variant"), new.set_index("variant")
+    columns = [c for c in old.columns if c in new.columns and c not in set(ignore)]
+    changed = {}
+    for name in (n for n in old.index if n in new.index):
+        a, b = old.loc[name, columns], new.loc[name, columns]
+        changed[name] = [c for c in columns
+                         if not ((pd.isna(a[c]) and pd.isna(b[c])) or a[c] == b[c])]
+    return changed
+
+
 def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.DataFrame,
                  costs: pd.DataFrame) -> list[dict]:
     """One row per law of one variant: settings, cost, phi, tau_f per load, stability.

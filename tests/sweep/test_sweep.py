@@ -231,3 +231,15 @@ def test_a_variant_run_in_parts_records_the_wall_time_of_every_part():
     assert sweep.spent_wall_s(first, 230.5) == 630.5
     assert sweep.spent_wall_s(630.5, 0.2) == 630.5
     assert sweep.spent_wall_s(None, 0.2) == 0.2     # a first call, however short, counts
+
+
+def test_two_sweep_tables_differ_only_where_a_value_does(tmp_path):
+    old = pd.DataFrame({"variant": ["a", "b", "c"], "phi_origin_deg": [20.1, 21.2, 19.0],
+                        "warnings": [None, "creep", None], "wall_s": [10.0, 11.0, 12.0]})
+    new = pd.DataFrame({"variant": ["b", "a", "d"], "phi_origin_deg": [21.2, 20.1000001, 1.0],
+                        "warnings": ["creep", None, None], "wall_s": [99.0, 98.0, 97.0]})
+    # through the CSV files, as the tables are read: the run times never count
+    old.to_csv(tmp_path / "old.csv", index=False)
+    new.to_csv(tmp_path / "new.csv", index=False)
+    changed = sweep.changed_columns(pd.read_csv(tmp_path / "old.csv"), pd.read_csv(tmp_path / "new.csv"))
+    assert changed == {"a": ["phi_origin_deg"], "b": []}
