@@ -391,7 +391,7 @@ def test_a_stop_rule_that_stops_only_flagged_tests_reads_no_headline_difference(
     # the headline pairs s1 and s2 only, whose tests ran to 15 mm: zero by construction
     assert rule["stops_before_15_mm"] == 1 and rule["n_specimens"] == 2
     assert rule["delta_phi_cv_deg"] == 0.0 and math.isnan(rule["ci_low_deg"])
-    assert rule["verdict"] == "stops no counted test before 15 mm"
+    assert rule["verdict"] == "stops no test of a counted specimen before 15 mm"
     # flagged included, s3 enters: its phi through the origin of (100, 400 kPa) moves
     t = math.tan(math.radians(23.0))
     phi_s3 = math.degrees(math.atan((100 * 100 * t + 400 * (400 * t - 5.0)) / (100**2 + 400**2)))
@@ -400,7 +400,7 @@ def test_a_stop_rule_that_stops_only_flagged_tests_reads_no_headline_difference(
     assert rule["delta_phi_cv_deg_all"] == pytest.approx(d.mean())
     assert rule["ci_low_deg_all"] == pytest.approx(d.mean() - half)
     assert rule["verdict_all"] == "not resolved"
-    assert "stops no counted test before 15 mm" in text
+    assert "stops no test of a counted specimen before 15 mm" in text
 
 
 def test_the_protocol_in_the_calibration_box_is_read_from_its_window_table(tmp_path):

@@ -841,15 +841,16 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
                                    for name in table["setting"]]
     # a stop rule that stops no test before the window's end reads the base's own window:
     # its difference is zero by construction, not a measured one. The same holds under one
-    # rule when the tests it stops are none of those the rule counts: every paired
-    # difference is then exactly zero, and a zero-width interval is no measurement either
+    # rule when the tests it stops belong to no specimen the rule counts (a specimen counts
+    # when both its loads do): every paired difference is then exactly zero, and a
+    # zero-width interval is no measurement either
     stop_rule = table["lever"] == STOP_RULE_LEVER
     never = stop_rule & (table["stops_before_15_mm"] == 0)
     for suffix in ("", "_all"):
         unchanged = stop_rule & ~never & (table[f"delta_phi_cv_deg{suffix}"] == 0) & (
             (table[f"sd_paired_deg{suffix}"] == 0) | (table[f"n_specimens{suffix}"] == 1))
         for rows, wording in ((never, "stops no test before 15 mm"),
-                              (unchanged, "stops no counted test before 15 mm")):
+                              (unchanged, "stops no test of a counted specimen before 15 mm")):
             table.loc[rows, [f"ci_low_deg{suffix}", f"ci_high_deg{suffix}",
                              f"sd_paired_deg{suffix}"]] = math.nan
             table.loc[rows, f"verdict{suffix}"] = wording
