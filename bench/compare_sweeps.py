@@ -24,7 +24,7 @@ def main() -> int:
     args = parser.parse_args()
     old, new = pd.read_csv(args.old), pd.read_csv(args.new)
     changed = sweep.changed_columns(old, new)
-    compared = len([c for c in old.columns if c in new.columns and c not in sweep.TIMING_COLUMNS]) - 1
+    compared = len(sweep.compared_columns(old, new))
     for name, columns in changed.items():
         if not columns:
             print(f"{name}: identical in {compared} columns")

@@ -46,6 +46,9 @@ def main() -> int:
                         help="only these settings (each named after its sweep's first variant)")
     parser.add_argument("-o", "--output", type=Path, default=None)
     args = parser.parse_args()
+    if args.calibration_windows is not None and not args.calibration_windows.is_file():
+        parser.error(f"--calibration-windows {args.calibration_windows}: no such file "
+                     "(the calibration's table of long shears)")
     command = " ".join(["python bench/levers.py", str(args.run_dir)]
                        + ([f"--protocol {args.protocol}"] if args.protocol else [])
                        + ([f"--calibration-windows {args.calibration_windows}"]

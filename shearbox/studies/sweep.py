@@ -440,13 +440,21 @@ def settings_of(case: Case) -> dict:
 TIMING_COLUMNS = ("wall_s", "shear_wall_s")
 
 
+def compared_columns(old: pd.DataFrame, new: pd.DataFrame,
+                     ignore: Iterable[str] = TIMING_COLUMNS) -> list[str]:
+    """The columns two sweep tables are compared on: those of both, the variant's name
+    and ``ignore`` aside."""
+    skip = set(ignore) | {"variant"}
+    return [c for c in old.columns if c in new.columns and c not in skip]
+
+
 def changed_columns(old: pd.DataFrame, new: pd.DataFrame,
                     ignore: Iterable[str] = TIMING_COLUMNS) -> dict[str, list[str]]:
-    """For each variant in both sweep tables (as read from their CSV files), the columns of
-    both whose values are not the same, ``ignore`` aside: empty for a variant whose runs
-    came out to every digit as before (two empty cells are the same)."""
+    """For each variant in both sweep tables (as read from their CSV files), the compared
+    columns whose values are not the same: empty for a variant whose runs came out to
+    every digit as before (two empty cells are the same)."""
+    columns = compared_columns(old, new, ignore)
     old, new = old.set_index("variant"), new.set_index("variant")
-    columns = [c for c in old.columns if c in new.columns and c not in set(ignore)]
     changed = {}
     for name in (n for n in old.index if n in new.index):
         a, b = old.loc[name, columns], new.loc[name, columns]
