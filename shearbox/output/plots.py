@@ -47,6 +47,26 @@ def _new_figure(size) -> tuple[Figure, object]:
     return figure, figure.add_subplot()
 
 
+def spread_labels(targets, gap: float, low: float = 0.0, high: float = 1.0) -> np.ndarray:
+    """Heights for a column of labels, each as near its target as the others allow: the
+    labels keep the targets' order, stand at least ``gap`` apart and inside [low, high]
+    (where they fit: n labels need (n - 1) gap). One pass down pushes each label below the
+    one above it; one pass up pulls them back inside the top, so that a crowded column
+    fills the height evenly instead of running off its foot."""
+    targets = np.clip(np.asarray(targets, float), low, high)
+    order = np.argsort(-targets, kind="stable")
+    heights = targets[order].copy()
+    for i in range(1, len(heights)):
+        heights[i] = min(heights[i], heights[i - 1] - gap)
+    if len(heights) and heights[-1] < low:
+        heights[-1] = low
+        for i in range(len(heights) - 2, -1, -1):
+            heights[i] = max(heights[i], heights[i + 1] + gap)
+    placed = np.empty_like(heights)
+    placed[order] = heights
+    return placed
+
+
 def window_bar_style(strength_state: str, width: float, alpha: float) -> dict:
     """Line keywords for the bar at τ_cv over a test's critical-state window: ``width`` and
     ``alpha`` as the figure asks; a test without steady strength has a window mean too,

@@ -421,3 +421,25 @@ def test_the_protocol_in_the_calibration_box_is_read_from_its_window_table(tmp_p
     text = levers.calibration_box_markdown(path, {"v15": ("base", base)})
     assert "+1.50°" in text and "not resolved" in text and "flagged included" in text
     assert levers.calibration_box_markdown(tmp_path / "none.csv", {"v15": ("base", base)}) == ""
+
+
+def test_the_chart_s_names_do_not_overlap_on_a_crowded_table():
+    # twelve settings of one law at about the same cost and Delta phi: labels at the points
+    # would bury each other; the column beside the panel must not
+    count = 12
+    table = pd.DataFrame({"law": ["spring"] * count, "setting": [f"s{i}" for i in range(count)],
+                          "n_specimens": [2] * count, "n_specimens_all": [4] * count,
+                          "study_core_hours": np.linspace(2.0, 2.2, count),
+                          "delta_phi_cv_deg": np.linspace(0.0, 0.3, count),
+                          "ci_low_deg": [-1.0] * count, "ci_high_deg": [1.5] * count,
+                          "delta_phi_cv_deg_all": np.linspace(0.1, 0.4, count),
+                          "ci_low_deg_all": [-0.9] * count, "ci_high_deg_all": [1.6] * count})
+    figure = levers.chart_figure(table)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    renderer = FigureCanvasAgg(figure).get_renderer()
+    names = [text for ax in figure.axes for text in ax.texts if "(n=" in text.get_text()]
+    assert len(names) == count
+    boxes = [text.get_window_extent(renderer) for text in names]
+    for i, first in enumerate(boxes):
+        for second in boxes[i + 1:]:
+            assert not first.overlaps(second)

@@ -29,6 +29,7 @@ from shearbox.model import cost
 from shearbox.model.case import ShearTable, case_from_dict, load_case
 from shearbox.storage import readers, runfolder
 from shearbox.reduction import analysis, statistics, strength, window
+from shearbox.output import plots
 from shearbox.output.report import markdown_table
 from shearbox.physics import travel
 from shearbox.run import deck
@@ -583,70 +584,98 @@ def pooled_paired_sd(table: pd.DataFrame, suffix: str = "") -> tuple[float, int]
     return float(math.sqrt((dof * rows[sd].to_numpy(float) ** 2).sum() / dof.sum())), int(dof.sum())
 
 
-def chart(table: pd.DataFrame, path: Path) -> Path:
+#: the chart's panel title of each law
+LAW_TITLES = {"spring": "spring law", "hertz_mindlin": "Hertz/Mindlin"}
+CHART_Y_DEG = (-4.0, 4.0)
+CHART_LABEL_PT = 6.5
+
+
+def chart_figure(table: pd.DataFrame):
     """Cost of the paper's whole study (core-hours, log axis) against Delta phi_cv with its
-    95 % interval: the headline (the default rule) filled, the flagged tests included
-    open and a little to the right; each setting labelled with both specimen counts, the
-    headline's Pareto front joined and the +-0.5 degree margin shaded."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    95 % interval, one panel per law: the headline (the default rule) filled, the flagged
+    tests included open and a little to the right, the headline's Pareto front joined and
+    the +-0.5 degree margin shaded. Settings that cost about the same would bury each
+    other's names, so each point carries a number and the names stand in a column on the
+    panel's right, in the order of their points' heights; each names both specimen counts
+    (default rule / flagged included)."""
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import FuncFormatter, NullFormatter
 
-    fig, ax = plt.subplots(figsize=(7.5, 4.6))
+    laws = table["law"] if "law" in table else pd.Series("spring", index=table.index)
+    panels = list(dict.fromkeys(laws))
+    axes_in, left_in, column_in = 3.6, 0.95, 1.9
+    width = len(panels) * (axes_in + left_in + column_in)
+    fig = Figure(figsize=(width, 5.0), dpi=110)
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    bottom, top = 0.11, 0.93
+    fig.subplots_adjust(left=left_in / width, right=1 - column_in / width, bottom=bottom,
+                        top=top, wspace=(left_in + column_in) / axes_in)
     margin = statistics.MARGIN_PROTOCOL_DEG
-    ax.axhspan(-margin, margin, color="0.9", zorder=0, label=f"±{margin:g}° margin")
-    ax.axhline(0.0, color="0.5", lw=0.8)
-
-    def point(x, y, low, high, filled: bool, label: str | None):
-        style = ({"fmt": "o", "color": "C0"} if filled
-                 else {"fmt": "o", "color": "0.45", "mfc": "white"})
-        if math.isfinite(low):
-            ax.errorbar(x, y, yerr=[[y - max(low, -10)], [min(high, 10) - y]], capsize=3,
-                        lw=1, label=label, **style)
-        else:
-            ax.plot(x, y, style["fmt"], color=style["color"], mfc=style.get("mfc"), label=label)
-
-    # labels of settings that cost about the same would overlap: stagger them
-    offsets = ((12, 30), (12, -34), (12, 52), (12, -56), (12, 74), (12, -78))
-    labelled = {True: "default rule (headline)", False: "flagged included (sensitivity)"}
+    has_combination = "lever" in table and (table["lever"] == COMBINATION_LEVER).any()
     # a stop rule that stops no test is its base's point again: left off, not drawn twice
     shown_rows = table
     if {"lever", "stops_before_15_mm"} <= set(table):
         shown_rows = table[~((table["lever"] == STOP_RULE_LEVER)
                              & (table["stops_before_15_mm"] == 0))]
-    for place, (_, row) in enumerate(shown_rows.sort_values("study_core_hours").iterrows()):
-        x = row["study_core_hours"]
-        if not math.isfinite(x):
-            continue
-        shown = []
-        for filled, suffix, at in ((True, "", x), (False, "_all", x * 1.06)):
-            y = row[f"delta_phi_cv_deg{suffix}"]
-            if math.isfinite(y):
-                point(at, y, row[f"ci_low_deg{suffix}"], row[f"ci_high_deg{suffix}"], filled,
-                      labelled.pop(filled, None))
-                shown.append((at, y))
-        if shown:
-            against = (f" against {row['base']}" if row.get("lever") == COMBINATION_LEVER
-                       else "")
-            ax.annotate(f"{row['setting']}{against} (n={row['n_specimens']}/{row['n_specimens_all']})",
-                        shown[0], textcoords="offset points", xytext=offsets[place % len(offsets)],
-                        fontsize=7, arrowprops={"arrowstyle": "-", "lw": 0.5, "color": "0.4"})
     front = table.set_index("setting").loc[pareto_front(table)]
-    laws = front["law"] if "law" in front else pd.Series("spring", index=front.index)
-    for place, (_, line) in enumerate(front.groupby(laws, sort=False)):
-        line = line.sort_values("study_core_hours")
+    front_laws = front["law"] if "law" in front else pd.Series("spring", index=front.index)
+    low_deg, high_deg = CHART_Y_DEG
+    for ax, law in zip(axes, panels):
+        labelled = {True: "default rule (headline)", False: "flagged included (sensitivity)"}
+        ax.axhspan(-margin, margin, color="0.9", zorder=0, label=f"±{margin:g}° margin")
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        names = []
+        rows = shown_rows[laws.loc[shown_rows.index] == law]
+        for _, row in rows.sort_values("study_core_hours").iterrows():
+            x = row["study_core_hours"]
+            if not math.isfinite(x):
+                continue
+            anchor = None
+            for filled, suffix, at in ((True, "", x), (False, "_all", x * 1.06)):
+                y = row[f"delta_phi_cv_deg{suffix}"]
+                if not math.isfinite(y):
+                    continue
+                style = ({"color": "C0"} if filled else {"color": "0.45", "mfc": "white"})
+                low, high = row[f"ci_low_deg{suffix}"], row[f"ci_high_deg{suffix}"]
+                if math.isfinite(low):
+                    ax.errorbar(at, y, yerr=[[y - max(low, -10)], [min(high, 10) - y]],
+                                fmt="o", capsize=3, lw=1, label=labelled.pop(filled, None),
+                                **style)
+                else:
+                    ax.plot(at, y, "o", label=labelled.pop(filled, None), **style)
+                anchor = anchor or (at, min(max(y, low_deg), high_deg))
+            if anchor is not None:
+                number = len(names) + 1
+                ax.annotate(str(number), anchor, xytext=(4, 3), textcoords="offset points",
+                            fontsize=CHART_LABEL_PT, color="C3")
+                against = (f" against {row['base']}" if row.get("lever") == COMBINATION_LEVER
+                           else "")
+                names.append((anchor[1], f"{number}  {row['setting']}{against} "
+                                         f"(n={row['n_specimens']}/{row['n_specimens_all']})"))
+        line = front[front_laws == law].sort_values("study_core_hours")
         ax.plot(line["study_core_hours"], line["delta_phi_cv_deg"], "--", color="C3", lw=1,
-                label="Pareto front of the headline (per law)" if place == 0 else None)
-    ax.set_xscale("log")
-    ax.set_ylim(-4, 4)
-    ax.set_xlabel("shears of the paper's whole study (core-hours, log)")
-    ax.set_ylabel("Δφ_cv against the base (°), 95 % interval" if not
-                  ("lever" in table and (table["lever"] == COMBINATION_LEVER).any()) else
-                  "Δφ_cv against the base or, for a combination,\nthe protocol (°), 95 % interval")
-    ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+                label="Pareto front of the headline")
+        ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_ylim(low_deg, high_deg)
+        gap = 1.5 * CHART_LABEL_PT / 72 / (fig.get_figheight() * (top - bottom))
+        heights = plots.spread_labels([(y - low_deg) / (high_deg - low_deg) for y, _ in names],
+                                      gap, 0.01, 0.99)
+        for (_, text), height in zip(names, heights):
+            ax.text(1.03, height, text, transform=ax.transAxes, ha="left", va="center",
+                    fontsize=CHART_LABEL_PT)
+        ax.set_title(LAW_TITLES.get(law, law), fontsize=9)
+        ax.set_xlabel("shears of the paper's whole study (core-hours, log)")
+        ax.set_ylabel("Δφ_cv against the base or, for a combination,\nthe protocol (°), 95 % interval"
+                      if has_combination else "Δφ_cv against the base (°), 95 % interval")
+    axes[0].legend(fontsize=7, loc="lower left")
+    return fig
+
+
+def chart(table: pd.DataFrame, path: Path) -> Path:
+    """The chart (chart_figure) saved as ``path``."""
+    chart_figure(table).savefig(path)
     return path
 
 
