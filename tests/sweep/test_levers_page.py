@@ -443,3 +443,26 @@ def test_the_chart_s_names_do_not_overlap_on_a_crowded_table():
     for i, first in enumerate(boxes):
         for second in boxes[i + 1:]:
             assert not first.overlaps(second)
+
+
+def test_the_direct_check_pairs_the_slowest_velocity_with_the_protocol_s():
+    def at(setting, velocity, phis):
+        return _tests(setting, phis).assign(velocity_mm_s=velocity, counts=True)
+
+    # 2.5 mm/s against 5 mm/s on three specimens: differences 0.2, 0.5, 0.8 deg, by hand
+    # mean 0.5, sd 0.3, t(0.975, 2) = 4.3027: 0.5 +- 4.3027 x 0.3 / sqrt(3) = [-0.245, +1.245]
+    slow = at("v2p5", 2.5, {"s1": 20.2, "s2": 21.5, "s3": 19.8})
+    # s3's 400 kPa test flagged: under the default rule two specimens pair, 0.2 and 0.5
+    slow.loc[(slow["specimen"] == "s3") & (slow["sigma_kpa"] == 400.0), "counts"] = False
+    settings = {"v15": ("base", at("v15", 15.0, {"s1": 19.0, "s2": 20.0, "s3": 18.0})),
+                "v5": ("shear velocity", at("v5", 5.0, {"s1": 20.0, "s2": 21.0, "s3": 19.0})),
+                "v2p5": ("shear velocity", slow),
+                # the protocol's own box is another pairing: never the check's reference
+                "protocol": ("shear velocity", at("protocol", 5.0, {"s1": 29.0}))}
+    text = levers.slowest_check_markdown(settings)
+    assert "v2p5 (2.5 mm/s) against v5" in text
+    assert "flagged included: +0.50° [-0.25, +1.25] on 3 specimens, not resolved" in text
+    # by hand: 0.35 +- 12.706 x 0.2121 / sqrt(2) = [-1.56, +2.26]
+    assert "default rule: +0.35° [-1.56, +2.26] on 2 specimens, not resolved" in text
+    # no slower velocity than the protocol's: no check
+    assert levers.slowest_check_markdown({k: settings[k] for k in ("v15", "v5")}) == ""

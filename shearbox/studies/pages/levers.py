@@ -527,6 +527,40 @@ def rate_markdown(fits: pd.DataFrame) -> str:
             + markdown_table(pd.DataFrame(rows)) + "\n")
 
 
+def slowest_check_markdown(settings: dict[str, tuple[str, pd.DataFrame]]) -> str:
+    """The direct check of the rate law: the slowest velocity sheared in the levers' box
+    against the protocol's own velocity, paired on the specimens both have, under each rule
+    (95 % interval; "the same" by the equivalence test against the protocol margin). Empty
+    where the box has no spring setting at the protocol's velocity or none slower."""
+    velocity_of = {}
+    for name, (lever, tests) in settings.items():
+        if (lever != "shear velocity" or name == PROTOCOL_SETTING or not len(tests)
+                or ("law" in tests and tests["law"].iloc[0] != "spring")):
+            continue
+        velocity_of[name] = float(tests["velocity_mm_s"].iloc[0])
+    protocol = [name for name, v in velocity_of.items() if v == RATE_PROTOCOL_MM_S]
+    slower = sorted((v, name) for name, v in velocity_of.items() if v < RATE_PROTOCOL_MM_S)
+    if not protocol or not slower:
+        return ""
+    velocity, slowest = slower[0]
+    lines = []
+    for label, flagged in (("default rule", False), ("flagged included", True)):
+        slow = specimen_phis(settings[slowest][1], flagged_included=flagged)
+        ref = specimen_phis(settings[protocol[0]][1], flagged_included=flagged)
+        both = sorted(set(slow.index) & set(ref.index))
+        diff = statistics.paired_difference(slow[both].to_numpy(), ref[both].to_numpy())
+        if diff.n < 2:
+            lines.append(f"- {label}: {diff.n} specimen{'' if diff.n == 1 else 's'} at both, "
+                         "no interval")
+            continue
+        lines.append(f"- {label}: {diff.mean:+.2f}° [{diff.low:+.2f}, {diff.high:+.2f}] on "
+                     f"{diff.n} specimens, "
+                     f"{statistics.verdict(diff, statistics.MARGIN_PROTOCOL_DEG)}")
+    return (f"\nThe direct check: {slowest} ({velocity:g} mm/s) against {protocol[0]} (the "
+            f"protocol's {RATE_PROTOCOL_MM_S:g} mm/s), φ_cv paired on the same specimens:\n\n"
+            + "\n".join(lines) + "\n")
+
+
 # --------------------------------------------------------------------------- the chart
 
 #: the paper's study with its reference, one specimen each: sizes x laws x loads, and the
@@ -957,6 +991,7 @@ def page(run_dir: Path, sweep_file: Path, protocol: Path | None, command: str,
            for name, (lever, _) in settings.items()):
         # the rate law is fitted over the velocity settings (the spring law's)
         text += rate_markdown(fits)
+        text += slowest_check_markdown(settings)
     if variance_budget is not None and Path(variance_budget).is_file() and len(protocol):
         case = sweep.variant_case(parsed.base, parsed.variants[0])
         text += budget_markdown(study_budget(float(protocol["core_s_per_test"].iloc[0]), case,
