@@ -466,3 +466,17 @@ def test_the_direct_check_pairs_the_slowest_velocity_with_the_protocol_s():
     assert "default rule: +0.35° [-1.56, +2.26] on 2 specimens, not resolved" in text
     # no slower velocity than the protocol's: no check
     assert levers.slowest_check_markdown({k: settings[k] for k in ("v15", "v5")}) == ""
+
+
+def test_a_rate_law_on_one_specimen_reads_its_point_without_an_interval(recwarn):
+    def at(setting, velocity, phis):
+        return _tests(setting, phis).assign(velocity_mm_s=velocity, counts=True)
+
+    # one specimen at two velocities: two values for an intercept and a slope, no residual
+    settings = {"v15": ("base", at("v15", 15.0, {"s1": 21.0})),
+                "v2p5": ("shear velocity", at("v2p5", 2.5, {"s1": 22.0}))}
+    text = levers.rate_markdown(levers.rate_law(settings))
+    # by hand: slope -1 / 12.5 deg per mm/s, so phi(5) - phi(1) = -4 / 12.5 = -0.32
+    assert "| linear in V | 1 | 2 | -0.32 (no interval) | – |" in text
+    assert "nan" not in text
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]

@@ -498,8 +498,11 @@ def rate_law(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
             for specimen, phi in specimen_phis(tests, flagged_included=flagged).items():
                 rows.append({"specimen": specimen, "velocity_mm_s": velocity, "phi_deg": phi})
         phis = pd.DataFrame(rows, columns=["specimen", "velocity_mm_s", "phi_deg"])
-        fits = (statistics.rate_fits(phis, RATE_PROTOCOL_MM_S, RATE_TARGET_MM_S)
-                if phis["velocity_mm_s"].nunique() >= 2 else pd.DataFrame())
+        # as many values as intercepts and slope (one specimen at two velocities) leave
+        # the fit no residual: its point stands, its interval is none (no warning for it)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            fits = (statistics.rate_fits(phis, RATE_PROTOCOL_MM_S, RATE_TARGET_MM_S)
+                    if phis["velocity_mm_s"].nunique() >= 2 else pd.DataFrame())
         if len(fits):
             frames.append(fits.assign(tests=label,
                                       velocities=" ".join(f"{v:g}" for v in
@@ -514,8 +517,9 @@ def rate_markdown(fits: pd.DataFrame) -> str:
     rows = [{"tests": r["tests"], "velocities (mm/s)": r["velocities"], "g(V)": r["model"],
              "specimens": r["specimens"], "φ values": r["phis"],
              f"φ({RATE_PROTOCOL_MM_S:g}) − φ({RATE_TARGET_MM_S:g}) (°) [95 %]":
-                 f"{r['dphi']:+.2f} [{r['low']:+.2f}, {r['high']:+.2f}]",
-             "slope p": f"{r['slope_p']:.2g}",
+                 (f"{r['dphi']:+.2f} [{r['low']:+.2f}, {r['high']:+.2f}]"
+                  if math.isfinite(r["low"]) else f"{r['dphi']:+.2f} (no interval)"),
+             "slope p": f"{r['slope_p']:.2g}" if math.isfinite(r["slope_p"]) else "–",
              "lack of fit p": "–" if not math.isfinite(r["lack_of_fit_p"]) else f"{r['lack_of_fit_p']:.2g}",
              "fastest V within 0.5° of V → 0 (mm/s)":
                  "–" if not math.isfinite(r["v_quasi_static"]) else f"{r['v_quasi_static']:.3g}"}
