@@ -486,6 +486,19 @@ RATE_PROTOCOL_MM_S = 5.0
 RATE_TARGET_MM_S = 1.0
 
 
+def spring_velocities(settings: dict[str, tuple[str, pd.DataFrame]]) -> dict[str, float]:
+    """The velocity (mm/s) of each setting of the levers' box that the rate law reads: the
+    spring law's velocity settings and its base (the 15 mm/s), not the protocol's shears
+    from another box."""
+    found = {}
+    for name, (lever, tests) in settings.items():
+        if (lever not in ("shear velocity", "base") or name == PROTOCOL_SETTING
+                or not len(tests) or ("law" in tests and tests["law"].iloc[0] != "spring")):
+            continue
+        found[name] = float(tests["velocity_mm_s"].iloc[0])
+    return found
+
+
 def rate_law(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
     """statistics.rate_fits over the velocity settings of the levers' box (one intercept
     per specimen; g = V, sqrt V, ln V), under the default rule and with the flagged tests
@@ -493,12 +506,8 @@ def rate_law(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
     frames = []
     for label, flagged in (("default rule", False), ("flagged included", True)):
         rows = []
-        for name, (lever, tests) in settings.items():
-            # the base is the velocity lever's 15 mm/s; the velocities are the spring law's
-            if (lever not in ("shear velocity", "base") or name == PROTOCOL_SETTING
-                    or not len(tests) or ("law" in tests and tests["law"].iloc[0] != "spring")):
-                continue
-            velocity = float(tests["velocity_mm_s"].iloc[0])
+        for name, velocity in spring_velocities(settings).items():
+            tests = settings[name][1]
             for specimen, phi in specimen_phis(tests, flagged_included=flagged).items():
                 rows.append({"specimen": specimen, "velocity_mm_s": velocity, "phi_deg": phi})
         phis = pd.DataFrame(rows, columns=["specimen", "velocity_mm_s", "phi_deg"])
@@ -540,12 +549,7 @@ def slowest_check_markdown(settings: dict[str, tuple[str, pd.DataFrame]]) -> str
     against the protocol's own velocity, paired on the specimens both have, under each rule
     (95 % interval; "the same" by the equivalence test against the protocol margin). Empty
     where the box has no spring setting at the protocol's velocity or none slower."""
-    velocity_of = {}
-    for name, (lever, tests) in settings.items():
-        if (lever != "shear velocity" or name == PROTOCOL_SETTING or not len(tests)
-                or ("law" in tests and tests["law"].iloc[0] != "spring")):
-            continue
-        velocity_of[name] = float(tests["velocity_mm_s"].iloc[0])
+    velocity_of = spring_velocities(settings)
     protocol = [name for name, v in velocity_of.items() if v == RATE_PROTOCOL_MM_S]
     slower = sorted((v, name) for name, v in velocity_of.items() if v < RATE_PROTOCOL_MM_S)
     if not protocol or not slower:
@@ -553,17 +557,15 @@ def slowest_check_markdown(settings: dict[str, tuple[str, pd.DataFrame]]) -> str
     velocity, slowest = slower[0]
     lines = []
     for label, flagged in (("default rule", False), ("flagged included", True)):
-        slow = specimen_phis(settings[slowest][1], flagged_included=flagged)
-        ref = specimen_phis(settings[protocol[0]][1], flagged_included=flagged)
-        both = sorted(set(slow.index) & set(ref.index))
-        diff = statistics.paired_difference(slow[both].to_numpy(), ref[both].to_numpy())
-        if diff.n < 2:
-            lines.append(f"- {label}: {diff.n} specimen{'' if diff.n == 1 else 's'} at both, "
-                         "no interval")
+        pair = paired_figures(specimen_phis(settings[slowest][1], flagged_included=flagged),
+                              specimen_phis(settings[protocol[0]][1], flagged_included=flagged),
+                              is_base=False)
+        n = pair["n_specimens"]
+        if n < 2:
+            lines.append(f"- {label}: {n} specimen{'' if n == 1 else 's'} at both, no interval")
             continue
-        lines.append(f"- {label}: {diff.mean:+.2f}° [{diff.low:+.2f}, {diff.high:+.2f}] on "
-                     f"{diff.n} specimens, "
-                     f"{statistics.verdict(diff, statistics.MARGIN_PROTOCOL_DEG)}")
+        lines.append(f"- {label}: {pair['delta_phi_cv_deg']:+.2f}° [{pair['ci_low_deg']:+.2f}, "
+                     f"{pair['ci_high_deg']:+.2f}] on {n} specimens, {pair['verdict']}")
     return (f"\nThe direct check: {slowest} ({velocity:g} mm/s) against {protocol[0]} (the "
             f"protocol's {RATE_PROTOCOL_MM_S:g} mm/s), φ_cv paired on the same specimens:\n\n"
             + "\n".join(lines) + "\n")
