@@ -324,3 +324,13 @@ def test_a_ramp_as_long_as_the_shear_before_the_stop_rule_looks_is_refused():
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", TimeStepWarning)
             parse_case(raw, "ramp.toml")
+
+
+def test_a_segment_longer_than_any_shear_is_the_whole_shear():
+    from shearbox.model.case import case_from_dict, load_case
+    from shearbox import paths
+    quick = load_case(paths.REPO_DIR / "cases" / "quick.toml")
+    data = quick.model.model_dump(mode="json")
+    data["shear"]["segment_m"] = 1e300
+    plan = deck.shear_plan(case_from_dict(data))
+    assert plan.segment_steps == plan.max_steps

@@ -340,7 +340,10 @@ def shear_plan(case: Case) -> ShearPlan:
     max_steps = math.ceil(travel.steps_to_travel(m.shear.distance_m, step_m, ramp) - 1e-9)
     # a whole number of records a segment, so that no segment starts between two records
     every = m.output.record_every_steps
-    segment = max(every, round(m.shear.segment_m / step_m / every) * every)
+    # a segment longer than the whole shear is the whole shear: capped before rounding, so
+    # that a segment_m of any size (1e300 m included) stays a finite number of steps
+    segment_steps = min(m.shear.segment_m / step_m, max_steps + every)
+    segment = max(every, round(segment_steps / every) * every)
     return ShearPlan(segment_steps=min(segment, max_steps), max_steps=max_steps, ramp_steps=ramp)
 
 
