@@ -223,11 +223,25 @@ def specimen_phis(tests: pd.DataFrame, flagged_included: bool = False) -> pd.Ser
     return pd.Series(phis, dtype=float)
 
 
+def common_specimens(phis: pd.Series, base_phis: pd.Series) -> list[str]:
+    """The specimens (index) that both series of phi_cv have, in order."""
+    return sorted(set(phis.index) & set(base_phis.index))
+
+
+def paired_on_common(phis: pd.Series, base_phis: pd.Series,
+                     level: float = 0.95) -> statistics.PairedDifference:
+    """phi_cv minus the base's on the specimens both have: the paired difference, with
+    its interval at ``level``."""
+    both = common_specimens(phis, base_phis)
+    return statistics.paired_difference(phis[both].to_numpy(), base_phis[both].to_numpy(),
+                                        level=level)
+
+
 def paired_figures(phis: pd.Series, base_phis: pd.Series, is_base: bool, suffix: str = "") -> dict:
     """Delta phi_cv against the base on the specimens both have, its 95 % interval, SD and
     verdict (the base itself: zero, no interval)."""
-    both = sorted(set(phis.index) & set(base_phis.index))
-    diff = statistics.paired_difference(phis[both].to_numpy(), base_phis[both].to_numpy())
+    both = common_specimens(phis, base_phis)
+    diff = paired_on_common(phis, base_phis)
     return {f"n_specimens{suffix}": diff.n, f"specimens{suffix}": " ".join(both),
             f"phi_cv_deg{suffix}": float(phis[both].mean()) if both else math.nan,
             f"delta_phi_cv_deg{suffix}": 0.0 if is_base else diff.mean,
@@ -819,9 +833,7 @@ def calibration_box_difference(windows: pd.DataFrame, base_tests: pd.DataFrame
                              "sigma_kpa": windows["sigma_kpa"].astype(float),
                              "tau_cv_kpa": windows[CALIBRATION_WINDOW_COLUMN].astype(float)})
     phis = specimen_phis(protocol, flagged_included=True)
-    base_phis = specimen_phis(base_tests, flagged_included=True)
-    both = sorted(set(phis.index) & set(base_phis.index))
-    return statistics.paired_difference(phis[both].to_numpy(), base_phis[both].to_numpy())
+    return paired_on_common(phis, specimen_phis(base_tests, flagged_included=True))
 
 
 def calibration_box_markdown(windows_path: Path, settings: dict[str, tuple[str, pd.DataFrame]]) -> str:
@@ -857,9 +869,7 @@ def combination_markdown(settings: dict[str, tuple[str, pd.DataFrame]],
                                        ("flagged included", True, "_all")):
             phis, ref = (specimen_phis(settings[name][1], flagged),
                          specimen_phis(settings[reference][1], flagged))
-            both = sorted(set(phis.index) & set(ref.index))
-            diff = statistics.paired_difference(phis[both].to_numpy(), ref[both].to_numpy(),
-                                                level=EQUIVALENCE_LEVEL)
+            diff = paired_on_common(phis, ref, level=EQUIVALENCE_LEVEL)
             if diff.n < 2:
                 parts.append(f"{label}, {diff.n} paired specimen{'' if diff.n == 1 else 's'}: "
                              "no interval")
