@@ -61,7 +61,7 @@ CREEP_LIMIT_M_S = 1e-4
 CREEP_WINDOW_S = 0.005
 #: raised whenever a check or its rule changes: a diagnostics.json of another version is
 #: recomputed by result_columns (the run's own files hold everything it needs)
-DIAGNOSTICS_VERSION = 2
+DIAGNOSTICS_VERSION = 3
 
 # --------------------------------------------------------------------------- reading
 def pair_table(frame: pd.DataFrame, law: str) -> pd.DataFrame:
@@ -217,7 +217,10 @@ def diagnose(meta: dict, status: runfolder.Status, criteria: dict, engine: str,
                                  chatter=result["chatter_share"], energy=energy, lost_atoms=lost)
     warnings_ = list(verdict.warnings)
     failed = status.failed_stages()
-    if failed and not lost:
+    # a stage stopped from outside (Ctrl-C, SIGTERM, a cancelled job) says nothing of the
+    # method: it is not judged, as a test not yet run is not (stable needs a finished shear)
+    interrupted = status.error is not None and status.error.kind is runfolder.ErrorKind.interrupted
+    if failed and not lost and not interrupted:
         first = error.splitlines()[0] if error else ""
         warnings_.append(f"{failed[0]} failed: {first}" if first else f"{failed[0]} failed")
     compacted = status.state("compact") == runfolder.StageState.done
@@ -255,6 +258,8 @@ def diagnose(meta: dict, status: runfolder.Status, criteria: dict, engine: str,
         notes.append(f"no {rawfiles.DIAG_FILE}: chatter and overlap not measured")
     if creep_note:
         notes.append(creep_note)
+    if failed and interrupted:
+        notes.append(f"{failed[0]} stopped from outside: not judged until it has run")
     out = {
         "version": DIAGNOSTICS_VERSION,
         "test_id": meta["test_id"], "law": law, "dt_ratio": ratio,

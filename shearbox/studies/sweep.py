@@ -463,6 +463,25 @@ def changed_columns(old: pd.DataFrame, new: pd.DataFrame,
     return changed
 
 
+def variant_stable(results: pd.DataFrame, complete: bool) -> bool | None:
+    """Whether a variant's tests are stable (results: one row per test, with the
+    diagnostics' ``stable`` and ``warnings``): False when any test has a finding (a
+    warning: a blow-up, lost atoms, chatter, a failed stage), None (no verdict, an empty
+    cell) while a test without a finding has not run to its end (queued, running, or
+    stopped from outside: a scheduling fact, not one of the method), else whether every
+    test is stable and complete."""
+    if "stable" not in results.columns:
+        return complete
+    stable = results["stable"].fillna(False).astype(bool)
+    found = (results["warnings"].fillna("").astype(str) != "" if "warnings" in results.columns
+             else pd.Series(False, index=results.index))
+    if found.any():
+        return False
+    if (~stable).any():
+        return None
+    return complete
+
+
 def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.DataFrame,
                  costs: pd.DataFrame) -> list[dict]:
     """One row per law of one variant: settings, cost, phi, tau_f per load, stability.
@@ -503,10 +522,7 @@ def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.Da
                 row[column] = float(values.max()) if values.notna().any() else math.nan
         if "compaction_settled" in res.columns:
             row["compaction_settled"] = bool(res["compaction_settled"].fillna(False).astype(bool).all())
-        if "stable" in res.columns:
-            row["stable"] = bool(res["stable"].fillna(False).astype(bool).all()) and row["complete"]
-        else:
-            row["stable"] = row["complete"]
+        row["stable"] = variant_stable(res, row["complete"])
         notes = []
         if "warnings" in res.columns:
             notes += [str(w) for w in res["warnings"] if isinstance(w, str) and w]

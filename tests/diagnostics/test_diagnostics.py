@@ -208,6 +208,21 @@ def test_diagnose_folder_lost_atoms_and_missing_dump(tmp_path):
     assert out["dt_ratio"] == pytest.approx(1e-6 / math.sqrt(2650 * 0.01 * math.pi * 1e-6 / 1e8))
 
 
+def test_a_shear_stopped_from_outside_is_not_judged_and_no_failure_of_the_method(tmp_path):
+    stopped = runfolder.StageError(stage="shear", kind="interrupted",
+                                   message="in.shear stopped at step 4300000 (interrupted)")
+    _test_folder(tmp_path, _status(shear="failed", error=stopped), [1e-7] * 8, dt_s=4e-7)
+    out = diagnostics.diagnose_folder(tmp_path)
+    # not stable (its shear has not run to its end), but no finding: no warning at all
+    assert out["stable"] is False and out["warnings"] == []
+    assert any("stopped from outside" in n for n in out["notes"])
+    # the same stage failing in the engine is a finding
+    broken = runfolder.StageError(stage="shear", kind="blow_up", message="NaN in thermo")
+    (tmp_path / "b").mkdir()
+    _test_folder(tmp_path / "b", _status(shear="failed", error=broken), [1e-7] * 8, dt_s=4e-7)
+    assert diagnostics.diagnose_folder(tmp_path / "b")["warnings"] == ["shear failed: shear: NaN in thermo"]
+
+
 def test_diagnose_folder_calm_run_without_dump_is_noted_unmeasured_not_unstable(tmp_path):
     meta = _test_folder(tmp_path, _status(), [1e-7] * 8)
     out = diagnostics.diagnose_folder(tmp_path)

@@ -482,16 +482,19 @@ def test_a_rate_law_on_one_specimen_reads_its_point_without_an_interval(recwarn)
     assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
 
 
-def test_a_variant_that_ran_no_step_leaves_its_setting_s_stability_as_it_was(tmp_path):
-    # k0p1_s34 queued (no step run: not stable by the sweep's table, and no figures);
-    # v15_s34 ran and failed: its setting is unstable
+def test_a_variant_without_a_verdict_leaves_its_setting_s_stability_as_it_was(tmp_path):
+    # k0p1_s34 queued (no verdict in the sweep's table, and no figures); v15_s34 ran and
+    # failed, and hm_k0p3 lost atoms in its compaction before any shear step: both
+    # settings are unstable
     sweep_file = levers.shipped_sweep()
-    pd.DataFrame({"variant": ["v15", "v15_s34", "k0p1", "k0p1_s34"],
-                  "atom_steps": [5e9, 2e9, 2e9, 0],
-                  "max_overlap_share": [0.001, 0.002, 0.01, math.nan],
-                  "chatter_share": [0.0, 0.0, 0.0, math.nan],
-                  "energy_ratio": [1.1, 90.0, 1.3, math.nan],
-                  "stable": [True, False, True, False]}).to_csv(tmp_path / "sweep.csv", index=False)
+    pd.DataFrame({"variant": ["v15", "v15_s34", "k0p1", "k0p1_s34", "hm_k0p3"],
+                  "atom_steps": [5e9, 2e9, 2e9, 0, 0],
+                  "max_overlap_share": [0.001, 0.002, 0.01, math.nan, math.nan],
+                  "chatter_share": [0.0, 0.0, 0.0, math.nan, math.nan],
+                  "energy_ratio": [1.1, 90.0, 1.3, math.nan, math.nan],
+                  "stable": [True, False, True, None, False]}).to_csv(tmp_path / "sweep.csv",
+                                                                      index=False)
     found = levers.stability_of(tmp_path, sweep_file).set_index("setting")
     assert found.loc["k0p1", "stable"] and found.loc["k0p1", "max_overlap_share"] == 0.01
     assert not found.loc["v15", "stable"] and found.loc["v15", "energy_ratio"] == 90.0
+    assert not found.loc["hm_k0p3", "stable"]

@@ -49,3 +49,17 @@ def test_the_study_setting_stands_on_both_axes():
     m = stability_axes.axes_table(table)
     assert list(zip(m["axis"], m["value"], m["stable"])) == [
         ("damping", 0.215, True), ("damping", 2.0, False), ("stiffness", 1.0, True)]
+
+
+def test_a_run_without_a_verdict_is_no_point_of_the_map():
+    # spring_h0p5 is queued (the sweep's table gives it no verdict): it is left off the
+    # map rather than drawn stable
+    table = pd.DataFrame({"variant": ["spring_k1", "spring_h0p5"], "stable": [True, None],
+                          "complete": [True, False],
+                          "warnings": ["", "n300-s1-spring-200kpa: status shear=pending"],
+                          "law": ["spring", "spring"], "dt_ratio": [0.438, 0.438],
+                          "dt_s": [4e-7, 4e-7], "chatter_share": [0.0, math.nan],
+                          "max_overlap_share": [0.001, math.nan], "energy_ratio": [2.0, math.nan]})
+    m = stability_axes.axes_table(table)
+    assert list(zip(m["axis"], m["value"], m["stable"])) == [
+        ("damping", 0.215, True), ("stiffness", 1.0, True)]

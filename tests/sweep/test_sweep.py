@@ -121,6 +121,22 @@ def test_variant_rows_one_row_per_law_with_costs_and_flags():
     assert s["complete"] is True and d["complete"] is False
 
 
+def test_a_variant_not_yet_run_to_its_end_has_no_stability_verdict(tmp_path):
+    waiting = pd.DataFrame({"stable": [True, False, False], "warnings": ["", "", None]})
+    assert sweep.variant_stable(waiting, complete=False) is None
+    # a finding in any test decides: unstable, whether or not the others have run
+    found = waiting.assign(warnings=["", "lost atoms: grains left the simulation box", ""])
+    assert sweep.variant_stable(found, complete=False) is False
+    done = pd.DataFrame({"stable": [True, True], "warnings": ["", ""]})
+    assert sweep.variant_stable(done, complete=True) is True
+    # every test stable but one series cut short: not stable, as before
+    assert sweep.variant_stable(done, complete=False) is False
+    # no verdict is an empty cell of the table, read back as missing
+    pd.DataFrame({"variant": ["a", "b"], "stable": [sweep.variant_stable(waiting, False), True]}
+                 ).to_csv(tmp_path / "sweep.csv", index=False)
+    assert pd.read_csv(tmp_path / "sweep.csv")["stable"].isna().tolist() == [True, False]
+
+
 def test_a_variant_takes_the_shared_packing_only_when_its_pour_is_the_same(tmp_path, monkeypatch):
     """run_variant hands the shared packed specimens over through the run-folder layer
     (study.adopt_specimens): a variant that changes only the shear takes them; one that

@@ -367,14 +367,14 @@ def stability_of(run_dir: Path, sweep_file: Path) -> pd.DataFrame:
     (RUN_DIR/sweep.csv, written by every `shearbox sweep`): the largest overlap (a share of
     the smaller diameter), tangential chatter and kinetic-energy ratio, and whether every
     variant is stable. A variant that has not run a step yet (queued, or stopped before
-    its first shear) has no figures, and its row is left out; one that ran and failed
-    keeps its row, and is unstable. Empty where the sweep has not written its table."""
+    its first shear, stopped from outside) has no verdict in that table, and its row is
+    left out; one that ran and failed keeps its row, and is unstable. Empty where the
+    sweep has not written its table."""
     table_path = Path(run_dir) / sweep.SWEEP_TABLE
     if not table_path.is_file():
         return pd.DataFrame(columns=["setting", *STABILITY_COLUMNS])
     table = pd.read_csv(table_path)
-    if "atom_steps" in table:
-        table = table[table["atom_steps"] > 0]
+    table = table[table["stable"].notna()].astype({"stable": bool})
     owner = {v.name: name for name, variants in
              settings_of(sweep.load_sweep(sweep_file).variants).items() for v in variants}
     table = table[table["variant"].isin(owner)].assign(setting=lambda t: t["variant"].map(owner))

@@ -109,7 +109,8 @@ def variants(ratios=RATIOS) -> list[Variant]:
 
 def map_table(table: pd.DataFrame) -> pd.DataFrame:
     """One row per (config, ratio) with the verdict and the figures behind it."""
-    t = table.copy()
+    # a variant without a verdict (not yet run to its end) is no point of the map
+    t = table[table["stable"].notna()].astype({"stable": bool})
     t["config"] = t["variant"].str.replace(r"_(r[0-9.]+|paper)$", "", regex=True)
     # judge on the measured checks only: the "time step: beyond the mapped boundary"
     # warning comes from this map itself (each law's stable_dt_ratio in shearbox.physics.laws)
