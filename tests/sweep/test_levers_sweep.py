@@ -25,6 +25,7 @@ INTENDED_RATIO = {"dt0p2": 0.2, "dt0p65": 0.65, "dt0p65_s34": 0.65,
                   "hm_v5_s34": PROTOCOL_RATIO / 2,
                   "hm_dt0p3_s34": 0.3, "hm_h0p05_s34": PROTOCOL_RATIO / 2,
                   "hm_h0p5_s34": PROTOCOL_RATIO / 2,
+                  "dt0p2_s34": 0.2, "hm_k0p1_s34": PROTOCOL_RATIO / 2,
                   # 4e-7 s against the tangent stiffness 3.43e6 N/m: 4e-7 / sqrt(8.33e-5 / 3.43e6)
                   "p15": 0.08124, "p15_s34": 0.08124}
 
