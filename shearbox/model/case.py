@@ -13,6 +13,13 @@ it). A time step beyond the largest stable ratio the stability map measured for 
 the study (its record's ``stable_dt_ratio``, docs/stability.md), or beyond the damped
 stability limit, is a warning (:class:`TimeStepWarning`), and refused past
 ``HARD_DT_RATIO`` unless ``time.allow_unstable_dt = true``.
+
+A law may set its own contact, time step and shear (``[per_law.<law>]``, dotted keys as a
+sweep's variants write them): Hertz/Mindlin needs half the spring law's step, and the
+distance law's force depends on its step, so one study of every law needs a step per
+law. Each such law's tests run under the study with those keys set
+(:meth:`Case.for_law`), checked as a case of its own; the specimens and loads stay the
+study's.
 """
 
 from __future__ import annotations
@@ -23,7 +30,8 @@ import json
 import math
 import tomllib
 import warnings
-from dataclasses import dataclass
+import copy
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -47,6 +55,11 @@ HARD_DT_RATIO = 2.0
 
 #: frames of the visual output when output.visual_every_m is not given (10 s at 25/s)
 VISUAL_FRAMES = 250
+
+#: the tables a law may set for itself ([per_law.<law>]). The specimen (box, particles,
+#: packing), the loads and the compaction's criteria are the study's, so that every law
+#: is compacted and sheared from the same packed specimens under the same loads
+PER_LAW_TABLES = ("contact", "time", "shear")
 
 
 # --- plausibility bounds ----------------------------------------------------------
@@ -412,6 +425,17 @@ class Case:
     model: CaseModel
     source: str                      # the file it came from (for messages)
     warnings: tuple[str, ...] = ()
+    #: the keys a law sets for itself ([per_law.<law>]: dotted key -> SI value), and the
+    #: validated model each such law's tests run under (:meth:`for_law`)
+    per_law: dict[str, dict[str, Any]] = field(default_factory=dict)
+    law_models: dict[str, CaseModel] = field(default_factory=dict)
+
+    def for_law(self, law: str) -> "Case":
+        """The case a test of ``law`` runs under: the study's, with the law's own
+        [per_law] keys set where it has them (the study itself otherwise)."""
+        if law not in self.law_models:
+            return self
+        return Case(model=self.law_models[law], source=self.source)
 
     @property
     def engine(self) -> engines.Engine:
@@ -498,6 +522,10 @@ class Case:
         for (table, key), default in ADDED_LATER.items():
             if (table, key) not in keep and data.get(table, {}).get(key) == default:
                 del data[table][key]
+        if self.per_law:
+            # only where a law sets keys of its own: every study before them keeps its digest
+            data["per_law"] = {law: dict(sorted(keys.items()))
+                               for law, keys in self.per_law.items()}
         return data
 
     def digest(self, keep: frozenset = frozenset()) -> str:
@@ -570,10 +598,15 @@ def dt_figures(dt_s: float, m_min_kg: float, kn: float) -> dict[str, float]:
     return {"dt_ratio": ratio, "contact_steps": duration / dt_s, "contact_duration_s": duration}
 
 
-def _format_pydantic(error: ValidationError, source: str, raw: dict) -> str:
+def _format_pydantic(error: ValidationError, source: str, raw: dict,
+                     law_keys: tuple[str, dict] | None = None) -> str:
+    """One line for every field pydantic refused; ``law_keys`` (law, its [per_law] keys):
+    a refused key of those is named as the law's own."""
     parts = []
     for item in error.errors():
         loc = ".".join(str(x) for x in item["loc"])
+        if law_keys is not None and loc in law_keys[1]:
+            loc = f"per_law.{law_keys[0]}.{loc}"
         value = item.get("input")
         reason = item["msg"]
         if item["type"] == "extra_forbidden":
@@ -1060,15 +1093,25 @@ def _check_engine(case: Case) -> None:
         raise CaseError(case.source, *refused)
 
 
-def _check_time_step(case: Case) -> list[str]:
+def _check_time_step(case: Case, own_laws: set[str] = frozenset(),
+                     only_law: str | None = None) -> list[str]:
+    """The test step against the laws that run on it (those without a case of their own,
+    ``own_laws``; with ``only_law``, that law's own case: its step alone) and the pour's
+    step against the pour's law."""
     m, src = case.model, case.source
     m_min = case.grain_mass(m.particles.d_min_m)
     found = []
     h_test = max(m.compaction.damping_ratio, m.shear.damping_ratio)
     # each step against the stability map of the laws it runs with
-    checks = [("time.dt_s", m.time.dt_s, h_test, "compaction and shear", m.study.laws, False),
-              ("packing.dt_s", case.packing_dt_s, m.packing.damping_ratio, "packing",
-               [m.packing.law], True)]
+    if only_law is not None:
+        checks = [(f"per_law.{only_law}.time.dt_s", m.time.dt_s, h_test,
+                   f"compaction and shear of {only_law}", [only_law], False)]
+    else:
+        test_laws = [law for law in m.study.laws if law not in own_laws]
+        checks = ([("time.dt_s", m.time.dt_s, h_test, "compaction and shear", test_laws, False)]
+                  if test_laws else [])
+        checks.append(("packing.dt_s", case.packing_dt_s, m.packing.damping_ratio, "packing",
+                       [m.packing.law], True))
     for field, dt, h, stages, names, pour in checks:
         stiffness = dt_stiffness(case, pour)
         scale = m.packing.stiffness_scale if pour else 1.0
@@ -1111,10 +1154,82 @@ def _check_visual(case: Case) -> None:
                             f"matches none of the study's {len(ids)} tests (e.g. {ids[0]})")
 
 
+def _split_per_law(raw: dict, source: str) -> tuple[dict, dict[str, dict[str, Any]]]:
+    """The case without its [per_law] table, and that table as law -> {dotted key: value},
+    refused where a law sets a key outside :data:`PER_LAW_TABLES`."""
+    if not isinstance(raw, dict) or "per_law" not in raw:
+        return raw, {}
+    table = raw["per_law"]
+    rest = {k: v for k, v in raw.items() if k != "per_law"}
+    if not isinstance(table, dict):
+        raise CaseError(source, "per_law", table, "must be a table of laws ([per_law.<law>])")
+    out: dict[str, dict[str, Any]] = {}
+    for law, keys in table.items():
+        if not isinstance(keys, dict) or not keys:
+            raise CaseError(source, f"per_law.{law}", keys,
+                            "must be a table of the keys this law sets for itself")
+        flat = flatten(keys)
+        for key, value in flat.items():
+            if "." not in key or key.split(".")[0] not in PER_LAW_TABLES:
+                raise CaseError(source, f"per_law.{law}.{key}", value,
+                                f"a law sets only keys of {', '.join(f'[{t}]' for t in PER_LAW_TABLES)} "
+                                "for itself; the specimen, the loads and the compaction are the "
+                                "study's, shared by every law")
+        out[str(law)] = flat
+    return rest, out
+
+
+def _value_at(data: dict, dotted: str) -> Any:
+    for key in dotted.split("."):
+        data = data[key]
+    return data
+
+
 def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Case:
     """Validate a case already read into a dict (see :func:`load_case`). ``resolved``: the
     dict is a resolved case (:meth:`Case.to_dict`, every key written out; see
-    :func:`case_from_dict`)."""
+    :func:`case_from_dict`). A law's [per_law] keys give it a case of its own, checked as
+    one (its errors name ``per_law.<law>.<key>``)."""
+    raw, per_law = _split_per_law(raw, source)
+    case = _parse_study(raw, source, resolved, own_laws=set(per_law))
+    if not per_law:
+        return case
+    found, models, resolved_keys = list(case.warnings), {}, {}
+    study_laws = case.model.study.laws
+    for law, keys in per_law.items():
+        if law not in study_laws:
+            raise CaseError(source, f"per_law.{law}", keys,
+                            f"names no law of the study (study.laws = {study_laws})")
+        merged = copy.deepcopy(raw)
+        for key, value in keys.items():
+            node = merged
+            *tables, last = key.split(".")
+            for name in tables:
+                node = node.setdefault(name, {})
+            node[last] = copy.deepcopy(value)
+        try:
+            own = _parse_study(merged, source, resolved, only_law=law, law_keys=keys)
+        except _PydanticCaseError:
+            raise
+        except CaseError as error:
+            if error.field in keys:
+                raise CaseError(error.file, f"per_law.{law}.{error.field}", error.value,
+                                error.reason) from None
+            raise
+        found += [w for w in own.warnings if w not in found]
+        models[law] = own.model
+        dumped = own.model.model_dump(mode="json")
+        resolved_keys[law] = {key: _value_at(dumped, key) for key in keys}
+    return Case(model=case.model, source=source, warnings=tuple(found),
+                per_law=resolved_keys, law_models=models)
+
+
+def _parse_study(raw: dict, source: str, resolved: bool, own_laws: set[str] = frozenset(),
+                 only_law: str | None = None, law_keys: dict | None = None) -> Case:
+    """One validated study without [per_law]: its time step is checked for the laws that
+    have no case of their own (``own_laws``), or with ``only_law`` for that law alone, as
+    ``per_law.<law>.time.dt_s``; a key of ``law_keys`` (that law's own) that pydantic
+    refuses is named as the law's."""
     if found := control_characters(source):
         # the source is written into every deck (shearbox.untrusted)
         raise CaseError("<case file>", "path", source,
@@ -1124,12 +1239,13 @@ def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Cas
     try:
         model = CaseModel.model_validate(raw)
     except ValidationError as error:
-        raise _PydanticCaseError(_format_pydantic(error, source, raw)) from None
+        raise _PydanticCaseError(_format_pydantic(
+            error, source, raw, (only_law, law_keys) if only_law else None)) from None
     case = Case(model=model, source=source)
     _check_ranges(case, raw)
     # first: the stiffnesses the time-step checks read are in this reading's unit
     _check_normal_reading(case)
-    found = _check_time_step(case)      # beyond the hard limit: refused here
+    found = _check_time_step(case, own_laws, only_law)   # beyond the hard limit: refused here
     _check_geometry(case)
     _check_bounds(case, raw)
     _check_visual(case)
@@ -1137,7 +1253,7 @@ def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Cas
     _check_side_walls(case)
     _check_contact_keys(case, resolved)
     for text in found:
-        warnings.warn(text, TimeStepWarning, stacklevel=2)
+        warnings.warn(text, TimeStepWarning, stacklevel=3)
     return Case(model=model, source=source, warnings=tuple(found))
 
 

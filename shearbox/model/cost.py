@@ -118,7 +118,19 @@ def study_atom_steps(case: Case, dt_s: float | None = None,
     """Atom-steps of every test of a case (every law, size, seed and load) under its own
     protocol or the one given; the shear to the hard limit (its start-up ramp included)
     unless ``shear_m`` is given (the stop rule usually ends it earlier), the compaction to its time limit unless
-    ``compaction_s`` is given."""
+    ``compaction_s`` is given. A law with [per_law] keys of its own costs its own steps."""
+    m = case.model
+    own = [law for law in m.study.laws if law in case.law_models]
+    shared = len(m.study.laws) - len(own)
+    total = _laws_atom_steps(case, shared, dt_s, velocity_m_s, shear_m, compaction_s) if shared else 0.0
+    for law in own:
+        total += _laws_atom_steps(case.for_law(law), 1, dt_s, velocity_m_s, shear_m, compaction_s)
+    return float(total)
+
+
+def _laws_atom_steps(case: Case, n_laws: int, dt_s: float | None, velocity_m_s: float | None,
+                     shear_m: float | None, compaction_s: float | None) -> float:
+    """Atom-steps of the tests of ``n_laws`` laws that run under ``case``'s settings."""
     m = case.model
     dt = dt_s if dt_s is not None else m.time.dt_s
     velocity = velocity_m_s if velocity_m_s is not None else m.shear.velocity_m_s
@@ -128,7 +140,7 @@ def study_atom_steps(case: Case, dt_s: float | None = None,
         m.shear.distance_m, step_m, travel.ramp_steps(m.shear.ramp_m, step_m))
     compact = compaction_s if compaction_s is not None else m.compaction.max_time_s
     per_size = {n: box_atoms(case, n) for n in m.study.sizes}
-    repeats = len(m.study.laws) * len(m.study.seeds) * len(m.study.normal_stresses_pa)
+    repeats = n_laws * len(m.study.seeds) * len(m.study.normal_stresses_pa)
     return float(sum(repeats * test_cost(atoms, dt, velocity, shear, compact).atom_steps
                      for atoms in per_size.values()))
 

@@ -127,6 +127,7 @@ SIDE_WALL_GROUP = "sides"
 def test_contact_spec(case: Case, test: TestSpec) -> ContactSpec:
     """Compaction and shear: the test's law, h otherwise, hertz matched at sigma d50 t;
     smooth side walls where the case asks for them."""
+    case = case.for_law(test.law)
     force = test.sigma_pa * case.d50_m * case.model.particles.thickness_m
     shear = case.model.shear
     spec = contact_spec(case, test.law, shear.damping_ratio, force, shear.tangential_damping_ratio)
@@ -205,6 +206,7 @@ def pack_context(case: Case, specimen: SpecimenSpec) -> dict:
 
 
 def _test_context(case: Case, test: TestSpec, stage: str) -> dict:
+    case = case.for_law(test.law)     # the law's own [per_law] keys, where it has them
     m = case.model
     n = test.specimen.n_particles
     spec = test_contact_spec(case, test)
@@ -302,6 +304,7 @@ def visual_context(case: Case, test: TestSpec, plan: "ShearPlan") -> dict:
     test's frames (output.visual_tests)."""
     if not case.visual(test.test_id):
         return {"visual_every": 0}
+    case = case.for_law(test.law)
     every = visual_every_steps(case, plan)
     return {"visual_every": every, "visual_window_s": every * case.model.time.dt_s,
             "visual_atoms": f"{rawfiles.VISUAL_DIR}/{rawfiles.VISUAL_ATOMS.format(step='*')}",
@@ -377,6 +380,7 @@ def write_test_decks(case: Case, test: TestSpec, folder: Path,
                      skip: tuple[str, ...] = ()) -> None:
     """in.compact and in.shear; stages named in ``skip`` (already run) keep their deck,
     which is the record of what was run."""
+    case = case.for_law(test.law)
     folder.mkdir(parents=True, exist_ok=True)
     if "compact" not in skip:
         (folder / rawfiles.DECKS["compact"]).write_text(_engine_render(

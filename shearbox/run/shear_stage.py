@@ -261,6 +261,7 @@ def shear(case: Case, test: TestSpec, folder: Path, status: Status, np_ranks: in
     report). Its segments run one engine process each (templates/shear.lmp.j2), each from
     the restart the one before wrote, the stop rule checked between them."""
     record = runfolder.read_test(folder)
+    case = case.for_law(test.law)     # the law's own [per_law] keys, where it has them
     plan = deck.shear_plan(case)
     ledger = runfolder.read_segments(folder)
     if ledger is not None and ledger.segments and ledger.np_ranks != np_ranks:

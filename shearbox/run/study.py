@@ -63,6 +63,7 @@ def stage_done(folder: Path, status: Status, stage: str) -> bool:
 # --------------------------------------------------------------------------- test.json
 def test_record(case: Case, test: TestSpec,
                 split_height: float | None = None) -> runfolder.TestRecord:
+    case = case.for_law(test.law)     # the law's own [per_law] keys, where it has them
     m = case.model
     spec = deck.test_contact_spec(case, test)
     return runfolder.TestRecord(**{
@@ -420,6 +421,7 @@ def _adopt_one(case: Case, spec, mine: Path, theirs: Path, source_dir: Path,
 
 def assemble(case: Case, test: TestSpec, out_dir: Path) -> geometry.BoxLayout:
     """packed.data of the test's specimen -> assembled.data (the shear box around it)."""
+    case = case.for_law(test.law)
     m = case.model
     packed = runfolder.specimen_folder(out_dir, test.specimen.specimen_id) / rawfiles.PACKED_DATA
     atoms = readers.read_atoms(packed)
@@ -471,6 +473,7 @@ def run_compaction(case: Case, test: TestSpec, out_dir: Path, np_ranks: int = 1,
                    progress: bool | None = None, position: int = 0) -> Outcome:
     """The compaction stage of one test (assemble the box, load the plate until at rest);
     done already: nothing to do. A new compaction voids any earlier shear."""
+    case = case.for_law(test.law)
     folder = runfolder.test_folder(out_dir, test.test_id)
     status = runfolder.read_status(folder, runfolder.TEST_STAGES)
     if stage_done(folder, status, "compact"):
