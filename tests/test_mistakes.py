@@ -325,14 +325,14 @@ def test_build_prints_the_cost_estimate(tmp_path, case_file, capsys):
 
 
 def test_a_study_above_the_cost_limit_is_refused_unless_accepted(tmp_path, case_file, capsys):
-    """The largest shipped study with nine seeds (about 230 core-hours): refused, nothing
-    written; the limit and the way past it are in the line."""
+    """The largest shipped study with twelve seeds (about 305 core-hours): refused,
+    nothing written; the limit and the way past it are in the line."""
     path = case_file((ROOT / "cases" / "maru2019_cs_n6000.toml").read_text()
-                     .replace("seeds = [1, 2, 3]", "seeds = [1, 2, 3, 4, 5, 6, 7, 8, 9]"))
+                     .replace("seeds = [1, 2, 3]", "seeds = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]"))
     out = tmp_path / "out"
     assert cli.main(["build", str(path), "-o", str(out)]) == 2
     err = one_line(capsys, "build")
-    assert "above the limit of 200" in err and "--accept-cost" in err and str(path) in err
+    assert "above the limit of 250" in err and "--accept-cost" in err and str(path) in err
     assert not out.exists()
 
 

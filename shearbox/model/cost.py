@@ -148,11 +148,12 @@ def _laws_atom_steps(case: Case, n_laws: int, dt_s: float | None, velocity_m_s: 
 # --------------------------------------------------------------------------- estimate
 
 #: a study estimated above this many core-hours is refused unless the user accepts its
-#: cost (--accept-cost): 2.6 x the largest shipped case (maru2019_cs_n6000, 76 core-hours
-#: by this estimate; the paper's own protocol, maru2019, 53), so that every shipped case
-#: and sweep runs as it is and a slip that makes a study a hundred times dearer does not
-#: (docs/CONTRACTS.md, "Cost")
-COST_LIMIT_CORE_HOURS = 200.0
+#: cost (--accept-cost): 1.24 x the largest shipped sweep (the levers' 45 variants, 202
+#: core-hours by this estimate) and 3.3 x the largest shipped case (maru2019_cs_n6000, 76;
+#: the paper's own protocol, maru2019, 53), so that every shipped case and sweep runs as
+#: it is and a slip that makes a study a hundred times dearer does not (docs/CONTRACTS.md,
+#: "Cost")
+COST_LIMIT_CORE_HOURS = 250.0
 
 
 class CostError(ShearboxError, ValueError):
