@@ -115,6 +115,8 @@ def test_the_cost_counts_each_law_at_its_own_step():
     ({"hertz_mindlin": {"time.dt_s": 2e-5}}, "per_law.hertz_mindlin.time.dt_s", "hard limit"),
     ({"hertz_mindlin": {"shear.velocity_m_s": "5 kg"}}, "per_law.hertz_mindlin.shear.velocity_m_s", ""),
     ({"hertz_mindlin": {}}, "per_law.hertz_mindlin", "keys this law sets"),
+    ({"hertz_mindlin": {"contact.xi": 3.0}}, "per_law.hertz_mindlin.contact.xi",
+     "has no effect under hertz_mindlin"),
 ])
 def test_what_a_law_cannot_set_for_itself_is_refused_naming_the_field(per_law, field, reason):
     with pytest.raises(CaseError) as info:

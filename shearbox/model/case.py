@@ -24,13 +24,13 @@ study's.
 
 from __future__ import annotations
 
+import copy
 import fnmatch
 import hashlib
 import json
 import math
 import tomllib
 import warnings
-import copy
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -1200,6 +1200,12 @@ def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Cas
         if law not in study_laws:
             raise CaseError(source, f"per_law.{law}", keys,
                             f"names no law of the study (study.laws = {study_laws})")
+        for key, value in keys.items():
+            option = CONTACT_OPTIONS.get(key.removeprefix("contact."))
+            if key.startswith("contact.") and option and not laws.law(law).takes(option):
+                raise CaseError(source, f"per_law.{law}.{key}", value,
+                                f"has no effect under {law} ({laws.OPTION_ROLES[option]}; "
+                                f"used by {', '.join(laws.laws_taking(option))} only): remove it")
         merged = copy.deepcopy(raw)
         for key, value in keys.items():
             node = merged
