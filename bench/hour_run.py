@@ -15,7 +15,7 @@ import argparse
 from pathlib import Path
 
 from shearbox import paths
-from shearbox.studies.pages import hour_run
+from shearbox.studies.pages import hour_run, write_page
 
 PROTOCOL = [paths.REPO_DIR / "docs" / "results" / name / "results.csv"
             for name in ("maru2019_cs", "maru2019_cs_n2000", "maru2019_cs_hertz")]
@@ -30,10 +30,7 @@ def main() -> int:
                        + ([f"-o {args.output}"] if args.output else []))
     table, text = hour_run.page(args.run_dir, PROTOCOL, command)
     print(text)
-    if args.output:
-        args.output.mkdir(parents=True, exist_ok=True)
-        table.to_csv(args.output / "hour.csv", index=False, float_format="%.6g")
-        (args.output / "hour.md").write_text(text)
+    write_page(args.output, "hour", table, text)
     return 0
 
 

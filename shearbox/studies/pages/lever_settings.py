@@ -22,6 +22,7 @@ from shearbox import paths
 from shearbox.physics import laws, regimes
 from shearbox.model import cost
 from shearbox.studies import sweep
+from shearbox.studies.pages import write_page
 from shearbox.model.case import load_case
 from shearbox.output.report import markdown_table
 
@@ -81,9 +82,6 @@ def main(argv=None) -> int:
     text = (f"`{command}` (from the case files; nothing run; atom-steps: the compaction to "
             "its time limit and the shear to 15 mm)\n\n" + markdown_table(shown) + "\n")
     print(text)
-    if args.output:
-        args.output.mkdir(parents=True, exist_ok=True)
-        table.to_csv(args.output / "lever_settings.csv", index=False, float_format="%.6g")
-        (args.output / "lever_settings.md").write_text(text)
+    write_page(args.output, "lever_settings", table, text)
     return 0
 
