@@ -15,9 +15,10 @@ import argparse
 from pathlib import Path
 
 from shearbox import paths
+from shearbox.storage import runfolder
 from shearbox.studies.pages import hour_run, write_page
 
-PROTOCOL = [paths.REPO_DIR / "docs" / "results" / name / "results.csv"
+PROTOCOL = [runfolder.results_path(paths.REPO_DIR / "docs" / "results" / name)
             for name in ("maru2019_cs", "maru2019_cs_n2000", "maru2019_cs_hertz")]
 
 
@@ -30,7 +31,7 @@ def main() -> int:
                        + ([f"-o {args.output}"] if args.output else []))
     table, text = hour_run.page(args.run_dir, PROTOCOL, command)
     print(text)
-    write_page(args.output, "hour", table, text)
+    write_page(args.output, "hour.csv", table, "hour.md", text)
     return 0
 
 

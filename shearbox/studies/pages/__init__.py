@@ -5,11 +5,11 @@ what a page shows and the bench scripts only call it."""
 from pathlib import Path
 
 
-def write_page(folder: Path | None, stem: str, table, text: str) -> None:
-    """A page's table and text, ``stem.csv`` and ``stem.md`` in ``folder`` (created);
-    nothing where no folder is given (the page is only printed)."""
+def write_page(folder: Path | None, table_name: str, table, text_name: str, text: str) -> None:
+    """A page's table (CSV) and text (Markdown) as ``table_name`` and ``text_name`` in
+    ``folder`` (created); nothing where no folder is given (the page is only printed)."""
     if folder is None:
         return
     folder.mkdir(parents=True, exist_ok=True)
-    table.to_csv(folder / f"{stem}.csv", index=False, float_format="%.6g")
-    (folder / f"{stem}.md").write_text(text)
+    table.to_csv(folder / table_name, index=False, float_format="%.6g")
+    (folder / text_name).write_text(text)

@@ -66,7 +66,7 @@ def summary(results: pd.DataFrame, costs: pd.DataFrame, protocol: pd.DataFrame) 
 def pour_core_s(run_dir: Path) -> float:
     """The pours' LAMMPS seconds (every specimen of the run)."""
     total = 0.0
-    for folder in sorted((Path(run_dir) / "specimens").glob("*")):
+    for folder in sorted(runfolder.specimens_dir(run_dir).glob("*")):
         total += float(runfolder.read_status(folder, runfolder.SPECIMEN_STAGES).wall_s.get("pack", 0.0))
     return total
 

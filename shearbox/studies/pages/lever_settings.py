@@ -82,6 +82,6 @@ def main(argv=None) -> int:
     text = (f"`{command}` (from the case files; nothing run; atom-steps: the compaction to "
             "its time limit and the shear to 15 mm)\n\n" + markdown_table(shown) + "\n")
     print(text)
-    write_page(args.output, "lever_settings", table, text)
+    write_page(args.output, "lever_settings.csv", table, "lever_settings.md", text)
     return 0
 
