@@ -1154,6 +1154,30 @@ def _check_visual(case: Case) -> None:
                             f"matches none of the study's {len(ids)} tests (e.g. {ids[0]})")
 
 
+def set_dotted(raw: dict, key: str, value: Any) -> None:
+    """Set ``raw["a"]["b"] = value`` for ``key = "a.b"``, creating tables on the way.
+    Refuses to descend into a value that is not a table."""
+    parts = key.split(".")
+    if not all(parts):
+        raise ValueError(f"override key {key!r}: empty part")
+    node = raw
+    for i, part in enumerate(parts[:-1]):
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise ValueError(f"override key {key!r}: {'.'.join(parts[:i + 1])} is not a table")
+        node = child
+    node[parts[-1]] = value
+
+
+def merge_overrides(raw: dict, overrides: dict[str, Any]) -> dict:
+    """A deep copy of ``raw`` with every dotted-key override applied (the original is
+    left alone)."""
+    merged = copy.deepcopy(raw)
+    for key, value in overrides.items():
+        set_dotted(merged, key, copy.deepcopy(value))
+    return merged
+
+
 def _split_per_law(raw: dict, source: str) -> tuple[dict, dict[str, dict[str, Any]]]:
     """The case without its [per_law] table, and that table as law -> {dotted key: value},
     refused where a law sets a key outside :data:`PER_LAW_TABLES`."""
@@ -1179,12 +1203,6 @@ def _split_per_law(raw: dict, source: str) -> tuple[dict, dict[str, dict[str, An
     return rest, out
 
 
-def _value_at(data: dict, dotted: str) -> Any:
-    for key in dotted.split("."):
-        data = data[key]
-    return data
-
-
 def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Case:
     """Validate a case already read into a dict (see :func:`load_case`). ``resolved``: the
     dict is a resolved case (:meth:`Case.to_dict`, every key written out; see
@@ -1206,13 +1224,10 @@ def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Cas
                 raise CaseError(source, f"per_law.{law}.{key}", value,
                                 f"has no effect under {law} ({laws.OPTION_ROLES[option]}; "
                                 f"used by {', '.join(laws.laws_taking(option))} only): remove it")
-        merged = copy.deepcopy(raw)
-        for key, value in keys.items():
-            node = merged
-            *tables, last = key.split(".")
-            for name in tables:
-                node = node.setdefault(name, {})
-            node[last] = copy.deepcopy(value)
+        try:
+            merged = merge_overrides(raw, keys)
+        except ValueError as error:     # a key that descends into a value, not a table
+            raise CaseError(source, f"per_law.{law}", keys, str(error)) from None
         try:
             own = _parse_study(merged, source, resolved, only_law=law, law_keys=keys)
         except _PydanticCaseError:
@@ -1225,7 +1240,7 @@ def parse_case(raw: dict, source: str = "<case>", resolved: bool = False) -> Cas
         found += [w for w in own.warnings if w not in found]
         models[law] = own.model
         dumped = own.model.model_dump(mode="json")
-        resolved_keys[law] = {key: _value_at(dumped, key) for key in keys}
+        resolved_keys[law] = {key: _given(dumped, key) for key in keys}
     return Case(model=case.model, source=source, warnings=tuple(found),
                 per_law=resolved_keys, law_models=models)
 

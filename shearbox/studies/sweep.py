@@ -46,6 +46,7 @@ from shearbox.model import cost
 from shearbox.storage import runfolder
 from shearbox.reduction import analysis, statistics
 from shearbox.model.case import (CONTACT_OPTIONS, Case, CaseModel, TimeStepWarning, flatten,
+                                 merge_overrides, set_dotted,
                                  parse_case)
 from shearbox.errors import ShearboxError
 from shearbox.run import local, stages, study
@@ -73,30 +74,6 @@ class Variant:
 
 
 # --------------------------------------------------------------------------- overrides
-def set_dotted(raw: dict, key: str, value: Any) -> None:
-    """Set ``raw["a"]["b"] = value`` for ``key = "a.b"``, creating tables on the way.
-    Refuses to descend into a value that is not a table."""
-    parts = key.split(".")
-    if not all(parts):
-        raise ValueError(f"override key {key!r}: empty part")
-    node = raw
-    for i, part in enumerate(parts[:-1]):
-        child = node.setdefault(part, {})
-        if not isinstance(child, dict):
-            raise ValueError(f"override key {key!r}: {'.'.join(parts[:i + 1])} is not a table")
-        node = child
-    node[parts[-1]] = value
-
-
-def merge_overrides(raw: dict, overrides: dict[str, Any]) -> dict:
-    """A deep copy of ``raw`` with every dotted-key override applied (the original is
-    left alone)."""
-    merged = copy.deepcopy(raw)
-    for key, value in overrides.items():
-        set_dotted(merged, key, copy.deepcopy(value))
-    return merged
-
-
 def variant_raw(base_path: str | Path, overrides: dict[str, Any]) -> dict:
     raw = tomllib.loads(paths.read_text(Path(base_path), "case file"))
     return _without_unused_contact_keys(merge_overrides(raw, overrides), overrides)
