@@ -99,3 +99,35 @@ def test_the_check_shears_the_pilots_two_settings_on_fresh_specimens_of_the_cali
         for variant in check:
             assert pour_lines(tmp_path / variant.name, spec.specimen_id) == pour_lines(
                 tmp_path / "calibration", spec.specimen_id), (variant.name, spec.specimen_id)
+
+
+SOFT = REPO / "sweeps" / "rate_soft.toml"
+
+
+def test_the_soft_rate_check_is_the_levers_k0p03_at_four_velocities_on_the_calibration_pour(tmp_path):
+    """The direct check at 1 mm/s: every variant is the levers' k x 0.03 (the same overrides,
+    seeds and velocity aside) at its step ratio, its v15 that setting itself (so that its
+    rows on specimens 1 to 4 are the levers' k0p03's), at 15, 5, 2.5 and 1 mm/s (the base
+    case's 15 mm/s by hand), and each pours what calibration_long pours for the same seed."""
+    soft = sweep.load_sweep(SOFT).variants
+    levers_k0p03 = {v.name: v for v in sweep.load_sweep(SWEEP).variants}["k0p03"].overrides
+    theirs = {k: v for k, v in levers_k0p03.items() if k != "study.seeds"}
+    velocities = {}
+    for variant in soft:
+        own = {k: v for k, v in variant.overrides.items()
+               if k not in ("study.seeds", "shear.velocity_m_s")}
+        assert own == theirs, variant.name
+        case = sweep.variant_case(SOFT.parent / "../cases/levers_cs.toml", variant)
+        assert step_ratio(case) == pytest.approx(PROTOCOL_RATIO, rel=2e-4)
+        assert list(case.model.study.seeds) == list(range(1, 9))
+        velocities[variant.name] = case.model.shear.velocity_m_s
+    assert velocities == {"v15": 0.015, "v5": 0.005, "v2p5": 0.0025, "v1": 0.001}
+    assert "shear.velocity_m_s" not in sweep.load_sweep(SOFT).variants[0].overrides
+    first = sweep.Variant("v1", {**soft[-1].overrides, "study.seeds": [1, 8]})
+    case = sweep.variant_case(SOFT.parent / "../cases/levers_cs.toml", first)
+    study.build(case, tmp_path / "soft")
+    reference = sweep.variant_case(CALIBRATION, sweep.Variant("ref", {"study.seeds": [1, 8]}))
+    study.build(reference, tmp_path / "calibration")
+    for spec in reference.specimens():
+        assert pour_lines(tmp_path / "soft", spec.specimen_id) == pour_lines(
+            tmp_path / "calibration", spec.specimen_id), spec.specimen_id
