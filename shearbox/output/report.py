@@ -431,6 +431,38 @@ def visual_figures(run_dir: Path, result: analysis.RunAnalysis,
 
 
 # --------------------------------------------------------------------------- the report
+def warning_lines(results: pd.DataFrame, skipped: list[str], notes: list[str]) -> list[str]:
+    """The report's "Warnings" section (none when there is nothing to warn of): incomplete,
+    flagged, imprecise and unstable tests, then what the analysis skipped and noted."""
+    incomplete = results[~results["complete"].astype(bool)]
+    flagged = results[results["complete"].astype(bool)
+                      & results["strength_state"].isin(["no_steady_strength", "unfinished"])]
+    # critical states admitted at the hard limit though too noisy for the stop rule
+    imprecise = results[results["complete"].astype(bool)
+                        & (results["strength_state"] == "critical_state")
+                        & results["strength_reason"].astype(str).str.startswith(strength.IMPRECISE_REASON)]
+    unstable = results[~results["stable"].astype(bool)] if "stable" in results else results[:0]
+    if not (len(incomplete) or len(flagged) or len(imprecise) or len(unstable) or skipped
+            or notes):
+        return []
+    lines = ["## Warnings", ""]
+    for _, r in incomplete.iterrows():
+        lines.append(f"- incomplete test `{r['test_id']}`: {r['incomplete_reason']}")
+    for _, r in flagged.iterrows():
+        what = ("**no steady strength**" if r["strength_state"] == "no_steady_strength"
+                else "unfinished (hard limit before the stop rule)")
+        lines.append(f"- `{r['test_id']}`: {what}: {r['strength_reason']}")
+    for _, r in imprecise.iterrows():
+        lines.append(f"- `{r['test_id']}`: imprecise critical state: {r['strength_reason']}")
+    for _, r in unstable.iterrows():
+        lines.append(f"- **unstable region** `{r['test_id']}`: {r['warnings'] or 'shear not done'} "
+                     "(checks and limits: docs/stability.md)")
+    lines += [f"- {message}" for message in skipped]
+    lines += [f"- {message}" for message in notes if message not in skipped]
+    lines.append("")
+    return lines
+
+
 def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
                  run_cmd: str | None = None, headline_to: list[str] | None = None) -> Path:
     """Write run_dir/report.md and its figures; returns the report's path. The report's
@@ -482,31 +514,7 @@ def build_report(run_dir: str | Path, command: str, snapshots: str = "seed0",
                   "when the interval excludes zero, *the same* only after an equivalence test "
                   "against the margin, otherwise *not resolved*.", ""]
         lines += [f"- {line}" for line in answer] + [""]
-    incomplete = results[~results["complete"].astype(bool)]
-    flagged = results[results["complete"].astype(bool)
-                      & results["strength_state"].isin(["no_steady_strength", "unfinished"])]
-    # critical states admitted at the hard limit though too noisy for the stop rule
-    imprecise = results[results["complete"].astype(bool)
-                        & (results["strength_state"] == "critical_state")
-                        & results["strength_reason"].astype(str).str.startswith(strength.IMPRECISE_REASON)]
-    unstable = results[~results["stable"].astype(bool)] if "stable" in results else results[:0]
-    if (len(incomplete) or len(flagged) or len(imprecise) or len(unstable) or result.skipped
-            or notes):
-        lines += ["## Warnings", ""]
-        for _, r in incomplete.iterrows():
-            lines.append(f"- incomplete test `{r['test_id']}`: {r['incomplete_reason']}")
-        for _, r in flagged.iterrows():
-            what = ("**no steady strength**" if r["strength_state"] == "no_steady_strength"
-                    else "unfinished (hard limit before the stop rule)")
-            lines.append(f"- `{r['test_id']}`: {what}: {r['strength_reason']}")
-        for _, r in imprecise.iterrows():
-            lines.append(f"- `{r['test_id']}`: imprecise critical state: {r['strength_reason']}")
-        for _, r in unstable.iterrows():
-            lines.append(f"- **unstable region** `{r['test_id']}`: {r['warnings'] or 'shear not done'} "
-                         "(checks and limits: docs/stability.md)")
-        lines += [f"- {message}" for message in result.skipped]
-        lines += [f"- {message}" for message in notes if message not in result.skipped]
-        lines.append("")
+    lines += warning_lines(results, result.skipped, notes)
     lines += ["## Shear strength τ_f (kPa)", "",
               "Mean ± standard deviation over the seeds whose test reached its critical state. The paper's values "
               f"({paper.SOURCE}) stand beside ours where its particle count and load are the "
