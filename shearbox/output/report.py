@@ -15,7 +15,7 @@ from shearbox import engines
 from shearbox.io import rawfiles
 from shearbox.physics import laws, paper
 from shearbox.storage import readers, runfolder
-from shearbox.reduction import analysis, statistics, strength
+from shearbox.reduction import analysis, diagnostics, statistics, strength
 from shearbox.output import plots, visual
 
 
@@ -157,7 +157,9 @@ def phi_report_table(phi: pd.DataFrame) -> pd.DataFrame:
 
 def test_table(results: pd.DataFrame) -> pd.DataFrame:
     rows = []
-    for _, r in results.iterrows():
+    verdicts = diagnostics.stability_verdicts(results)
+    for index, r in results.iterrows():
+        verdict = verdicts[index]     # "–" while a test without a finding has not run
         rows.append({
             "test": r["test_id"], "law": r["law"], "particles": int(r["n_particles"]),
             "seed": int(r["seed"]), "σ (kPa)": f"{r['sigma_kpa']:g}",
@@ -179,7 +181,7 @@ def test_table(results: pd.DataFrame) -> pd.DataFrame:
             "chatter (%)": format_value(100 * float(r.get("chatter_share", math.nan)), 1),
             "overlap (% d)": format_value(100 * float(r.get("max_overlap_share", math.nan)), 3),
             "KE ratio": format_value(r.get("energy_ratio", math.nan), 1),
-            "stable": format_value(bool(r.get("stable", False))),
+            "stable": format_value(verdict),
         })
     return pd.DataFrame(rows)
 
@@ -441,7 +443,9 @@ def warning_lines(results: pd.DataFrame, skipped: list[str], notes: list[str]) -
     imprecise = results[results["complete"].astype(bool)
                         & (results["strength_state"] == "critical_state")
                         & results["strength_reason"].astype(str).str.startswith(strength.IMPRECISE_REASON)]
-    unstable = results[~results["stable"].astype(bool)] if "stable" in results else results[:0]
+    # a finding of the diagnostics; a test that has not run to its end without one is
+    # an incomplete test above, not an unstable one
+    unstable = results[diagnostics.stability_verdicts(results) == False]   # noqa: E712
     if not (len(incomplete) or len(flagged) or len(imprecise) or len(unstable) or skipped
             or notes):
         return []

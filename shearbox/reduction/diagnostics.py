@@ -282,6 +282,24 @@ def diagnose(meta: dict, status: runfolder.Status, criteria: dict, engine: str,
     return out
 
 
+def stability_verdicts(results: pd.DataFrame) -> pd.Series:
+    """Each test's stability as a verdict (results: one row per test, with the columns
+    ``stable`` and ``warnings`` of result_columns): False where the diagnostics found
+    something (a warning: a blow-up, lost atoms, chatter, a failed stage), True where the
+    test is stable, and None (no verdict) while a test without a finding has not run to
+    its end (queued, running, or stopped from outside: a scheduling fact, not one of the
+    method)."""
+    if "stable" not in results.columns:
+        return pd.Series([None] * len(results), index=results.index, dtype=object)
+    stable = results["stable"].fillna(False).astype(bool)
+    found = (results["warnings"].fillna("").astype(str) != "" if "warnings" in results.columns
+             else pd.Series(False, index=results.index))
+    verdicts = pd.Series([None] * len(results), index=results.index, dtype=object)
+    verdicts[stable & ~found] = True
+    verdicts[found] = False
+    return verdicts
+
+
 def result_columns(folder: str | Path) -> dict:
     """The RESULT_FIELDS of one test for results.csv: diagnostics.json when it is newer
     than the shear output, else computed now (and written)."""

@@ -44,7 +44,7 @@ from shearbox.io import rawfiles
 from shearbox.physics import laws
 from shearbox.model import cost
 from shearbox.storage import runfolder
-from shearbox.reduction import analysis, statistics
+from shearbox.reduction import analysis, diagnostics, statistics
 from shearbox.model.case import (CONTACT_OPTIONS, Case, CaseModel, TimeStepWarning, flatten,
                                  merge_overrides, set_dotted,
                                  parse_case)
@@ -449,12 +449,10 @@ def variant_stable(results: pd.DataFrame, complete: bool) -> bool | None:
     test is stable and complete."""
     if "stable" not in results.columns:
         return complete
-    stable = results["stable"].fillna(False).astype(bool)
-    found = (results["warnings"].fillna("").astype(str) != "" if "warnings" in results.columns
-             else pd.Series(False, index=results.index))
-    if found.any():
+    verdicts = diagnostics.stability_verdicts(results)
+    if (verdicts == False).any():     # noqa: E712 (a verdict, not a truth value)
         return False
-    if (~stable).any():
+    if verdicts.isna().any():
         return None
     return complete
 

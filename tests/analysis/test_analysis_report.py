@@ -179,3 +179,34 @@ def test_report_reuses_the_analysis_settings(synthetic_run):
     assert results["inertial_number"].iloc[0] == pytest.approx(
         regimes.inertial_number(1e-3, 3e-3, 2650.0, 1e5, 5), rel=1e-6)   # 8 digits in CSV
     assert not math.isnan(results["tau_cv_kpa"].iloc[0])
+
+
+def _diagnosed(rows: list[dict]) -> pd.DataFrame:
+    """Results rows as the report reads them: the analysis columns the warnings section
+    looks at, with the diagnostics' stable and warnings."""
+    base = {"complete": True, "strength_state": "critical_state", "strength_reason": "",
+            "incomplete_reason": "", "warnings": "", "stable": True}
+    return pd.DataFrame([{**base, **row} for row in rows])
+
+
+def test_only_a_finding_makes_a_test_unstable_in_the_report():
+    """A test whose shear has not run (queued, or stopped from outside) and that has no
+    finding is an incomplete test, not an unstable one: the report lists it once, and its
+    row of the every-test table has no verdict; a test with a finding is unstable, and a
+    finished one without is stable."""
+    results = _diagnosed([
+        {"test_id": "done"},
+        {"test_id": "not-run", "complete": False, "stable": False,
+         "incomplete_reason": "shear not done"},
+        {"test_id": "blew-up", "complete": False, "stable": False,
+         "incomplete_reason": "shear failed", "warnings": "shear failed: NaN in thermo"},
+    ])
+    lines = report.warning_lines(results, [], [])
+    unstable = [line for line in lines if "unstable region" in line]
+    assert unstable == ["- **unstable region** `blew-up`: shear failed: NaN in thermo "
+                        "(checks and limits: docs/stability.md)"]
+    assert "- incomplete test `not-run`: shear not done" in lines
+    # the every-test table's column: yes, no verdict, no
+    from shearbox.reduction import diagnostics
+    assert list(diagnostics.stability_verdicts(results)) == [True, None, False]
+    assert report.warning_lines(_diagnosed([{"test_id": "done"}]), [], []) == []

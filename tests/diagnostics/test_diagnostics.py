@@ -353,3 +353,13 @@ def test_a_failed_compaction_is_not_judged_for_creep(tmp_path):
     assert math.isnan(out["compaction_creep_mm_s"])
     assert not any(w.startswith("creep") for w in out["warnings"])
     assert out["lost_atoms"] is True
+
+
+def test_a_verdict_of_stability_needs_a_finding_or_a_finished_test():
+    """stable and warnings (result_columns) as a verdict: a warning is False whatever
+    stable says, a stable test without one is True, and an unfinished test without one has
+    no verdict (None), as has every test of a table without the diagnostics' columns."""
+    table = pd.DataFrame({"stable": [True, False, False, True, None],
+                          "warnings": ["", "", "lost atoms", "time step: beyond", None]})
+    assert list(diagnostics.stability_verdicts(table)) == [True, None, False, False, None]
+    assert list(diagnostics.stability_verdicts(pd.DataFrame({"x": [1, 2]}))) == [None, None]
