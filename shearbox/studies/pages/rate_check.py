@@ -1,0 +1,229 @@
+"""The rate law's extrapolation checked by a direct run (docs/speed_accuracy.md, "The
+direct check at 1 mm/s, on soft grains"): on one setting sheared at several velocities on
+the same specimens, the rate law fitted over the velocities the reference uses is
+extrapolated from the protocol's 5 mm/s to 1 mm/s and set against 1 mm/s sheared.
+
+Each reading is the levers' (shearbox.studies.pages.levers): phi_cv through the origin of a
+specimen's 100 and 400 kPa tau_cv over the 7.5-15 mm window, under the study's default rule
+and with the flagged tests included (the sensitivity line).
+
+- *extrapolated*: statistics.rate_fits over FIT_VELOCITIES_MM_S (one intercept per
+  specimen; g = V, sqrt V, ln V), its phi(5) - phi(1) and 95 % interval;
+- *direct*: phi_cv at 5 mm/s minus phi_cv at 1 mm/s, paired on the specimens sheared at
+  both (95 % interval, worded by statistics.verdict against the protocol's 0.5 degree, so
+  "the same" is its 90 % interval inside the margin);
+- *all velocities*: the rate law over every velocity sheared.
+
+The rule fixed before the runs: the extrapolation of a form g is *borne out* when the
+direct reading lies inside its 95 % interval, and *contradicted* when it lies outside."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from shearbox.output import plots
+from shearbox.output.report import markdown_table
+from shearbox.reduction import statistics
+from shearbox.studies.pages import levers
+
+#: the velocities of the reference's rate law (the levers' box: 2.5, 5 and 15 mm/s)
+FIT_VELOCITIES_MM_S = (2.5, 5.0, 15.0)
+PROTOCOL_MM_S = levers.RATE_PROTOCOL_MM_S
+CHECK_MM_S = levers.RATE_TARGET_MM_S
+RULES = (("default rule", False), ("flagged included", True))
+BORNE_OUT, CONTRADICTED, NO_READING = "borne out", "contradicted", "no reading"
+
+
+def velocity_phis(settings: dict[str, tuple[str, pd.DataFrame]], flagged_included: bool
+                  ) -> pd.DataFrame:
+    """phi_cv per specimen and velocity (columns specimen, velocity_mm_s, phi_deg) over
+    the spring settings of the velocity lever and the base."""
+    rows = []
+    for name, velocity in levers.spring_velocities(settings).items():
+        phis = levers.specimen_phis(settings[name][1], flagged_included=flagged_included)
+        rows += [{"specimen": s, "velocity_mm_s": velocity, "phi_deg": phi}
+                 for s, phi in phis.items()]
+    return pd.DataFrame(rows, columns=["specimen", "velocity_mm_s", "phi_deg"])
+
+
+def fitted(phis: pd.DataFrame, velocities: tuple[float, ...] | None) -> pd.DataFrame:
+    """rate_fits over the given velocities (every one where None); empty where fewer than
+    two velocities have a specimen."""
+    if velocities is not None:
+        phis = phis[phis["velocity_mm_s"].isin(velocities)]
+    if phis["velocity_mm_s"].nunique() < 2:
+        return pd.DataFrame()
+    # as many values as intercepts and slope leave no residual: the point stands, without
+    # an interval (no warning for it)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return statistics.rate_fits(phis, PROTOCOL_MM_S, CHECK_MM_S)
+
+
+def direct(phis: pd.DataFrame) -> statistics.PairedDifference | None:
+    """phi(5) - phi(1) paired on the specimens sheared at both; None where one is missing."""
+    at = {v: phis[phis["velocity_mm_s"] == v].set_index("specimen")["phi_deg"]
+          for v in (PROTOCOL_MM_S, CHECK_MM_S)}
+    if any(series.empty for series in at.values()):
+        return None
+    return levers.paired_on_common(at[PROTOCOL_MM_S], at[CHECK_MM_S])
+
+
+def outcome(diff: statistics.PairedDifference | None, low: float, high: float) -> str:
+    """The plan's rule: the direct mean inside the extrapolation's 95 % interval."""
+    if diff is None or diff.n < 1 or not (math.isfinite(low) and math.isfinite(high)):
+        return NO_READING
+    return BORNE_OUT if low <= diff.mean <= high else CONTRADICTED
+
+
+def _by_model(fits: pd.DataFrame) -> dict[str, pd.Series]:
+    return {r["model"]: r for _, r in fits.iterrows()} if len(fits) else {}
+
+
+def check_table(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
+    """One row per rule and form g: the extrapolated phi(5) - phi(1), the direct one, the
+    outcome, and the fit over every velocity."""
+    nan = math.nan
+    rows = []
+    for label, flagged in RULES:
+        phis = velocity_phis(settings, flagged)
+        diff = direct(phis)
+        d90 = levers.paired_on_common(*_pair(phis), level=0.90) if diff is not None else None
+        extrapolated = _by_model(fitted(phis, FIT_VELOCITIES_MM_S))
+        every = _by_model(fitted(phis, None))
+        for model in [m.name for m in statistics.RATE_MODELS]:
+            fit, whole = extrapolated.get(model), every.get(model)
+            low = float(fit["low"]) if fit is not None else nan
+            high = float(fit["high"]) if fit is not None else nan
+            rows.append({
+                "tests": label, "model": model,
+                "fit_specimens": int(fit["specimens"]) if fit is not None else 0,
+                "fit_phis": int(fit["phis"]) if fit is not None else 0,
+                "extrapolated_dphi_deg": float(fit["dphi"]) if fit is not None else nan,
+                "extrapolated_low_deg": low, "extrapolated_high_deg": high,
+                "extrapolated_slope_p": float(fit["slope_p"]) if fit is not None else nan,
+                "direct_n": diff.n if diff is not None else 0,
+                "direct_dphi_deg": diff.mean if diff is not None else nan,
+                "direct_low_deg": diff.low if diff is not None else nan,
+                "direct_high_deg": diff.high if diff is not None else nan,
+                "direct_low90_deg": d90.low if d90 is not None else nan,
+                "direct_high90_deg": d90.high if d90 is not None else nan,
+                "direct_verdict": (statistics.verdict(diff, statistics.MARGIN_PROTOCOL_DEG)
+                                   if diff is not None and diff.n >= 2 else NO_READING),
+                "outcome": outcome(diff, low, high),
+                "all_velocities": " ".join(f"{v:g}" for v in sorted(phis["velocity_mm_s"].unique())),
+                "all_dphi_deg": float(whole["dphi"]) if whole is not None else nan,
+                "all_low_deg": float(whole["low"]) if whole is not None else nan,
+                "all_high_deg": float(whole["high"]) if whole is not None else nan,
+                "all_slope_p": float(whole["slope_p"]) if whole is not None else nan,
+                "all_lack_of_fit_p": float(whole["lack_of_fit_p"]) if whole is not None else nan,
+            })
+    return pd.DataFrame(rows)
+
+
+def _pair(phis: pd.DataFrame) -> tuple[pd.Series, pd.Series]:
+    at = [phis[phis["velocity_mm_s"] == v].set_index("specimen")["phi_deg"]
+          for v in (PROTOCOL_MM_S, CHECK_MM_S)]
+    return at[0], at[1]
+
+
+def _interval(value: float, low: float, high: float) -> str:
+    if not math.isfinite(value):
+        return "–"
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return f"{value:+.2f} (no interval)"
+    return f"{value:+.2f} [{low:+.2f}, {high:+.2f}]"
+
+
+def markdown(table: pd.DataFrame, command: str, partial: list[str]) -> str:
+    lines = [f"`{command}`", ""]
+    if partial:
+        lines += ["**Partial**: " + "; ".join(partial) + ".", ""]
+    for label, _ in RULES:
+        rows = table[table["tests"] == label]
+        first = rows.iloc[0]
+        head = ("Under the default rule (the headline)" if label == "default rule"
+                else "Sensitivity, flagged tests included")
+        lines += [f"**{head}.** The direct reading, φ({PROTOCOL_MM_S:g}) − φ({CHECK_MM_S:g}) "
+                  f"paired on {first['direct_n']} specimen(s): "
+                  + _interval(first["direct_dphi_deg"], first["direct_low_deg"],
+                              first["direct_high_deg"])
+                  + (f" (90 %: [{first['direct_low90_deg']:+.2f}, {first['direct_high90_deg']:+.2f}])"
+                     if math.isfinite(first["direct_low90_deg"]) else "")
+                  + f", {first['direct_verdict']}.", ""]
+        shown = pd.DataFrame([{
+            "g(V)": r["model"],
+            f"extrapolated over {' '.join(f'{v:g}' for v in FIT_VELOCITIES_MM_S)} mm/s (°) [95 %]":
+                _interval(r["extrapolated_dphi_deg"], r["extrapolated_low_deg"],
+                          r["extrapolated_high_deg"]),
+            "specimens, φ values": f"{r['fit_specimens']}, {r['fit_phis']}",
+            "outcome": r["outcome"],
+            f"over every velocity ({r['all_velocities']} mm/s) (°) [95 %]":
+                _interval(r["all_dphi_deg"], r["all_low_deg"], r["all_high_deg"]),
+            "slope p": "–" if not math.isfinite(r["all_slope_p"]) else f"{r['all_slope_p']:.2g}",
+            "lack of fit p": ("–" if not math.isfinite(r["all_lack_of_fit_p"])
+                              else f"{r['all_lack_of_fit_p']:.2g}"),
+        } for _, r in rows.iterrows()])
+        lines += [markdown_table(shown), ""]
+    lines += ["An extrapolation is *borne out* when the direct reading lies inside its 95 % "
+              "interval and *contradicted* when it lies outside (the rule fixed before the "
+              "runs); the direct reading is *resolved* only when its 95 % interval excludes "
+              "zero, and 5 mm/s *the same* as 1 mm/s only when its 90 % interval lies inside "
+              f"±{statistics.MARGIN_PROTOCOL_DEG:g}°.", ""]
+    return "\n".join(lines)
+
+
+def partial_notes(settings: dict[str, tuple[str, pd.DataFrame]], planned: dict[str, int]
+                  ) -> list[str]:
+    """What has not run yet: per planned setting, the specimens sheared at both loads
+    against those planned."""
+    notes = []
+    for name, count in planned.items():
+        tests = settings.get(name, ("", pd.DataFrame()))[1]
+        done = (tests.groupby("specimen")["sigma_kpa"].nunique() >= len(levers.LOADS_KPA)).sum() \
+            if len(tests) else 0
+        if done < count:
+            notes.append(f"{name} has {done} of its {count} specimens sheared at both loads")
+    return notes
+
+
+def figure(settings: dict[str, tuple[str, pd.DataFrame]], path: Path) -> Path:
+    """phi_cv against V (log axis), every specimen flagged included (open) and counted
+    (filled), the mean per velocity with its 95 % interval."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.0, 4.0), dpi=plots.DPI)
+    ax = fig.add_subplot()
+    every = velocity_phis(settings, True)
+    counted = velocity_phis(settings, False)
+    ax.scatter(every["velocity_mm_s"], every["phi_deg"], facecolors="none", edgecolors="0.4",
+               label="specimen, flagged included")
+    ax.scatter(counted["velocity_mm_s"], counted["phi_deg"], color="C0", label="specimen, counted")
+    means = []
+    for velocity, rows in every.groupby("velocity_mm_s"):
+        interval = statistics.mean_interval(rows["phi_deg"].to_numpy(float))
+        means.append((velocity, interval.mean, interval.low, interval.high))
+    if means:
+        v, m, lo, hi = map(np.array, zip(*means))
+        ax.errorbar(v, m, yerr=[m - np.where(np.isfinite(lo), lo, m),
+                                np.where(np.isfinite(hi), hi, m) - m],
+                    fmt="s-", color="C3", capsize=3, label="mean, flagged included [95 %]")
+    ax.set_xscale("log")
+    ax.set_xlabel("shear velocity V (mm/s)")
+    ax.set_ylabel("φ_cv (°)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    return path
+
+
+def page(run_dir: Path, sweep_file: Path, command: str
+         ) -> tuple[pd.DataFrame, str, dict[str, tuple[str, pd.DataFrame]]]:
+    """The check's table, its text and the settings it read."""
+    settings, planned = levers.collect(Path(run_dir), Path(sweep_file))
+    table = check_table(settings)
+    counts = levers.planned_specimens(Path(sweep_file), planned)
+    return table, markdown(table, command, partial_notes(settings, counts)), settings

@@ -1,0 +1,135 @@
+"""The rate check's page (shearbox.studies.pages.rate_check) on made-up lever tests whose
+phi_cv per specimen and velocity is set by hand: the extrapolated phi(5) - phi(1) is the
+least-squares slope with one intercept per specimen, computed here with numpy alone, and
+the direct reading the paired t interval, computed here with scipy alone."""
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from shearbox.studies.pages import rate_check
+
+VELOCITIES = {"v15": 15.0, "v5": 5.0, "v2p5": 2.5, "v1": 1.0}
+SPECIMENS = ["n1500-s1", "n1500-s2", "n1500-s3", "n1500-s4"]
+NOISE = {  # a fixed, made-up scatter per specimen and velocity (degrees)
+    "n1500-s1": {15.0: 0.11, 5.0: -0.07, 2.5: 0.02, 1.0: 0.05},
+    "n1500-s2": {15.0: -0.04, 5.0: 0.09, 2.5: -0.12, 1.0: -0.03},
+    "n1500-s3": {15.0: 0.06, 5.0: 0.01, 2.5: 0.08, 1.0: -0.09},
+    "n1500-s4": {15.0: -0.13, 5.0: -0.03, 2.5: 0.02, 1.0: 0.07},
+}
+
+
+def phi_of(specimen: str, velocity: float, slope: float, jump_at_1: float) -> float:
+    offset = {"n1500-s1": 0.0, "n1500-s2": 0.8, "n1500-s3": -0.5, "n1500-s4": 1.3}[specimen]
+    return (20.0 + offset + slope * velocity + NOISE[specimen][velocity]
+            + (jump_at_1 if velocity == 1.0 else 0.0))
+
+
+def settings(slope: float = -0.05, jump_at_1: float = 0.0, not_counted=()) -> dict:
+    """Per setting, tests at 100 and 400 kPa whose tau_cv puts the fit through the origin
+    exactly at phi_of (tau = sigma tan phi at both loads)."""
+    found = {}
+    for name, velocity in VELOCITIES.items():
+        rows = []
+        for specimen in SPECIMENS:
+            phi = phi_of(specimen, velocity, slope, jump_at_1)
+            for sigma in (100.0, 400.0):
+                rows.append({"setting": name, "specimen": specimen, "sigma_kpa": sigma,
+                             "law": "spring", "velocity_mm_s": velocity,
+                             "tau_cv_kpa": sigma * math.tan(math.radians(phi)),
+                             "counts": (name, specimen) not in not_counted})
+        found[name] = ("base" if name == "v15" else "shear velocity", pd.DataFrame(rows))
+    return found
+
+
+def by_hand_extrapolation(slope: float, jump_at_1: float, level=0.95):
+    """OLS phi ~ specimen + b V over 2.5, 5, 15 mm/s with numpy: b (5 - 1) and its interval."""
+    rows = [(s, v, phi_of(s, v, slope, jump_at_1)) for s in SPECIMENS for v in (2.5, 5.0, 15.0)]
+    x = np.array([[1.0 if s == t else 0.0 for t in SPECIMENS] + [v] for s, v, _ in rows])
+    y = np.array([phi for *_, phi in rows])
+    beta, *_ = np.linalg.lstsq(x, y, rcond=None)
+    residual = y - x @ beta
+    dof = len(y) - x.shape[1]
+    s2 = residual @ residual / dof
+    se = math.sqrt(s2 * np.linalg.inv(x.T @ x)[-1, -1])
+    t = stats.t.ppf(0.5 + level / 2, dof)
+    return 4 * beta[-1], 4 * (beta[-1] - t * se), 4 * (beta[-1] + t * se)
+
+
+def by_hand_direct(slope: float, jump_at_1: float, specimens=SPECIMENS, level=0.95):
+    d = np.array([phi_of(s, 5.0, slope, jump_at_1) - phi_of(s, 1.0, slope, jump_at_1)
+                  for s in specimens])
+    half = stats.t.ppf(0.5 + level / 2, len(d) - 1) * d.std(ddof=1) / math.sqrt(len(d))
+    return d.mean(), d.mean() - half, d.mean() + half
+
+
+def test_an_extrapolation_on_the_line_is_borne_out_with_the_figures_computed_by_hand():
+    table = rate_check.check_table(settings(slope=-0.1))
+    row = table[(table["tests"] == "default rule") & (table["model"] == "linear in V")].iloc[0]
+    dphi, low, high = by_hand_extrapolation(-0.1, 0.0)
+    assert row["extrapolated_dphi_deg"] == pytest.approx(dphi, abs=1e-9)
+    assert (row["extrapolated_low_deg"], row["extrapolated_high_deg"]) == pytest.approx((low, high), abs=1e-9)
+    mean, dlow, dhigh = by_hand_direct(-0.1, 0.0)
+    assert row["direct_dphi_deg"] == pytest.approx(mean, abs=1e-9)
+    assert (row["direct_low_deg"], row["direct_high_deg"]) == pytest.approx((dlow, dhigh), abs=1e-9)
+    assert (row["direct_low90_deg"], row["direct_high90_deg"]) == pytest.approx(
+        by_hand_direct(-0.1, 0.0, level=0.90)[1:], abs=1e-9)
+    assert low <= mean <= high and row["outcome"] == "borne out"
+    # phi(5) - phi(1) = -0.4 degree with about 0.1 of scatter: the interval excludes zero
+    assert dhigh < 0 and row["direct_verdict"] == "resolved"
+    assert row["fit_specimens"] == 4 and row["fit_phis"] == 12 and row["direct_n"] == 4
+    assert row["all_velocities"] == "1 2.5 5 15"
+
+
+def test_a_small_direct_difference_inside_the_margin_is_the_same():
+    """-0.2 degree: its 95 % interval reaches zero, its 90 % interval lies inside +-0.5."""
+    row = rate_check.check_table(settings(slope=-0.05)).iloc[0]
+    _, low, high = by_hand_direct(-0.05, 0.0)
+    _, low90, high90 = by_hand_direct(-0.05, 0.0, level=0.90)
+    assert low < 0 < high and -0.5 < low90 and high90 < 0.5
+    assert row["direct_verdict"] == "the same"
+
+
+def test_a_jump_below_the_fitted_velocities_contradicts_the_extrapolation():
+    """phi at 1 mm/s 1.5 degrees above the line: the direct reading leaves the narrow
+    interval of the fit over 2.5 to 15 mm/s, which does not see 1 mm/s."""
+    table = rate_check.check_table(settings(jump_at_1=1.5))
+    row = table[(table["tests"] == "default rule") & (table["model"] == "linear in V")].iloc[0]
+    _, low, high = by_hand_extrapolation(-0.05, 1.5)
+    mean = by_hand_direct(-0.05, 1.5)[0]
+    assert not low <= mean <= high
+    assert row["outcome"] == "contradicted"
+    assert row["extrapolated_dphi_deg"] == pytest.approx(by_hand_extrapolation(-0.05, 0.0)[0], abs=1e-9)
+
+
+def test_the_default_rule_drops_a_specimen_whose_test_does_not_count():
+    """A test that does not count takes its specimen out of that setting under the default
+    rule only: the direct reading then pairs three specimens, the flagged-included one
+    four."""
+    table = rate_check.check_table(settings(not_counted={("v1", "n1500-s2")}))
+    default = table[(table["tests"] == "default rule") & (table["model"] == "linear in V")].iloc[0]
+    flagged = table[(table["tests"] == "flagged included") & (table["model"] == "linear in V")].iloc[0]
+    assert default["direct_n"] == 3 and flagged["direct_n"] == 4
+    kept = [s for s in SPECIMENS if s != "n1500-s2"]
+    assert default["direct_dphi_deg"] == pytest.approx(by_hand_direct(-0.05, 0.0, kept)[0], abs=1e-9)
+
+
+def test_no_slow_shear_yet_is_no_reading_and_says_what_is_missing():
+    found = settings()
+    del found["v1"]
+    table = rate_check.check_table(found)
+    assert set(table["outcome"]) == {"no reading"} and set(table["direct_n"]) == {0}
+    notes = rate_check.partial_notes(found, {"v15": 4, "v1": 4})
+    assert notes == ["v1 has 0 of its 4 specimens sheared at both loads"]
+    text = rate_check.markdown(table, "python bench/rate_check.py X", notes)
+    assert "**Partial**: v1 has 0 of its 4 specimens" in text
+
+
+def test_the_figure_is_a_png(tmp_path):
+    from matplotlib import image
+
+    path = rate_check.figure(settings(), tmp_path / "check.png")
+    assert image.imread(path).shape[:2] == (400, 600)
