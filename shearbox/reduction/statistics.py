@@ -464,6 +464,37 @@ def rate_fits(phis: pd.DataFrame, protocol: float, target: float,
     return pd.DataFrame(rows)
 
 
+def rate_slope_change(phis: pd.DataFrame, other: pd.DataFrame, rate: str = "velocity_mm_s",
+                      level: float = 0.95, models: Sequence[RateModel] = RATE_MODELS
+                      ) -> pd.DataFrame:
+    """Whether the rate law's slope differs between two settings sheared at the same rates
+    (``phis`` and ``other``: specimen, rate, phi_deg), by one least-squares fit over both:
+    phi ~ C(specimen, setting) + b g(V) + d g(V) x [other], one intercept per specimen and
+    setting, so that only changes with the rate within one specimen's runs enter b and d.
+    Per model: d (other's slope minus the first's), its interval at ``level`` and p, with
+    the first's slope b; empty where either setting has no specimen at two rates."""
+    import statsmodels.formula.api as smf
+
+    first, second = _on_lever(phis, rate), _on_lever(other, rate)
+    if first.empty or second.empty:
+        return pd.DataFrame()
+    data = pd.concat([first.assign(_other=0.0), second.assign(_other=1.0)], ignore_index=True)
+    data = data.assign(_v=data[rate].astype(float),
+                       _unit=data["specimen"].astype(str) + "/" + data["_other"].astype(str))
+    rows = []
+    for model_def in models:
+        frame = data.assign(_g=model_def.g(data["_v"].to_numpy()))
+        frame = frame.assign(_gd=frame["_g"] * frame["_other"])
+        fit = smf.ols("phi_deg ~ C(_unit) + _g + _gd", data=frame).fit()
+        low, high = fit.conf_int(1 - level).loc["_gd"]
+        rows.append({"model": model_def.name, "specimens": frame["specimen"].nunique(),
+                     "phis": len(frame), "slope": float(fit.params["_g"]),
+                     "slope_change": float(fit.params["_gd"]), "low": float(low),
+                     "high": float(high), "p": float(fit.pvalues["_gd"]),
+                     "df": int(fit.df_resid)})
+    return pd.DataFrame(rows)
+
+
 def measured_rate_difference(phis: pd.DataFrame, protocol: float, target: float,
                              rate: str = "velocity_mm_s", level: float = 0.95) -> dict | None:
     """φ(protocol) − φ(target) from one free level per rate (and one intercept per

@@ -133,3 +133,42 @@ def test_the_figure_is_a_png(tmp_path):
 
     path = rate_check.figure(settings(), tmp_path / "check.png")
     assert image.imread(path).shape[:2] == (400, 600)
+
+
+def test_the_slope_change_between_stiffnesses_is_the_least_squares_one_computed_by_hand(tmp_path):
+    """Full stiffness at slope -0.05, the soft grains at -0.12 (each with the made-up
+    scatter): d and its interval are those of phi ~ unit + b V + d V soft fitted with
+    numpy over 2.5, 5 and 15 mm/s; 1 mm/s, sheared only on the soft grains, is left out,
+    and so is the full stiffness's 15 mm/s on a specimen it alone has. The full stiffness
+    comes from a levers' tests.csv, read back as the page reads it."""
+    soft = settings(slope=-0.12)
+    stiff = settings(slope=-0.05)
+    del stiff["v1"]
+    extra = stiff["v15"][1].assign(specimen="n1500-s9")
+    rows = pd.concat([t for _, t in stiff.values()] + [extra], ignore_index=True)
+    rows.to_csv(tmp_path / "tests.csv", index=False)
+    full = rate_check.full_stiffness_settings(tmp_path / "tests.csv")
+    table = rate_check.slope_change_table(soft, full)
+    row = table[(table["tests"] == "default rule") & (table["model"] == "linear in V")].iloc[0]
+
+    units, x, y = [], [], []
+    for is_soft, slope in ((0.0, -0.05), (1.0, -0.12)):
+        for s in SPECIMENS:
+            for v in (2.5, 5.0, 15.0):
+                units.append((s, is_soft))
+                y.append(phi_of(s, v, slope, 0.0))
+                x.append((v, v * is_soft))
+    names = sorted(set(units))
+    design = np.array([[1.0 if u == n else 0.0 for n in names] + list(gv) for u, gv in zip(units, x)])
+    y = np.array(y)
+    beta, *_ = np.linalg.lstsq(design, y, rcond=None)
+    residual = y - design @ beta
+    dof = len(y) - design.shape[1]
+    se = math.sqrt(residual @ residual / dof * np.linalg.inv(design.T @ design)[-1, -1])
+    t = stats.t.ppf(0.975, dof)
+    assert row["slope_change"] == pytest.approx(beta[-1], abs=1e-9)
+    assert (row["low"], row["high"]) == pytest.approx((beta[-1] - t * se, beta[-1] + t * se), abs=1e-9)
+    assert row["slope"] == pytest.approx(beta[-2], abs=1e-9)
+    assert row["specimens"] == 4 and row["phis"] == 24 and row["df"] == dof
+    # the made-up change, -0.07 degree per mm/s, stands out of its scatter
+    assert row["high"] < 0 and "| resolved |" in rate_check.slope_change_markdown(table)

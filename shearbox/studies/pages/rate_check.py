@@ -12,7 +12,10 @@ and with the flagged tests included (the sensitivity line).
 - *direct*: phi_cv at 5 mm/s minus phi_cv at 1 mm/s, paired on the specimens sheared at
   both (95 % interval, worded by statistics.verdict against the protocol's 0.5 degree, so
   "the same" is its 90 % interval inside the margin);
-- *all velocities*: the rate law over every velocity sheared.
+- *all velocities*: the rate law over every velocity sheared;
+- *slope change*: where the same rates were sheared at another stiffness (the levers'
+  full-stiffness tests), whether the slope differs between the two
+  (statistics.rate_slope_change, on the specimens both sheared at every fitted velocity).
 
 The rule fixed before the runs: the extrapolation of a form g is *borne out* when the
 direct reading lies inside its 95 % interval, and *contradicted* when it lies outside."""
@@ -34,6 +37,9 @@ from shearbox.studies.pages import levers
 FIT_VELOCITIES_MM_S = (2.5, 5.0, 15.0)
 PROTOCOL_MM_S = levers.RATE_PROTOCOL_MM_S
 CHECK_MM_S = levers.RATE_TARGET_MM_S
+#: the levers' own settings at those velocities in the levers' box, at full stiffness (the
+#: protocol's shears, from the calibration's longer box, are not among them)
+FULL_STIFFNESS_SETTINGS = ("v15", "v5", "v2p5")
 RULES = (("default rule", False), ("flagged included", True))
 BORNE_OUT, CONTRADICTED, NO_READING = "borne out", "contradicted", "no reading"
 
@@ -122,6 +128,57 @@ def check_table(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
                 "all_lack_of_fit_p": float(whole["lack_of_fit_p"]) if whole is not None else nan,
             })
     return pd.DataFrame(rows)
+
+
+def full_stiffness_settings(tests_csv: Path) -> dict[str, tuple[str, pd.DataFrame]]:
+    """The levers' spring settings at the fitted velocities, from the levers' table of
+    tests (bench/levers.py's tests.csv), as levers.collect gives settings."""
+    table = pd.read_csv(tests_csv, dtype={"specimen": str})
+    found = {}
+    for name in FULL_STIFFNESS_SETTINGS:
+        rows = table[table["setting"] == name].reset_index(drop=True)
+        if len(rows):
+            found[name] = ("base" if name == levers.BASE_SETTING else "shear velocity", rows)
+    return found
+
+
+def _at_every_fitted_velocity(phis: pd.DataFrame) -> pd.DataFrame:
+    phis = phis[phis["velocity_mm_s"].isin(FIT_VELOCITIES_MM_S)]
+    seen = phis.groupby("specimen")["velocity_mm_s"].transform("nunique")
+    return phis[seen == len(FIT_VELOCITIES_MM_S)]
+
+
+def slope_change_table(settings: dict[str, tuple[str, pd.DataFrame]],
+                       full: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
+    """Per rule and form g: this setting's rate slope minus the full stiffness's, fitted
+    over both on the specimens both sheared at every fitted velocity."""
+    frames = []
+    for label, flagged in RULES:
+        soft = _at_every_fitted_velocity(velocity_phis(settings, flagged))
+        stiff = _at_every_fitted_velocity(velocity_phis(full, flagged))
+        both = sorted(set(soft["specimen"]) & set(stiff["specimen"]))
+        fits = statistics.rate_slope_change(stiff[stiff["specimen"].isin(both)],
+                                            soft[soft["specimen"].isin(both)])
+        if len(fits):
+            frames.append(fits.assign(tests=label, specimen_ids=" ".join(both)))
+    columns = ["tests", "model", "specimens", "phis", "slope", "slope_change", "low", "high",
+               "p", "df", "specimen_ids"]
+    return pd.concat(frames, ignore_index=True)[columns] if frames else pd.DataFrame(columns=columns)
+
+
+def slope_change_markdown(table: pd.DataFrame) -> str:
+    if table.empty:
+        return ("The slope's change with the stiffness: no specimen sheared at every fitted "
+                "velocity at both stiffnesses under either rule yet.\n")
+    rows = [{"tests": r["tests"], "g(V)": r["model"], "specimens": r["specimens"],
+             "full stiffness's slope b (° per unit of g)": f"{r['slope']:+.3g}",
+             "k × 0.03's slope minus it, d [95 %]": f"{r['slope_change']:+.3g} [{r['low']:+.3g}, {r['high']:+.3g}]",
+             "verdict": "resolved" if (r["low"] > 0 or r["high"] < 0) else "not resolved",
+             "p": f"{r['p']:.2g}"} for _, r in table.iterrows()]
+    return ("The slope's change with the stiffness (statistics.rate_slope_change: φ = one "
+            "intercept per specimen and stiffness + b g(V) + d g(V) × soft, over "
+            + " ".join(f"{v:g}" for v in FIT_VELOCITIES_MM_S) + " mm/s):\n\n"
+            + markdown_table(pd.DataFrame(rows)) + "\n")
 
 
 def _pair(phis: pd.DataFrame) -> tuple[pd.Series, pd.Series]:
@@ -220,10 +277,16 @@ def figure(settings: dict[str, tuple[str, pd.DataFrame]], path: Path) -> Path:
     return path
 
 
-def page(run_dir: Path, sweep_file: Path, command: str
-         ) -> tuple[pd.DataFrame, str, dict[str, tuple[str, pd.DataFrame]]]:
-    """The check's table, its text and the settings it read."""
+def page(run_dir: Path, sweep_file: Path, command: str, full_stiffness: Path | None = None
+         ) -> tuple[pd.DataFrame, pd.DataFrame, str, dict[str, tuple[str, pd.DataFrame]]]:
+    """The check's table, the slope's change with the stiffness (empty without
+    ``full_stiffness``, the levers' tests.csv), the text and the settings it read."""
     settings, planned = levers.collect(Path(run_dir), Path(sweep_file))
     table = check_table(settings)
     counts = levers.planned_specimens(Path(sweep_file), planned)
-    return table, markdown(table, command, partial_notes(settings, counts)), settings
+    text = markdown(table, command, partial_notes(settings, counts))
+    change = pd.DataFrame()
+    if full_stiffness is not None:
+        change = slope_change_table(settings, full_stiffness_settings(full_stiffness))
+        text += "\n" + slope_change_markdown(change)
+    return table, change, text, settings
