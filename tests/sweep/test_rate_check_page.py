@@ -172,3 +172,22 @@ def test_the_slope_change_between_stiffnesses_is_the_least_squares_one_computed_
     assert row["specimens"] == 4 and row["phis"] == 24 and row["df"] == dof
     # the made-up change, -0.07 degree per mm/s, stands out of its scatter
     assert row["high"] < 0 and "| resolved |" in rate_check.slope_change_markdown(table)
+
+
+def test_the_reproduction_names_a_test_whose_figures_differ_from_the_levers(tmp_path):
+    """The 15 mm/s rows against the levers' k0p03 rows of a tests.csv: equal figures (an
+    empty stop equal to an empty stop) are identical; one tau_cv changed in its last digit
+    is named with its column."""
+    found = settings()
+    own = found["v15"][1].assign(tau_cv_valid=True, state="critical_state", stop_mm=math.nan,
+                                 tau_cv_study_kpa=lambda t: t["tau_cv_kpa"], atom_steps=9.6e8,
+                                 atom_steps_to_stop=9.6e8)
+    found["v15"] = ("base", own)
+    theirs = own.assign(setting="k0p03")
+    theirs.loc[3, "tau_cv_kpa"] = theirs.loc[3, "tau_cv_kpa"] * (1 + 1e-15) + 1e-12
+    theirs.to_csv(tmp_path / "tests.csv", index=False)
+    table = rate_check.reproduction(found, tmp_path / "tests.csv")
+    assert len(table) == 8 and table["identical"].sum() == 7
+    odd = table[~table["identical"]].iloc[0]
+    assert (odd["specimen"], odd["sigma_kpa"], odd["differs_in"]) == ("n1500-s2", 400.0, "tau_cv_kpa")
+    assert "7 of 8 tests" in rate_check.reproduction_markdown(table)

@@ -142,6 +142,46 @@ def full_stiffness_settings(tests_csv: Path) -> dict[str, tuple[str, pd.DataFram
     return found
 
 
+#: this sweep's 15 mm/s is the levers' k x 0.03 itself: its tests on the levers' specimens
+#: must come out as the levers' (every figure the page reads but the run times)
+REPRODUCES = ("v15", "k0p03")
+REPRODUCED_COLUMNS = ("tau_cv_kpa", "tau_cv_valid", "state", "counts", "stop_mm",
+                      "tau_cv_study_kpa", "atom_steps", "atom_steps_to_stop")
+
+
+def reproduction(settings: dict[str, tuple[str, pd.DataFrame]], tests_csv: Path) -> pd.DataFrame:
+    """Per test that both tables hold: whether this sweep's REPRODUCES[0] gives the levers'
+    REPRODUCES[1] row in every REPRODUCED_COLUMNS (NaN equal to NaN), and the columns that
+    differ."""
+    own_name, their_name = REPRODUCES
+    if own_name not in settings:
+        return pd.DataFrame(columns=["specimen", "sigma_kpa", "identical", "differs_in"])
+    table = pd.read_csv(tests_csv, dtype={"specimen": str})
+    theirs = table[table["setting"] == their_name]
+    own = settings[own_name][1]
+    both = own.merge(theirs, on=["specimen", "sigma_kpa"], suffixes=("", "_levers"))
+    rows = []
+    for _, r in both.iterrows():
+        differs = [c for c in REPRODUCED_COLUMNS
+                   if not (r[c] == r[f"{c}_levers"] or (pd.isna(r[c]) and pd.isna(r[f"{c}_levers"])))]
+        rows.append({"specimen": r["specimen"], "sigma_kpa": r["sigma_kpa"],
+                     "identical": not differs, "differs_in": " ".join(differs)})
+    return pd.DataFrame(rows, columns=["specimen", "sigma_kpa", "identical", "differs_in"])
+
+
+def reproduction_markdown(table: pd.DataFrame) -> str:
+    own_name, their_name = REPRODUCES
+    if table.empty:
+        return f"The reproduction: no test of {own_name} is among the levers' {their_name} yet.\n"
+    same = int(table["identical"].sum())
+    lines = [f"The reproduction: {same} of {len(table)} tests of {own_name} on the levers' "
+             f"specimens give the levers' {their_name} row in "
+             + ", ".join(REPRODUCED_COLUMNS) + " (the run times aside)."]
+    lines += [f"- `{r['specimen']}` at {r['sigma_kpa']:g} kPa differs in {r['differs_in']}"
+              for _, r in table[~table["identical"]].iterrows()]
+    return "\n".join(lines) + "\n"
+
+
 def _at_every_fitted_velocity(phis: pd.DataFrame) -> pd.DataFrame:
     phis = phis[phis["velocity_mm_s"].isin(FIT_VELOCITIES_MM_S)]
     seen = phis.groupby("specimen")["velocity_mm_s"].transform("nunique")
@@ -289,4 +329,5 @@ def page(run_dir: Path, sweep_file: Path, command: str, full_stiffness: Path | N
     if full_stiffness is not None:
         change = slope_change_table(settings, full_stiffness_settings(full_stiffness))
         text += "\n" + slope_change_markdown(change)
+        text += "\n" + reproduction_markdown(reproduction(settings, full_stiffness))
     return table, change, text, settings
