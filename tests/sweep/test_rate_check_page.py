@@ -191,3 +191,17 @@ def test_the_reproduction_names_a_test_whose_figures_differ_from_the_levers(tmp_
     odd = table[~table["identical"]].iloc[0]
     assert (odd["specimen"], odd["sigma_kpa"], odd["differs_in"]) == ("n1500-s2", 400.0, "tau_cv_kpa")
     assert "7 of 8 tests" in rate_check.reproduction_markdown(table)
+
+
+def test_the_cost_line_recovers_a_fixed_cost_and_a_cost_per_atom_step():
+    """Tests whose core seconds are 10 s + 50 ns per atom-step exactly, the atom-steps in
+    proportion to 1 / V: the fit gives both back, and each velocity's mean its own."""
+    found = {}
+    for name, (lever, tests) in settings().items():
+        steps = 1e9 * 15.0 / tests["velocity_mm_s"]
+        found[name] = (lever, tests.assign(atom_steps=steps, core_s=10.0 + 50e-9 * steps))
+    text = rate_check.cost_markdown(found)
+    assert "core s = 10 + 50.0 ns x atom-steps" in text
+    costs = rate_check.cost_table(found).set_index("setting")
+    assert costs.loc["v1", "core_s_per_test"] == pytest.approx(10.0 + 50e-9 * 15e9)
+    assert list(costs.index) == ["v15", "v5", "v2p5", "v1"]

@@ -273,6 +273,41 @@ def markdown(table: pd.DataFrame, command: str, partial: list[str]) -> str:
     return "\n".join(lines)
 
 
+def cost_table(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
+    """Per velocity: tests, mean core seconds and atom-steps a test (compaction and shear)."""
+    rows = []
+    for name, velocity in sorted(levers.spring_velocities(settings).items(), key=lambda kv: -kv[1]):
+        tests = settings[name][1]
+        rows.append({"setting": name, "velocity_mm_s": velocity, "tests": len(tests),
+                     "core_s_per_test": float(tests["core_s"].mean()),
+                     "atom_steps_per_test": float(tests["atom_steps"].mean())})
+    return pd.DataFrame(rows, columns=["setting", "velocity_mm_s", "tests", "core_s_per_test",
+                                       "atom_steps_per_test"])
+
+
+def cost_markdown(settings: dict[str, tuple[str, pd.DataFrame]]) -> str:
+    """The cost per velocity, and core s = a + b x atom-steps fitted over every test: what
+    a test costs besides its steps (a), and a step of one atom (b). The tests ran two at a
+    time on a machine that may be shared, so the figures are the runs' own."""
+    table = cost_table(settings)
+    if table.empty:
+        return ""
+    frames = [settings[name][1] for name in table["setting"]]
+    every = pd.concat(frames, ignore_index=True)
+    lines = ["The cost (two tests at a time on the machine, as run):", "",
+             markdown_table(pd.DataFrame([{
+                 "setting": r["setting"], "V (mm/s)": f"{r['velocity_mm_s']:g}",
+                 "tests": r["tests"], "core s a test": f"{r['core_s_per_test']:.0f}",
+                 "atom-steps a test": f"{r['atom_steps_per_test']:.3g}"}
+                 for _, r in table.iterrows()])), ""]
+    if every["atom_steps"].nunique() >= 2:
+        slope, intercept = np.polyfit(every["atom_steps"].to_numpy(float),
+                                      every["core_s"].to_numpy(float), 1)
+        lines += [f"Fitted over its {len(every)} tests, core s = {intercept:.0f} + "
+                  f"{slope * 1e9:.1f} ns x atom-steps.", ""]
+    return "\n".join(lines)
+
+
 def partial_notes(settings: dict[str, tuple[str, pd.DataFrame]], planned: dict[str, int]
                   ) -> list[str]:
     """What has not run yet: per planned setting, the specimens sheared at both loads
@@ -324,7 +359,7 @@ def page(run_dir: Path, sweep_file: Path, command: str, full_stiffness: Path | N
     settings, planned = levers.collect(Path(run_dir), Path(sweep_file))
     table = check_table(settings)
     counts = levers.planned_specimens(Path(sweep_file), planned)
-    text = markdown(table, command, partial_notes(settings, counts))
+    text = markdown(table, command, partial_notes(settings, counts)) + "\n" + cost_markdown(settings)
     change = pd.DataFrame()
     if full_stiffness is not None:
         change = slope_change_table(settings, full_stiffness_settings(full_stiffness))
