@@ -46,7 +46,9 @@ def main() -> int:
     write_page(args.output, "check.csv", table, "check.md", text)
     if args.output:
         change.to_csv(args.output / "slope_change.csv", index=False, float_format="%.6g")
-        rate_check.figure(settings, args.output / "check.png")
+        full = (rate_check.full_stiffness_settings(args.full_stiffness)
+                if args.full_stiffness else None)
+        rate_check.figure(settings, args.output / "check.png", full)
     return 0
 
 

@@ -131,8 +131,8 @@ def test_no_slow_shear_yet_is_no_reading_and_says_what_is_missing():
 def test_the_figure_is_a_png(tmp_path):
     from matplotlib import image
 
-    path = rate_check.figure(settings(), tmp_path / "check.png")
-    assert image.imread(path).shape[:2] == (400, 600)
+    path = rate_check.figure(settings(), tmp_path / "check.png", settings(slope=0.0))
+    assert image.imread(path).shape[:2] == (420, 640)
 
 
 def test_the_slope_change_between_stiffnesses_is_the_least_squares_one_computed_by_hand(tmp_path):

@@ -322,31 +322,40 @@ def partial_notes(settings: dict[str, tuple[str, pd.DataFrame]], planned: dict[s
     return notes
 
 
-def figure(settings: dict[str, tuple[str, pd.DataFrame]], path: Path) -> Path:
-    """phi_cv against V (log axis), every specimen flagged included (open) and counted
-    (filled), the mean per velocity with its 95 % interval."""
+def figure(settings: dict[str, tuple[str, pd.DataFrame]], path: Path,
+           full: dict[str, tuple[str, pd.DataFrame]] | None = None,
+           labels: tuple[str, str] = ("k × 0.03", "full stiffness")) -> Path:
+    """phi_cv against V (log axis) for each stiffness: every specimen flagged included
+    (open) and counted (filled), and the mean per velocity, flagged included, with its
+    95 % interval (the means a little apart, so that their bars do not hide each other)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(6.0, 4.0), dpi=plots.DPI)
+    fig = Figure(figsize=(6.4, 4.2), dpi=plots.DPI)
     ax = fig.add_subplot()
-    every = velocity_phis(settings, True)
-    counted = velocity_phis(settings, False)
-    ax.scatter(every["velocity_mm_s"], every["phi_deg"], facecolors="none", edgecolors="0.4",
-               label="specimen, flagged included")
-    ax.scatter(counted["velocity_mm_s"], counted["phi_deg"], color="C0", label="specimen, counted")
-    means = []
-    for velocity, rows in every.groupby("velocity_mm_s"):
-        interval = statistics.mean_interval(rows["phi_deg"].to_numpy(float))
-        means.append((velocity, interval.mean, interval.low, interval.high))
-    if means:
-        v, m, lo, hi = map(np.array, zip(*means))
-        ax.errorbar(v, m, yerr=[m - np.where(np.isfinite(lo), lo, m),
-                                np.where(np.isfinite(hi), hi, m) - m],
-                    fmt="s-", color="C3", capsize=3, label="mean, flagged included [95 %]")
+    groups = [(labels[0], settings, "C0", 1.0)]
+    if full:
+        groups.append((labels[1], full, "C1", 1.04))
+    for label, found, colour, shift in groups:
+        every = velocity_phis(found, True)
+        counted = velocity_phis(found, False)
+        ax.scatter(every["velocity_mm_s"], every["phi_deg"], facecolors="none",
+                   edgecolors=colour, alpha=0.6, label=f"{label}: specimen, flagged included")
+        ax.scatter(counted["velocity_mm_s"], counted["phi_deg"], color=colour, alpha=0.6,
+                   label=f"{label}: specimen, counted")
+        means = []
+        for velocity, rows in every.groupby("velocity_mm_s"):
+            interval = statistics.mean_interval(rows["phi_deg"].to_numpy(float))
+            means.append((velocity, interval.mean, interval.low, interval.high))
+        if means:
+            v, m, lo, hi = map(np.array, zip(*means))
+            ax.errorbar(v * shift, m, yerr=[m - np.where(np.isfinite(lo), lo, m),
+                                            np.where(np.isfinite(hi), hi, m) - m],
+                        fmt="s-", color=colour, capsize=3,
+                        label=f"{label}: mean, flagged included [95 %]")
     ax.set_xscale("log")
     ax.set_xlabel("shear velocity V (mm/s)")
-    ax.set_ylabel("φ_cv (°)")
-    ax.legend(fontsize=8)
+    ax.set_ylabel("φ_cv (°), through the origin of 100 and 400 kPa")
+    ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path)
     return path
