@@ -445,7 +445,7 @@ def warning_lines(results: pd.DataFrame, skipped: list[str], notes: list[str]) -
                         & results["strength_reason"].astype(str).str.startswith(strength.IMPRECISE_REASON)]
     # a finding of the diagnostics; a test that has not run to its end without one is
     # an incomplete test above, not an unstable one
-    unstable = results[diagnostics.stability_verdicts(results) == False]   # noqa: E712
+    unstable = results[diagnostics.stability_verdicts(results).eq(False)]
     if not (len(incomplete) or len(flagged) or len(imprecise) or len(unstable) or skipped
             or notes):
         return []
@@ -459,7 +459,7 @@ def warning_lines(results: pd.DataFrame, skipped: list[str], notes: list[str]) -
     for _, r in imprecise.iterrows():
         lines.append(f"- `{r['test_id']}`: imprecise critical state: {r['strength_reason']}")
     for _, r in unstable.iterrows():
-        lines.append(f"- **unstable region** `{r['test_id']}`: {r['warnings'] or 'shear not done'} "
+        lines.append(f"- **unstable region** `{r['test_id']}`: {r['warnings']} "
                      "(checks and limits: docs/stability.md)")
     lines += [f"- {message}" for message in skipped]
     lines += [f"- {message}" for message in notes if message not in skipped]

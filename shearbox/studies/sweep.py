@@ -450,7 +450,7 @@ def variant_stable(results: pd.DataFrame, complete: bool) -> bool | None:
     if "stable" not in results.columns:
         return complete
     verdicts = diagnostics.stability_verdicts(results)
-    if (verdicts == False).any():     # noqa: E712 (a verdict, not a truth value)
+    if verdicts.eq(False).any():
         return False
     if verdicts.isna().any():
         return None

@@ -69,13 +69,18 @@ def fitted(phis: pd.DataFrame, velocities: tuple[float, ...] | None) -> pd.DataF
         return statistics.rate_fits(phis, PROTOCOL_MM_S, CHECK_MM_S)
 
 
-def direct(phis: pd.DataFrame) -> statistics.PairedDifference | None:
+def at_both(phis: pd.DataFrame) -> tuple[pd.Series, pd.Series]:
+    """phi_cv per specimen at the protocol's velocity and at the checked one."""
+    return tuple(phis[phis["velocity_mm_s"] == v].set_index("specimen")["phi_deg"]
+                 for v in (PROTOCOL_MM_S, CHECK_MM_S))
+
+
+def direct(phis: pd.DataFrame, level: float = 0.95) -> statistics.PairedDifference | None:
     """phi(5) - phi(1) paired on the specimens sheared at both; None where one is missing."""
-    at = {v: phis[phis["velocity_mm_s"] == v].set_index("specimen")["phi_deg"]
-          for v in (PROTOCOL_MM_S, CHECK_MM_S)}
-    if any(series.empty for series in at.values()):
+    protocol, checked = at_both(phis)
+    if protocol.empty or checked.empty:
         return None
-    return levers.paired_on_common(at[PROTOCOL_MM_S], at[CHECK_MM_S])
+    return levers.paired_on_common(protocol, checked, level=level)
 
 
 def outcome(diff: statistics.PairedDifference | None, low: float, high: float) -> str:
@@ -97,7 +102,7 @@ def check_table(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
     for label, flagged in RULES:
         phis = velocity_phis(settings, flagged)
         diff = direct(phis)
-        d90 = levers.paired_on_common(*_pair(phis), level=0.90) if diff is not None else None
+        d90 = direct(phis, level=0.90)
         extrapolated = _by_model(fitted(phis, FIT_VELOCITIES_MM_S))
         every = _by_model(fitted(phis, None))
         for model in [m.name for m in statistics.RATE_MODELS]:
@@ -219,12 +224,6 @@ def slope_change_markdown(table: pd.DataFrame) -> str:
             "intercept per specimen and stiffness + b g(V) + d g(V) × soft, over "
             + " ".join(f"{v:g}" for v in FIT_VELOCITIES_MM_S) + " mm/s):\n\n"
             + markdown_table(pd.DataFrame(rows)) + "\n")
-
-
-def _pair(phis: pd.DataFrame) -> tuple[pd.Series, pd.Series]:
-    at = [phis[phis["velocity_mm_s"] == v].set_index("specimen")["phi_deg"]
-          for v in (PROTOCOL_MM_S, CHECK_MM_S)]
-    return at[0], at[1]
 
 
 def _interval(value: float, low: float, high: float) -> str:
