@@ -77,6 +77,8 @@ def test_an_extrapolation_on_the_line_is_borne_out_with_the_figures_computed_by_
     assert (row["direct_low_deg"], row["direct_high_deg"]) == pytest.approx((dlow, dhigh), abs=1e-9)
     assert (row["direct_low90_deg"], row["direct_high90_deg"]) == pytest.approx(
         by_hand_direct(-0.1, 0.0, level=0.90)[1:], abs=1e-9)
+    differences = [phi_of(s, 5.0, -0.1, 0.0) - phi_of(s, 1.0, -0.1, 0.0) for s in SPECIMENS]
+    assert row["direct_sd_deg"] == pytest.approx(np.std(differences, ddof=1), abs=1e-12)
     assert low <= mean <= high and row["outcome"] == "borne out"
     # phi(5) - phi(1) = -0.4 degree with about 0.1 of scatter: the interval excludes zero
     assert dhigh < 0 and row["direct_verdict"] == "resolved"
@@ -202,6 +204,8 @@ def test_the_cost_line_recovers_a_fixed_cost_and_a_cost_per_atom_step():
         found[name] = (lever, tests.assign(atom_steps=steps, core_s=10.0 + 50e-9 * steps))
     text = rate_check.cost_markdown(found)
     assert "core s = 10 + 50.0 ns x atom-steps" in text
+    total = sum(float(t["core_s"].sum()) for _, t in found.values())
+    assert f"in all {total:.0f} core s ({total / 3600:.2f} core-hours)" in text
     costs = rate_check.cost_table(found).set_index("setting")
     assert costs.loc["v1", "core_s_per_test"] == pytest.approx(10.0 + 50e-9 * 15e9)
     assert list(costs.index) == ["v15", "v5", "v2p5", "v1"]

@@ -120,6 +120,7 @@ def check_table(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
                 "direct_dphi_deg": diff.mean if diff is not None else nan,
                 "direct_low_deg": diff.low if diff is not None else nan,
                 "direct_high_deg": diff.high if diff is not None else nan,
+                "direct_sd_deg": diff.sd if diff is not None else nan,
                 "direct_low90_deg": d90.low if d90 is not None else nan,
                 "direct_high90_deg": d90.high if d90 is not None else nan,
                 "direct_verdict": (statistics.verdict(diff, statistics.MARGIN_PROTOCOL_DEG)
@@ -249,6 +250,8 @@ def markdown(table: pd.DataFrame, command: str, partial: list[str]) -> str:
                               first["direct_high_deg"])
                   + (f" (90 %: [{first['direct_low90_deg']:+.2f}, {first['direct_high90_deg']:+.2f}])"
                      if math.isfinite(first["direct_low90_deg"]) else "")
+                  + (f", paired SD {first['direct_sd_deg']:.2f}°"
+                     if math.isfinite(first["direct_sd_deg"]) else "")
                   + f", {first['direct_verdict']}.", ""]
         shown = pd.DataFrame([{
             "g(V)": r["model"],
@@ -303,7 +306,8 @@ def cost_markdown(settings: dict[str, tuple[str, pd.DataFrame]]) -> str:
         slope, intercept = np.polyfit(every["atom_steps"].to_numpy(float),
                                       every["core_s"].to_numpy(float), 1)
         lines += [f"Fitted over its {len(every)} tests, core s = {intercept:.0f} + "
-                  f"{slope * 1e9:.1f} ns x atom-steps.", ""]
+                  f"{slope * 1e9:.1f} ns x atom-steps; in all {every['core_s'].sum():.0f} core s "
+                  f"({every['core_s'].sum() / 3600:.2f} core-hours).", ""]
     return "\n".join(lines)
 
 
