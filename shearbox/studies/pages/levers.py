@@ -513,23 +513,37 @@ def spring_velocities(settings: dict[str, tuple[str, pd.DataFrame]]) -> dict[str
     return found
 
 
+def velocity_phis(settings: dict[str, tuple[str, pd.DataFrame]], flagged_included: bool
+                  ) -> pd.DataFrame:
+    """phi_cv per specimen and velocity (columns specimen, velocity_mm_s, phi_deg) over
+    the settings the rate law reads (spring_velocities)."""
+    rows = []
+    for name, velocity in spring_velocities(settings).items():
+        phis = specimen_phis(settings[name][1], flagged_included=flagged_included)
+        rows += [{"specimen": s, "velocity_mm_s": velocity, "phi_deg": phi}
+                 for s, phi in phis.items()]
+    return pd.DataFrame(rows, columns=["specimen", "velocity_mm_s", "phi_deg"])
+
+
+def fit_rate_law(phis: pd.DataFrame) -> pd.DataFrame:
+    """statistics.rate_fits from the protocol's velocity to the target's; empty where
+    fewer than two velocities have a specimen."""
+    if phis["velocity_mm_s"].nunique() < 2:
+        return pd.DataFrame()
+    # as many values as intercepts and slope (one specimen at two velocities) leave the
+    # fit no residual: its point stands, its interval is none (no warning for it)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return statistics.rate_fits(phis, RATE_PROTOCOL_MM_S, RATE_TARGET_MM_S)
+
+
 def rate_law(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
     """statistics.rate_fits over the velocity settings of the levers' box (one intercept
     per specimen; g = V, sqrt V, ln V), under the default rule and with the flagged tests
     included (column ``tests``)."""
     frames = []
     for label, flagged in (("default rule", False), ("flagged included", True)):
-        rows = []
-        for name, velocity in spring_velocities(settings).items():
-            tests = settings[name][1]
-            for specimen, phi in specimen_phis(tests, flagged_included=flagged).items():
-                rows.append({"specimen": specimen, "velocity_mm_s": velocity, "phi_deg": phi})
-        phis = pd.DataFrame(rows, columns=["specimen", "velocity_mm_s", "phi_deg"])
-        # as many values as intercepts and slope (one specimen at two velocities) leave
-        # the fit no residual: its point stands, its interval is none (no warning for it)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            fits = (statistics.rate_fits(phis, RATE_PROTOCOL_MM_S, RATE_TARGET_MM_S)
-                    if phis["velocity_mm_s"].nunique() >= 2 else pd.DataFrame())
+        phis = velocity_phis(settings, flagged)
+        fits = fit_rate_law(phis)
         if len(fits):
             frames.append(fits.assign(tests=label,
                                       velocities=" ".join(f"{v:g}" for v in

@@ -44,29 +44,11 @@ RULES = (("default rule", False), ("flagged included", True))
 BORNE_OUT, CONTRADICTED, NO_READING = "borne out", "contradicted", "no reading"
 
 
-def velocity_phis(settings: dict[str, tuple[str, pd.DataFrame]], flagged_included: bool
-                  ) -> pd.DataFrame:
-    """phi_cv per specimen and velocity (columns specimen, velocity_mm_s, phi_deg) over
-    the spring settings of the velocity lever and the base."""
-    rows = []
-    for name, velocity in levers.spring_velocities(settings).items():
-        phis = levers.specimen_phis(settings[name][1], flagged_included=flagged_included)
-        rows += [{"specimen": s, "velocity_mm_s": velocity, "phi_deg": phi}
-                 for s, phi in phis.items()]
-    return pd.DataFrame(rows, columns=["specimen", "velocity_mm_s", "phi_deg"])
-
-
 def fitted(phis: pd.DataFrame, velocities: tuple[float, ...] | None) -> pd.DataFrame:
-    """rate_fits over the given velocities (every one where None); empty where fewer than
-    two velocities have a specimen."""
+    """The rate law (levers.fit_rate_law) over the given velocities (every one where None)."""
     if velocities is not None:
         phis = phis[phis["velocity_mm_s"].isin(velocities)]
-    if phis["velocity_mm_s"].nunique() < 2:
-        return pd.DataFrame()
-    # as many values as intercepts and slope leave no residual: the point stands, without
-    # an interval (no warning for it)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return statistics.rate_fits(phis, PROTOCOL_MM_S, CHECK_MM_S)
+    return levers.fit_rate_law(phis)
 
 
 def at_both(phis: pd.DataFrame) -> tuple[pd.Series, pd.Series]:
@@ -94,44 +76,46 @@ def _by_model(fits: pd.DataFrame) -> dict[str, pd.Series]:
     return {r["model"]: r for _, r in fits.iterrows()} if len(fits) else {}
 
 
+def _field(found, key: str, empty=math.nan):
+    """One figure of a fit row or a paired difference; ``empty`` where there is none."""
+    if found is None:
+        return empty
+    return getattr(found, key) if isinstance(found, statistics.PairedDifference) else found[key]
+
+
 def check_table(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
     """One row per rule and form g: the extrapolated phi(5) - phi(1), the direct one, the
     outcome, and the fit over every velocity."""
-    nan = math.nan
     rows = []
     for label, flagged in RULES:
-        phis = velocity_phis(settings, flagged)
-        diff = direct(phis)
-        d90 = direct(phis, level=0.90)
+        phis = levers.velocity_phis(settings, flagged)
+        diff, d90 = direct(phis), direct(phis, level=0.90)
         extrapolated = _by_model(fitted(phis, FIT_VELOCITIES_MM_S))
         every = _by_model(fitted(phis, None))
         for model in [m.name for m in statistics.RATE_MODELS]:
             fit, whole = extrapolated.get(model), every.get(model)
-            low = float(fit["low"]) if fit is not None else nan
-            high = float(fit["high"]) if fit is not None else nan
+            low, high = float(_field(fit, "low")), float(_field(fit, "high"))
             rows.append({
                 "tests": label, "model": model,
-                "fit_specimens": int(fit["specimens"]) if fit is not None else 0,
-                "fit_phis": int(fit["phis"]) if fit is not None else 0,
-                "extrapolated_dphi_deg": float(fit["dphi"]) if fit is not None else nan,
+                "fit_specimens": int(_field(fit, "specimens", 0)),
+                "fit_phis": int(_field(fit, "phis", 0)),
+                "extrapolated_dphi_deg": float(_field(fit, "dphi")),
                 "extrapolated_low_deg": low, "extrapolated_high_deg": high,
-                "extrapolated_slope_p": float(fit["slope_p"]) if fit is not None else nan,
-                "direct_n": diff.n if diff is not None else 0,
-                "direct_dphi_deg": diff.mean if diff is not None else nan,
-                "direct_low_deg": diff.low if diff is not None else nan,
-                "direct_high_deg": diff.high if diff is not None else nan,
-                "direct_sd_deg": diff.sd if diff is not None else nan,
-                "direct_low90_deg": d90.low if d90 is not None else nan,
-                "direct_high90_deg": d90.high if d90 is not None else nan,
+                "extrapolated_slope_p": float(_field(fit, "slope_p")),
+                "direct_n": _field(diff, "n", 0),
+                "direct_dphi_deg": _field(diff, "mean"),
+                "direct_low_deg": _field(diff, "low"),
+                "direct_high_deg": _field(diff, "high"),
+                "direct_sd_deg": _field(diff, "sd"),
+                "direct_low90_deg": _field(d90, "low"),
+                "direct_high90_deg": _field(d90, "high"),
                 "direct_verdict": (statistics.verdict(diff, statistics.MARGIN_PROTOCOL_DEG)
                                    if diff is not None and diff.n >= 2 else NO_READING),
                 "outcome": outcome(diff, low, high),
                 "all_velocities": " ".join(f"{v:g}" for v in sorted(phis["velocity_mm_s"].unique())),
-                "all_dphi_deg": float(whole["dphi"]) if whole is not None else nan,
-                "all_low_deg": float(whole["low"]) if whole is not None else nan,
-                "all_high_deg": float(whole["high"]) if whole is not None else nan,
-                "all_slope_p": float(whole["slope_p"]) if whole is not None else nan,
-                "all_lack_of_fit_p": float(whole["lack_of_fit_p"]) if whole is not None else nan,
+                **{f"all_{key}": float(_field(whole, column)) for key, column in
+                   (("dphi_deg", "dphi"), ("low_deg", "low"), ("high_deg", "high"),
+                    ("slope_p", "slope_p"), ("lack_of_fit_p", "lack_of_fit_p"))},
             })
     return pd.DataFrame(rows)
 
@@ -200,8 +184,8 @@ def slope_change_table(settings: dict[str, tuple[str, pd.DataFrame]],
     over both on the specimens both sheared at every fitted velocity."""
     frames = []
     for label, flagged in RULES:
-        soft = _at_every_fitted_velocity(velocity_phis(settings, flagged))
-        stiff = _at_every_fitted_velocity(velocity_phis(full, flagged))
+        soft = _at_every_fitted_velocity(levers.velocity_phis(settings, flagged))
+        stiff = _at_every_fitted_velocity(levers.velocity_phis(full, flagged))
         both = sorted(set(soft["specimen"]) & set(stiff["specimen"]))
         fits = statistics.rate_slope_change(stiff[stiff["specimen"].isin(both)],
                                             soft[soft["specimen"].isin(both)])
@@ -318,8 +302,7 @@ def partial_notes(settings: dict[str, tuple[str, pd.DataFrame]], planned: dict[s
     notes = []
     for name, count in planned.items():
         tests = settings.get(name, ("", pd.DataFrame()))[1]
-        done = (tests.groupby("specimen")["sigma_kpa"].nunique() >= len(levers.LOADS_KPA)).sum() \
-            if len(tests) else 0
+        done = len(levers.specimen_phis(tests, flagged_included=True)) if len(tests) else 0
         if done < count:
             notes.append(f"{name} has {done} of its {count} specimens sheared at both loads")
     return notes
@@ -339,8 +322,8 @@ def figure(settings: dict[str, tuple[str, pd.DataFrame]], path: Path,
     if full:
         groups.append((labels[1], full, "C1", 1.04))
     for label, found, colour, shift in groups:
-        every = velocity_phis(found, True)
-        counted = velocity_phis(found, False)
+        every = levers.velocity_phis(found, True)
+        counted = levers.velocity_phis(found, False)
         ax.scatter(every["velocity_mm_s"], every["phi_deg"], facecolors="none",
                    edgecolors=colour, alpha=0.6, label=f"{label}: specimen, flagged included")
         ax.scatter(counted["velocity_mm_s"], counted["phi_deg"], color=colour, alpha=0.6,
