@@ -116,6 +116,23 @@ def test_a_setting_carries_the_worst_stability_figures_of_its_variants(tmp_path)
     assert levers.stability_of(tmp_path / "none", sweep_file).empty
 
 
+def test_a_variant_part_way_gives_its_figures_so_far_and_no_verdict(tmp_path):
+    # k0p1 has run some of its tests (figures, no verdict yet); k0p1_s34 is complete and
+    # stable. v15_s34 is part-way too, but v15 itself is unstable, and that verdict stands
+    sweep_file = levers.shipped_sweep()
+    pd.DataFrame({"variant": ["v15", "v15_s34", "k0p1", "k0p1_s34"],
+                  "max_overlap_share": [0.001, 0.004, 0.03, 0.01],
+                  "chatter_share": [0.0, 0.0, 0.0, 0.002],
+                  "energy_ratio": [1.1, 1.0, 1.3, 1.2],
+                  "stable": [False, None, None, True]}).to_csv(tmp_path / "sweep.csv",
+                                                              index=False)
+    found = levers.stability_of(tmp_path, sweep_file).set_index("setting")
+    assert found.loc["k0p1", "max_overlap_share"] == 0.03
+    assert found.loc["k0p1", "chatter_share"] == 0.002
+    assert found.loc["k0p1", "stable"] is None
+    assert found.loc["v15", "stable"] is False and found.loc["v15", "max_overlap_share"] == 0.004
+
+
 # --------------------------------------------------------------------------- which tests count
 
 #: the shipped rule at d50 = 3 mm (cases/levers_cs.toml's test.json records)

@@ -367,20 +367,36 @@ def stability_of(run_dir: Path, sweep_file: Path) -> pd.DataFrame:
     (RUN_DIR/sweep.csv, written by every `shearbox sweep`): the largest overlap (a share of
     the smaller diameter), tangential chatter and kinetic-energy ratio, and whether every
     variant is stable. A variant that has not run a step yet (queued, or stopped before
-    its first shear, stopped from outside) has no verdict in that table, and its row is
-    left out; one that ran and failed keeps its row, and is unstable. Empty where the
-    sweep has not written its table."""
+    its first shear, stopped from outside) has neither a verdict nor figures in that
+    table, and its row is left out; one that ran and failed keeps its row, and is
+    unstable. One still part-way (some tests run, none unstable) gives its figures so
+    far, and leaves its setting without a verdict (None) unless another variant of it is
+    unstable. Empty where the sweep has not written its table."""
     table_path = Path(run_dir) / sweep.SWEEP_TABLE
     if not table_path.is_file():
         return pd.DataFrame(columns=["setting", *STABILITY_COLUMNS])
     table = pd.read_csv(table_path)
-    table = table[table["stable"].notna()].astype({"stable": bool})
+    figures = [c for c in STABILITY_COLUMNS if c != "stable"]
+    table = table[table["stable"].notna() | table[figures].notna().any(axis=1)]
     owner = {v.name: name for name, variants in
              settings_of(sweep.load_sweep(sweep_file).variants).items() for v in variants}
     table = table[table["variant"].isin(owner)].assign(setting=lambda t: t["variant"].map(owner))
-    return table.groupby("setting", sort=False).agg(
+    found = table.groupby("setting", sort=False).agg(
         max_overlap_share=("max_overlap_share", "max"), chatter_share=("chatter_share", "max"),
-        energy_ratio=("energy_ratio", "max"), stable=("stable", "all")).reset_index()
+        energy_ratio=("energy_ratio", "max")).reset_index()
+    found["stable"] = [setting_verdict(table.loc[table["setting"] == setting, "stable"])
+                       for setting in found["setting"]]
+    return found
+
+
+def setting_verdict(verdicts: pd.Series) -> bool | None:
+    """One setting's stability from its variants' verdicts (True, False, or missing while
+    a variant is part-way): unstable if any variant is, no verdict while any has none."""
+    if verdicts.eq(False).any():
+        return False
+    if verdicts.isna().any():
+        return None
+    return True
 
 
 def flagged_markdown(settings: dict[str, tuple[str, pd.DataFrame]]) -> str:
