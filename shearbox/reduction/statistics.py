@@ -495,6 +495,51 @@ def rate_slope_change(phis: pd.DataFrame, other: pd.DataFrame, rate: str = "velo
     return pd.DataFrame(rows)
 
 
+def rate_departure(phis: pd.DataFrame, checked: float, rate: str = "velocity_mm_s",
+                   margin: float = MARGIN_PROTOCOL_DEG, level: float = 0.95,
+                   models: Sequence[RateModel] = RATE_MODELS) -> pd.DataFrame:
+    """How far φ at the ``checked`` rate lies from the rate law the other rates give, by
+    one least-squares fit over every rate: phi ~ specimen + b g(V) + c [V = checked], one
+    intercept per specimen. The checked rate has a level of its own, so c is φ measured
+    there minus the law's φ there (where every specimen ran every rate, exactly the mean
+    at ``checked`` minus the law fitted through the other rates' means), the law taken as
+    a line through all the other rates, not anchored at any one of them. Its interval
+    holds the spread of the checked runs and the uncertainty of the law alike (both from
+    the pooled residual variance, so equal scatter at every rate is assumed). Per model: c, its intervals at ``level`` and at 1 − 2(1 − level) (the
+    equivalence test's), its p, the TOST p against ``margin`` and the one wording (resolved,
+    the same, not resolved); empty where no specimen was seen at ``checked`` and at two
+    other rates."""
+    import statsmodels.formula.api as smf
+
+    data = _on_lever(phis, rate)
+    data = data.assign(_v=data[rate].astype(float), _s=data["specimen"].astype(str))
+    is_checked = np.isclose(data["_v"], checked)
+    others = data[~is_checked].groupby("_s")["_v"].nunique()
+    informative = set(others[others >= 2].index) & set(data.loc[is_checked, "_s"])
+    if not informative:
+        return pd.DataFrame()
+    data = data.assign(_c=is_checked.astype(float))
+    rows = []
+    for model_def in models:
+        frame = data.assign(_g=model_def.g(data["_v"].to_numpy()))
+        fit = smf.ols("phi_deg ~ C(_s) + _g + _c", data=frame).fit()
+        if not fit.df_resid > 0:
+            continue
+        value, se, df = float(fit.params["_c"]), float(fit.bse["_c"]), float(fit.df_resid)
+        low, high = fit.conf_int(1 - level).loc["_c"]
+        low90, high90 = fit.conf_int(2 * (1 - level)).loc["_c"]
+        tost = (max(float(stats.t.sf((value + margin) / se, df)),
+                    float(stats.t.cdf((value - margin) / se, df))) if se > 0 else math.nan)
+        wording = ("resolved" if (low > 0 or high < 0) else
+                   "the same" if math.isfinite(tost) and tost < 1 - level else "not resolved")
+        rows.append({"model": model_def.name, "specimens": frame["_s"].nunique(),
+                     "phis": len(frame), "departure": value, "low": float(low),
+                     "high": float(high), "low90": float(low90), "high90": float(high90),
+                     "p": float(fit.pvalues["_c"]), "tost_p": tost, "df": int(df),
+                     "verdict": wording})
+    return pd.DataFrame(rows)
+
+
 def measured_rate_difference(phis: pd.DataFrame, protocol: float, target: float,
                              rate: str = "velocity_mm_s", level: float = 0.95) -> dict | None:
     """φ(protocol) − φ(target) from one free level per rate (and one intercept per

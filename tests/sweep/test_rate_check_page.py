@@ -130,6 +130,47 @@ def test_no_slow_shear_yet_is_no_reading_and_says_what_is_missing():
     assert "**Partial**: v1 has 0 of its 4 specimens" in text
 
 
+def by_hand_departure(slope: float, jump_at_1: float, level=0.95):
+    """OLS phi ~ specimen + b V + c [V = 1] over every velocity with numpy: c and its
+    interval."""
+    rows = [(s, v, phi_of(s, v, slope, jump_at_1)) for s in SPECIMENS for v in VELOCITIES.values()]
+    x = np.array([[1.0 if s == t else 0.0 for t in SPECIMENS] + [v, float(v == 1.0)]
+                  for s, v, _ in rows])
+    y = np.array([phi for *_, phi in rows])
+    beta, *_ = np.linalg.lstsq(x, y, rcond=None)
+    residual = y - x @ beta
+    dof = len(y) - x.shape[1]
+    se = math.sqrt(residual @ residual / dof * np.linalg.inv(x.T @ x)[-1, -1])
+    t = stats.t.ppf(0.5 + level / 2, dof)
+    return beta[-1], beta[-1] - t * se, beta[-1] + t * se
+
+
+def test_the_departure_at_1_mm_s_is_the_least_squares_level_computed_by_hand():
+    table = rate_check.check_table(settings(slope=-0.1, jump_at_1=0.3))
+    row = table[(table["tests"] == "default rule") & (table["model"] == "linear in V")].iloc[0]
+    c, low, high = by_hand_departure(-0.1, 0.3)
+    assert row["departure_deg"] == pytest.approx(c, abs=1e-9)
+    assert (row["departure_low_deg"], row["departure_high_deg"]) == pytest.approx((low, high), abs=1e-9)
+    assert (row["departure_low90_deg"], row["departure_high90_deg"]) == pytest.approx(
+        by_hand_departure(-0.1, 0.3, level=0.90)[1:], abs=1e-9)
+    # every specimen ran every velocity: c is the mean at 1 mm/s minus the line through
+    # the other velocities' means
+    means = {v: np.mean([phi_of(s, v, -0.1, 0.3) for s in SPECIMENS]) for v in VELOCITIES.values()}
+    b, a = np.polyfit([2.5, 5.0, 15.0], [means[2.5], means[5.0], means[15.0]], 1)
+    assert c == pytest.approx(means[1.0] - (a + b * 1.0), abs=1e-9)
+    # a 0.3 degree jump against about 0.1 of scatter: resolved, the extrapolation contradicted
+    assert low > 0 and row["departure_verdict"] == "resolved"
+
+
+def test_no_jump_at_1_mm_s_is_the_same_within_the_margin_and_without_a_slow_shear_no_reading():
+    row = rate_check.check_table(settings(slope=-0.1)).iloc[0]
+    _, low90, high90 = by_hand_departure(-0.1, 0.0, level=0.90)
+    assert -0.5 < low90 and high90 < 0.5 and row["departure_verdict"] == "the same"
+    found = settings()
+    del found["v1"]
+    assert set(rate_check.check_table(found)["departure_verdict"]) == {"no reading"}
+
+
 def test_the_figure_is_a_png(tmp_path):
     from matplotlib import image
 

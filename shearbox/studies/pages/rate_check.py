@@ -13,6 +13,11 @@ and with the flagged tests included (the sensitivity line).
   both (95 % interval, worded by statistics.verdict against the protocol's 0.5 degree, so
   "the same" is its 90 % interval inside the margin);
 - *all velocities*: the rate law over every velocity sheared;
+- *departure* (added after the partial reading of four specimens, before the other four
+  were read, because the outcome's rule ignores the direct reading's own spread):
+  statistics.rate_departure, phi measured at 1 mm/s minus the law's phi there, fitted
+  with the law over the fitted velocities, with its 95 % interval; "resolved" when that
+  excludes zero, "the same" when its 90 % interval lies inside the protocol's 0.5 degree;
 - *slope change*: where the same rates were sheared at another stiffness (the levers'
   full-stiffness tests), whether the slope differs between the two
   (statistics.rate_slope_change, on the specimens both sheared at every fitted velocity).
@@ -92,8 +97,10 @@ def check_table(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
         diff, d90 = direct(phis), direct(phis, level=0.90)
         extrapolated = _by_model(fitted(phis, FIT_VELOCITIES_MM_S))
         every = _by_model(fitted(phis, None))
+        departure = _by_model(statistics.rate_departure(
+            phis[phis["velocity_mm_s"].isin((*FIT_VELOCITIES_MM_S, CHECK_MM_S))], CHECK_MM_S))
         for model in [m.name for m in statistics.RATE_MODELS]:
-            fit, whole = extrapolated.get(model), every.get(model)
+            fit, whole, apart = extrapolated.get(model), every.get(model), departure.get(model)
             low, high = float(_field(fit, "low")), float(_field(fit, "high"))
             rows.append({
                 "tests": label, "model": model,
@@ -112,6 +119,11 @@ def check_table(settings: dict[str, tuple[str, pd.DataFrame]]) -> pd.DataFrame:
                 "direct_verdict": (statistics.verdict(diff, statistics.MARGIN_PROTOCOL_DEG)
                                    if diff is not None and diff.n >= 2 else NO_READING),
                 "outcome": outcome(diff, low, high),
+                **{f"departure_{key}": float(_field(apart, column)) for key, column in
+                   (("deg", "departure"), ("low_deg", "low"), ("high_deg", "high"),
+                    ("low90_deg", "low90"), ("high90_deg", "high90"), ("p", "p"),
+                    ("tost_p", "tost_p"))},
+                "departure_verdict": _field(apart, "verdict", NO_READING),
                 "all_velocities": " ".join(f"{v:g}" for v in sorted(phis["velocity_mm_s"].unique())),
                 **{f"all_{key}": float(_field(whole, column)) for key, column in
                    (("dphi_deg", "dphi"), ("low_deg", "low"), ("high_deg", "high"),
@@ -244,6 +256,11 @@ def markdown(table: pd.DataFrame, command: str, partial: list[str]) -> str:
                           r["extrapolated_high_deg"]),
             "specimens, φ values": f"{r['fit_specimens']}, {r['fit_phis']}",
             "outcome": r["outcome"],
+            f"φ({CHECK_MM_S:g}) sheared minus the law's (°) [95 %; 90 %]":
+                _interval(r["departure_deg"], r["departure_low_deg"], r["departure_high_deg"])
+                + (f"; [{r['departure_low90_deg']:+.2f}, {r['departure_high90_deg']:+.2f}]"
+                   if math.isfinite(r["departure_low90_deg"]) else ""),
+            "departure": r["departure_verdict"],
             f"over every velocity ({r['all_velocities']} mm/s) (°) [95 %]":
                 _interval(r["all_dphi_deg"], r["all_low_deg"], r["all_high_deg"]),
             "slope p": "–" if not math.isfinite(r["all_slope_p"]) else f"{r['all_slope_p']:.2g}",
@@ -255,7 +272,16 @@ def markdown(table: pd.DataFrame, command: str, partial: list[str]) -> str:
               "interval and *contradicted* when it lies outside (the rule fixed before the "
               "runs); the direct reading is *resolved* only when its 95 % interval excludes "
               "zero, and 5 mm/s *the same* as 1 mm/s only when its 90 % interval lies inside "
-              f"±{statistics.MARGIN_PROTOCOL_DEG:g}°.", ""]
+              f"±{statistics.MARGIN_PROTOCOL_DEG:g}°. The departure (added after the "
+              "partial reading of four specimens, before the rest were read, because the "
+              "outcome's rule ignores the direct reading's own spread) is φ sheared at "
+              f"{CHECK_MM_S:g} mm/s minus the law's φ there, from one fit of the law with a "
+              f"free {CHECK_MM_S:g} mm/s level over "
+              + " ".join(f"{v:g}" for v in (CHECK_MM_S, *FIT_VELOCITIES_MM_S))
+              + " mm/s (statistics.rate_departure): *resolved* when its 95 % interval "
+              "excludes zero (the extrapolation contradicted), *the same* when its 90 % "
+              f"interval lies inside ±{statistics.MARGIN_PROTOCOL_DEG:g}° (the "
+              "extrapolation holds to that margin).", ""]
     return "\n".join(lines)
 
 
