@@ -560,6 +560,37 @@ def measured_rate_difference(phis: pd.DataFrame, protocol: float, target: float,
             "specimens_at_both": int(both.sum()), "df": int(model.df_resid)}
 
 
+def tost_power(n: int, true_difference: float, sd: float, margin: float,
+               alpha: float = 0.05) -> float:
+    """The chance that two one-sided t-tests at ``alpha`` show a paired difference inside
+    ±``margin`` on n specimens, when the true difference and the SD across specimens are
+    as given: 1 − P(the lower test fails) − P(the upper test fails), each from the
+    noncentral t law (exact where the two failures cannot both happen, which holds once
+    the margin is wider than a few standard errors; a lower bound otherwise)."""
+    if n < 2 or not sd > 0:
+        return math.nan
+    df, se = n - 1, sd / math.sqrt(n)
+    critical = stats.t.ppf(1 - alpha, df)
+    lower_fails = stats.nct.cdf(critical, df, (true_difference + margin) / se)
+    upper_fails = stats.nct.sf(-critical, df, (true_difference - margin) / se)
+    return float(max(0.0, 1.0 - lower_fails - upper_fails))
+
+
+def tost_specimens(true_difference: float, sd: float, margin: float, power: float = 0.8,
+                   alpha: float = 0.05, most: int = 10_000) -> int | None:
+    """The least number of specimens whose paired TOST (tost_power) shows the difference
+    inside ±``margin`` with at least ``power``; None where none up to ``most`` does (the
+    true difference at or beyond the margin)."""
+    if not (sd > 0 and abs(true_difference) < margin):
+        return None
+    n = 2
+    while tost_power(n, true_difference, sd, margin, alpha) < power:
+        n += 1
+        if n > most:
+            return None
+    return n
+
+
 def specimens_for(sd: float, half_width: float, level: float = 0.95) -> int:
     """The least number of specimens n >= 2 whose mean, at an SD of ``sd`` across
     specimens, has a t interval at ``level`` of at most +-``half_width`` (10 000 at most)."""

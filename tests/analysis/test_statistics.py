@@ -264,3 +264,22 @@ def test_the_proportional_noise_factor_by_hand_and_by_simulation():
         ratios.append(slopes.std() / (0.36 * 0.03))
     assert ratios[0] == pytest.approx(0.94301, rel=0.02)
     assert ratios[1] == pytest.approx(0.62716, rel=0.02)
+
+
+def test_the_tost_power_is_the_share_of_simulated_checks_that_show_equivalence():
+    """Simulated paired checks (normal differences, the 90 % interval inside the margin):
+    the share that pass matches the noncentral-t power, and the size found is the least
+    that reaches the power asked for."""
+    rng = np.random.default_rng(7)
+    n, true_difference, sd, margin = 20, 0.1, 0.6, 0.5
+    d = rng.normal(true_difference, sd, size=(40_000, n))
+    mean, se = d.mean(axis=1), d.std(axis=1, ddof=1) / np.sqrt(n)
+    critical = scipy_stats.t.ppf(0.95, n - 1)
+    passed = (mean - critical * se > -margin) & (mean + critical * se < margin)
+    assert statistics.tost_power(n, true_difference, sd, margin) == pytest.approx(
+        passed.mean(), abs=0.01)
+    size = statistics.tost_specimens(true_difference, sd, margin, power=0.8)
+    assert statistics.tost_power(size, true_difference, sd, margin) >= 0.8
+    assert statistics.tost_power(size - 1, true_difference, sd, margin) < 0.8
+    # a true difference at the margin can never be shown inside it
+    assert statistics.tost_specimens(0.5, sd, margin) is None

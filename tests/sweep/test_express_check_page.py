@@ -113,3 +113,22 @@ def test_the_spread_across_specimens_and_the_correlation_by_hand():
     # n = 9 (2.306 x 0.6238 / 3 = 0.480; at 8, 2.365 x 0.6238 / 2.828 = 0.522)
     assert protocol.std(ddof=1) == pytest.approx(0.6238, abs=1e-4)
     assert row["specimens_for_margin_protocol"] == 9
+
+
+def test_the_check_size_is_where_the_simulated_tost_first_passes_four_in_five():
+    """At a paired SD of 0.6 degree and a true difference of zero, the size the page gives
+    is the least n at which simulated paired checks (90 % interval inside +-0.5 degree)
+    pass at least 0.8 of the time, within the simulation's own scatter; a true difference
+    beyond the margin has no size."""
+    found = express_check.check_size(0.8, 0.6)
+    assert math.isnan(found["specimens_for_check_if_mean"])
+    n = int(found["specimens_for_check_if_zero"])
+    rng = np.random.default_rng(11)
+
+    def passes(size: int) -> float:
+        d = rng.normal(0.0, 0.6, size=(40_000, size))
+        mean, se = d.mean(axis=1), d.std(axis=1, ddof=1) / np.sqrt(size)
+        half = stats.t.ppf(0.95, size - 1) * se
+        return float(((mean - half > -0.5) & (mean + half < 0.5)).mean())
+
+    assert passes(n) >= 0.8 - 0.01 and passes(n - 1) < 0.8 + 0.01

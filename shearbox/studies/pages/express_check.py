@@ -108,8 +108,26 @@ def figures(table: pd.DataFrame, planned: int) -> pd.DataFrame:
                      "delta_phi_cv_deg": wide.mean,
                      "ci90_low_deg": narrow.low, "ci90_high_deg": narrow.high,
                      "ci_low_deg": wide.low, "ci_high_deg": wide.high,
-                     "sd_paired_deg": wide.sd, "verdict": verdict})
+                     "sd_paired_deg": wide.sd, "verdict": verdict,
+                     **check_size(wide.mean, wide.sd)})
     return pd.DataFrame(rows)
+
+
+#: the power a planned check of equivalence is sized for
+CHECK_POWER = 0.8
+
+
+def check_size(mean: float, sd: float) -> dict[str, float]:
+    """The specimens a paired check at this SD needs for its TOST to show the difference
+    inside the protocol's margin with CHECK_POWER, if the true difference were zero and
+    if it were ``mean``; NaN where none would (a mean at or beyond the margin, or no SD)."""
+    def size(true_difference: float) -> float:
+        if not (math.isfinite(sd) and math.isfinite(true_difference)):
+            return math.nan
+        n = statistics.tost_specimens(true_difference, sd, statistics.MARGIN_PROTOCOL_DEG,
+                                      power=CHECK_POWER)
+        return math.nan if n is None else float(n)
+    return {"specimens_for_check_if_zero": size(0.0), "specimens_for_check_if_mean": size(mean)}
 
 
 #: the study whose loads the check's two-load φ_cv is set against
@@ -193,6 +211,16 @@ def page(run_dir: Path, sweep_file: Path, command: str
     text += markdown_table(shown[["reading", "n_specimens", "Δφ_cv (°)", "90 % interval (°)",
                                   "95 % interval (°)", "paired SD (°)", "verdict"]]
                            .rename(columns={"n_specimens": "specimens"})) + "\n"
+    sizes = "; ".join(
+        f"{r['reading']}: {_count(r['specimens_for_check_if_zero'])} if the true difference "
+        f"were zero, {_count(r['specimens_for_check_if_mean'])} if it were the measured "
+        f"{r['delta_phi_cv_deg']:+.2f}°" for _, r in found.iterrows()
+        if math.isfinite(r["sd_paired_deg"]))
+    if sizes:
+        text += (f"\nWhat a check would need: the specimens at which a paired TOST "
+                 f"at the paired SD above shows the difference inside "
+                 f"±{statistics.MARGIN_PROTOCOL_DEG:g}° with a chance of {CHECK_POWER:g} "
+                 f"(statistics.tost_power): {sizes}.\n")
     cost_rows = []
     for name, tests in ((combination, own), (reference, ref)):
         counted = int(tests["counts"].astype(bool).sum()) if len(tests) else 0
@@ -262,6 +290,10 @@ def page(run_dir: Path, sweep_file: Path, command: str
     tests = (pd.concat(frames, ignore_index=True)[columns] if frames
              else pd.DataFrame(columns=columns))
     return table, found, spreads, text, tests
+
+
+def _count(n: float) -> str:
+    return f"{n:.0f}" if math.isfinite(n) else "none"
 
 
 def _sd(n: int, sd: float, low: float, high: float) -> str:
