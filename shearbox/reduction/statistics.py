@@ -187,10 +187,16 @@ def equivalence_p(diff: PairedDifference, margin: float) -> float:
     where the differences do not vary or n < 2."""
     if diff.n < 2 or not diff.sd > 0:
         return math.nan
-    se = diff.sd / math.sqrt(diff.n)
-    df = diff.n - 1
-    above_lower = stats.t.sf((diff.mean + margin) / se, df)   # H0: mean <= -margin
-    below_upper = stats.t.cdf((diff.mean - margin) / se, df)  # H0: mean >= +margin
+    return tost_p(diff.mean, diff.sd / math.sqrt(diff.n), diff.n - 1, margin)
+
+
+def tost_p(mean: float, se: float, df: float, margin: float) -> float:
+    """TOST's p for an estimate ``mean`` with standard error ``se`` on ``df`` degrees of
+    freedom (Student's t): the larger of the two one-sided p; NaN where se is not > 0."""
+    if not se > 0:
+        return math.nan
+    above_lower = stats.t.sf((mean + margin) / se, df)   # H0: mean <= -margin
+    below_upper = stats.t.cdf((mean - margin) / se, df)  # H0: mean >= +margin
     return float(max(above_lower, below_upper))
 
 
@@ -505,10 +511,10 @@ def rate_departure(phis: pd.DataFrame, checked: float, rate: str = "velocity_mm_
     at ``checked`` minus the law fitted through the other rates' means), the law taken as
     a line through all the other rates, not anchored at any one of them. Its interval
     holds the spread of the checked runs and the uncertainty of the law alike (both from
-    the pooled residual variance, so equal scatter at every rate is assumed). Per model: c, its intervals at ``level`` and at 1 − 2(1 − level) (the
-    equivalence test's), its p, the TOST p against ``margin`` and the one wording (resolved,
-    the same, not resolved); empty where no specimen was seen at ``checked`` and at two
-    other rates."""
+    the pooled residual variance, so equal scatter at every rate is assumed). Per model:
+    c, its intervals at ``level`` and at 1 − 2(1 − level) (the equivalence test's), its
+    p, the TOST p against ``margin`` and the one wording (resolved, the same, not
+    resolved); empty where no specimen was seen at ``checked`` and at two other rates."""
     import statsmodels.formula.api as smf
 
     data = _on_lever(phis, rate)
@@ -528,8 +534,7 @@ def rate_departure(phis: pd.DataFrame, checked: float, rate: str = "velocity_mm_
         value, se, df = float(fit.params["_c"]), float(fit.bse["_c"]), float(fit.df_resid)
         low, high = fit.conf_int(1 - level).loc["_c"]
         low90, high90 = fit.conf_int(2 * (1 - level)).loc["_c"]
-        tost = (max(float(stats.t.sf((value + margin) / se, df)),
-                    float(stats.t.cdf((value - margin) / se, df))) if se > 0 else math.nan)
+        tost = tost_p(value, se, df, margin)
         wording = ("resolved" if (low > 0 or high < 0) else
                    "the same" if math.isfinite(tost) and tost < 1 - level else "not resolved")
         rows.append({"model": model_def.name, "specimens": frame["_s"].nunique(),
