@@ -300,6 +300,16 @@ def stability_verdicts(results: pd.DataFrame) -> pd.Series:
     return verdicts
 
 
+def combined_verdict(verdicts: pd.Series) -> bool | None:
+    """One verdict for several (stability_verdicts' True, False or None, a variant's tests
+    or a setting's variants): False when any is, None while any has none, else True."""
+    if verdicts.eq(False).any():
+        return False
+    if verdicts.isna().any():
+        return None
+    return True
+
+
 def result_columns(folder: str | Path) -> dict:
     """The RESULT_FIELDS of one test for results.csv: diagnostics.json when it is newer
     than the shear output, else computed now (and written)."""

@@ -204,10 +204,15 @@ def verdict(diff: PairedDifference, margin: float) -> str:
     """The one wording of a difference: "resolved" when its interval (at its level)
     excludes zero; "the same" when the equivalence test against ``margin`` passes at
     1 − level; otherwise "not resolved"."""
-    if math.isfinite(diff.low) and math.isfinite(diff.high) and (diff.low > 0 or diff.high < 0):
+    return wording(diff.low, diff.high, equivalence_p(diff, margin), diff.level)
+
+
+def wording(low: float, high: float, p_equivalence: float, level: float) -> str:
+    """verdict's words from an interval at ``level`` and a TOST p: "resolved" when the
+    interval excludes zero, "the same" when p < 1 − level, else "not resolved"."""
+    if math.isfinite(low) and math.isfinite(high) and (low > 0 or high < 0):
         return "resolved"
-    p = equivalence_p(diff, margin)
-    if math.isfinite(p) and p < 1 - diff.level:
+    if math.isfinite(p_equivalence) and p_equivalence < 1 - level:
         return "the same"
     return "not resolved"
 
@@ -535,13 +540,11 @@ def rate_departure(phis: pd.DataFrame, checked: float, rate: str = "velocity_mm_
         low, high = fit.conf_int(1 - level).loc["_c"]
         low90, high90 = fit.conf_int(2 * (1 - level)).loc["_c"]
         tost = tost_p(value, se, df, margin)
-        wording = ("resolved" if (low > 0 or high < 0) else
-                   "the same" if math.isfinite(tost) and tost < 1 - level else "not resolved")
         rows.append({"model": model_def.name, "specimens": frame["_s"].nunique(),
                      "phis": len(frame), "departure": value, "low": float(low),
                      "high": float(high), "low90": float(low90), "high90": float(high90),
                      "p": float(fit.pvalues["_c"]), "tost_p": tost, "df": int(df),
-                     "verdict": wording})
+                     "verdict": wording(low, high, tost, level)})
     return pd.DataFrame(rows)
 
 

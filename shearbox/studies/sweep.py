@@ -449,12 +449,8 @@ def variant_stable(results: pd.DataFrame, complete: bool) -> bool | None:
     test is stable and complete."""
     if "stable" not in results.columns:
         return complete
-    verdicts = diagnostics.stability_verdicts(results)
-    if verdicts.eq(False).any():
-        return False
-    if verdicts.isna().any():
-        return None
-    return complete
+    verdict = diagnostics.combined_verdict(diagnostics.stability_verdicts(results))
+    return complete if verdict else verdict
 
 
 def variant_rows(variant: str, settings: dict, results: pd.DataFrame, phi: pd.DataFrame,

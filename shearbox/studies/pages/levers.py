@@ -28,7 +28,7 @@ from shearbox.io import rawfiles
 from shearbox.model import cost
 from shearbox.model.case import ShearTable, case_from_dict, load_case
 from shearbox.storage import readers, runfolder
-from shearbox.reduction import analysis, statistics, strength, window
+from shearbox.reduction import analysis, diagnostics, statistics, strength, window
 from shearbox.output import plots
 from shearbox.output.report import markdown_table
 from shearbox.physics import travel
@@ -384,19 +384,10 @@ def stability_of(run_dir: Path, sweep_file: Path) -> pd.DataFrame:
     found = table.groupby("setting", sort=False).agg(
         max_overlap_share=("max_overlap_share", "max"), chatter_share=("chatter_share", "max"),
         energy_ratio=("energy_ratio", "max")).reset_index()
-    found["stable"] = [setting_verdict(table.loc[table["setting"] == setting, "stable"])
+    found["stable"] = [diagnostics.combined_verdict(table.loc[table["setting"] == setting,
+                                                               "stable"])
                        for setting in found["setting"]]
     return found
-
-
-def setting_verdict(verdicts: pd.Series) -> bool | None:
-    """One setting's stability from its variants' verdicts (True, False, or missing while
-    a variant is part-way): unstable if any variant is, no verdict while any has none."""
-    if verdicts.eq(False).any():
-        return False
-    if verdicts.isna().any():
-        return None
-    return True
 
 
 def flagged_markdown(settings: dict[str, tuple[str, pd.DataFrame]]) -> str:
