@@ -131,3 +131,40 @@ def test_the_soft_rate_check_is_the_levers_k0p03_at_four_velocities_on_the_calib
     for spec in reference.specimens():
         assert pour_lines(tmp_path / "soft", spec.specimen_id) == pour_lines(
             tmp_path / "calibration", spec.specimen_id), spec.specimen_id
+
+
+CHECK_N3000 = REPO / "sweeps" / "express_check_n3000.toml"
+COUNT_SERIES = REPO / "cases" / "maru2019_cs_n3000.toml"
+
+
+def test_the_3000_disc_check_is_the_combination_against_the_protocol_on_fresh_count_series_pours(tmp_path):
+    """The check on 3000 discs shears the 1500-disc check's two settings (the same
+    stiffnesses, steps and velocity) at the count series' step ratio, on specimens the count
+    series never saw (its seeds are 1 to 3), at 100 and 400 kPa; both settings pour what
+    the count series pours for the same seed, so that each pair is sheared on one packed
+    specimen (the combination scales the pour's stiffness back to the count series' own,
+    1e8 N/m x 0.0625, by hand)."""
+    check = sweep.load_sweep(CHECK_N3000)
+    small = {v.name: v.overrides for v in sweep.load_sweep(CHECK).variants}
+    assert [v.name for v in check.variants] == ["v5", "v5_k0p3"]
+    count_series = sweep.variant_case(COUNT_SERIES, sweep.Variant("ref", {}))
+    assert set(count_series.model.study.seeds) == {1, 2, 3}
+    cases = {}
+    for variant in check.variants:
+        for key in ("shear.velocity_m_s", "contact.kn_n_per_m", "contact.ks_n_per_m", "time.dt_s"):
+            assert variant.overrides.get(key) == small[variant.name].get(key), (variant.name, key)
+        case = sweep.variant_case(check.base, sweep.Variant(
+            variant.name, {**check.common, **variant.overrides}))
+        assert step_ratio(case) == pytest.approx(PROTOCOL_RATIO, rel=2e-4)
+        assert set(case.model.study.seeds) == {4, 5, 6}
+        assert [s / 1e3 for s in case.model.study.normal_stresses_pa] == [100.0, 400.0]
+        assert case.model.contact.kn_n_per_m * case.model.packing.stiffness_scale == \
+            pytest.approx(1.0e8 * 0.0625, rel=1e-12)
+        study.build(case, tmp_path / variant.name)
+        cases[variant.name] = case
+    reference = sweep.variant_case(COUNT_SERIES, sweep.Variant("ref", {"study.seeds": [4, 5, 6]}))
+    study.build(reference, tmp_path / "count_series")
+    for spec in reference.specimens():
+        for name in cases:
+            assert pour_lines(tmp_path / name, spec.specimen_id) == pour_lines(
+                tmp_path / "count_series", spec.specimen_id), (name, spec.specimen_id)
