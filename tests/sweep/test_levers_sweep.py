@@ -153,8 +153,8 @@ def test_the_3000_disc_check_is_the_combination_against_the_protocol_on_fresh_co
     for variant in check.variants:
         for key in ("shear.velocity_m_s", "contact.kn_n_per_m", "contact.ks_n_per_m", "time.dt_s"):
             assert variant.overrides.get(key) == small[variant.name].get(key), (variant.name, key)
-        case = sweep.variant_case(check.base, sweep.Variant(
-            variant.name, {**check.common, **variant.overrides}))
+        # a variant's overrides hold the sweep's [common] ones already
+        case = sweep.variant_case(check.base, variant)
         assert step_ratio(case) == pytest.approx(PROTOCOL_RATIO, rel=2e-4)
         assert set(case.model.study.seeds) == {4, 5, 6}
         assert [s / 1e3 for s in case.model.study.normal_stresses_pa] == [100.0, 400.0]
